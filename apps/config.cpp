@@ -1,0 +1,177 @@
+#include "apps/config.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+#include "apps/cli.hpp"
+
+namespace gsashape::app {
+namespace {
+
+std::vector<detail::SectionEntry>& sections() {
+  static std::vector<detail::SectionEntry> entries;
+  return entries;
+}
+
+std::string node_text(const toml::node& node) {
+  std::ostringstream os;
+  if (auto s = node.as_string()) {
+    os << '"' << s->get() << '"';
+  } else {
+    node.visit([&os](const auto& n) { os << n; });
+  }
+  std::string text = os.str();
+  if (const auto nl = text.find('\n'); nl != std::string::npos) text = text.substr(0, nl) + " ...";
+  return text;
+}
+
+[[noreturn]] void wrong_type(const std::string& key, const toml::node& node, const char* expected) {
+  throw UsageError("config: key '" + key + "' = " + node_text(node) + ": expected " + expected);
+}
+
+// Every leaf key in the file, as a dotted path, for the unknown-key check.
+void collect_keys(const toml::table& table, const std::string& prefix,
+                  std::vector<std::string>& out) {
+  for (const auto& [key, node] : table) {
+    const std::string path = prefix.empty() ? std::string(key.str()) : prefix + "." + std::string(key.str());
+    if (const auto* sub = node.as_table()) {
+      collect_keys(*sub, path, out);
+    } else {
+      out.push_back(path);
+    }
+  }
+}
+
+}  // namespace
+
+namespace detail {
+void register_section(SectionEntry entry) { sections().push_back(std::move(entry)); }
+}  // namespace detail
+
+ConfigTable::ConfigTable(const toml::table* table, std::string path, std::set<std::string>* known)
+    : table_(table), path_(std::move(path)), known_(known) {}
+
+std::string ConfigTable::full_key(std::string_view key) const {
+  return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
+}
+
+namespace {
+const toml::node* lookup(const toml::table* table, std::string_view key) {
+  return table == nullptr ? nullptr : table->get(key);
+}
+}  // namespace
+
+void ConfigTable::get(std::string_view key, double& value) const {
+  if (known_) known_->insert(full_key(key));
+  const toml::node* node = lookup(table_, key);
+  if (node == nullptr) return;
+  if (auto v = node->value<double>(); v && (node->is_floating_point() || node->is_integer())) {
+    if (!std::isfinite(*v)) wrong_type(full_key(key), *node, "a finite number");
+    value = *v;
+    return;
+  }
+  wrong_type(full_key(key), *node, "a number");
+}
+
+void ConfigTable::get(std::string_view key, long& value) const {
+  if (known_) known_->insert(full_key(key));
+  const toml::node* node = lookup(table_, key);
+  if (node == nullptr) return;
+  if (!node->is_integer()) wrong_type(full_key(key), *node, "an integer");
+  value = static_cast<long>(node->as_integer()->get());
+}
+
+void ConfigTable::get(std::string_view key, int& value) const {
+  long wide = value;
+  get(key, wide);
+  value = static_cast<int>(wide);
+}
+
+void ConfigTable::get(std::string_view key, bool& value) const {
+  if (known_) known_->insert(full_key(key));
+  const toml::node* node = lookup(table_, key);
+  if (node == nullptr) return;
+  if (!node->is_boolean()) wrong_type(full_key(key), *node, "true or false");
+  value = node->as_boolean()->get();
+}
+
+void ConfigTable::get(std::string_view key, std::string& value) const {
+  if (known_) known_->insert(full_key(key));
+  const toml::node* node = lookup(table_, key);
+  if (node == nullptr) return;
+  if (!node->is_string()) wrong_type(full_key(key), *node, "a string");
+  value = node->as_string()->get();
+}
+
+void ConfigTable::get(std::string_view key, std::vector<double>& value) const {
+  if (known_) known_->insert(full_key(key));
+  const toml::node* node = lookup(table_, key);
+  if (node == nullptr) return;
+  const auto* array = node->as_array();
+  if (array == nullptr) wrong_type(full_key(key), *node, "an array of numbers");
+  std::vector<double> out;
+  for (const auto& element : *array) {
+    auto v = element.value<double>();
+    if (!v || !(element.is_floating_point() || element.is_integer()) || !std::isfinite(*v)) {
+      wrong_type(full_key(key), *node, "an array of finite numbers");
+    }
+    out.push_back(*v);
+  }
+  value = std::move(out);
+}
+
+ConfigTable ConfigTable::table(std::string_view key) const {
+  const toml::node* node = lookup(table_, key);
+  if (node != nullptr && !node->is_table()) {
+    throw UsageError("config: key '" + full_key(key) + "' = " + node_text(*node) +
+                     ": expected a table");
+  }
+  return ConfigTable(node ? node->as_table() : nullptr, full_key(key), known_);
+}
+
+AppConfig::AppConfig() { build(nullptr, nullptr); }
+
+void AppConfig::build(const toml::table* root, std::set<std::string>* known) {
+  ConfigTable top(root, "", known);
+  for (const auto& entry : sections()) {
+    std::any value = entry.make_default();
+    // A dotted name ("controller.xy") walks nested tables.
+    ConfigTable t = top;
+    std::string rest = entry.name;
+    while (true) {
+      const auto dot = rest.find('.');
+      t = t.table(rest.substr(0, dot));
+      if (dot == std::string::npos) break;
+      rest = rest.substr(dot + 1);
+    }
+    entry.read(t, value);
+    sections_[entry.type] = std::move(value);
+  }
+}
+
+AppConfig AppConfig::load(const std::string& path) {
+  toml::table root;
+  try {
+    root = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    const auto& where = e.source().begin;
+    throw UsageError("config: " + path + ":" + std::to_string(where.line) + ":" +
+                     std::to_string(where.column) + ": " + std::string(e.description()));
+  }
+  AppConfig config;
+  std::set<std::string> known;
+  config.build(&root, &known);
+  std::vector<std::string> present;
+  collect_keys(root, "", present);
+  for (const auto& key : present) {
+    if (known.count(key) == 0) {
+      throw UsageError("config: unknown key '" + key + "' in " + path +
+                       ": expected one of the documented keys (docs/configuration.md)");
+    }
+  }
+  return config;
+}
+
+}  // namespace gsashape::app

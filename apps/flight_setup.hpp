@@ -1,0 +1,38 @@
+#pragma once
+// The flight a subcommand runs, assembled from the config ([plant],
+// [controller], [integrator], [flight] sections) and then from flags.
+#include <optional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "apps/cli.hpp"
+#include "dynamics/flight.hpp"
+
+namespace gsashape::app {
+
+/// Everything one flight needs. The reference is the paper's step mission,
+/// shaped by `shaper` (empty: unshaped).
+struct FlightSetup {
+  dynamics::PlantParams plant;
+  dynamics::ControllerParams controller;
+  dynamics::FlightOptions options;
+  dynamics::ImpulseSequence shaper;
+  /// The configured reference shaped by `shaper`.
+  dynamics::Reference reference() const;
+};
+
+/// Flags shared by commands that fly: --duration, --rtol, --atol, --shaper-file.
+struct FlightFlags {
+  std::optional<double> duration, rtol, atol;
+  std::string shaper_file;
+};
+void add_flight_flags(CLI::App& sub, FlightFlags& flags);
+
+/// The setup from the config alone (defaults: spec §1-§4).
+FlightSetup flight_setup(const Context& ctx);
+/// The setup from the config, then the flags; validates everything.
+/// @throws UsageError for a bad value or shaper file.
+FlightSetup flight_setup(const Context& ctx, const FlightFlags& flags);
+
+}  // namespace gsashape::app

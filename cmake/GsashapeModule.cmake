@@ -1,0 +1,47 @@
+# gsashape_set_warnings(target): the project's warning set, kept off exported flags.
+function(gsashape_set_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+endfunction()
+
+# gsashape_add_module(NAME <name> [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
+# Builds the library gsashape_<name> with alias gsashape::<name> from every .cpp
+# in the calling folder. Public headers sit beside their sources and are
+# included as "<name>/<header>.hpp". Installs library and headers.
+function(gsashape_add_module)
+  cmake_parse_arguments(ARG "" "NAME" "PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+  file(GLOB headers CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.hpp")
+  set(target gsashape_${ARG_NAME})
+  if(NOT sources)
+    # A module still being written has no sources yet; an empty translation
+    # unit keeps the target a normal static library for its dependants.
+    set(sources "${CMAKE_CURRENT_BINARY_DIR}/${ARG_NAME}_empty.cpp")
+    file(WRITE "${sources}" "// generated: module ${ARG_NAME} has no sources yet\n")
+  endif()
+  add_library(${target} STATIC ${sources} ${headers})
+  add_library(gsashape::${ARG_NAME} ALIAS ${target})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${ARG_NAME}
+                                             POSITION_INDEPENDENT_CODE ON)
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/gsashape>)
+  target_compile_features(${target} PUBLIC cxx_std_20)
+  target_link_libraries(${target} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  gsashape_set_warnings(${target})
+  install(TARGETS ${target} EXPORT gsashapeTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(FILES ${headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/gsashape/${ARG_NAME})
+endfunction()
+
+# gsashape_add_test(NAME <name> SOURCES ... LIBS ...)
+# One Catch2 executable per test folder; test cases are discovered one by one.
+function(gsashape_add_test)
+  cmake_parse_arguments(ARG "" "NAME" "SOURCES;LIBS" ${ARGN})
+  add_executable(${ARG_NAME} ${ARG_SOURCES})
+  target_link_libraries(${ARG_NAME} PRIVATE ${ARG_LIBS} gsashape_catch_main)
+  gsashape_set_warnings(${ARG_NAME})
+  set_target_properties(${ARG_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/tests")
+  catch_discover_tests(${ARG_NAME} TEST_PREFIX "${ARG_NAME}:"
+                       PROPERTIES ENVIRONMENT "GSASHAPE_BIN=${CMAKE_BINARY_DIR}/bin/gsashape")
+endfunction()

@@ -1,0 +1,1 @@
+gsashape_add_module(NAME dynamics PUBLIC_DEPS Eigen3::Eigen)

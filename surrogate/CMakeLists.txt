@@ -1,0 +1,1 @@
+gsashape_add_module(NAME surrogate PUBLIC_DEPS gsashape::uq Eigen3::Eigen PRIVATE_DEPS SuiteSparse::SPQR)

@@ -1,0 +1,1 @@
+gsashape_add_module(NAME uq PUBLIC_DEPS Eigen3::Eigen Boost::boost Threads::Threads)
