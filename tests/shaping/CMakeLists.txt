@@ -1,0 +1,6 @@
+gsashape_add_test(NAME test_shaping
+  SOURCES
+    shaper_test.cpp
+    classic_test.cpp
+    analysis_test.cpp
+  LIBS gsashape::shaping)
