@@ -1,0 +1,38 @@
+#include "dynamics/controller.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace gsashape::dynamics {
+namespace {
+
+void require(bool ok, const std::string& field, double value, const char* expected) {
+  if (!ok) {
+    throw std::invalid_argument("controller." + field + " = " + std::to_string(value) +
+                                ": expected " + expected);
+  }
+}
+
+void validate_axis(const AxisGains& g, const std::string& axis) {
+  const char* nonneg = "a finite value >= 0";
+  require(std::isfinite(g.kp) && g.kp >= 0.0, axis + ".kp", g.kp, nonneg);
+  require(std::isfinite(g.kpv) && g.kpv >= 0.0, axis + ".kpv", g.kpv, nonneg);
+  require(std::isfinite(g.kiv) && g.kiv >= 0.0, axis + ".kiv", g.kiv, nonneg);
+  require(std::isfinite(g.kdv) && g.kdv >= 0.0, axis + ".kdv", g.kdv, nonneg);
+}
+
+}  // namespace
+
+void ControllerParams::validate() const {
+  validate_axis(xy, "xy");
+  validate_axis(z, "z");
+  validate_axis(roll_pitch, "roll_pitch");
+  validate_axis(yaw, "yaw");
+  require(std::isfinite(derivative_filter) && derivative_filter > 0.0, "derivative_filter",
+          derivative_filter, "a finite value > 0");
+  require(std::isfinite(nominal_payload_mass) && nominal_payload_mass >= 0.0,
+          "nominal_payload_mass", nominal_payload_mass, "a finite value >= 0");
+}
+
+}  // namespace gsashape::dynamics

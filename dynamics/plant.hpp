@@ -1,0 +1,77 @@
+#pragma once
+// The 8-DOF UAV–suspended-payload plant of shared/spec/model.md §1: equations of
+// motion M(q) q̈ + h(q, q̇) = Q(q, f, τ) from the Lagrangian with the exact
+// potential U = M g z_Q + m g z_P and virtual-work generalised forces.
+#include <Eigen/Core>
+
+namespace gsashape::dynamics {
+
+/// Generalised coordinates q = (x, y, z, φ, θ, ψ, α, β): UAV position [m], ZYX
+/// Euler angles [rad], payload swing angles in the body frame [rad].
+using Coordinates = Eigen::Matrix<double, 8, 1>;
+using MassMatrix = Eigen::Matrix<double, 8, 8>;
+
+/// Indices into Coordinates.
+inline constexpr int kX = 0, kY = 1, kZ = 2, kPhi = 3, kTheta = 4, kPsi = 5, kAlpha = 6,
+                     kBeta = 7;
+
+/// Physical parameters, all SI. Immutable value shared by parallel flights.
+struct PlantParams {
+  double uav_mass = 3.0;                            ///< M [kg]
+  double ixx = 0.0465, iyy = 0.0451, izz = 0.0697;  ///< UAV principal inertia [kg m^2]
+  double arm = 0.21;                                ///< rotor arm b [m]; kept for allocation
+  double gravity = 9.81;                            ///< g [m/s^2], acts along -z
+  double payload_mass = 0.6;                        ///< m [kg]
+  double cable_length = 1.0;                        ///< L [m]
+
+  /// @throws std::invalid_argument naming the first field that is not finite and > 0
+  ///         (gravity may be 0), e.g. "plant.payload_mass = -1: expected a finite value > 0".
+  void validate() const;
+};
+
+/// Test and analysis aid: coordinates held at their current value (their
+/// velocities must be zero). The constraint forces do no work on the free
+/// coordinates, so the free accelerations solve the free rows of the system.
+enum class PlantConstraint {
+  kNone,           ///< the full 8-DOF plant
+  kUavFixed,       ///< x, y, z, φ, θ, ψ held: a spherical pendulum on a fixed pivot
+  kAttitudeFixed,  ///< φ, θ, ψ held: the UAV translates freely, the payload swings
+};
+
+/// Mass matrix M(q) of T = ½ q̇ᵀ M(q) q̇ (symmetric positive definite while
+/// cos β ≠ 0). Units mix kg, kg m and kg m^2 by coordinate.
+MassMatrix mass_matrix(const PlantParams& p, const Coordinates& q);
+
+/// Bias forces h(q, q̇): Coriolis, centrifugal and gravity, so that
+/// M q̈ + h = Q. Units of force [N] on x, y, z and of torque [N m] on angles.
+Coordinates bias_forces(const PlantParams& p, const Coordinates& q, const Coordinates& qd);
+
+/// Generalised forces of thrust f [N] along body z and body torque tau [N m]:
+/// Q = (C e3 f, Wᵀ τ, 0, 0).
+Coordinates generalized_forces(const Coordinates& q, double thrust,
+                               const Eigen::Vector3d& torque);
+
+/// q̈ solving M q̈ + h = Q. The unconstrained path eliminates the translation
+/// analytically and factors a 5x5 SPD matrix (the hot path of every flight).
+/// Frozen coordinates (see PlantConstraint) get zero acceleration.
+Coordinates accelerations(const PlantParams& p, const Coordinates& q, const Coordinates& qd,
+                          double thrust, const Eigen::Vector3d& torque,
+                          PlantConstraint constraint = PlantConstraint::kNone);
+
+/// Body-to-inertial rotation C = Rz(ψ) Ry(θ) Rx(φ).
+Eigen::Matrix3d body_to_inertial(double phi, double theta, double psi);
+
+/// Euler rates to body rates, ω = W(φ, θ) (φ̇, θ̇, ψ̇).
+Eigen::Matrix3d euler_rate_matrix(double phi, double theta);
+
+/// Payload position r_P = r_Q + C Rx(α) Ry(β) (0, 0, -L) [m].
+Eigen::Vector3d payload_position(const PlantParams& p, const Coordinates& q);
+
+/// Kinetic energy T [J], computed directly from the point velocities (independent of
+/// mass_matrix, so tests can compare the two).
+double kinetic_energy(const PlantParams& p, const Coordinates& q, const Coordinates& qd);
+
+/// Potential energy U = M g z_Q + m g z_P [J] (spec §1, "fixed here").
+double potential_energy(const PlantParams& p, const Coordinates& q);
+
+}  // namespace gsashape::dynamics
