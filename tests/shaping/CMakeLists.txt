@@ -3,4 +3,5 @@ gsashape_add_test(NAME test_shaping
     shaper_test.cpp
     classic_test.cpp
     analysis_test.cpp
+    identify_test.cpp
   LIBS gsashape::shaping)
