@@ -104,10 +104,14 @@ struct ModeEstimate {
 ModeEstimate identify_mode(std::span<const double> signal, double dt,
                            const IdentifyOptions& options = {});
 
-/// The part of a flight used for identification: after the command's
-/// transient (the UAV is near its target and the payload swings freely).
+/// The part of a flight used for identification. For the paper's step the
+/// horizontal command transient (the acceleration that excites the swing) is
+/// over by t ≈ 2 s, when the UAV first reaches its x-y target; the payload then
+/// swings freely while the slower z loop settles. Starting later shortens the
+/// record (7 cycles from 2 s to 15 s) and the estimate moves by ~2 % because
+/// the z motion modulates the pendulum's effective gravity (docs/results.md).
 struct FlightWindow {
-  double t_start = 5.0;                                    ///< [s]
+  double t_start = 2.0;                                    ///< [s]
   double t_end = std::numeric_limits<double>::infinity();  ///< [s], clamped to the trace
 };
 

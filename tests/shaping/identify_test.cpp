@@ -110,3 +110,52 @@ TEST_CASE("identification rejects bad samples", "[identify][bad-input]") {
   CHECK_THROWS_AS(spectral_peak_hz(x, 0.01, band), std::invalid_argument);
   CHECK_THROWS_AS(logarithmic_decrement(x, 0.01, -1.0), std::invalid_argument);
 }
+
+TEST_CASE("nominal unshaped flight: the modes do not hinge on interpolation or padding",
+          "[identify][flight]") {
+  namespace dyn = gsashape::dynamics;
+  dyn::FlightOptions options;
+  options.trace_interval = 0.01;  // 100 Hz: ~180 samples per swing period
+  const dyn::FlightResult flight = dyn::simulate_flight(dyn::PlantParams{}, dyn::ControllerParams{},
+                                                        dyn::Reference::paper_step(), options);
+  REQUIRE(flight.status == dyn::IntegrationStatus::kSuccess);
+  const SwingModes base = identify_swing_modes(flight.trace);
+  REQUIRE(base.alpha.ok);
+  REQUIRE(base.beta.ok);
+  // Spec §8: both modes near 0.56 Hz with ζ ≈ 0.03 (not the paper's 0.497 Hz β mode).
+  for (const ModeEstimate* m : {&base.alpha, &base.beta}) {
+    CHECK(m->mode.frequency_hz > 0.54);
+    CHECK(m->mode.frequency_hz < 0.59);
+    CHECK(m->mode.damping_ratio > 0.02);
+    CHECK(m->mode.damping_ratio < 0.04);
+  }
+  // Interpolation and zero padding change the frequency by less than 1e-4 relative (the
+  // two interpolations differ by ~2e-5 on this record); ζ does not depend on them at all.
+  constexpr double kInterpolationTol = 1e-4;
+  IdentifyOptions golden;
+  golden.peak.interpolation = PeakInterpolation::kDtftGoldenSection;
+  IdentifyOptions padded;
+  padded.peak.spectrum.zero_padding = 32;
+  for (const IdentifyOptions& opt : {golden, padded}) {
+    const SwingModes other = identify_swing_modes(flight.trace, {}, opt);
+    CHECK(gsashape::test::near_rel(other.alpha.mode.frequency_hz, base.alpha.mode.frequency_hz,
+                                   kInterpolationTol));
+    CHECK(gsashape::test::near_rel(other.beta.mode.frequency_hz, base.beta.mode.frequency_hz,
+                                   kInterpolationTol));
+    CHECK(other.alpha.mode.damping_ratio == base.alpha.mode.damping_ratio);
+  }
+  // A later time window (3 s instead of 2 s) moves f by < 2 % and ζ by < 5 %: the flight is
+  // not a pure free decay (the z loop is still settling), which bounds what any window can
+  // claim. The extrema spacing agrees with the spectral peak to the same 2 %.
+  constexpr double kTimeWindowFrequencyTol = 2e-2, kTimeWindowDampingTol = 5e-2;
+  const SwingModes later = identify_swing_modes(flight.trace, {3.0, 15.0});
+  for (const auto& [a, b] :
+       {std::pair{&later.alpha, &base.alpha}, std::pair{&later.beta, &base.beta}}) {
+    CHECK(gsashape::test::near_rel(a->mode.frequency_hz, b->mode.frequency_hz,
+                                   kTimeWindowFrequencyTol));
+    CHECK(gsashape::test::near_rel(a->mode.damping_ratio, b->mode.damping_ratio,
+                                   kTimeWindowDampingTol));
+    CHECK(gsashape::test::near_rel(b->decrement.frequency_hz, b->mode.frequency_hz,
+                                   kTimeWindowFrequencyTol));
+  }
+}
