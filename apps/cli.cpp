@@ -75,7 +75,9 @@ int run(int argc, char** argv) {
   CLI::App app{kDescription, "gsashape"};
   app.footer(kFooter);
   app.set_version_flag("--version", std::string("gsashape ") + GSASHAPE_VERSION);
-  app.require_subcommand(1);
+  // At most one; a missing one is reported after parsing, so that an unknown
+  // flag is named first (CLI11 checks required subcommands before extras).
+  app.require_subcommand(0, 1);
 
   struct Common {
     std::string config_path;
@@ -125,7 +127,10 @@ int run(int argc, char** argv) {
         return code;
       }
     }
-    return kExitUsage;  // unreachable: require_subcommand(1)
+    std::cerr << "gsashape: a subcommand is required: expected one of";
+    for (const auto& spec : commands) std::cerr << " " << spec.name;
+    std::cerr << " (see 'gsashape --help')\n";
+    return kExitUsage;
   } catch (const UsageError& e) {
     std::cerr << "gsashape: " << first_line(e.what()) << "\n";
     return kExitUsage;

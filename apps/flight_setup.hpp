@@ -11,9 +11,19 @@
 
 namespace gsashape::app {
 
-/// Everything one flight needs. The reference is the paper's step mission,
+/// The mission flown ([reference] section): the paper's step by default.
+struct ReferenceConfig {
+  std::string kind = "step";  ///< "step" or "velocity_pulse"
+  Eigen::Vector3d start{0.0, 0.0, 0.0};    ///< p0 [m]
+  Eigen::Vector3d target{2.0, 4.0, 10.0};  ///< pf [m] (step)
+  Eigen::Vector3d velocity{5.0, 0.0, 0.0}; ///< [m/s] (velocity_pulse)
+  double pulse_duration = 5.0;             ///< [s] (velocity_pulse)
+};
+
+/// Everything one flight needs. The reference is the configured mission,
 /// shaped by `shaper` (empty: unshaped).
 struct FlightSetup {
+  ReferenceConfig mission;
   dynamics::PlantParams plant;
   dynamics::ControllerParams controller;
   dynamics::FlightOptions options;

@@ -1,0 +1,132 @@
+#include "apps/flight_setup.hpp"
+
+#include "apps/io.hpp"
+
+namespace gsashape::app {
+namespace {
+
+void read_plant(const ConfigTable& t, dynamics::PlantParams& p) {
+  t.get("uav_mass", p.uav_mass);
+  t.get("ixx", p.ixx);
+  t.get("iyy", p.iyy);
+  t.get("izz", p.izz);
+  t.get("arm", p.arm);
+  t.get("gravity", p.gravity);
+  t.get("payload_mass", p.payload_mass);
+  t.get("cable_length", p.cable_length);
+}
+
+void read_gains(const ConfigTable& t, dynamics::AxisGains& g) {
+  t.get("kp", g.kp);
+  t.get("kpv", g.kpv);
+  t.get("kiv", g.kiv);
+  t.get("kdv", g.kdv);
+}
+
+void read_controller(const ConfigTable& t, dynamics::ControllerParams& c) {
+  read_gains(t.table("xy"), c.xy);
+  read_gains(t.table("z"), c.z);
+  read_gains(t.table("roll_pitch"), c.roll_pitch);
+  read_gains(t.table("yaw"), c.yaw);
+  t.get("derivative_filter", c.derivative_filter);
+  t.get("nominal_payload_mass", c.nominal_payload_mass);
+  t.get("enabled", c.enabled);
+}
+
+void read_integrator(const ConfigTable& t, dynamics::IntegratorOptions& o) {
+  t.get("rtol", o.rtol);
+  t.get("atol", o.atol);
+  t.get("initial_step", o.initial_step);
+  t.get("max_step", o.max_step);
+  t.get("min_step", o.min_step);
+  t.get("max_steps", o.max_steps);
+  t.get("pi_beta", o.pi_beta);
+  t.get("safety", o.safety);
+  t.get("min_factor", o.min_factor);
+  t.get("max_factor", o.max_factor);
+}
+
+// The [flight] section holds the horizon; the integrator has its own section.
+struct FlightSection {
+  double duration = dynamics::FlightOptions{}.duration;
+};
+void read_flight(const ConfigTable& t, FlightSection& f) { t.get("duration", f.duration); }
+
+Eigen::Vector3d read_vector(const ConfigTable& t, std::string_view key, Eigen::Vector3d v) {
+  std::vector<double> values{v.x(), v.y(), v.z()};
+  t.get(key, values);
+  if (values.size() != 3) {
+    throw UsageError("config: key '" + t.full_key(key) + "' has " +
+                     std::to_string(values.size()) + " elements: expected 3 (x, y, z)");
+  }
+  return {values[0], values[1], values[2]};
+}
+
+void read_reference(const ConfigTable& t, ReferenceConfig& r) {
+  t.get("kind", r.kind);
+  if (r.kind != "step" && r.kind != "velocity_pulse") {
+    throw UsageError("config: key '" + t.full_key("kind") + "' = \"" + r.kind +
+                     "\": expected \"step\" or \"velocity_pulse\"");
+  }
+  r.start = read_vector(t, "start", r.start);
+  r.target = read_vector(t, "target", r.target);
+  r.velocity = read_vector(t, "velocity", r.velocity);
+  t.get("pulse_duration", r.pulse_duration);
+}
+
+const ConfigSection<dynamics::PlantParams> kPlant{"plant", &read_plant};
+const ConfigSection<dynamics::ControllerParams> kController{"controller", &read_controller};
+const ConfigSection<dynamics::IntegratorOptions> kIntegrator{"integrator", &read_integrator};
+const ConfigSection<FlightSection> kFlight{"flight", &read_flight};
+const ConfigSection<ReferenceConfig> kReference{"reference", &read_reference};
+
+}  // namespace
+
+dynamics::Reference FlightSetup::reference() const {
+  if (mission.kind == "velocity_pulse") {
+    return dynamics::Reference::velocity_pulse(mission.velocity, mission.pulse_duration,
+                                               mission.start, 0.0, shaper);
+  }
+  return dynamics::Reference::step(mission.start, mission.target, 0.0, shaper);
+}
+
+void add_flight_flags(CLI::App& sub, FlightFlags& flags) {
+  sub.add_option("--duration", flags.duration, "Flight horizon T_f [s] (default 15)");
+  sub.add_option("--rtol", flags.rtol, "Integrator relative tolerance (default 1e-10)");
+  sub.add_option("--atol", flags.atol, "Integrator absolute tolerance (default 1e-10)");
+  sub.add_option("--shaper-file", flags.shaper_file,
+                 "Shaper JSON {\"times\": [...], \"amplitudes\": [...]} (default: unshaped)");
+}
+
+FlightSetup flight_setup(const Context& ctx) {
+  FlightSetup s;
+  s.plant = ctx.config.get<dynamics::PlantParams>();
+  s.controller = ctx.config.get<dynamics::ControllerParams>();
+  s.options.integrator = ctx.config.get<dynamics::IntegratorOptions>();
+  s.options.duration = ctx.config.get<FlightSection>().duration;
+  s.mission = ctx.config.get<ReferenceConfig>();
+  return s;
+}
+
+FlightSetup flight_setup(const Context& ctx, const FlightFlags& flags) {
+  FlightSetup s = flight_setup(ctx);
+  if (flags.duration) s.options.duration = *flags.duration;
+  if (flags.rtol) s.options.integrator.rtol = *flags.rtol;
+  if (flags.atol) s.options.integrator.atol = *flags.atol;
+  if (!flags.shaper_file.empty()) {
+    const ShaperFile f = read_shaper_file(flags.shaper_file);
+    s.shaper.times = f.times;
+    s.shaper.amplitudes = f.amplitudes;
+    try {
+      s.shaper.validate();
+    } catch (const std::invalid_argument& e) {
+      throw UsageError("--shaper-file " + flags.shaper_file + ": " + e.what());
+    }
+  }
+  s.plant.validate();
+  s.controller.validate();
+  s.options.validate();
+  return s;
+}
+
+}  // namespace gsashape::app

@@ -1,0 +1,7 @@
+# Command-line tests: they run build/bin/gsashape (path in $GSASHAPE_BIN) and
+# check exit codes, messages and JSON shapes. One file per subcommand.
+file(GLOB app_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp")
+gsashape_add_test(NAME test_apps SOURCES ${app_tests} cli_support.cpp
+                  LIBS nlohmann_json::nlohmann_json)
+target_include_directories(test_apps PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+add_dependencies(test_apps gsashape)

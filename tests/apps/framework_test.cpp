@@ -1,0 +1,87 @@
+// The conventions every subcommand shares: help, version, exit codes, strict
+// config files.
+#include <catch2/catch.hpp>
+
+#include "cli_support.hpp"
+
+using gsashape::test::run_cli;
+
+namespace {
+// An error message is one line: the text up to the first newline is all of it.
+bool one_line(const std::string& s) {
+  return !s.empty() && s.find('\n') == s.size() - 1;
+}
+}  // namespace
+
+TEST_CASE("help lists the subcommands and exits 0", "[apps][framework]") {
+  const auto r = run_cli("--help");
+  CHECK(r.exit_code == 0);
+  for (const char* cmd : {"simulate", "identify", "shapers", "mc", "fit", "eval", "pce"}) {
+    INFO(cmd);
+    CHECK(r.out.find(cmd) != std::string::npos);
+  }
+}
+
+TEST_CASE("--version prints the version", "[apps][framework]") {
+  const auto r = run_cli("--version");
+  CHECK(r.exit_code == 0);
+  CHECK(r.out.rfind("gsashape ", 0) == 0);
+}
+
+TEST_CASE("an unknown flag exits 2 with one line naming it", "[apps][framework]") {
+  const auto r = run_cli("--no-such-flag");
+  CHECK(r.exit_code == 2);
+  CHECK(one_line(r.err));
+  CHECK(r.err.find("--no-such-flag") != std::string::npos);
+  const auto s = run_cli("simulate --no-such-flag");
+  CHECK(s.exit_code == 2);
+  CHECK(s.err.find("--no-such-flag") != std::string::npos);
+}
+
+TEST_CASE("a config file with a misspelt key exits 2 naming the key", "[apps][framework]") {
+  const std::string dir = gsashape::test::temp_dir("config");
+  gsashape::test::write_text(dir + "/c.toml", "[plant]\npayload_mas = 0.5\n");
+  const auto r = run_cli("simulate --duration 0.5 --config " + dir + "/c.toml");
+  CHECK(r.exit_code == 2);
+  CHECK(one_line(r.err));
+  CHECK(r.err.find("plant.payload_mas") != std::string::npos);
+}
+
+TEST_CASE("a config file with a wrong type exits 2 naming the key", "[apps][framework]") {
+  const std::string dir = gsashape::test::temp_dir("config");
+  gsashape::test::write_text(dir + "/c.toml", "[plant]\npayload_mass = \"heavy\"\n");
+  const auto r = run_cli("simulate --duration 0.5 --config " + dir + "/c.toml");
+  CHECK(r.exit_code == 2);
+  CHECK(one_line(r.err));
+  CHECK(r.err.find("plant.payload_mass") != std::string::npos);
+  CHECK(r.err.find("expected a number") != std::string::npos);
+}
+
+TEST_CASE("an unknown config section exits 2 naming it", "[apps][framework]") {
+  const std::string dir = gsashape::test::temp_dir("config");
+  gsashape::test::write_text(dir + "/c.toml", "[plnat]\npayload_mass = 0.5\n");
+  const auto r = run_cli("simulate --duration 0.5 --config " + dir + "/c.toml");
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("plnat.payload_mass") != std::string::npos);
+}
+
+TEST_CASE("a malformed config file exits 2 with its line", "[apps][framework]") {
+  const std::string dir = gsashape::test::temp_dir("config");
+  gsashape::test::write_text(dir + "/c.toml", "[plant\npayload_mass = 0.5\n");
+  const auto r = run_cli("simulate --duration 0.5 --config " + dir + "/c.toml");
+  CHECK(r.exit_code == 2);
+  CHECK(one_line(r.err));
+  CHECK(r.err.find("c.toml:1") != std::string::npos);
+}
+
+TEST_CASE("a config value is used and a flag overrides it", "[apps][framework]") {
+  const std::string dir = gsashape::test::temp_dir("config");
+  gsashape::test::write_text(dir + "/c.toml", "[plant]\npayload_mass = -1.0\n");
+  // The config's bad mass is rejected ...
+  const auto bad = run_cli("simulate --duration 0.5 --config " + dir + "/c.toml");
+  CHECK(bad.exit_code == 2);
+  CHECK(bad.err.find("payload_mass") != std::string::npos);
+  // ... unless the flag overrides it.
+  const auto good = run_cli("simulate --duration 0.5 --mass 0.6 --json --config " + dir + "/c.toml");
+  CHECK(good.exit_code == 0);
+}
