@@ -1,16 +1,23 @@
 #include "dynamics/controller.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
 namespace gsashape::dynamics {
 namespace {
 
+std::string fmt(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.16g", v);
+  return buf;
+}
+
 void require(bool ok, const std::string& field, double value, const char* expected) {
   if (!ok) {
-    throw std::invalid_argument("controller." + field + " = " + std::to_string(value) +
-                                ": expected " + expected);
+    throw std::invalid_argument("controller." + field + " = " + fmt(value) + ": expected " +
+                                expected);
   }
 }
 

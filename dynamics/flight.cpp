@@ -14,7 +14,7 @@ constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 std::string fmt(double v) {
   char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
+  std::snprintf(buf, sizeof buf, "%.16g", v);
   return buf;
 }
 
@@ -98,8 +98,8 @@ void scan_angle(const Step& s, int qi, Range& range, Range* residual) {
   if (residual) residual->add(s.y1()[qi]), residual->add(s.y0()[qi]);
   if (!may_vanish(d0, d1, s.f0()[vi], s.f1()[vi], s.t1() - s.t0())) return;
   add_interior_extremes(
-      s, [&](double t) { return s.component(vi, t); },
-      [&](double t) { return s.component(qi, t); }, d0, d1, range, residual);
+      s, [&](double t) { return s.component(vi, t); }, [&](double t) { return s.component(qi, t); },
+      d0, d1, range, residual);
 }
 
 // cos(tilt) = e3 · C e3 = cos φ cos θ and its time derivative.
@@ -140,8 +140,7 @@ void record(Trace& tr, double t, const State& x) {
 }  // namespace
 
 ControlOutput controller_output(const PlantParams& plant, const ControllerParams& c,
-                                const Reference::Command& command, const State& x,
-                                State& dxdt) {
+                                const Reference::Command& command, const State& x, State& dxdt) {
   if (!c.enabled) {
     dxdt.segment<12>(kStateVelocityIntegral).setZero();
     return ControlOutput{0.0, Eigen::Vector3d::Zero()};
@@ -291,8 +290,7 @@ FlightResult simulate_flight(const PlantParams& plant, const ControllerParams& c
   res.residual_beta_deg = beta_res.width() * kRadToDeg;
   res.max_tilt_deg = std::acos(std::clamp(cos_tilt_range.lo, -1.0, 1.0)) * kRadToDeg;
   for (int i = 0; i < 3; ++i) res.final_position[i] = x[i];
-  res.final_position_error =
-      (x.head<3>() - reference.evaluate(res.t_reached).position).norm();
+  res.final_position_error = (x.head<3>() - reference.evaluate(res.t_reached).position).norm();
   res.steps = integ.stats().steps;
   res.rejected_steps = integ.stats().rejected_steps;
   res.rhs_evaluations = integ.stats().rhs_evaluations;

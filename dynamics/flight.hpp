@@ -29,8 +29,7 @@ struct ControlOutput {
   Eigen::Vector3d torque;
 };
 ControlOutput controller_output(const PlantParams& plant, const ControllerParams& ctrl,
-                                const Reference::Command& command, const State& x,
-                                State& dxdt);
+                                const Reference::Command& command, const State& x, State& dxdt);
 
 /// dx/dt of the closed loop for the command value at this time. A const function of
 /// its arguments: parallel flights may share the parameters.
@@ -51,9 +50,9 @@ struct ClosedLoop {
 
 /// Uniform samples of a flight (from the dense output).
 struct Trace {
-  std::vector<double> t;                ///< [s]
-  std::vector<double> x, y, z;          ///< UAV position [m]
-  std::vector<double> phi, theta, psi;  ///< Euler angles [rad]
+  std::vector<double> t;                    ///< [s]
+  std::vector<double> x, y, z;              ///< UAV position [m]
+  std::vector<double> phi, theta, psi;      ///< Euler angles [rad]
   std::vector<double> alpha_deg, beta_deg;  ///< swing angles [deg]
   std::size_t size() const { return t.size(); }
 };

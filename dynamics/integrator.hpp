@@ -82,7 +82,7 @@ class Dop853 {
     double t1() const { return t1_; }
     const Vec& y0() const { return *y0_; }
     const Vec& y1() const { return *y1_; }
-    const Vec& f0() const { return w_->k[0]; }  ///< dy/dt at t0
+    const Vec& f0() const { return w_->k[0]; }   ///< dy/dt at t0
     const Vec& f1() const { return w_->k[12]; }  ///< dy/dt at t1
 
     /// Component i of the 7th-order continuous extension at t in [t0, t1].
@@ -192,8 +192,7 @@ double Dop853<N>::error_norm(const Vec& y, const Vec& y_new, double h) const {
     e5 += k[j] * tb.e5[j];
     e3 += k[j] * tb.e3[j];
   }
-  const Vec sk =
-      (opt_.atol + opt_.rtol * y.cwiseAbs().cwiseMax(y_new.cwiseAbs()).array()).matrix();
+  const Vec sk = (opt_.atol + opt_.rtol * y.cwiseAbs().cwiseMax(y_new.cwiseAbs()).array()).matrix();
   const double err5 = e5.cwiseQuotient(sk).squaredNorm();
   const double err3 = e3.cwiseQuotient(sk).squaredNorm();
   double deno = err5 + 0.01 * err3;

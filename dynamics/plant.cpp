@@ -3,15 +3,22 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
 namespace gsashape::dynamics {
 namespace {
 
+std::string fmt(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.16g", v);
+  return buf;
+}
+
 void require_positive(const char* field, double value) {
   if (!(std::isfinite(value) && value > 0.0)) {
-    throw std::invalid_argument(std::string("plant.") + field + " = " + std::to_string(value) +
+    throw std::invalid_argument(std::string("plant.") + field + " = " + fmt(value) +
                                 ": expected a finite value > 0");
   }
 }
@@ -20,16 +27,16 @@ void require_positive(const char* field, double value) {
 // The payload offset is s = C u with u = Rx(α) Ry(β) (0, 0, -L); its velocity is
 // C (B q̇_r + ...) with q_r = (φ, θ, ψ, α, β) and B = [W_j × u | u_α | u_β].
 struct Terms {
-  Eigen::Matrix3d C;           // body to inertial
-  Eigen::Matrix3d W;           // Euler rates to body rates
-  Eigen::Vector3d omega;       // body rates ω = W η̇ [rad/s]
-  Eigen::Vector3d wdot_etad;   // Ẇ η̇ [rad/s^2]
-  Eigen::Vector3d u;           // payload offset in body frame [m]
+  Eigen::Matrix3d C;              // body to inertial
+  Eigen::Matrix3d W;              // Euler rates to body rates
+  Eigen::Vector3d omega;          // body rates ω = W η̇ [rad/s]
+  Eigen::Vector3d wdot_etad;      // Ẇ η̇ [rad/s^2]
+  Eigen::Vector3d u;              // payload offset in body frame [m]
   Eigen::Matrix<double, 3, 5> B;  // body-frame Jacobian of the offset w.r.t. q_r
-  Eigen::Vector3d c_body;      // velocity-product part of the offset's acceleration [m/s^2]
-  Eigen::Vector3d g_body;      // Cᵀ e3 g [m/s^2]
-  Eigen::Matrix3d R3;          // Wᵀ I W, rotational mass block
-  Eigen::Vector3d rot_bias;    // Wᵀ (I Ẇη̇ + ω × I ω)
+  Eigen::Vector3d c_body;         // velocity-product part of the offset's acceleration [m/s^2]
+  Eigen::Vector3d g_body;         // Cᵀ e3 g [m/s^2]
+  Eigen::Matrix3d R3;             // Wᵀ I W, rotational mass block
+  Eigen::Vector3d rot_bias;       // Wᵀ (I Ẇη̇ + ω × I ω)
 };
 
 void compute_terms(const PlantParams& p, const Coordinates& q, const Coordinates& qd, Terms& t) {
@@ -49,7 +56,7 @@ void compute_terms(const PlantParams& p, const Coordinates& q, const Coordinates
   t.C << cpsi * cth, cpsi * sth * sphi - spsi * cphi, cpsi * sth * cphi + spsi * sphi,  //
       spsi * cth, spsi * sth * sphi + cpsi * cphi, spsi * sth * cphi - cpsi * sphi,     //
       -sth, cth * sphi, cth * cphi;
-  t.W << 1.0, 0.0, -sth,  //
+  t.W << 1.0, 0.0, -sth,      //
       0.0, cphi, cth * sphi,  //
       0.0, -sphi, cth * cphi;
 
@@ -86,8 +93,7 @@ void compute_terms(const PlantParams& p, const Coordinates& q, const Coordinates
   const Eigen::Vector3d inertia(p.ixx, p.iyy, p.izz);
   t.R3.noalias() = t.W.transpose() * inertia.asDiagonal() * t.W;
   const Eigen::Vector3d Iw = inertia.cwiseProduct(t.omega);
-  t.rot_bias.noalias() =
-      t.W.transpose() * (inertia.cwiseProduct(t.wdot_etad) + t.omega.cross(Iw));
+  t.rot_bias.noalias() = t.W.transpose() * (inertia.cwiseProduct(t.wdot_etad) + t.omega.cross(Iw));
 }
 
 // Indices of the coordinates a constraint leaves free.
@@ -112,7 +118,7 @@ void PlantParams::validate() const {
   require_positive("izz", izz);
   require_positive("arm", arm);
   if (!(std::isfinite(gravity) && gravity >= 0.0)) {
-    throw std::invalid_argument("plant.gravity = " + std::to_string(gravity) +
+    throw std::invalid_argument("plant.gravity = " + fmt(gravity) +
                                 ": expected a finite value >= 0");
   }
   require_positive("payload_mass", payload_mass);
@@ -128,7 +134,7 @@ Eigen::Matrix3d body_to_inertial(double phi, double theta, double psi) {
 
 Eigen::Matrix3d euler_rate_matrix(double phi, double theta) {
   Eigen::Matrix3d W;
-  W << 1.0, 0.0, -std::sin(theta),  //
+  W << 1.0, 0.0, -std::sin(theta),                          //
       0.0, std::cos(phi), std::cos(theta) * std::sin(phi),  //
       0.0, -std::sin(phi), std::cos(theta) * std::cos(phi);
   return W;
@@ -160,8 +166,7 @@ Coordinates bias_forces(const PlantParams& p, const Coordinates& q, const Coordi
   return h;
 }
 
-Coordinates generalized_forces(const Coordinates& q, double thrust,
-                               const Eigen::Vector3d& torque) {
+Coordinates generalized_forces(const Coordinates& q, double thrust, const Eigen::Vector3d& torque) {
   const Eigen::Matrix3d C = body_to_inertial(q[kPhi], q[kTheta], q[kPsi]);
   const Eigen::Matrix3d W = euler_rate_matrix(q[kPhi], q[kTheta]);
   Coordinates Q = Coordinates::Zero();
@@ -230,9 +235,15 @@ Eigen::Vector3d payload_position(const PlantParams& p, const Coordinates& q) {
 double kinetic_energy(const PlantParams& p, const Coordinates& q, const Coordinates& qd) {
   // Independent of compute_terms: the payload velocity by the chain rule on
   // r_P = r_Q + C(η) D(α, β) (0, 0, -L), using the elementary rotations.
-  const auto rx = [](double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix(); };
-  const auto ry = [](double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).toRotationMatrix(); };
-  const auto rz = [](double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); };
+  const auto rx = [](double a) {
+    return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  };
+  const auto ry = [](double a) {
+    return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  };
+  const auto rz = [](double a) {
+    return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  };
   // d/da R(a) = R(a) [e]× for a rotation about unit axis e.
   const auto hat = [](const Eigen::Vector3d& e) {
     Eigen::Matrix3d h;
@@ -244,13 +255,12 @@ double kinetic_energy(const PlantParams& p, const Coordinates& q, const Coordina
   const Eigen::Matrix3d ex = hat(Eigen::Vector3d::UnitX()), ey = hat(Eigen::Vector3d::UnitY()),
                         ez = hat(Eigen::Vector3d::UnitZ());
   const Eigen::Vector3d l(0.0, 0.0, -p.cable_length);
-  const Eigen::Matrix3d Cdot = Rz * ez * Ry * Rx * qd[kPsi] + Rz * Ry * ey * Rx * qd[kTheta] +
-                               Rz * Ry * Rx * ex * qd[kPhi];
+  const Eigen::Matrix3d Cdot =
+      Rz * ez * Ry * Rx * qd[kPsi] + Rz * Ry * ey * Rx * qd[kTheta] + Rz * Ry * Rx * ex * qd[kPhi];
   const Eigen::Matrix3d Ddot = Ra * ex * Rb * qd[kAlpha] + Ra * Rb * ey * qd[kBeta];
   const Eigen::Vector3d vq = qd.head<3>();
   const Eigen::Vector3d vp = vq + Cdot * Ra * Rb * l + Rz * Ry * Rx * Ddot * l;
-  const Eigen::Vector3d w =
-      euler_rate_matrix(q[kPhi], q[kTheta]) * qd.segment<3>(kPhi);
+  const Eigen::Vector3d w = euler_rate_matrix(q[kPhi], q[kTheta]) * qd.segment<3>(kPhi);
   const Eigen::Vector3d inertia(p.ixx, p.iyy, p.izz);
   return 0.5 * p.uav_mass * vq.squaredNorm() + 0.5 * p.payload_mass * vp.squaredNorm() +
          0.5 * w.dot(inertia.cwiseProduct(w));

@@ -12,8 +12,7 @@ using Coordinates = Eigen::Matrix<double, 8, 1>;
 using MassMatrix = Eigen::Matrix<double, 8, 8>;
 
 /// Indices into Coordinates.
-inline constexpr int kX = 0, kY = 1, kZ = 2, kPhi = 3, kTheta = 4, kPsi = 5, kAlpha = 6,
-                     kBeta = 7;
+inline constexpr int kX = 0, kY = 1, kZ = 2, kPhi = 3, kTheta = 4, kPsi = 5, kAlpha = 6, kBeta = 7;
 
 /// Physical parameters, all SI. Immutable value shared by parallel flights.
 struct PlantParams {
@@ -48,8 +47,7 @@ Coordinates bias_forces(const PlantParams& p, const Coordinates& q, const Coordi
 
 /// Generalised forces of thrust f [N] along body z and body torque tau [N m]:
 /// Q = (C e3 f, Wᵀ τ, 0, 0).
-Coordinates generalized_forces(const Coordinates& q, double thrust,
-                               const Eigen::Vector3d& torque);
+Coordinates generalized_forces(const Coordinates& q, double thrust, const Eigen::Vector3d& torque);
 
 /// q̈ solving M q̈ + h = Q. The unconstrained path eliminates the translation
 /// analytically and factors a 5x5 SPD matrix (the hot path of every flight).

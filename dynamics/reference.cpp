@@ -10,7 +10,7 @@ namespace {
 
 std::string fmt(double v) {
   char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
+  std::snprintf(buf, sizeof buf, "%.16g", v);
   return buf;
 }
 
@@ -68,8 +68,8 @@ Reference Reference::from_pieces(const Eigen::Vector3d& initial, std::vector<Pie
     require_finite(indexed("reference.pieces", k) + ".position", pieces[k].position);
     require_finite(indexed("reference.pieces", k) + ".velocity", pieces[k].velocity);
     if (k > 0 && !(pieces[k].start > pieces[k - 1].start)) {
-      throw std::invalid_argument(indexed("reference.pieces", k) + ".start = " +
-                                  fmt(pieces[k].start) + ": expected > " +
+      throw std::invalid_argument(indexed("reference.pieces", k) +
+                                  ".start = " + fmt(pieces[k].start) + ": expected > " +
                                   fmt(pieces[k - 1].start) + " (strictly increasing)");
     }
   }
@@ -116,17 +116,17 @@ void check_knots(const std::vector<double>& times, const std::vector<Eigen::Vect
     throw std::invalid_argument("reference.knot_times has 0 entries: expected at least 1");
   }
   if (times.size() != positions.size()) {
-    throw std::invalid_argument("reference.knot_positions has " +
-                                std::to_string(positions.size()) + " entries: expected " +
-                                std::to_string(times.size()) + " (one per knot time)");
+    throw std::invalid_argument("reference.knot_positions has " + std::to_string(positions.size()) +
+                                " entries: expected " + std::to_string(times.size()) +
+                                " (one per knot time)");
   }
   for (std::size_t k = 0; k < times.size(); ++k) {
     require_finite(indexed("reference.knot_times", k), times[k]);
     require_finite(indexed("reference.knot_positions", k), positions[k]);
     if (k > 0 && !(times[k] > times[k - 1])) {
       throw std::invalid_argument(indexed("reference.knot_times", k) + " = " + fmt(times[k]) +
-                                  ": expected > " + indexed("reference.knot_times", k - 1) +
-                                  " = " + fmt(times[k - 1]) + " (strictly increasing)");
+                                  ": expected > " + indexed("reference.knot_times", k - 1) + " = " +
+                                  fmt(times[k - 1]) + " (strictly increasing)");
     }
   }
 }
@@ -138,10 +138,10 @@ Reference Reference::piecewise_linear(const std::vector<double>& times,
   check_knots(times, positions);
   std::vector<Piece> pieces;
   for (std::size_t k = 0; k < times.size(); ++k) {
-    const Eigen::Vector3d v = k + 1 < times.size() ? Eigen::Vector3d(
-                                                         (positions[k + 1] - positions[k]) /
-                                                         (times[k + 1] - times[k]))
-                                                   : Eigen::Vector3d::Zero();
+    const Eigen::Vector3d v =
+        k + 1 < times.size()
+            ? Eigen::Vector3d((positions[k + 1] - positions[k]) / (times[k + 1] - times[k]))
+            : Eigen::Vector3d::Zero();
     pieces.push_back(Piece{times[k], positions[k], v});
   }
   return from_pieces(positions.front(), std::move(pieces), shaper);
@@ -162,8 +162,10 @@ Reference::Command Reference::evaluate_base(double t) const {
   // Last piece with start <= t (pieces are few, a linear scan is fastest).
   const Piece* active = nullptr;
   for (const Piece& piece : pieces_) {
-    if (piece.start <= t) active = &piece;
-    else break;
+    if (piece.start <= t)
+      active = &piece;
+    else
+      break;
   }
   if (active == nullptr) return Command{initial_, Eigen::Vector3d::Zero()};
   return Command{active->position + active->velocity * (t - active->start), active->velocity};

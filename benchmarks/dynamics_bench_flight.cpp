@@ -1,0 +1,247 @@
+// bench_flight: times the nominal unshaped 15-s flight (spec §3) at the default
+// tolerance, the cost of one right-hand-side evaluation, and Boost.Odeint's
+// runge_kutta_dopri5 (dense output) and runge_kutta_fehlberg78 (controlled) on the
+// same right-hand side at the loosest tolerance that reaches the same accuracy in R.
+//
+// Usage: bench_flight [repetitions=201]
+// Run it on an idle core; it reports medians, which resist interference.
+#include <algorithm>
+#include <array>
+#include <boost/numeric/odeint.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <numbers>
+#include <vector>
+
+#include "dynamics/flight.hpp"
+
+namespace gsa = gsashape::dynamics;
+namespace odeint = boost::numeric::odeint;
+
+namespace {
+
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+constexpr double kDuration = 15.0;
+using Clock = std::chrono::steady_clock;
+using OdeState = std::array<double, gsa::kStateSize>;
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+template <class F>
+double median_seconds(int reps, F&& f) {
+  std::vector<double> t;
+  for (int i = 0; i < reps; ++i) {
+    const auto t0 = Clock::now();
+    f();
+    t.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+  }
+  return median(t);
+}
+
+// The same closed-loop RHS behind odeint's std::array state, counting evaluations.
+struct OdeSystem {
+  const gsa::ClosedLoop* sys;
+  long* count;
+  void operator()(const OdeState& x, OdeState& dxdt, double t) const {
+    ++*count;
+    const Eigen::Map<const gsa::State> xm(x.data());
+    gsa::State d;
+    (*sys)(gsa::State(xm), d, t);
+    Eigen::Map<gsa::State>(dxdt.data()) = d;
+  }
+};
+
+struct PeerResult {
+  double range_alpha_deg = 0, range_beta_deg = 0;
+  long rhs = 0, steps = 0;
+};
+
+struct Range {
+  double lo = 0, hi = 0;  // α, β start at 0
+  void add(double v) {
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+};
+
+// Extremes from the dopri5 dense output: a sign change of α̇ over a step is refined by
+// bisection on calc_state (odeint has no component interpolation).
+PeerResult run_dopri5(const gsa::ClosedLoop& cl, double tol) {
+  PeerResult r;
+  OdeSystem sys{&cl, &r.rhs};
+  auto stepper = odeint::make_dense_output(tol, tol, odeint::runge_kutta_dopri5<OdeState>());
+  OdeState x{};
+  stepper.initialize(x, 0.0, 1e-4);
+  Range ra, rb;
+  OdeState tmp;
+  while (stepper.current_time() < kDuration) {
+    stepper.do_step(sys);
+    ++r.steps;
+    const double t0 = stepper.previous_time();
+    const double t1 = std::min(stepper.current_time(), kDuration);
+    for (int k : {gsa::kAlpha, gsa::kBeta}) {
+      Range& rg = k == gsa::kAlpha ? ra : rb;
+      const int v = gsa::kStateQd + k;
+      double a = t0, b = t1, ga = stepper.previous_state()[v];
+      stepper.calc_state(t1, tmp);
+      double gb = tmp[v];
+      rg.add(tmp[k]);
+      if (ga * gb < 0) {
+        for (int it = 0; it < 50; ++it) {
+          const double c = 0.5 * (a + b);
+          stepper.calc_state(c, tmp);
+          if ((tmp[v] > 0) == (ga > 0)) {
+            a = c;
+            ga = tmp[v];
+          } else {
+            b = c;
+          }
+        }
+        stepper.calc_state(0.5 * (a + b), tmp);
+        rg.add(tmp[k]);
+      }
+    }
+  }
+  r.range_alpha_deg = (ra.hi - ra.lo) * kRadToDeg;
+  r.range_beta_deg = (rb.hi - rb.lo) * kRadToDeg;
+  return r;
+}
+
+// Extremes from a controlled rkf78 without dense output: cubic Hermite root of α̇, then
+// α from the quintic Hermite interpolant (α, α̇, α̈ at both ends; O(h^6)).
+PeerResult run_rkf78(const gsa::ClosedLoop& cl, double tol) {
+  PeerResult r;
+  OdeSystem sys{&cl, &r.rhs};
+  auto stepper = odeint::make_controlled(tol, tol, odeint::runge_kutta_fehlberg78<OdeState>());
+  OdeState x{}, dxdt, x_old, dxdt_old;
+  double t = 0.0, dt = 1e-4;
+  sys(x, dxdt, t);
+  Range ra, rb;
+  while (t < kDuration) {
+    dt = std::min(dt, kDuration - t);
+    x_old = x;
+    dxdt_old = dxdt;
+    const double t_old = t;
+    if (stepper.try_step(sys, x, dxdt, t, dt) != odeint::success) continue;
+    ++r.steps;
+    sys(x, dxdt, t);
+    const double h = t - t_old;
+    for (int k : {gsa::kAlpha, gsa::kBeta}) {
+      Range& rg = k == gsa::kAlpha ? ra : rb;
+      const int v = gsa::kStateQd + k;
+      rg.add(x[k]);
+      const double p0 = x_old[k], p1 = x[k], v0 = x_old[v], v1 = x[v];
+      const double a0 = dxdt_old[v], a1 = dxdt[v];
+      if (v0 * v1 >= 0) continue;
+      const auto vel = [&](double s) {  // cubic Hermite of α̇
+        const double s2 = s * s, s3 = s2 * s;
+        return (2 * s3 - 3 * s2 + 1) * v0 + (s3 - 2 * s2 + s) * h * a0 + (-2 * s3 + 3 * s2) * v1 +
+               (s3 - s2) * h * a1;
+      };
+      double lo = 0, hi = 1;
+      for (int it = 0; it < 50; ++it) {
+        const double c = 0.5 * (lo + hi);
+        ((vel(c) > 0) == (v0 > 0) ? lo : hi) = c;
+      }
+      const double s = 0.5 * (lo + hi), s2 = s * s, s3 = s2 * s, s4 = s3 * s, s5 = s4 * s;
+      const double h0 = 1 - 10 * s3 + 15 * s4 - 6 * s5, h1 = s - 6 * s3 + 8 * s4 - 3 * s5,
+                   h2 = 0.5 * (s2 - 3 * s3 + 3 * s4 - s5), h3 = 10 * s3 - 15 * s4 + 6 * s5,
+                   h4 = -4 * s3 + 7 * s4 - 3 * s5, h5 = 0.5 * (s3 - 2 * s4 + s5);
+      rg.add(h0 * p0 + h1 * h * v0 + h2 * h * h * a0 + h3 * p1 + h4 * h * v1 + h5 * h * h * a1);
+    }
+  }
+  r.range_alpha_deg = (ra.hi - ra.lo) * kRadToDeg;
+  r.range_beta_deg = (rb.hi - rb.lo) * kRadToDeg;
+  return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int reps = argc > 1 ? std::atoi(argv[1]) : 201;
+  const gsa::PlantParams plant;
+  const gsa::ControllerParams ctrl;
+  const gsa::Reference ref = gsa::Reference::paper_step();
+  const gsa::ClosedLoop cl{plant, ctrl, ref.affine_on(0.0, kDuration)};
+
+  // Converged R: our integrator at 1e-13 (R changes by < 1e-12 deg below 1e-11).
+  gsa::FlightOptions tight;
+  tight.integrator.rtol = tight.integrator.atol = 1e-13;
+  const gsa::FlightResult conv = gsa::simulate_flight(plant, ctrl, ref, tight);
+  const auto r_error = [&](double ra, double rb) {
+    return std::max(std::abs(ra - conv.range_alpha_deg), std::abs(rb - conv.range_beta_deg));
+  };
+
+  // 1. One RHS evaluation, at a state mid-flight.
+  gsa::State x = gsa::State::Zero(), dx;
+  {
+    gsa::FlightOptions o;
+    o.duration = 2.0;
+    o.on_step = [&](double, double, const gsa::State& s) { x = s; };
+    gsa::simulate_flight(plant, ctrl, ref, o);
+  }
+  const int n_rhs = 200000;
+  const double t_rhs = median_seconds(9,
+                                      [&] {
+                                        for (int i = 0; i < n_rhs; ++i) {
+                                          x[0] += 1e-300;  // defeat hoisting
+                                          cl(x, dx, 1.0);
+                                        }
+                                      }) /
+                       n_rhs;
+
+  // 2. Our flight at the default tolerance.
+  const gsa::FlightOptions def;
+  gsa::FlightResult ours;
+  const double t_ours =
+      median_seconds(reps, [&] { ours = gsa::simulate_flight(plant, ctrl, ref, def); });
+  const double e_ours = r_error(ours.range_alpha_deg, ours.range_beta_deg);
+
+  std::printf("bench_flight: nominal unshaped 15-s paper flight, %d repetitions, medians\n", reps);
+  std::printf("converged R_alpha = %.10f deg, R_beta = %.10f deg (DOP853 at 1e-13)\n",
+              conv.range_alpha_deg, conv.range_beta_deg);
+  std::printf("rhs evaluation: %.1f ns\n", t_rhs * 1e9);
+  std::printf("%-34s %9s %10s %7s %8s %11s\n", "integrator", "tol", "time [ms]", "steps", "rhs",
+              "|dR| [deg]");
+  std::printf("%-34s %9.0e %10.3f %7ld %8ld %11.2e\n", "gsashape DOP853 (default)",
+              def.integrator.rtol, t_ours * 1e3, ours.steps, ours.rhs_evaluations, e_ours);
+
+  // 3. Peers: loosest tolerance on a grid whose R error is within max(ours, 1e-6 deg
+  // contract)... reported both at the contract and at our own accuracy.
+  const std::vector<double> grid{1e-6,  3e-7,  1e-7,  3e-8,  1e-8,  3e-9, 1e-9,
+                                 3e-10, 1e-10, 3e-11, 1e-11, 3e-12, 1e-12};
+  double best_peer = 1e300;
+  for (int which = 0; which < 2; ++which) {
+    const char* name = which == 0 ? "odeint runge_kutta_dopri5 dense" : "odeint rk_fehlberg78 ctrl";
+    const auto run = [&](double tol) {
+      return which == 0 ? run_dopri5(cl, tol) : run_rkf78(cl, tol);
+    };
+    for (const double target : {1e-6, e_ours}) {
+      double tol_ok = 0;
+      for (double tol : grid) {
+        const PeerResult pr = run(tol);
+        if (r_error(pr.range_alpha_deg, pr.range_beta_deg) <= target) {
+          tol_ok = tol;
+          break;
+        }
+      }
+      if (tol_ok == 0) {
+        std::printf("%-34s no grid tolerance reaches %.1e deg\n", name, target);
+        continue;
+      }
+      PeerResult pr;
+      const double tp = median_seconds(std::max(11, reps / 4), [&] { pr = run(tol_ok); });
+      if (target == e_ours) best_peer = std::min(best_peer, tp);
+      std::printf("%-34s %9.0e %10.3f %7ld %8ld %11.2e  (target %.1e deg)\n", name, tol_ok,
+                  tp * 1e3, pr.steps, pr.rhs, r_error(pr.range_alpha_deg, pr.range_beta_deg),
+                  target);
+    }
+  }
+  std::printf("ratio ours / best peer at our accuracy: %.2f\n", t_ours / best_peer);
+  return 0;
+}

@@ -1,0 +1,197 @@
+#include "dynamics/flight.hpp"
+
+#include <cmath>
+#include <thread>
+
+#include "dynamics_test_support.hpp"
+#include "test_support.hpp"
+
+using namespace gsashape::dynamics;
+using Catch::Matchers::Contains;
+using gsashape::test::invalid_argument_message;
+
+namespace {
+
+FlightResult fly(const PlantParams& p, const Reference& r, double tol, double duration = 15.0) {
+  FlightOptions o;
+  o.duration = duration;
+  if (tol > 0) {
+    o.integrator.rtol = tol;
+    o.integrator.atol = tol;
+  }
+  return simulate_flight(p, ControllerParams{}, r, o);
+}
+
+// A robust-like three-impulse shaper (ZV squared at 0.56 Hz, ζ = 0.03).
+ImpulseSequence zv2() {
+  const double k = std::exp(-0.03 * M_PI / std::sqrt(1 - 0.03 * 0.03));
+  const double d = (1 + k) * (1 + k);
+  const double half = 1.0 / (2 * 0.56);
+  return ImpulseSequence{{0.0, half, 2 * half}, {1 / d, 2 * k / d, k * k / d}};
+}
+
+}  // namespace
+
+TEST_CASE("flight: R converges as the tolerance tightens; the default is within 1e-6 deg",
+          "[dynamics][flight]") {
+  // Nominal, a short light cable near the attitude-loop mode (spec §8) and a long one.
+  struct Case {
+    double m, L;
+  };
+  for (const Case c : {Case{0.6, 1.0}, Case{1.0, 0.25}, Case{0.2, 1.8}}) {
+    PlantParams p;
+    p.payload_mass = c.m;
+    p.cable_length = c.L;
+    const Reference r = Reference::paper_step(zv2());
+    const FlightResult ref = fly(p, r, 1e-13);
+    REQUIRE(ref.status == IntegrationStatus::kSuccess);
+    const auto err = [&](const FlightResult& f) {
+      return std::max(std::abs(f.range_alpha_deg - ref.range_alpha_deg),
+                      std::abs(f.range_beta_deg - ref.range_beta_deg));
+    };
+    const double e6 = err(fly(p, r, 1e-6)), e9 = err(fly(p, r, 1e-9)), e11 = err(fly(p, r, 1e-11));
+    const double e_default = err(fly(p, r, 0.0));
+    INFO("m = " << c.m << ", L = " << c.L << ": R_alpha = " << ref.range_alpha_deg
+                << ", errors at 1e-6, 1e-9, 1e-11, default: " << e6 << " " << e9 << " " << e11
+                << " " << e_default);
+    // Tightening by 100x or more must not make R worse (1e-12 deg: the reference's own
+    // error floor).
+    CHECK(e9 <= e6 + 1e-12);
+    CHECK(e11 <= e9 + 1e-12);
+    CHECK(e_default <= 1e-6);  // the contract of spec §4
+  }
+}
+
+TEST_CASE("flight: no step straddles a command discontinuity", "[dynamics][flight]") {
+  const Reference r =
+      Reference::velocity_pulse(Eigen::Vector3d(5, 0, 0), 5.0, Eigen::Vector3d::Zero(), 0.0, zv2());
+  const std::vector<double> jumps = r.discontinuities(8.0);
+  REQUIRE(jumps.size() == 6);
+  FlightOptions o;
+  o.duration = 8.0;
+  std::vector<double> ends;
+  long straddles = 0;
+  o.on_step = [&](double t0, double t1, const State&) {
+    for (double j : jumps) straddles += (t0 < j && j < t1);
+    ends.push_back(t1);
+  };
+  const FlightResult res = simulate_flight(PlantParams{}, ControllerParams{}, r, o);
+  REQUIRE(res.status == IntegrationStatus::kSuccess);
+  CHECK(straddles == 0);
+  for (double j : jumps) {
+    if (j > 0) CHECK(std::find(ends.begin(), ends.end(), j) != ends.end());
+  }
+  CHECK(res.steps == static_cast<long>(ends.size()));
+}
+
+TEST_CASE("flight: a command along x leaves alpha at zero, along y leaves beta at zero",
+          "[dynamics][flight]") {
+  // r_P = r_Q + C Rx(α) Ry(β) (0,0,−L): Rx(α) swings the payload in the body y–z plane,
+  // so y motion excites α and x motion excites β. The plane of the command is invariant
+  // under the mirror symmetry that flips the other angle, so it stays zero up to rounding.
+  const double kZeroSwingDeg = 1e-9;  // rounding only; a real swing is degrees
+  const FlightResult fx =
+      fly(PlantParams{}, Reference::step(Eigen::Vector3d::Zero(), Eigen::Vector3d(2, 0, 10)), 0.0);
+  CHECK(fx.range_alpha_deg <= kZeroSwingDeg);
+  CHECK(fx.range_beta_deg > 1.0);
+  const FlightResult fy =
+      fly(PlantParams{}, Reference::step(Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 4, 10)), 0.0);
+  CHECK(fy.range_beta_deg <= kZeroSwingDeg);
+  CHECK(fy.range_alpha_deg > 1.0);
+}
+
+TEST_CASE("flight: the nominal paper flight and its observables", "[dynamics][flight]") {
+  FlightOptions o;
+  o.trace_interval = 0.5;
+  const FlightResult res =
+      simulate_flight(PlantParams{}, ControllerParams{}, Reference::paper_step(), o);
+  REQUIRE(res.status == IntegrationStatus::kSuccess);
+  CHECK(res.message.empty());
+  CHECK(res.t_reached == 15.0);
+  CHECK(res.range_alpha_deg > 0.0);
+  CHECK_NEAR(res.range_alpha_deg, res.alpha_max_deg - res.alpha_min_deg,
+             1e-12);  // rad→deg rounding
+  // Unshaped: the last impulse is at 0, so the residual range is the whole range.
+  CHECK(res.residual_alpha_deg == res.range_alpha_deg);
+  CHECK(res.residual_beta_deg == res.range_beta_deg);
+  CHECK(res.max_tilt_deg > 0.0);
+  CHECK(res.max_tilt_deg < 90.0);
+  REQUIRE(res.trace.size() == 31);
+  CHECK(res.trace.t.front() == 0.0);
+  CHECK(res.trace.t.back() == 15.0);
+  CHECK(res.trace.x.back() == res.final_position[0]);
+  // Dense samples never exceed the located extremes.
+  for (double a : res.trace.alpha_deg) {
+    CHECK(a <= res.alpha_max_deg);
+    CHECK(a >= res.alpha_min_deg);
+  }
+  const double err =
+      std::hypot(res.final_position[0] - 2, res.final_position[1] - 4, res.final_position[2] - 10);
+  CHECK_NEAR(res.final_position_error, err, 1e-12);
+  // The UAV is heading to the target.
+  CHECK(res.final_position[2] > 5.0);
+}
+
+TEST_CASE("flight: a shaper reduces the residual swing of the nominal flight",
+          "[dynamics][flight]") {
+  const FlightResult plain = fly(PlantParams{}, Reference::paper_step(), 0.0);
+  const FlightResult shaped = fly(PlantParams{}, Reference::paper_step(zv2()), 0.0);
+  CHECK(shaped.residual_alpha_deg < plain.residual_alpha_deg);
+  CHECK(shaped.residual_alpha_deg <= shaped.range_alpha_deg);
+}
+
+TEST_CASE("flight: numerical failure is a status, not an exception", "[dynamics][flight]") {
+  FlightOptions o;
+  o.integrator.max_steps = 20;
+  const FlightResult res =
+      simulate_flight(PlantParams{}, ControllerParams{}, Reference::paper_step(), o);
+  CHECK(res.status == IntegrationStatus::kTooManySteps);
+  CHECK(res.t_reached < 15.0);
+  CHECK_THAT(res.message, Contains("too many steps"));
+}
+
+TEST_CASE("flight: parallel flights sharing parameters agree with serial ones",
+          "[dynamics][flight]") {
+  const PlantParams p;
+  const ControllerParams c;
+  const Reference r = Reference::paper_step(zv2());
+  FlightOptions o;
+  o.duration = 5.0;
+  const FlightResult serial = simulate_flight(p, c, r, o);
+  std::vector<FlightResult> out(3);
+  std::vector<std::thread> threads;
+  for (auto& slot : out) threads.emplace_back([&] { slot = simulate_flight(p, c, r, o); });
+  for (auto& t : threads) t.join();
+  for (const auto& f : out) {
+    CHECK(f.range_alpha_deg == serial.range_alpha_deg);
+    CHECK(f.rhs_evaluations == serial.rhs_evaluations);
+  }
+}
+
+TEST_CASE("flight: bad input throws naming the field", "[dynamics][flight]") {
+  const auto msg = [](PlantParams p, FlightOptions o = {}) {
+    return invalid_argument_message(
+        [&] { simulate_flight(p, ControllerParams{}, Reference::paper_step(), o); });
+  };
+  PlantParams p;
+  p.payload_mass = 0.0;
+  CHECK_THAT(msg(p), Contains("plant.payload_mass = 0"));
+  p = PlantParams{};
+  p.cable_length = -1.0;
+  CHECK_THAT(msg(p), Contains("plant.cable_length = -1"));
+  p = PlantParams{};
+  p.uav_mass = std::nan("");
+  CHECK_THAT(msg(p), Contains("plant.uav_mass = nan"));
+  FlightOptions o;
+  o.duration = -1;
+  CHECK_THAT(msg(PlantParams{}, o), Contains("flight.duration = -1"));
+  o = FlightOptions{};
+  o.integrator.rtol = -1e-9;
+  CHECK_THAT(msg(PlantParams{}, o), Contains("integrator.rtol"));
+  ControllerParams c;
+  c.xy.kp = std::nan("");
+  CHECK_THAT(invalid_argument_message([&] {
+               simulate_flight(PlantParams{}, c, Reference::paper_step(), FlightOptions{});
+             }),
+             Contains("controller.xy.kp = nan"));
+}
