@@ -1,0 +1,166 @@
+#pragma once
+// Statistics of a shaped flight over uncertain inputs, for the GSA shaper
+// optimiser: mean, standard deviation, quantiles, Sobol indices and Shapley
+// effects of every output, from a polynomial chaos surrogate (default) or
+// from plain Monte Carlo pick-freeze (the paper's formulation).
+//
+// The PCE estimator fixes its design points once; each candidate shaper costs
+// one batch of flights at those points and one back-substitution through the
+// factorisation built at construction, shared by every output and every
+// candidate.
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "dynamics/reference.hpp"
+#include "surrogate/fit.hpp"
+#include "uq/batch.hpp"
+#include "uq/distribution.hpp"
+#include "uq/sensitivity.hpp"
+#include "uq/statistics.hpp"
+
+namespace gsashape::shaping {
+
+/// A flight model with the shaper as a parameter: (shaper, uncertain inputs x
+/// in physical units) -> outputs (e.g. R_alpha, R_beta [deg]). Called from
+/// several threads at once; it throws on a failed flight.
+using ShapedModel = std::function<Eigen::VectorXd(const dynamics::ImpulseSequence& shaper,
+                                                  const Eigen::Ref<const Eigen::VectorXd>& x)>;
+
+/// Statistics of one output under the uncertain inputs.
+struct OutputStatistics {
+  double mean = 0.0, std = 0.0;
+  /// MC: confidence intervals. PCE: mean +- and std +- the surrogate's own
+  /// error band (see PceEstimator).
+  uq::Interval mean_ci, std_ci;
+  std::vector<double> sobol_first, sobol_total, shapley;  ///< per input
+  /// MC only (empty for the PCE, whose indices are exact for the surrogate).
+  std::vector<uq::Interval> sobol_first_ci, sobol_total_ci, shapley_ci;
+  /// (p, quantile) for every requested p.
+  std::vector<std::pair<double, double>> quantiles;
+  double loo_error = std::numeric_limits<double>::quiet_NaN();  ///< PCE: relative LOO error
+  unsigned degree = 0;                                          ///< PCE: total degree
+  std::size_t terms = 0;                                        ///< PCE: basis size
+};
+
+/// One estimate for one shaper.
+struct Estimate {
+  std::vector<OutputStatistics> outputs;
+  std::size_t flights = 0;                 ///< flights this estimate ran
+  std::vector<uq::SampleFailure> failures; ///< failed flights (none when ok())
+  std::string message;                     ///< why the estimate is unusable, if it is
+  bool ok() const { return failures.empty() && message.empty() && !outputs.empty(); }
+};
+
+/// Any estimator of Estimate from a shaper. Implementations are immutable and
+/// estimate() may be called concurrently.
+class Estimator {
+ public:
+  virtual ~Estimator() = default;
+  /// "pce" or "mc".
+  virtual std::string name() const = 0;
+  /// Estimates every output's statistics for `shaper`. Failed flights are
+  /// reported in the result, never thrown.
+  virtual Estimate estimate(const dynamics::ImpulseSequence& shaper) const = 0;
+  /// Several shapers in one batch of flights (finite-difference gradients):
+  /// better use of the cores than one call each. Same results as estimate().
+  virtual std::vector<Estimate> estimate_many(
+      const std::vector<dynamics::ImpulseSequence>& shapers) const;
+  /// Flights per estimate.
+  virtual std::size_t flights_per_estimate() const = 0;
+  /// The uncertain inputs.
+  virtual const uq::JointDistribution& inputs() const = 0;
+};
+
+struct PceEstimatorOptions {
+  /// Gauss points per input of the tensor grid the flights run on (projection).
+  /// 0 selects regression on a scrambled Sobol' design of `samples` runs instead.
+  unsigned nodes = 10;
+  /// Total degree of the expansion; 0 = nodes - 1 (projection) or the largest
+  /// degree with at least 2 runs per term (regression).
+  unsigned degree = 0;
+  std::size_t samples = 0;  ///< regression runs (nodes == 0)
+  std::uint64_t seed = 1;   ///< Sobol' scrambling (regression) and quantile sampling
+  std::vector<double> quantiles;        ///< p in (0, 1) to report
+  std::size_t quantile_samples = 20000; ///< surrogate samples per quantile estimate
+  uq::BatchOptions batch;               ///< threads, progress
+  /// @throws std::invalid_argument naming the field.
+  void validate() const;
+};
+
+/// Statistics from a PCE fitted to flights at fixed design points.
+/// Error band: the expansion's relative LOO error e estimates the mean squared
+/// surrogate error as e Var; the mean's band is +- sqrt(e Var) (a bound on the
+/// mean's error, which is an average of the pointwise error), and the std's is
+/// std (1 -+ sqrt(e)).
+class PceEstimator : public Estimator {
+ public:
+  /// @throws std::invalid_argument naming the option at fault.
+  PceEstimator(ShapedModel model, uq::JointDistribution inputs, PceEstimatorOptions options);
+  std::string name() const override { return "pce"; }
+  Estimate estimate(const dynamics::ImpulseSequence& shaper) const override;
+  std::vector<Estimate> estimate_many(
+      const std::vector<dynamics::ImpulseSequence>& shapers) const override;
+  std::size_t flights_per_estimate() const override {
+    return static_cast<std::size_t>(physical_.rows());
+  }
+  const uq::JointDistribution& inputs() const override { return inputs_; }
+  /// The design points in physical units (rows = flights).
+  const Eigen::MatrixXd& design() const { return physical_; }
+  /// Fits the outputs of flights at design() (rows as design()) into statistics.
+  Estimate from_outputs(const Eigen::Ref<const Eigen::MatrixXd>& outputs) const;
+
+ private:
+  ShapedModel model_;
+  uq::JointDistribution inputs_;
+  PceEstimatorOptions options_;
+  Eigen::MatrixXd germ_;      // design in germ coordinates
+  Eigen::MatrixXd physical_;  // the same points in physical units
+  std::shared_ptr<const surrogate::Fitter> fitter_;
+  Eigen::MatrixXd quantile_points_;  // germ samples for quantiles (fixed: smooth objective)
+};
+
+/// Statistics by Monte Carlo pick-freeze (uq::estimate_sensitivity): N 2^d
+/// flights per estimate for Shapley effects (4N for mass and length).
+class McEstimator : public Estimator {
+ public:
+  /// @throws std::invalid_argument as uq::pick_freeze_inputs.
+  McEstimator(ShapedModel model, uq::JointDistribution inputs, uq::SensitivityOptions options,
+              std::vector<double> quantiles = {});
+  std::string name() const override { return "mc"; }
+  Estimate estimate(const dynamics::ImpulseSequence& shaper) const override;
+  std::size_t flights_per_estimate() const override;
+  const uq::JointDistribution& inputs() const override { return inputs_; }
+
+ private:
+  ShapedModel model_;
+  uq::JointDistribution inputs_;
+  uq::SensitivityOptions options_;
+  std::vector<double> quantiles_;
+};
+
+/// What a statistic is: the objective's terms and the constraints refer to
+/// statistics by this.
+struct StatisticRef {
+  enum class Kind { kMean, kStd, kVariance, kQuantile, kSobolFirst, kSobolTotal, kShapley };
+  Kind kind = Kind::kMean;
+  std::size_t output = 0;  ///< index into Estimate::outputs
+  std::size_t input = 0;   ///< for Sobol and Shapley
+  double p = 0.5;          ///< for quantiles (must be among the estimator's quantiles)
+};
+
+/// The value of `ref` in `estimate`.
+/// @throws std::invalid_argument naming "output", "input" or "quantile" when
+/// the estimate has no such entry.
+double statistic_value(const Estimate& estimate, const StatisticRef& ref);
+
+/// "shapley(length, range_alpha_deg)" style label, for reports.
+std::string describe(const StatisticRef& ref, const std::vector<std::string>& input_names,
+                     const std::vector<std::string>& output_names);
+
+}  // namespace gsashape::shaping

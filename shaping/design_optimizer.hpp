@@ -1,0 +1,133 @@
+#pragma once
+// The GSA shaper design problem (spec §6, the paper's eq. 9) in its general
+// form, solved with NLopt: N impulses on the simplex, times from 0 to t_f,
+// a weighted sum of output statistics as the objective, and any number of
+// bounds on statistics, Sobol indices or Shapley effects as constraints.
+//
+// Parameterisation: every unknown lives in [0, 1], and the map to a shaper
+// enforces the simplex and the ordering by construction (stick-breaking):
+//   A_1 = a_1, A_k = a_k prod_{j<k} (1 - a_j), A_N = prod_{j<N} (1 - a_j),
+//   gaps g_1..g_{N-1} of t_f likewise from b_1..b_{N-2}, T_k = g_1 + ... + g_k,
+//   and, when t_f is free, t_f = t_min + c (t_max - t_min).
+// So every point of the box is a valid shaper, and every shaper with
+// non-negative amplitudes and ordered times has a preimage.
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "dynamics/reference.hpp"
+#include "shaping/design_estimator.hpp"
+
+namespace gsashape::shaping {
+
+struct ObjectiveTerm {
+  StatisticRef statistic;
+  double weight = 1.0;
+};
+
+struct DesignConstraint {
+  StatisticRef statistic;
+  bool upper = true;  ///< true: statistic <= limit; false: statistic >= limit
+  double limit = 0.0;
+  std::string name;   ///< for reports, e.g. "shapley(length, range_alpha_deg) <= 0.85"
+};
+
+struct DesignProblem {
+  std::size_t impulses = 9;  ///< N >= 2
+  /// Fixed t_f [s] (> 0) when !free_duration; otherwise t_f in [min_duration, max_duration].
+  double duration = 0.0;
+  bool free_duration = false;
+  double min_duration = 0.0, max_duration = 0.0;  ///< [s]
+  std::vector<ObjectiveTerm> objective;           ///< minimised; non-empty
+  std::vector<DesignConstraint> constraints;
+  /// @throws std::invalid_argument naming the field ("impulses", "duration", ...).
+  void validate() const;
+};
+
+/// The map between the box [0, 1]^n and shapers (see the file comment).
+class ShaperParameterization {
+ public:
+  /// @throws std::invalid_argument as DesignProblem::validate().
+  explicit ShaperParameterization(const DesignProblem& problem);
+  std::size_t size() const;  ///< n = (N - 1) + (N - 2) + (free t_f ? 1 : 0)
+  dynamics::ImpulseSequence to_shaper(const std::vector<double>& x) const;
+  /// The preimage of `shaper`. A shaper with fewer than N impulses is padded
+  /// with zero-amplitude impulses in the middle of its longest gaps; a fixed
+  /// t_f rescales its times to t_f.
+  /// @throws std::invalid_argument naming "start" for more than N impulses,
+  /// negative amplitudes or an empty shaper.
+  std::vector<double> from_shaper(const dynamics::ImpulseSequence& shaper) const;
+
+ private:
+  std::size_t n_;
+  bool free_;
+  double duration_, t_min_, t_max_;
+};
+
+enum class DesignAlgorithm {
+  kCobyla,       ///< derivative-free, native inequality constraints (default)
+  kAuglagBobyqa, ///< augmented Lagrangian around BOBYQA
+  kSlsqp,        ///< gradient-based; forward-difference gradients, one parallel batch each
+};
+/// "cobyla", "auglag-bobyqa", "slsqp". @throws std::invalid_argument naming "algorithm".
+DesignAlgorithm design_algorithm_from_string(const std::string& name);
+std::string to_string(DesignAlgorithm a);
+
+struct OptimizerOptions {
+  DesignAlgorithm algorithm = DesignAlgorithm::kCobyla;
+  int max_evaluations = 300;     ///< estimator calls per start (gradients count their flights)
+  double xtol_rel = 1e-4;        ///< on the [0, 1] parameters
+  double ftol_rel = 1e-6;
+  double max_time_s = 0.0;       ///< 0 = no limit
+  double initial_step = 0.05;    ///< COBYLA/BOBYQA initial trust radius in the box
+  double constraint_tolerance = 1e-6;
+  double fd_step = 1e-4;         ///< SLSQP forward-difference step in the box
+  /// Starting shapers (padded to N impulses). Empty: the centre of the box.
+  std::vector<dynamics::ImpulseSequence> starts;
+  int random_starts = 0;         ///< extra starts drawn uniformly in the box
+  std::uint64_t seed = 1;        ///< for random_starts
+  /// Called after every estimate with (evaluation, objective, max constraint violation).
+  std::function<void(int, double, double)> progress;
+  /// @throws std::invalid_argument naming the field.
+  void validate() const;
+};
+
+/// One start's course.
+struct StartSummary {
+  std::string status;  ///< NLopt's termination in words
+  int evaluations = 0;
+  double objective = 0.0;
+  double max_violation = 0.0;
+};
+
+struct DesignResult {
+  dynamics::ImpulseSequence shaper;  ///< the best shaper found (feasible if any was)
+  Estimate estimate;                 ///< the estimator's statistics at `shaper`
+  double objective = 0.0;
+  std::vector<double> constraint_values;  ///< statistic values, in problem order
+  bool feasible = false;             ///< every constraint within its tolerance
+  /// In words: the termination of the best start ("converged: xtol_rel reached", ...).
+  std::string status;
+  bool converged = false;  ///< false when stopped by max_evaluations, time, or a failure
+  int evaluations = 0;     ///< estimator calls over all starts
+  std::size_t flights = 0; ///< flights over all starts
+  double wall_time_s = 0.0;
+  std::vector<StartSummary> starts;
+};
+
+/// Minimises the problem's objective over shapers.
+/// @throws std::invalid_argument for an invalid problem or options; numerical
+/// trouble (failed flights, an early stop) is reported in the result.
+DesignResult optimize_shaper(const DesignProblem& problem, const Estimator& estimator,
+                             const OptimizerOptions& options);
+
+/// The objective and constraint values of `estimate` for `problem`.
+double objective_value(const DesignProblem& problem, const Estimate& estimate);
+std::vector<double> constraint_values(const DesignProblem& problem, const Estimate& estimate);
+/// max(0, violation) over the constraints (0 when all hold).
+double max_violation(const DesignProblem& problem, const std::vector<double>& values);
+
+}  // namespace gsashape::shaping
