@@ -1,0 +1,204 @@
+// gsashape mc: the paper's Monte Carlo estimator. Mean and standard deviation
+// of the swing ranges with confidence intervals, and the Sobol and Shapley
+// indices of payload mass and cable length, from pick-freeze designs.
+#include <chrono>
+#include <iomanip>
+#include <memory>
+#include <optional>
+#include <ostream>
+#include <stdexcept>
+
+#include "apps/cli.hpp"
+#include "apps/config_uq.hpp"
+#include "apps/flight_cache.hpp"
+#include "apps/flight_setup.hpp"
+#include "apps/progress.hpp"
+#include "apps/stats_json.hpp"
+#include "dynamics/flight.hpp"
+#include "uq/sensitivity.hpp"
+
+namespace gsashape::app {
+namespace {
+
+constexpr std::size_t kShownFailures = 5;
+
+struct Options {
+  std::optional<long long> samples, seed;
+  std::optional<std::string> design;
+  std::string mass, length, cache;
+  unsigned threads = 0;
+  double confidence = 0.95;
+  FlightFlags flight;
+};
+
+/// One flight per sample x = (m, L): (R_alpha, R_beta) in degrees. A
+/// non-success status throws, which the batch records as that sample's failure.
+uq::Model flight_model(const FlightSetup& setup) {
+  auto s = std::make_shared<const FlightSetup>(setup);
+  auto reference = std::make_shared<const dynamics::Reference>(setup.reference());
+  return [s, reference](const Eigen::Ref<const Eigen::VectorXd>& x) -> Eigen::VectorXd {
+    dynamics::PlantParams plant = s->plant;
+    plant.payload_mass = x(0);
+    plant.cable_length = x(1);
+    const auto r = dynamics::simulate_flight(plant, s->controller, *reference, s->options);
+    if (r.status != dynamics::IntegrationStatus::kSuccess) {
+      throw std::runtime_error(r.message.empty() ? dynamics::to_string(r.status) : r.message);
+    }
+    return Eigen::Vector2d(r.range_alpha_deg, r.range_beta_deg);
+  };
+}
+
+Runner setup(CLI::App& sub) {
+  auto opt = std::make_shared<Options>();
+  sub.add_option("--samples", opt->samples,
+                 "Base sample size N (default 10000, as in the paper; [mc] samples). "
+                 "Flights: 4N (the pick-freeze design A, B, A_B^mass, A_B^length)");
+  sub.add_option("--seed", opt->seed, "Seed of the design (default 20251214; [mc] seed)");
+  sub.add_option("--design", opt->design, "Sampling design: mc, lhs or sobol (default mc)");
+  sub.add_option("--mass", opt->mass,
+                 "Payload mass bounds LO:HI [kg], uniform (default [uncertainty] mass, "
+                 "uniform:0.2:1)");
+  sub.add_option("--length", opt->length,
+                 "Cable length bounds LO:HI [m], uniform (default [uncertainty] length, "
+                 "uniform:0.2:1.8)");
+  sub.add_option("--cache", opt->cache,
+                 "Append finished flights to this file and reuse them: a killed run resumes");
+  sub.add_option("--threads", opt->threads, "Worker threads (default 0 = all cores)");
+  sub.add_option("--confidence", opt->confidence,
+                 "Confidence level of every interval (default 0.95)");
+  add_flight_flags(sub, opt->flight);
+
+  return [opt](const Context& ctx) {
+    const auto& mc = ctx.config.get<McConfig>();
+    const long long samples = opt->samples.value_or(mc.samples);
+    if (samples < 2) {
+      throw UsageError("--samples = " + std::to_string(samples) +
+                       ": expected a base sample size of at least 2");
+    }
+    const long long seed = opt->seed.value_or(mc.seed);
+    if (seed < 0) {
+      throw UsageError("--seed = " + std::to_string(seed) + ": expected a non-negative integer");
+    }
+    const std::string design_text = opt->design.value_or(mc.design);
+    uq::DesignKind design;
+    try {
+      design = uq::parse_design_kind(design_text);
+    } catch (const std::invalid_argument&) {
+      throw UsageError("--design = \"" + design_text + "\": expected one of mc, lhs, sobol");
+    }
+    if (!(opt->confidence > 0.0 && opt->confidence < 1.0)) {
+      throw UsageError("--confidence = " + std::to_string(opt->confidence) +
+                       ": expected a number in (0, 1)");
+    }
+    const uq::JointDistribution inputs = uncertain_inputs(ctx, opt->mass, opt->length);
+    const FlightSetup flight = flight_setup(ctx, opt->flight);
+
+    uq::SensitivityOptions so;
+    so.samples = static_cast<std::size_t>(samples);
+    so.seed = static_cast<std::uint64_t>(seed);
+    so.design = design;
+    so.confidence = opt->confidence;
+    so.shapley = true;
+    so.batch.threads = opt->threads;
+    const std::size_t flights = uq::model_runs(so.samples, inputs.dimension(), so.shapley);
+
+    std::unique_ptr<FileBatchCache> cache;
+    if (!opt->cache.empty()) {
+      // The key covers the flight setup, the inputs' laws and the design, so a
+      // cache is never reused for a different study.
+      std::string study = flight_setup_key(flight);
+      for (std::size_t i = 0; i < inputs.dimension(); ++i) {
+        study += inputs.names()[i] + "=" + inputs.marginal(i).describe() + ";";
+      }
+      cache = std::make_unique<FileBatchCache>(opt->cache, fnv1a_hex(study), inputs.dimension(),
+                                               flight_output_names().size());
+      so.batch.cache = cache.get();
+    }
+
+    Progress progress(ctx.err, ctx.progress, "flights", static_cast<long>(flights));
+    so.batch.progress = [&progress](std::size_t done, std::size_t) {
+      progress.update(static_cast<long>(done));
+    };
+    const auto start = std::chrono::steady_clock::now();
+    const uq::SensitivityResult r = uq::estimate_sensitivity(flight_model(flight), inputs, so);
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    progress.finish();
+
+    if (r.outputs.empty()) {
+      std::string first = r.failures.empty() ? "" : ": " + r.failures.front().message;
+      throw ComputationError(std::to_string(r.failures.size()) + " of " + std::to_string(flights) +
+                             " flights failed, too few complete samples for any estimate" + first);
+    }
+    const auto reports = output_reports(r, inputs.names(), flight_output_names());
+
+    if (ctx.json) {
+      nlohmann::json j{{"flights", r.model_runs},
+                       {"estimator", "mc"},
+                       {"seed", seed},
+                       {"design", uq::to_string(design)},
+                       {"base_samples", r.base_samples},
+                       {"samples_used", r.rows_used},
+                       {"confidence", so.confidence},
+                       {"ci_method",
+                        "delta method (normal); mean: Student t; std: "
+                        "distribution-free asymptotic"},
+                       {"evaluated", r.evaluated},
+                       {"cached", r.cached},
+                       {"failed", r.failures.size()},
+                       {"wall_time_s", wall},
+                       {"inputs", nlohmann::json::object()},
+                       {"outputs", outputs_json(reports)}};
+      for (std::size_t i = 0; i < inputs.dimension(); ++i) {
+        j["inputs"][inputs.names()[i]] = inputs.marginal(i).describe();
+      }
+      if (!r.failures.empty()) {
+        j["failures"] = nlohmann::json::array();
+        for (std::size_t i = 0; i < std::min(kShownFailures, r.failures.size()); ++i) {
+          j["failures"].push_back(
+              {{"index", r.failures[i].index}, {"message", r.failures[i].message}});
+        }
+      }
+      ctx.out << j.dump(2) << "\n";
+    } else {
+      auto& o = ctx.out;
+      o << "Monte Carlo: N = " << r.base_samples << " base samples (" << uq::to_string(design)
+        << " design, seed " << seed << "), " << r.model_runs << " flights";
+      if (cache) o << " (" << r.cached << " from the cache)";
+      o << ", " << std::fixed << std::setprecision(1) << wall << " s\n";
+      o << "inputs: ";
+      for (std::size_t i = 0; i < inputs.dimension(); ++i) {
+        o << (i ? ", " : "") << inputs.names()[i] << " ~ " << inputs.marginal(i).describe();
+      }
+      o << "\n"
+        << (flight.shaper.times.empty()
+                ? std::string("unshaped")
+                : std::to_string(flight.shaper.times.size()) + "-impulse shaper")
+        << ", " << std::setprecision(2) << flight.options.duration << " s flights\n\n";
+      print_outputs(o, reports, so.confidence);
+      o << "\nintervals: delta method on the pick-freeze estimators (normal quantile); mean: "
+           "Student t; std: distribution-free asymptotic.\n";
+    }
+    if (!r.failures.empty()) {
+      ctx.err << "gsashape: " << r.failures.size() << " of " << r.model_runs
+              << " flights failed; their design rows (" << (r.base_samples - r.rows_used)
+              << ") were left out of every estimate:\n";
+      for (std::size_t i = 0; i < std::min(kShownFailures, r.failures.size()); ++i) {
+        ctx.err << "  flight " << r.failures[i].index << ": " << r.failures[i].message << "\n";
+      }
+      return kExitComputationFailed;
+    }
+    return kExitSuccess;
+  };
+}
+
+const CommandRegistrar kReg{
+    {"mc", "Monte Carlo statistics and Sobol/Shapley indices of the swing ranges over (m, L)",
+     "Examples:\n"
+     "  gsashape mc --samples 1000 --json\n"
+     "  gsashape mc --shaper-file robust.json --design sobol --samples 4096\n"
+     "  gsashape mc --samples 10000 --cache mc.cache      # rerun the same line to resume\n",
+     40, &setup}};
+
+}  // namespace
+}  // namespace gsashape::app

@@ -1,0 +1,116 @@
+#include "apps/stats_json.hpp"
+
+#include <cmath>
+#include <iomanip>
+#include <ostream>
+#include <sstream>
+#include <stdexcept>
+
+namespace gsashape::app {
+namespace {
+
+Ci ci(const uq::Interval& i) { return {i.lo, i.hi}; }
+
+nlohmann::json per_input(const std::vector<std::string>& names, const std::vector<double>& v) {
+  nlohmann::json j = nlohmann::json::object();
+  for (std::size_t i = 0; i < v.size(); ++i) j[names.at(i)] = v[i];
+  return j;
+}
+
+nlohmann::json per_input(const std::vector<std::string>& names, const std::vector<Ci>& v) {
+  nlohmann::json j = nlohmann::json::object();
+  for (std::size_t i = 0; i < v.size(); ++i) j[names.at(i)] = {v[i][0], v[i][1]};
+  return j;
+}
+
+}  // namespace
+
+std::vector<OutputReport> output_reports(const uq::SensitivityResult& result,
+                                         const std::vector<std::string>& input_names,
+                                         const std::vector<std::string>& output_names) {
+  if (result.outputs.size() != output_names.size()) {
+    throw std::invalid_argument("output_names: expected " + std::to_string(result.outputs.size()) +
+                                " names, got " + std::to_string(output_names.size()));
+  }
+  std::vector<OutputReport> reports;
+  for (std::size_t k = 0; k < result.outputs.size(); ++k) {
+    const auto& o = result.outputs[k];
+    if (o.first.size() != input_names.size()) {
+      throw std::invalid_argument("input_names: expected " + std::to_string(o.first.size()) +
+                                  " names, got " + std::to_string(input_names.size()));
+    }
+    OutputReport r;
+    r.name = output_names[k];
+    r.mean = o.moments.mean;
+    r.std = o.moments.std;
+    r.mean_ci = ci(o.moments.mean_ci);
+    r.std_ci = ci(o.moments.std_ci);
+    r.inputs = input_names;
+    for (const auto& e : o.first) {
+      r.sobol_first.push_back(e.value);
+      r.sobol_first_ci.push_back(ci(e.ci));
+    }
+    for (const auto& e : o.total) {
+      r.sobol_total.push_back(e.value);
+      r.sobol_total_ci.push_back(ci(e.ci));
+    }
+    for (const auto& e : o.shapley) {
+      r.shapley.push_back(e.value);
+      r.shapley_ci.push_back(ci(e.ci));
+    }
+    reports.push_back(std::move(r));
+  }
+  return reports;
+}
+
+nlohmann::json outputs_json(const std::vector<OutputReport>& reports) {
+  nlohmann::json outputs = nlohmann::json::object();
+  for (const auto& r : reports) {
+    nlohmann::json j{{"mean", r.mean}, {"std", r.std}};
+    if (r.mean_ci) j["mean_ci"] = {(*r.mean_ci)[0], (*r.mean_ci)[1]};
+    if (r.std_ci) j["std_ci"] = {(*r.std_ci)[0], (*r.std_ci)[1]};
+    if (!r.sobol_first.empty()) j["sobol_first"] = per_input(r.inputs, r.sobol_first);
+    if (!r.sobol_total.empty()) j["sobol_total"] = per_input(r.inputs, r.sobol_total);
+    if (!r.shapley.empty()) j["shapley"] = per_input(r.inputs, r.shapley);
+    if (!r.sobol_first_ci.empty()) j["sobol_first_ci"] = per_input(r.inputs, r.sobol_first_ci);
+    if (!r.sobol_total_ci.empty()) j["sobol_total_ci"] = per_input(r.inputs, r.sobol_total_ci);
+    if (!r.shapley_ci.empty()) j["shapley_ci"] = per_input(r.inputs, r.shapley_ci);
+    outputs[r.name] = std::move(j);
+  }
+  return outputs;
+}
+
+void print_outputs(std::ostream& out, const std::vector<OutputReport>& reports, double confidence) {
+  std::ostringstream label;
+  label << std::lround(confidence * 100) << "% CI";
+  auto with_ci = [](double v, const std::optional<Ci>& c) {
+    std::ostringstream s;
+    s << std::fixed << std::setprecision(4) << v;
+    if (c) s << " [" << (*c)[0] << ", " << (*c)[1] << "]";
+    return s.str();
+  };
+  out << std::left << std::setw(18) << "output" << std::setw(32) << ("mean [" + label.str() + "]")
+      << "std [" << label.str() << "]\n";
+  for (const auto& r : reports) {
+    out << std::setw(18) << r.name << std::setw(32) << with_ci(r.mean, r.mean_ci)
+        << with_ci(r.std, r.std_ci) << "\n";
+  }
+  out << "\n"
+      << std::setw(18) << "output" << std::setw(8) << "input" << std::setw(28) << "Sobol first"
+      << std::setw(28) << "Sobol total"
+      << "Shapley\n";
+  auto cell = [&](const std::vector<double>& v, const std::vector<Ci>& c, std::size_t i) {
+    if (v.empty()) return std::string("-");
+    return with_ci(v[i], c.empty() ? std::nullopt : std::optional<Ci>(c[i]));
+  };
+  for (const auto& r : reports) {
+    for (std::size_t i = 0; i < r.inputs.size(); ++i) {
+      out << std::setw(18) << (i == 0 ? r.name : "") << std::setw(8) << r.inputs[i] << std::setw(28)
+          << cell(r.sobol_first, r.sobol_first_ci, i) << std::setw(28)
+          << cell(r.sobol_total, r.sobol_total_ci, i) << cell(r.shapley, r.shapley_ci, i) << "\n";
+    }
+  }
+  out << std::right;
+}
+
+}  // namespace gsashape::app

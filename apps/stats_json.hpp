@@ -1,0 +1,53 @@
+#pragma once
+// The shared "outputs" block of every study's --json (mc, pce, design), so
+// their results compare key by key:
+//   "outputs": {"range_alpha_deg": {"mean": .., "std": .., "mean_ci": [lo, hi],
+//                                   "std_ci": [lo, hi],
+//                                   "sobol_first": {"mass": .., "length": ..},
+//                                   "sobol_total": {...}, "shapley": {...},
+//                                   "sobol_first_ci": {"mass": [lo, hi], ...}, ...},
+//               "range_beta_deg": {...}}
+// Absent estimates (no CI from a surrogate, no Shapley) are omitted, never faked.
+#include <array>
+#include <iosfwd>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "uq/sensitivity.hpp"
+
+namespace gsashape::app {
+
+using Ci = std::array<double, 2>;
+
+/// One output's statistics; index vectors are per input (same order as `inputs`).
+struct OutputReport {
+  std::string name;  ///< e.g. "range_alpha_deg"
+  double mean = 0.0, std = 0.0;
+  std::optional<Ci> mean_ci, std_ci;
+  std::vector<std::string> inputs;                             ///< e.g. {"mass", "length"}
+  std::vector<double> sobol_first, sobol_total, shapley;       ///< empty = not estimated
+  std::vector<Ci> sobol_first_ci, sobol_total_ci, shapley_ci;  ///< empty = no intervals
+};
+
+/// The names of the flight outputs, in model order.
+inline const std::vector<std::string>& flight_output_names() {
+  static const std::vector<std::string> kNames{"range_alpha_deg", "range_beta_deg"};
+  return kNames;
+}
+
+/// Reports from a Monte Carlo sensitivity result.
+/// @throws std::invalid_argument if the name counts do not match the result.
+std::vector<OutputReport> output_reports(const uq::SensitivityResult& result,
+                                         const std::vector<std::string>& input_names,
+                                         const std::vector<std::string>& output_names);
+
+/// {"range_alpha_deg": {...}, ...}: the value of the "outputs" key.
+nlohmann::json outputs_json(const std::vector<OutputReport>& reports);
+
+/// An aligned text table of the same content, for the non-JSON mode.
+/// `confidence` labels the intervals (e.g. 0.95 -> "95% CI").
+void print_outputs(std::ostream& out, const std::vector<OutputReport>& reports, double confidence);
+
+}  // namespace gsashape::app
