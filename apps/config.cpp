@@ -122,6 +122,20 @@ void ConfigTable::get(std::string_view key, std::vector<double>& value) const {
   value = std::move(out);
 }
 
+void ConfigTable::get(std::string_view key, std::vector<std::string>& value) const {
+  if (known_) known_->insert(full_key(key));
+  const toml::node* node = lookup(table_, key);
+  if (node == nullptr) return;
+  const auto* array = node->as_array();
+  if (array == nullptr) wrong_type(full_key(key), *node, "an array of strings");
+  std::vector<std::string> out;
+  for (const auto& element : *array) {
+    if (!element.is_string()) wrong_type(full_key(key), *node, "an array of strings");
+    out.push_back(element.as_string()->get());
+  }
+  value = std::move(out);
+}
+
 ConfigTable ConfigTable::table(std::string_view key) const {
   const toml::node* node = lookup(table_, key);
   if (node != nullptr && !node->is_table()) {

@@ -36,6 +36,7 @@ class ConfigTable {
   void get(std::string_view key, bool& value) const;
   void get(std::string_view key, std::string& value) const;
   void get(std::string_view key, std::vector<double>& value) const;
+  void get(std::string_view key, std::vector<std::string>& value) const;
   /// The nested table `key` (possibly absent: then every get() is a no-op).
   ConfigTable table(std::string_view key) const;
   /// "plant.mass" for key "mass" of table "plant": for error messages.

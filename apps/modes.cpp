@@ -1,0 +1,52 @@
+#include "apps/modes.hpp"
+
+#include "shaping/identify.hpp"
+
+namespace gsashape::app {
+
+std::vector<shaping::Mode> parse_mode_list(const std::string& flag, const std::string& text) {
+  std::vector<shaping::Mode> modes;
+  std::size_t begin = 0;
+  while (true) {
+    const std::size_t comma = text.find(',', begin);
+    const std::string item = text.substr(begin, comma == std::string::npos ? comma : comma - begin);
+    const std::string field = flag + "[" + std::to_string(modes.size()) + "]";
+    const auto colon = item.find(':');
+    if (colon == std::string::npos || item.find(':', colon + 1) != std::string::npos) {
+      throw UsageError(field + " = \"" + item + "\": expected FREQUENCY_HZ:DAMPING_RATIO");
+    }
+    shaping::Mode m{parse_double(field + " frequency_hz", item.substr(0, colon)),
+                    parse_double(field + " damping_ratio", item.substr(colon + 1))};
+    if (!(m.frequency_hz > 0.0)) {
+      throw UsageError(field + " frequency_hz = " + item.substr(0, colon) +
+                       ": expected a frequency > 0 Hz");
+    }
+    if (!(m.damping_ratio >= 0.0 && m.damping_ratio < 1.0)) {
+      throw UsageError(field + " damping_ratio = " + item.substr(colon + 1) +
+                       ": expected a damping ratio in [0, 1)");
+    }
+    modes.push_back(m);
+    if (comma == std::string::npos) break;
+    begin = comma + 1;
+  }
+  return modes;
+}
+
+IdentifiedModes identify_nominal_modes(const Context&, FlightSetup setup) {
+  setup.shaper = {};
+  setup.options.trace_interval = 0.01;
+  const auto id =
+      shaping::identify_flight(setup.plant, setup.controller, setup.reference(), setup.options);
+  if (id.flight.status != dynamics::IntegrationStatus::kSuccess) {
+    throw ComputationError("identification flight: " + id.flight.message);
+  }
+  IdentifiedModes out;
+  for (const auto* e : {&id.modes.alpha, &id.modes.beta}) {
+    if (!e->ok) throw ComputationError("identification failed: " + e->message);
+    out.modes.push_back(e->mode);
+  }
+  out.source = "identified from the unshaped flight (alpha, beta)";
+  return out;
+}
+
+}  // namespace gsashape::app
