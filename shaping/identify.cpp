@@ -298,8 +298,7 @@ ModeEstimate identify_mode(std::span<const double> signal, double dt,
   return m;
 }
 
-SwingModes identify_swing_modes(const dynamics::Trace& trace, const FlightWindow& window,
-                                const IdentifyOptions& options) {
+TraceSegment trace_segment(const dynamics::Trace& trace, const FlightWindow& window) {
   if (trace.size() < 8) {
     throw std::invalid_argument("trace length = " + std::to_string(trace.size()) +
                                 ": expected a uniformly sampled trace of at least 8 samples");
@@ -311,7 +310,7 @@ SwingModes identify_swing_modes(const dynamics::Trace& trace, const FlightWindow
                                   ": expected uniform sampling with dt = " + num(dt));
     }
   }
-  if (!(window.t_end > window.t_start)) {
+  if (!(window.t_end > window.t_start) || !std::isfinite(window.t_start)) {
     throw std::invalid_argument("window t_end = " + num(window.t_end) +
                                 ": expected > t_start = " + num(window.t_start));
   }
@@ -323,9 +322,35 @@ SwingModes identify_swing_modes(const dynamics::Trace& trace, const FlightWindow
     throw std::invalid_argument("window [" + num(window.t_start) + ", " + num(window.t_end) +
                                 "] s: expected at least 8 trace samples inside");
   }
-  const std::span<const double> a(trace.alpha_deg.data() + i0, i1 - i0);
-  const std::span<const double> b(trace.beta_deg.data() + i0, i1 - i0);
-  return {identify_mode(a, dt, options), identify_mode(b, dt, options)};
+  return {dt, trace.t[i0], trace.t[i1 - 1],
+          std::span<const double>(trace.alpha_deg.data() + i0, i1 - i0),
+          std::span<const double>(trace.beta_deg.data() + i0, i1 - i0)};
+}
+
+SwingModes identify_swing_modes(const dynamics::Trace& trace, const FlightWindow& window,
+                                const IdentifyOptions& options) {
+  const TraceSegment seg = trace_segment(trace, window);
+  return {identify_mode(seg.alpha_deg, seg.dt, options),
+          identify_mode(seg.beta_deg, seg.dt, options)};
+}
+
+FlightIdentification identify_flight(const dynamics::PlantParams& plant,
+                                     const dynamics::ControllerParams& controller,
+                                     const dynamics::Reference& reference,
+                                     dynamics::FlightOptions options, const FlightWindow& window,
+                                     const IdentifyOptions& identify) {
+  if (options.trace_interval == 0.0) options.trace_interval = 0.01;
+  FlightIdentification out;
+  out.flight = dynamics::simulate_flight(plant, controller, reference, options);
+  if (out.flight.status != dynamics::IntegrationStatus::kSuccess) {
+    out.modes.alpha.message = out.modes.beta.message = "flight failed: " + out.flight.message;
+    return out;
+  }
+  const TraceSegment seg = trace_segment(out.flight.trace, window);
+  out.used = {seg.t_start, seg.t_end};
+  out.modes = {identify_mode(seg.alpha_deg, seg.dt, identify),
+               identify_mode(seg.beta_deg, seg.dt, identify)};
+  return out;
 }
 
 }  // namespace gsashape::shaping

@@ -119,10 +119,42 @@ struct SwingModes {
   ModeEstimate alpha, beta;
 };
 
+/// The samples of a uniformly sampled trace inside a window (views into it).
+struct TraceSegment {
+  double dt = 0.0;       ///< [s]
+  double t_start = 0.0;  ///< time of the first sample used [s]
+  double t_end = 0.0;    ///< time of the last sample used [s]
+  std::span<const double> alpha_deg, beta_deg;
+};
+
+/// @throws std::invalid_argument if the trace is not uniform or the window
+///         holds fewer than 8 samples.
+TraceSegment trace_segment(const dynamics::Trace& trace, const FlightWindow& window);
+
 /// α and β modes of a flight's uniformly sampled trace over `window`.
 /// @throws std::invalid_argument if the trace is not uniform or the window
 ///         holds fewer than 8 samples.
 SwingModes identify_swing_modes(const dynamics::Trace& trace, const FlightWindow& window = {},
                                 const IdentifyOptions& options = {});
+
+/// A flight flown for identification and the modes found in it.
+struct FlightIdentification {
+  dynamics::FlightResult flight;  ///< check flight.status before using `modes`
+  SwingModes modes;               ///< empty estimates (ok = false) if the flight failed
+  /// The times of the first and last samples used [s] (trace_segment() of
+  /// flight.trace with this window gives the samples again).
+  FlightWindow used;
+};
+
+/// Flies `reference` and identifies α and β over `window`. The trace is
+/// sampled every options.trace_interval seconds, 0.01 s (≈180 samples per
+/// swing period) if that is 0.
+/// @throws std::invalid_argument as simulate_flight and identify_swing_modes.
+FlightIdentification identify_flight(const dynamics::PlantParams& plant,
+                                     const dynamics::ControllerParams& controller,
+                                     const dynamics::Reference& reference,
+                                     dynamics::FlightOptions options,
+                                     const FlightWindow& window = {},
+                                     const IdentifyOptions& identify = {});
 
 }  // namespace gsashape::shaping
