@@ -112,6 +112,11 @@ PeerResult run_dopri5(const gsa::ClosedLoop& cl, double tol) {
   return r;
 }
 
+// GCC 12 flags odeint's own copy of a default-constructed rkf78 stepper inside
+// make_controlled as "used uninitialized" (a false positive in Boost's headers).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 // Extremes from a controlled rkf78 without dense output: cubic Hermite root of α̇, then
 // α from the quintic Hermite interpolant (α, α̇, α̈ at both ends; O(h^6)).
 PeerResult run_rkf78(const gsa::ClosedLoop& cl, double tol) {
@@ -159,6 +164,7 @@ PeerResult run_rkf78(const gsa::ClosedLoop& cl, double tol) {
   r.range_beta_deg = (rb.hi - rb.lo) * kRadToDeg;
   return r;
 }
+#pragma GCC diagnostic pop
 
 }  // namespace
 

@@ -141,15 +141,19 @@ void record(Trace& tr, double t, const State& x) {
 
 ControlOutput controller_output(const PlantParams& plant, const ControllerParams& c,
                                 const Reference::Command& command, const State& x, State& dxdt) {
+  return controller_output(plant, c, command, x, AngleTrig(x.head<8>()), dxdt);
+}
+
+ControlOutput controller_output(const PlantParams& plant, const ControllerParams& c,
+                                const Reference::Command& command, const State& x,
+                                const AngleTrig& trig, State& dxdt) {
   if (!c.enabled) {
     dxdt.segment<12>(kStateVelocityIntegral).setZero();
     return ControlOutput{0.0, Eigen::Vector3d::Zero()};
   }
   const double n = c.derivative_filter;
-  const double phi = x[kPhi], theta = x[kTheta], psi = x[kPsi];
-  const double sphi = std::sin(phi), cphi = std::cos(phi);
-  const double sth = std::sin(theta), cth = std::cos(theta);
-  const double spsi = std::sin(psi), cpsi = std::cos(psi);
+  const double sphi = trig.sphi, cphi = trig.cphi, sth = trig.sth, cth = trig.cth;
+  const double spsi = trig.spsi, cpsi = trig.cpsi;
 
   // 1–2. Position P and velocity PID, derivative on the filtered measurement.
   const Eigen::Vector3d kp(c.xy.kp, c.xy.kp, c.z.kp), kpv(c.xy.kpv, c.xy.kpv, c.z.kpv),
@@ -194,10 +198,11 @@ ControlOutput controller_output(const PlantParams& plant, const ControllerParams
 
 void closed_loop_rhs(const PlantParams& plant, const ControllerParams& ctrl,
                      const Reference::Command& command, const State& x, State& dxdt) {
-  const ControlOutput u = controller_output(plant, ctrl, command, x, dxdt);
   const Coordinates q = x.segment<8>(kStateQ), qd = x.segment<8>(kStateQd);
+  const AngleTrig trig(q);
+  const ControlOutput u = controller_output(plant, ctrl, command, x, trig, dxdt);
   dxdt.segment<8>(kStateQ) = qd;
-  dxdt.segment<8>(kStateQd) = accelerations(plant, q, qd, u.thrust, u.torque);
+  dxdt.segment<8>(kStateQd) = accelerations(plant, trig, q, qd, u.thrust, u.torque);
 }
 
 void FlightOptions::validate() const {

@@ -30,6 +30,10 @@ struct ControlOutput {
 };
 ControlOutput controller_output(const PlantParams& plant, const ControllerParams& ctrl,
                                 const Reference::Command& command, const State& x, State& dxdt);
+/// Same, with the angles' trigonometry precomputed (the hot path).
+ControlOutput controller_output(const PlantParams& plant, const ControllerParams& ctrl,
+                                const Reference::Command& command, const State& x,
+                                const AngleTrig& trig, State& dxdt);
 
 /// dx/dt of the closed loop for the command value at this time. A const function of
 /// its arguments: parallel flights may share the parameters.

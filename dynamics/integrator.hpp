@@ -14,10 +14,12 @@ namespace gsashape::dynamics {
 /// Step control options. Error per step, per component i:
 /// |err_i| <= atol + rtol * max(|y_i(t)|, |y_i(t+h)|), combined in the RMS norm.
 struct IntegratorOptions {
-  /// Defaults chosen so that the swing ranges R_α, R_β of 15-s flights are within
-  /// 1e-6 deg of their converged value (verified by flight_test.cpp and the benchmark).
-  double rtol = 1e-10;
-  double atol = 1e-10;
+  /// Defaults: the swing ranges R_α, R_β of 15-s flights come out within 1e-6 deg of
+  /// their converged value with a 20x margin (worst 4.8e-8 deg over a 5 x 17 grid of
+  /// (m, L) in the paper's box, shaped and unshaped; 1e-8 leaves only 5x). Verified by
+  /// flight_test.cpp. Loosening trades accuracy for ~25% fewer steps per decade.
+  double rtol = 1e-9;
+  double atol = 1e-9;
   double initial_step = 0.0;  ///< [s]; 0 = Hairer's automatic estimate at every restart
   double max_step = 0.0;      ///< [s]; 0 = unlimited (bounded by the piece length)
   double min_step = 1e-12;    ///< [s]; a step below this ends with kStepSizeUnderflow

@@ -56,6 +56,17 @@ Coordinates accelerations(const PlantParams& p, const Coordinates& q, const Coor
                           double thrust, const Eigen::Vector3d& torque,
                           PlantConstraint constraint = PlantConstraint::kNone);
 
+/// Sines and cosines of φ, θ, ψ, α, β, computed once per right-hand-side evaluation
+/// and shared by the controller and the plant (trigonometry is a third of its cost).
+struct AngleTrig {
+  double sphi, cphi, sth, cth, spsi, cpsi, sa, ca, sb, cb;
+  explicit AngleTrig(const Coordinates& q);
+};
+
+/// The unconstrained accelerations with precomputed trigonometry (the hot path).
+Coordinates accelerations(const PlantParams& p, const AngleTrig& trig, const Coordinates& q,
+                          const Coordinates& qd, double thrust, const Eigen::Vector3d& torque);
+
 /// Body-to-inertial rotation C = Rz(ψ) Ry(θ) Rx(φ).
 Eigen::Matrix3d body_to_inertial(double phi, double theta, double psi);
 
