@@ -1,0 +1,168 @@
+// gsashape mc: JSON shape, thread-count independence, cache resume, bad input.
+// Tiny studies (N = 8 base samples, 2-s flights) keep this fast.
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli_support.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using Catch::Matchers::Contains;
+using gsashape::test::run_cli;
+using gsashape::test::temp_dir;
+using gsashape::test::write_text;
+
+const std::string kTiny = "mc --samples 8 --duration 2 --json";
+
+std::vector<std::string> read_lines(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  return lines;
+}
+
+TEST_CASE("mc --json has the shared outputs shape", "[mc]") {
+  const auto r = run_cli(kTiny);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto j = r.json();
+  CHECK(j.at("flights") == 32);  // N (d + 2) = 8 * 4 pick-freeze flights
+  CHECK(j.at("estimator") == "mc");
+  CHECK(j.at("seed") == 20251214);
+  CHECK(j.at("failed") == 0);
+  for (const char* out : {"range_alpha_deg", "range_beta_deg"}) {
+    INFO(out);
+    const auto& o = j.at("outputs").at(out);
+    CHECK(o.at("mean").is_number());
+    CHECK(o.at("std").get<double>() > 0.0);
+    CHECK(o.at("mean_ci").size() == 2);
+    CHECK(o.at("mean_ci")[0].get<double>() <= o.at("mean").get<double>());
+    CHECK(o.at("std_ci").size() == 2);
+    for (const char* key : {"sobol_first", "sobol_total", "shapley"}) {
+      CHECK(o.at(key).at("mass").is_number());
+      CHECK(o.at(key).at("length").is_number());
+    }
+    // Efficiency of the Shapley effects, exact by construction up to rounding.
+    CHECK_NEAR(
+        o.at("shapley").at("mass").get<double>() + o.at("shapley").at("length").get<double>(), 1.0,
+        1e-12);
+  }
+}
+
+TEST_CASE("mc results are identical with 1 and 2 threads", "[mc]") {
+  const auto one = run_cli(kTiny + " --threads 1");
+  const auto two = run_cli(kTiny + " --threads 2 --design lhs");
+  const auto two_same = run_cli(kTiny + " --threads 2");
+  REQUIRE(one.exit_code == 0);
+  REQUIRE(two_same.exit_code == 0);
+  REQUIRE(two.exit_code == 0);
+  CHECK(one.json().at("outputs") == two_same.json().at("outputs"));  // bit-identical numbers
+  CHECK(one.json().at("outputs") != two.json().at("outputs"));       // the design matters
+}
+
+TEST_CASE("mc --cache resumes a run killed halfway, with identical results", "[mc]") {
+  const std::string dir = temp_dir("mc-cache");
+  const std::string cache = dir + "/flights.cache";
+  const auto full = run_cli(kTiny + " --cache " + cache);
+  REQUIRE(full.exit_code == 0);
+  const auto lines = read_lines(cache);
+  REQUIRE(lines.size() == 33);  // header + 32 flights
+
+  // What a kill halfway leaves: the header, 10 finished lines and a torn one.
+  {
+    std::ofstream out(cache, std::ios::trunc);
+    for (int i = 0; i < 11; ++i) out << lines[i] << "\n";
+    out << lines[11].substr(0, lines[11].size() / 2);
+  }
+  const auto resumed = run_cli(kTiny + " --cache " + cache);
+  INFO(resumed.err);
+  REQUIRE(resumed.exit_code == 0);
+  CHECK(resumed.json().at("cached") == 10);
+  CHECK(resumed.json().at("evaluated") == 22);
+  CHECK(resumed.json().at("outputs") == full.json().at("outputs"));
+  CHECK(read_lines(cache).size() == 33);  // the torn line was cut, not kept
+
+  const auto again = run_cli(kTiny + " --cache " + cache);
+  REQUIRE(again.exit_code == 0);
+  CHECK(again.json().at("cached") == 32);
+  CHECK(again.json().at("outputs") == full.json().at("outputs"));
+
+  SECTION("a corrupt line before the last is an error, not silently skipped") {
+    auto l = read_lines(cache);
+    l[5][3] = l[5][3] == '1' ? '2' : '1';
+    std::ofstream out(cache, std::ios::trunc);
+    for (const auto& s : l) out << s << "\n";
+    out.close();
+    const auto bad = run_cli(kTiny + " --cache " + cache);
+    CHECK(bad.exit_code == 2);
+    CHECK_THAT(bad.err, Contains("--cache") && Contains("line 6"));
+  }
+  SECTION("a cache of another flight setup is refused") {
+    const auto other = run_cli("mc --samples 8 --duration 3 --json --cache " + cache);
+    CHECK(other.exit_code == 2);
+    CHECK_THAT(other.err, Contains("different study"));
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("mc bad input exits 2 and names the field", "[mc]") {
+  struct Case {
+    std::string args, field;
+  };
+  const std::vector<Case> cases{
+      {"--mass 1:0.2", "--mass"},          // reversed
+      {"--mass 0.5:0.5", "--mass"},        // empty
+      {"--length 1.8:0.2", "--length"},    // reversed
+      {"--length 0:1", "--length"},        // not positive
+      {"--samples 0", "--samples"},        // zero sample count
+      {"--design halton", "--design"},     // unknown design
+      {"--confidence 1", "--confidence"},  // not in (0, 1)
+  };
+  for (const auto& c : cases) {
+    INFO(c.args);
+    const auto r = run_cli("mc --duration 2 " + c.args);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.err, Contains(c.field));
+  }
+}
+
+TEST_CASE("mc config sections are validated and name the key", "[mc]") {
+  const std::string dir = temp_dir("mc-config");
+  struct Case {
+    std::string toml, field;
+  };
+  const std::vector<Case> cases{
+      {"[uncertainty]\nmass = \"normal:0.6:0\"\n", "sigma"},       // non-positive std
+      {"[uncertainty]\nmass = \"normal:0.6:-0.1\"\n", "sigma"},    // negative std
+      {"[uncertainty]\nmass = \"normal:0.6:0.1\"\n", "positive"},  // allows m <= 0
+      {"[uncertainty]\nlength = \"uniform:1.8:0.2\"\n", "uncertainty.length"},
+      {"[uncertainty]\nlength = \"weibull:1:2\"\n", "uncertainty.length"},
+      {"[mc]\nsamples = 0\n", "mc.samples"},
+      {"[mc]\ndesign = \"grid\"\n", "mc.design"},
+  };
+  for (const auto& c : cases) {
+    INFO(c.toml);
+    const std::string path = dir + "/bad.toml";
+    write_text(path, c.toml);
+    const auto r = run_cli("mc --duration 2 --samples 8 --config " + path);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.err, Contains(c.field));
+  }
+  // A valid config drives the study: a truncated normal mass and a Sobol' design.
+  write_text(dir + "/ok.toml",
+             "[uncertainty]\nmass = \"truncnormal:0.6:0.2:0.2:1\"\n[mc]\nsamples = 8\n"
+             "design = \"sobol\"\nseed = 7\n");
+  const auto ok = run_cli("mc --duration 2 --json --config " + dir + "/ok.toml");
+  INFO(ok.err);
+  REQUIRE(ok.exit_code == 0);
+  CHECK(ok.json().at("seed") == 7);
+  CHECK(ok.json().at("design") == "sobol");
+  CHECK(ok.json().at("inputs").at("mass") == "truncnormal:0.6:0.2:0.2:1");
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
