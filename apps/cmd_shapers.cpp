@@ -7,9 +7,9 @@
 #include "apps/cli.hpp"
 #include "apps/flight_setup.hpp"
 #include "apps/io.hpp"
+#include "apps/modes.hpp"
 #include "shaping/analysis.hpp"
 #include "shaping/classic.hpp"
-#include "shaping/identify.hpp"
 
 namespace gsashape::app {
 namespace {
@@ -24,35 +24,6 @@ struct Options {
   std::string out_dir;
   std::string analyze;
 };
-
-// "0.56294:0.033,0.49667:0.0711" → modes; every error names the entry and field.
-std::vector<shaping::Mode> parse_modes(const std::string& text) {
-  std::vector<shaping::Mode> modes;
-  std::size_t begin = 0;
-  while (true) {
-    const std::size_t comma = text.find(',', begin);
-    const std::string item = text.substr(begin, comma == std::string::npos ? comma : comma - begin);
-    const std::string field = "--modes[" + std::to_string(modes.size()) + "]";
-    const auto colon = item.find(':');
-    if (colon == std::string::npos || item.find(':', colon + 1) != std::string::npos) {
-      throw UsageError(field + " = \"" + item + "\": expected FREQUENCY_HZ:DAMPING_RATIO");
-    }
-    shaping::Mode m{parse_double(field + " frequency_hz", item.substr(0, colon)),
-                    parse_double(field + " damping_ratio", item.substr(colon + 1))};
-    if (!(m.frequency_hz > 0.0)) {
-      throw UsageError(field + " frequency_hz = " + item.substr(0, colon) +
-                       ": expected a frequency > 0 Hz");
-    }
-    if (!(m.damping_ratio >= 0.0 && m.damping_ratio < 1.0)) {
-      throw UsageError(field + " damping_ratio = " + item.substr(colon + 1) +
-                       ": expected a damping ratio in [0, 1)");
-    }
-    modes.push_back(m);
-    if (comma == std::string::npos) break;
-    begin = comma + 1;
-  }
-  return modes;
-}
 
 nlohmann::json entry_json(const shaping::Shaper& s, const std::vector<shaping::Mode>& modes,
                           double tolerance) {
@@ -117,23 +88,15 @@ Runner setup(CLI::App& sub) {
     std::vector<shaping::Mode> modes;
     std::string source = "--modes";
     if (!opt->modes.empty()) {
-      modes = parse_modes(opt->modes);
+      modes = parse_mode_list("--modes", opt->modes);
     } else {
       FlightSetup s = flight_setup(ctx, opt->flight);
       if (opt->mass) s.plant.payload_mass = *opt->mass;
       if (opt->length) s.plant.cable_length = *opt->length;
       s.plant.validate();
-      s.options.trace_interval = 0.01;
-      const auto id = shaping::identify_flight(s.plant, s.controller, s.reference(), s.options);
-      if (id.flight.status != dynamics::IntegrationStatus::kSuccess) {
-        ctx.err << "gsashape: integration failed: " << id.flight.message << "\n";
-        return kExitComputationFailed;
-      }
-      for (const auto* e : {&id.modes.alpha, &id.modes.beta}) {
-        if (!e->ok) throw ComputationError("identification failed: " + e->message);
-        modes.push_back(e->mode);
-      }
-      source = "identified from the flight (alpha, beta)";
+      IdentifiedModes id = identify_nominal_modes(ctx, s);
+      modes = std::move(id.modes);
+      source = id.source;
     }
 
     const double vtol = opt->ei_vtol / 100.0;
@@ -193,7 +156,7 @@ Runner setup(CLI::App& sub) {
       for (const auto& pm : e["modes"]) {
         o << "  at " << std::setprecision(5) << pm["frequency_hz"].get<double>()
           << " Hz: V = " << std::setprecision(3) << pm["residual_vibration_percent"].get<double>()
-          << " %, insensitivity at " << opt->tolerance
+          << " %, insensitivity at " << std::defaultfloat << opt->tolerance << std::fixed
           << " % = " << pm["insensitivity"]["width"].get<double>() << "\n";
       }
     };
