@@ -334,6 +334,9 @@ Runner setup(CLI::App& sub) {
     oo.seed = static_cast<std::uint64_t>(c.seed);
 
     FlightSetup flight = flight_setup(ctx);
+    // Modes come from the configured nominal flight, whatever --horizon the
+    // design flights use: identification needs the full swing record.
+    const FlightSetup nominal = flight;
     if (opt->horizon) flight.options.duration = *opt->horizon;
     if (opt->rtol) flight.options.integrator.rtol = *opt->rtol;
     if (opt->atol) flight.options.integrator.atol = *opt->atol;
@@ -343,7 +346,7 @@ Runner setup(CLI::App& sub) {
     const uq::JointDistribution inputs = uncertain_inputs(ctx, opt->mass, opt->length);
 
     // Modes -> classic shapers -> t_f and the start.
-    const IdentifiedModes modes = c.modes.empty() ? identify_nominal_modes(ctx, flight)
+    const IdentifiedModes modes = c.modes.empty() ? identify_nominal_modes(ctx, nominal)
                                                   : IdentifiedModes{parse_mode_list("--modes", c.modes), "--modes"};
     const std::vector<std::pair<std::string, shaping::Shaper>> classic = {
         {"nonrobust", shaping::cascade_modes(modes.modes, shaping::zv)},

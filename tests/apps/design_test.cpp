@@ -1,0 +1,74 @@
+// gsashape design: the result's shape, and bad input.
+#include <catch2/catch.hpp>
+
+#include "cli_support.hpp"
+
+using gsashape::test::run_cli;
+
+namespace {
+// A design small enough for a test: 3x3 grid, 3 evaluations, 16 check
+// flights, 4-s flights. It exercises every stage, not the optimum.
+const std::string kTiny =
+    "design --nodes 3 --max-evaluations 3 --check-flights 16 --horizon 4 "
+    "--modes 0.5615:0.0318,0.5619:0.0278 ";
+}  // namespace
+
+TEST_CASE("design prints the result with every required key", "[apps][design]") {
+  const std::string dir = gsashape::test::temp_dir("design");
+  const auto r = run_cli(kTiny + "--shapley-limit L:alpha:0.99 --json --out " + dir + "/r.json");
+  INFO(r.err);
+  // 3 evaluations cannot converge: the status says so and the code is 1
+  // unless the best point is feasible.
+  REQUIRE((r.exit_code == 0 || r.exit_code == 1));
+  const auto j = r.json();
+  for (const char* key : {"shaper", "status", "iterations", "flights", "wall_time_s", "surrogate",
+                          "check", "constraints", "comparison", "converged", "feasible"}) {
+    INFO(key);
+    CHECK(j.contains(key));
+  }
+  CHECK(j["shaper"]["times"].size() == 9);
+  CHECK(j["shaper"]["amplitudes"].size() == 9);
+  CHECK(j["status"].get<std::string>().find("max_evaluations") != std::string::npos);
+  CHECK(j["iterations"].get<int>() == 3);
+  for (const char* shaper : {"none", "nonrobust", "robust", "minimax"}) {
+    INFO(shaper);
+    CHECK(j["comparison"][shaper]["range_alpha_deg"].contains("mean"));
+    CHECK(j["comparison"][shaper]["range_beta_deg"]["shapley"].contains("length"));
+  }
+  const auto& c = j["constraints"].at(0);
+  for (const char* key : {"name", "limit", "surrogate", "check", "satisfied"}) {
+    INFO(key);
+    CHECK(c.contains(key));
+  }
+  CHECK(j["surrogate"]["outputs"]["range_alpha_deg"].contains("loo_error"));
+  CHECK(j["check"]["flights"].get<int>() == 16);
+  // The written file holds the same result and feeds simulate directly.
+  const auto s = run_cli("simulate --duration 4 --json --shaper-file " + dir + "/r.json");
+  CHECK(s.exit_code == 0);
+}
+
+TEST_CASE("design rejects bad input with exit 2 naming the field", "[apps][design]") {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"--impulses 1", "--impulses"},
+      {"--duration -2", "--duration"},
+      {"--duration soon", "--duration"},
+      {"--mass 1:0.2", "--mass"},
+      {"--length 0.2", "--length"},
+      {"--estimator fmincon", "--estimator"},
+      {"--algorithm simplex", "algorithm"},
+      {"--shapley-limit X:alpha:0.8", "input"},
+      {"--shapley-limit L:gamma:0.8", "output"},
+      {"--shapley-limit L:alpha", "--shapley-limit"},
+      {"--constraint 'std:alpha<1'", "--constraint"},
+      {"--objective 'median:alpha'", "--objective"},
+      {"--nodes 1", "--nodes"},
+      {"--start missing.json", "missing.json"},
+  };
+  for (const auto& [args, field] : cases) {
+    INFO(args);
+    const auto r = run_cli("design " + args);
+    CHECK(r.exit_code == 2);
+    CHECK(r.err.find(field) != std::string::npos);
+    CHECK(r.err.find('\n') == r.err.size() - 1);  // one line
+  }
+}
