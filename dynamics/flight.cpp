@@ -232,7 +232,15 @@ FlightResult simulate_flight(const PlantParams& plant, const ControllerParams& c
   breaks.push_back(0.0);
   breaks.push_back(T);
   std::sort(breaks.begin(), breaks.end());
-  breaks.erase(std::unique(breaks.begin(), breaks.end()), breaks.end());
+  // Jumps closer than kMergeGap are one jump: impulse times from convolved shapers can
+  // differ by an ulp, and a piece that short could only end in a step-size underflow.
+  constexpr double kMergeGap = 1e-12;  // [s]
+  std::vector<double> merged{breaks.front()};
+  for (double b : breaks) {
+    if (b > merged.back() + kMergeGap) merged.push_back(b);
+  }
+  merged.back() = T;
+  breaks.swap(merged);
   const double t_residual = std::min(std::max(reference.last_discontinuity(), 0.0), T);
 
   FlightResult res;

@@ -84,6 +84,19 @@ TEST_CASE("flight: no step straddles a command discontinuity", "[dynamics][fligh
   CHECK(res.steps == static_cast<long>(ends.size()));
 }
 
+TEST_CASE("flight: impulse times an ulp apart do not end in a step-size underflow",
+          "[dynamics][flight]") {
+  // Regression guard: convolved shapers produce sums like 0.8882 + 1.0067 next to 1.8949.
+  const double t2 = 0.8882 + 1.0067;
+  const ImpulseSequence s{{0.0, t2, std::nextafter(t2, 10.0)}, {0.5, 0.25, 0.25}};
+  FlightOptions o;
+  o.duration = 3.0;
+  const FlightResult res =
+      simulate_flight(PlantParams{}, ControllerParams{}, Reference::paper_step(s), o);
+  CHECK(res.status == IntegrationStatus::kSuccess);
+  CHECK(res.t_reached == 3.0);
+}
+
 TEST_CASE("flight: a command along x leaves alpha at zero, along y leaves beta at zero",
           "[dynamics][flight]") {
   // r_P = r_Q + C Rx(α) Ry(β) (0,0,−L): Rx(α) swings the payload in the body y–z plane,

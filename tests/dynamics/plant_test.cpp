@@ -161,10 +161,10 @@ TEST_CASE("plant: passive flight conserves energy with the payload swinging and 
     scale = std::max(scale, std::abs(t) + std::abs(u));
   });
   REQUIRE(status == IntegrationStatus::kSuccess);
-  // The UAV falls freely, so T and U each grow to ~4e4 J while T + U stays constant;
-  // the error is measured relative to that energy scale, as the issue asks (1e-9).
+  // The UAV falls freely, so T and U each grow to ~4e4 J while T + U stays at E0 ≈ 7.5 J.
+  // The issue's 1e-9 is applied to E0 itself, the strictest reading (measured: ~1e-11).
   INFO("max |E - E0| = " << max_dev << " J, energy scale " << scale << " J, E0 = " << e0);
-  CHECK(max_dev <= 1e-9 * scale);
+  CHECK(max_dev <= 1e-9 * std::abs(e0));
   // The spin really happened: ψ advanced by about 3 rad/s * 15 s.
   CHECK(std::abs(x[kPsi]) > 10.0);
 }
