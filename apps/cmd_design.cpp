@@ -554,14 +554,14 @@ Runner setup(CLI::App& sub) {
       for (double t : result.shaper.times) o << " " << fmt(t);
       o << "\n  A    :";
       for (double a : result.shaper.amplitudes) o << " " << fmt(a);
-      o << "\n\n" << std::left << std::setw(11) << "shaper";
+      o << "\n\n" << std::left << std::setw(18) << "shaper";
       for (const auto& name : kOutputs) {
         o << std::setw(10) << ("mu " + name.substr(6, name.find("_deg") - 6)) << std::setw(10)
           << "sigma" << std::setw(10) << "Sh_mass" << std::setw(10) << "Sh_length";
       }
       o << "\n";
       auto row = [&](const std::string& name, const shaping::Estimate& e) {
-        o << std::setw(11) << name;
+        o << std::setw(18) << name;
         for (const auto& s : e.outputs) {
           o << std::setw(10) << fmt(s.mean) << std::setw(10) << fmt(s.std) << std::setw(10)
             << fmt(s.shapley[0]) << std::setw(10) << fmt(s.shapley[1]);

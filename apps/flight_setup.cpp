@@ -123,7 +123,9 @@ FlightSetup flight_setup(const Context& ctx, const FlightFlags& flags) {
       throw UsageError("--shaper-file " + flags.shaper_file + ": " + e.what());
     }
   }
-  s.plant.validate();
+  // The plant is validated by the caller, after its own flags (--mass,
+  // --length) have been applied: a bad config value that a flag overrides is
+  // not an error.
   s.controller.validate();
   s.options.validate();
   return s;

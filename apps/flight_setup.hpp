@@ -41,7 +41,8 @@ void add_flight_flags(CLI::App& sub, FlightFlags& flags);
 
 /// The setup from the config alone (defaults: spec §1-§4).
 FlightSetup flight_setup(const Context& ctx);
-/// The setup from the config, then the flags; validates everything.
+/// The setup from the config, then the flags; validates the controller, the
+/// options and the shaper (the caller validates the plant after its own flags).
 /// @throws UsageError for a bad value or shaper file.
 FlightSetup flight_setup(const Context& ctx, const FlightFlags& flags);
 

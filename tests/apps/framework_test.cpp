@@ -22,7 +22,7 @@ TEST_CASE("help lists the subcommands and exits 0", "[apps][framework]") {
   }
 }
 
-TEST_CASE("--version prints the version", "[apps][framework]") {
+TEST_CASE("the version flag prints the version", "[apps][framework]") {
   const auto r = run_cli("--version");
   CHECK(r.exit_code == 0);
   CHECK(r.out.rfind("gsashape ", 0) == 0);
