@@ -191,8 +191,9 @@ int main(int argc, char** argv) {
     o.on_step = [&](double, double, const gsa::State& s) { x = s; };
     gsa::simulate_flight(plant, ctrl, ref, o);
   }
-  const int n_rhs = 200000;
-  const double t_rhs = median_seconds(9,
+  // Short chunks, many repetitions: the median then ignores preemption by other jobs.
+  const int n_rhs = 5000;
+  const double t_rhs = median_seconds(201,
                                       [&] {
                                         for (int i = 0; i < n_rhs; ++i) {
                                           x[0] += 1e-300;  // defeat hoisting
@@ -217,17 +218,33 @@ int main(int argc, char** argv) {
   std::printf("%-34s %9.0e %10.3f %7ld %8ld %11.2e\n", "gsashape DOP853 (default)",
               def.integrator.rtol, t_ours * 1e3, ours.steps, ours.rhs_evaluations, e_ours);
 
-  // 3. Peers: loosest tolerance on a grid whose R error is within max(ours, 1e-6 deg
-  // contract)... reported both at the contract and at our own accuracy.
+  // Ours at the loosest grid tolerance that still meets the 1e-6 deg contract.
   const std::vector<double> grid{1e-6,  3e-7,  1e-7,  3e-8,  1e-8,  3e-9, 1e-9,
                                  3e-10, 1e-10, 3e-11, 1e-11, 3e-12, 1e-12};
-  double best_peer = 1e300;
+  constexpr double kContract = 1e-6;  // spec §4 [deg]
+  double t_ours_contract = 0;
+  for (double tol : grid) {
+    gsa::FlightOptions o;
+    o.integrator.rtol = o.integrator.atol = tol;
+    gsa::FlightResult f = gsa::simulate_flight(plant, ctrl, ref, o);
+    const double e = r_error(f.range_alpha_deg, f.range_beta_deg);
+    if (e > kContract) continue;
+    t_ours_contract = median_seconds(reps, [&] { f = gsa::simulate_flight(plant, ctrl, ref, o); });
+    std::printf("%-34s %9.0e %10.3f %7ld %8ld %11.2e  (target %.1e deg)\n",
+                "gsashape DOP853 (loosest)", tol, t_ours_contract * 1e3, f.steps, f.rhs_evaluations,
+                e, kContract);
+    break;
+  }
+
+  // 3. Peers: the loosest grid tolerance whose R error meets (a) the contract and (b) the
+  // accuracy our default actually delivers.
+  double best_peer_same = 1e300, best_peer_contract = 1e300;
   for (int which = 0; which < 2; ++which) {
     const char* name = which == 0 ? "odeint runge_kutta_dopri5 dense" : "odeint rk_fehlberg78 ctrl";
     const auto run = [&](double tol) {
       return which == 0 ? run_dopri5(cl, tol) : run_rkf78(cl, tol);
     };
-    for (const double target : {1e-6, e_ours}) {
+    for (const double target : {kContract, e_ours}) {
       double tol_ok = 0;
       for (double tol : grid) {
         const PeerResult pr = run(tol);
@@ -241,13 +258,17 @@ int main(int argc, char** argv) {
         continue;
       }
       PeerResult pr;
-      const double tp = median_seconds(std::max(11, reps / 4), [&] { pr = run(tol_ok); });
-      if (target == e_ours) best_peer = std::min(best_peer, tp);
+      const double tp = median_seconds(reps, [&] { pr = run(tol_ok); });
+      (target == kContract ? best_peer_contract : best_peer_same) =
+          std::min(target == kContract ? best_peer_contract : best_peer_same, tp);
       std::printf("%-34s %9.0e %10.3f %7ld %8ld %11.2e  (target %.1e deg)\n", name, tol_ok,
                   tp * 1e3, pr.steps, pr.rhs, r_error(pr.range_alpha_deg, pr.range_beta_deg),
                   target);
     }
   }
-  std::printf("ratio ours / best peer at our accuracy: %.2f\n", t_ours / best_peer);
+  std::printf("ratio ours(default) / best peer at the same accuracy (%.1e deg): %.2f\n", e_ours,
+              t_ours / best_peer_same);
+  std::printf("ratio ours(loosest) / best peer at the 1e-6 deg contract:        %.2f\n",
+              t_ours_contract / best_peer_contract);
   return 0;
 }
