@@ -1,0 +1,66 @@
+#pragma once
+// The GSA design pipeline behind `gsashape design` and `gsashape paper`:
+// modes -> classic shapers -> start and t_f -> estimator -> NLopt ->
+// independent Monte Carlo check -> classic shapers under the same bounds.
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "apps/cli.hpp"
+#include "shaping/design_optimizer.hpp"
+
+namespace gsashape::app {
+
+/// [design]: every setting of the design problem and its solver.
+struct DesignConfig {
+  long impulses = 9;
+  double duration = 0.0;  ///< t_f [s]; 0 = the robust shaper's duration
+  bool free_duration = false;
+  double max_duration = 0.0;  ///< free t_f upper bound [s]; 0 = twice the robust duration
+  std::string objective = "mean:alpha,mean:beta";
+  std::vector<std::string> constraints;  ///< e.g. "shapley:length:alpha<=0.85"
+  std::string estimator = "pce";
+  long nodes = 10;         ///< PCE tensor Gauss points per input
+  long degree = 0;         ///< PCE total degree; 0 = nodes - 1
+  long mc_samples = 2500;  ///< MC estimator base size N (4N flights per evaluation)
+  std::string algorithm = "cobyla";
+  long max_evaluations = 300;
+  double xtol_rel = 1e-4;
+  std::string start = "robust";
+  long random_starts = 0;
+  long seed = 1;
+  long check_flights = 10000;  ///< independent MC check; 0 skips it
+  std::string modes;           ///< "f:zeta,..."; empty = identified from the nominal flight
+};
+
+/// A design request: the [design] settings plus what only flags give.
+struct DesignRequest {
+  DesignConfig config;
+  std::string mass_bounds, length_bounds;   ///< "LO:HI" (uniform) or empty: [uncertainty]
+  std::vector<std::string> constraints;     ///< "STATISTIC<=LIMIT", added to config.constraints
+  std::vector<std::string> shapley_limits;  ///< "INPUT:OUTPUT:MAX"
+  std::optional<double> horizon, rtol, atol;
+  bool comparison = true;  ///< also estimate none/nonrobust/robust/minimax
+  bool print_text = true;  ///< print the readable report on ctx.out (when !ctx.json)
+};
+
+struct DesignOutcome {
+  nlohmann::json result;  ///< the result JSON (docs: `gsashape design --help`)
+  shaping::DesignResult design;
+  std::optional<shaping::Estimate> check;
+  /// ("none", ...), ("gsa", ...): the estimator's statistics per shaper.
+  std::vector<std::pair<std::string, shaping::Estimate>> table;
+  bool consistent = true;  ///< surrogate within its stated error of the check
+  int exit_code = kExitSuccess;
+};
+
+/// Runs the whole design. @throws UsageError for bad settings,
+/// ComputationError when the design or its check cannot be estimated.
+DesignOutcome run_design(const Context& ctx, const DesignRequest& request);
+
+/// The "outputs" JSON shape (as `gsashape mc`) of an estimate, plus
+/// loo_error, degree and terms for a PCE.
+nlohmann::json estimate_json(const shaping::Estimate& e);
+
+}  // namespace gsashape::app
