@@ -66,7 +66,7 @@ QrBackend qr_backend_from_string(const std::string& name) {
 QrBackend choose_backend(const LeastSquaresOptions& options, Eigen::Index rows, Eigen::Index cols,
                          double density) {
   if (options.backend != QrBackend::kAuto) return options.backend;
-  if (density <= options.sparse_density ||
+  if (density <= options.sparse_density &&
       static_cast<double>(rows) * static_cast<double>(cols) >= options.sparse_min_entries) {
     return QrBackend::kSuiteSparse;
   }

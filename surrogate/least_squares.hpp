@@ -28,11 +28,13 @@ struct LeastSquaresOptions {
   /// design with orthonormal columns and enough runs has cond ~ 1-100, and
   /// beyond ~1e10 the coefficients carry fewer than ~6 correct digits.
   double max_condition = 1e10;
-  /// kAuto uses SPQR when the fraction of nonzeros is at most this...
-  double sparse_density = 0.1;
-  /// ...or the matrix has at least this many entries (rows x cols); set from the
-  /// dense-vs-SPQR crossover measured by benchmarks/bench_pce (docs/benchmarks.md).
-  double sparse_min_entries = 1e300;
+  /// kAuto uses SPQR only when the fraction of nonzeros is at most this AND the
+  /// matrix has at least sparse_min_entries entries (rows x cols). bench_pce
+  /// (docs/benchmarks.md) found dense Householder faster on every PCE design and
+  /// on sparse matrices up to 2288 x 286 at 1% density, so SPQR is kept for very
+  /// large, very sparse matrices, where a dense copy (8 bytes per entry) is the problem.
+  double sparse_density = 0.01;
+  double sparse_min_entries = 1e8;
 };
 
 struct LeastSquaresReport {

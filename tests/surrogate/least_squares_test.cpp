@@ -74,9 +74,10 @@ TEST_CASE("too few rows and non-finite designs are bad input") {
   CHECK_THROWS_AS(qr_backend_from_string("lu"), std::invalid_argument);
 }
 
-TEST_CASE("auto picks SPQR for sparse matrices") {
+TEST_CASE("auto picks SPQR only for huge sparse matrices (the measured crossover)") {
   LeastSquaresOptions o;
-  CHECK(choose_backend(o, 1000, 100, 0.01) == QrBackend::kSuiteSparse);
+  CHECK(choose_backend(o, 1000000, 1000, 0.001) == QrBackend::kSuiteSparse);
+  CHECK(choose_backend(o, 1000, 100, 0.01) == QrBackend::kHouseholder);
   CHECK(choose_backend(o, 100, 10, 1.0) == QrBackend::kHouseholder);
   o.backend = QrBackend::kColPivHouseholder;
   CHECK(choose_backend(o, 1000, 100, 0.01) == QrBackend::kColPivHouseholder);
