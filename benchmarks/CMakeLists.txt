@@ -4,3 +4,10 @@
 add_executable(bench_flight dynamics_bench_flight.cpp)
 target_link_libraries(bench_flight PRIVATE gsashape::dynamics Boost::headers)
 gsashape_set_warnings(bench_flight)
+
+# Polynomial chaos: fit time vs runs and terms, dense QR vs SuiteSparseQR, projection vs
+# regression, Fitter reuse, and OpenTURNS (scripts/openturns_peer.py) on the same basis.
+add_executable(bench_pce bench_pce.cpp)
+target_link_libraries(bench_pce PRIVATE gsashape::surrogate nlohmann_json::nlohmann_json)
+target_compile_definitions(bench_pce PRIVATE GSASHAPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gsashape_set_warnings(bench_pce)
