@@ -7,14 +7,15 @@
 #include <optional>
 #include <ostream>
 #include <stdexcept>
+#include <string>
 
 #include "apps/cli.hpp"
 #include "apps/config_uq.hpp"
 #include "apps/flight_cache.hpp"
+#include "apps/flight_model.hpp"
 #include "apps/flight_setup.hpp"
 #include "apps/progress.hpp"
 #include "apps/stats_json.hpp"
-#include "dynamics/flight.hpp"
 #include "uq/sensitivity.hpp"
 
 namespace gsashape::app {
@@ -30,23 +31,6 @@ struct Options {
   double confidence = 0.95;
   FlightFlags flight;
 };
-
-/// One flight per sample x = (m, L): (R_alpha, R_beta) in degrees. A
-/// non-success status throws, which the batch records as that sample's failure.
-uq::Model flight_model(const FlightSetup& setup) {
-  auto s = std::make_shared<const FlightSetup>(setup);
-  auto reference = std::make_shared<const dynamics::Reference>(setup.reference());
-  return [s, reference](const Eigen::Ref<const Eigen::VectorXd>& x) -> Eigen::VectorXd {
-    dynamics::PlantParams plant = s->plant;
-    plant.payload_mass = x(0);
-    plant.cable_length = x(1);
-    const auto r = dynamics::simulate_flight(plant, s->controller, *reference, s->options);
-    if (r.status != dynamics::IntegrationStatus::kSuccess) {
-      throw std::runtime_error(r.message.empty() ? dynamics::to_string(r.status) : r.message);
-    }
-    return Eigen::Vector2d(r.range_alpha_deg, r.range_beta_deg);
-  };
-}
 
 Runner setup(CLI::App& sub) {
   auto opt = std::make_shared<Options>();

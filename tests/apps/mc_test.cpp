@@ -1,9 +1,16 @@
 // gsashape mc: JSON shape, thread-count independence, cache resume, bad input.
 // Tiny studies (N = 8 base samples, 2-s flights) keep this fast.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "cli_support.hpp"
@@ -91,21 +98,60 @@ TEST_CASE("mc --cache resumes a run killed halfway, with identical results", "[m
   CHECK(again.json().at("cached") == 32);
   CHECK(again.json().at("outputs") == full.json().at("outputs"));
 
-  SECTION("a corrupt line before the last is an error, not silently skipped") {
-    auto l = read_lines(cache);
-    l[5][3] = l[5][3] == '1' ? '2' : '1';
+  // A cache of another flight setup is refused.
+  const auto other = run_cli("mc --samples 8 --duration 3 --json --cache " + cache);
+  CHECK(other.exit_code == 2);
+  CHECK_THAT(other.err, Contains("different study"));
+
+  // A corrupt line before the last is an error, not silently skipped.
+  auto l = read_lines(cache);
+  l[5][3] = l[5][3] == '1' ? '2' : '1';
+  {
     std::ofstream out(cache, std::ios::trunc);
     for (const auto& s : l) out << s << "\n";
-    out.close();
-    const auto bad = run_cli(kTiny + " --cache " + cache);
-    CHECK(bad.exit_code == 2);
-    CHECK_THAT(bad.err, Contains("--cache") && Contains("line 6"));
   }
-  SECTION("a cache of another flight setup is refused") {
-    const auto other = run_cli("mc --samples 8 --duration 3 --json --cache " + cache);
-    CHECK(other.exit_code == 2);
-    CHECK_THAT(other.err, Contains("different study"));
+  const auto bad = run_cli(kTiny + " --cache " + cache);
+  CHECK(bad.exit_code == 2);
+  CHECK_THAT(bad.err, Contains("--cache") && Contains("line 6"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("mc --cache resumes after the process is killed with SIGKILL", "[mc]") {
+  const char* bin = std::getenv("GSASHAPE_BIN");
+  REQUIRE(bin != nullptr);
+  const std::string dir = temp_dir("mc-kill");
+  const std::string cache = dir + "/flights.cache";
+  const std::string args = "mc --samples 32 --duration 2 --json";
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    const std::string cmd =
+        std::string("exec ") + bin + " " + args + " --cache " + cache + " >/dev/null 2>&1";
+    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
   }
+  // Kill it once a third of its 128 flights are on disk (poll; bounded wait).
+  bool killed = false;
+  for (int i = 0; i < 600000 && !killed; ++i) {
+    if (read_lines(cache).size() > 43) {
+      killed = ::kill(pid, SIGKILL) == 0;
+      break;
+    }
+    int status = 0;
+    if (::waitpid(pid, &status, WNOHANG) == pid) break;  // finished before we could kill it
+    std::this_thread::sleep_for(std::chrono::microseconds(100));
+  }
+  if (killed) ::waitpid(pid, nullptr, 0);
+  const std::size_t kept = read_lines(cache).size();  // may end in a torn line
+  INFO("killed: " << killed << ", lines on disk: " << kept);
+  const auto resumed = run_cli(args + " --cache " + cache);
+  INFO(resumed.err);
+  REQUIRE(resumed.exit_code == 0);
+  const auto clean = run_cli(args);
+  REQUIRE(clean.exit_code == 0);
+  CHECK(resumed.json().at("outputs") == clean.json().at("outputs"));
+  CHECK(resumed.json().at("cached").get<std::size_t>() + 2 >= kept);  // header, torn line
+  CHECK(read_lines(cache).size() == 129);
   std::filesystem::remove_all(dir);
 }
 
