@@ -119,7 +119,7 @@ int run(int argc, char** argv) {
     const AppConfig config =
         common.config_path.empty() ? AppConfig() : AppConfig::load(common.config_path);
     const bool progress = common.progress || isatty(STDERR_FILENO) == 1;
-    Context ctx{config, common.json, progress, std::cout, std::cerr};
+    Context ctx{config, common.json, progress, std::cout, std::cerr, common.config_path};
     for (auto& [sub, runner] : runners) {
       if (sub->parsed()) {
         const int code = runner(ctx);

@@ -40,6 +40,7 @@ struct Context {
   bool progress = false;  ///< stderr is a terminal, or --progress was given
   std::ostream& out;
   std::ostream& err;
+  std::string config_path;  ///< the --config file, empty if none
 };
 
 /// A subcommand's body; returns the exit code (normally kExitSuccess).

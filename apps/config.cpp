@@ -44,14 +44,46 @@ void collect_keys(const toml::table& table, const std::string& prefix,
   }
 }
 
+// Runs a callback when the scope ends: every get() records the key's final
+// value, whichever return path it takes.
+template <class F>
+struct NoteOnExit {
+  F f;
+  ~NoteOnExit() { f(); }
+};
+template <class F>
+NoteOnExit(F) -> NoteOnExit<F>;
+
 }  // namespace
 
 namespace detail {
 void register_section(SectionEntry entry) { sections().push_back(std::move(entry)); }
 }  // namespace detail
 
-ConfigTable::ConfigTable(const toml::table* table, std::string path, std::set<std::string>* known)
-    : table_(table), path_(std::move(path)), known_(known) {}
+ConfigTable::ConfigTable(const toml::table* table, std::string path, std::set<std::string>* known,
+                         toml::table* dump)
+    : table_(table), path_(std::move(path)), known_(known), dump_(dump) {}
+
+template <class T>
+void ConfigTable::note(std::string_view key, const T& value) const {
+  if (dump_ == nullptr) return;
+  toml::table* t = dump_;
+  std::string rest = path_;
+  while (!rest.empty()) {
+    const auto dot = rest.find('.');
+    const std::string part = rest.substr(0, dot);
+    auto [it, inserted] = t->insert(part, toml::table{});
+    t = it->second.as_table();
+    rest = dot == std::string::npos ? "" : rest.substr(dot + 1);
+  }
+  if constexpr (std::is_same_v<T, std::vector<double>> || std::is_same_v<T, std::vector<std::string>>) {
+    toml::array a;
+    for (const auto& v : value) a.push_back(v);
+    t->insert_or_assign(key, std::move(a));
+  } else {
+    t->insert_or_assign(key, value);
+  }
+}
 
 std::string ConfigTable::full_key(std::string_view key) const {
   return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
@@ -65,6 +97,7 @@ const toml::node* lookup(const toml::table* table, std::string_view key) {
 
 void ConfigTable::get(std::string_view key, double& value) const {
   if (known_) known_->insert(full_key(key));
+  const NoteOnExit noted{[&] { note(key, value); }};
   const toml::node* node = lookup(table_, key);
   if (node == nullptr) return;
   if (auto v = node->value<double>(); v && (node->is_floating_point() || node->is_integer())) {
@@ -77,6 +110,7 @@ void ConfigTable::get(std::string_view key, double& value) const {
 
 void ConfigTable::get(std::string_view key, long& value) const {
   if (known_) known_->insert(full_key(key));
+  const NoteOnExit noted{[&] { note(key, value); }};
   const toml::node* node = lookup(table_, key);
   if (node == nullptr) return;
   if (!node->is_integer()) wrong_type(full_key(key), *node, "an integer");
@@ -91,6 +125,7 @@ void ConfigTable::get(std::string_view key, int& value) const {
 
 void ConfigTable::get(std::string_view key, bool& value) const {
   if (known_) known_->insert(full_key(key));
+  const NoteOnExit noted{[&] { note(key, value); }};
   const toml::node* node = lookup(table_, key);
   if (node == nullptr) return;
   if (!node->is_boolean()) wrong_type(full_key(key), *node, "true or false");
@@ -99,6 +134,7 @@ void ConfigTable::get(std::string_view key, bool& value) const {
 
 void ConfigTable::get(std::string_view key, std::string& value) const {
   if (known_) known_->insert(full_key(key));
+  const NoteOnExit noted{[&] { note(key, value); }};
   const toml::node* node = lookup(table_, key);
   if (node == nullptr) return;
   if (!node->is_string()) wrong_type(full_key(key), *node, "a string");
@@ -107,6 +143,7 @@ void ConfigTable::get(std::string_view key, std::string& value) const {
 
 void ConfigTable::get(std::string_view key, std::vector<double>& value) const {
   if (known_) known_->insert(full_key(key));
+  const NoteOnExit noted{[&] { note(key, value); }};
   const toml::node* node = lookup(table_, key);
   if (node == nullptr) return;
   const auto* array = node->as_array();
@@ -124,6 +161,7 @@ void ConfigTable::get(std::string_view key, std::vector<double>& value) const {
 
 void ConfigTable::get(std::string_view key, std::vector<std::string>& value) const {
   if (known_) known_->insert(full_key(key));
+  const NoteOnExit noted{[&] { note(key, value); }};
   const toml::node* node = lookup(table_, key);
   if (node == nullptr) return;
   const auto* array = node->as_array();
@@ -142,13 +180,13 @@ ConfigTable ConfigTable::table(std::string_view key) const {
     throw UsageError("config: key '" + full_key(key) + "' = " + node_text(*node) +
                      ": expected a table");
   }
-  return ConfigTable(node ? node->as_table() : nullptr, full_key(key), known_);
+  return ConfigTable(node ? node->as_table() : nullptr, full_key(key), known_, dump_);
 }
 
 AppConfig::AppConfig() { build(nullptr, nullptr); }
 
-void AppConfig::build(const toml::table* root, std::set<std::string>* known) {
-  ConfigTable top(root, "", known);
+void AppConfig::build(const toml::table* root, std::set<std::string>* known, toml::table* dump) {
+  ConfigTable top(root, "", known, dump);
   for (const auto& entry : sections()) {
     std::any value = entry.make_default();
     // A dotted name ("controller.xy") walks nested tables.
@@ -163,6 +201,17 @@ void AppConfig::build(const toml::table* root, std::set<std::string>* known) {
     entry.read(t, value);
     sections_[entry.type] = std::move(value);
   }
+}
+
+std::string AppConfig::effective_toml(const std::string& path) {
+  toml::table root;
+  if (!path.empty()) root = toml::parse_file(path);  // already validated by load()
+  toml::table dump;
+  AppConfig config;
+  config.build(&root, nullptr, &dump);
+  std::ostringstream os;
+  os << dump << "\n";
+  return os.str();
 }
 
 AppConfig AppConfig::load(const std::string& path) {

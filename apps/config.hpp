@@ -29,7 +29,10 @@ namespace gsashape::app {
 /// number" on a wrong type. Every key asked about is recorded as known.
 class ConfigTable {
  public:
-  ConfigTable(const toml::table* table, std::string path, std::set<std::string>* known);
+  /// `dump`, when given, receives every key asked about with its current
+  /// (default) value: that is how `gsashape config` prints the defaults.
+  ConfigTable(const toml::table* table, std::string path, std::set<std::string>* known,
+              toml::table* dump = nullptr);
   void get(std::string_view key, double& value) const;
   void get(std::string_view key, long& value) const;
   void get(std::string_view key, int& value) const;
@@ -46,6 +49,9 @@ class ConfigTable {
   const toml::table* table_;
   std::string path_;
   std::set<std::string>* known_;
+  toml::table* dump_;
+  template <class T>
+  void note(std::string_view key, const T& value) const;
 };
 
 /// The loaded configuration: one default-constructed-then-overridden value per
@@ -58,13 +64,17 @@ class AppConfig {
   /// @throws UsageError for a missing or malformed file, an unknown key or a wrong type.
   static AppConfig load(const std::string& path);
 
+  /// Every registered key with its value: the defaults, overridden by the
+  /// file at `path` when given (which load() has already validated).
+  static std::string effective_toml(const std::string& path = "");
+
   template <class T>
   const T& get() const {
     return *std::any_cast<std::shared_ptr<T>>(sections_.at(std::type_index(typeid(T))));
   }
 
  private:
-  void build(const toml::table* root, std::set<std::string>* known);
+  void build(const toml::table* root, std::set<std::string>* known, toml::table* dump = nullptr);
   std::map<std::type_index, std::any> sections_;
 };
 

@@ -16,7 +16,7 @@ bool one_line(const std::string& s) {
 TEST_CASE("help lists the subcommands and exits 0", "[apps][framework]") {
   const auto r = run_cli("--help");
   CHECK(r.exit_code == 0);
-  for (const char* cmd : {"simulate", "identify", "shapers", "mc", "fit", "eval", "pce"}) {
+  for (const char* cmd : {"simulate", "identify", "shapers", "mc", "fit", "eval", "pce", "design", "config"}) {
     INFO(cmd);
     CHECK(r.out.find(cmd) != std::string::npos);
   }
@@ -84,4 +84,25 @@ TEST_CASE("a config value is used and a flag overrides it", "[apps][framework]")
   // ... unless the flag overrides it.
   const auto good = run_cli("simulate --duration 0.5 --mass 0.6 --json --config " + dir + "/c.toml");
   CHECK(good.exit_code == 0);
+}
+
+TEST_CASE("config prints every key, and its output is a valid config", "[apps][framework]") {
+  const auto d = run_cli("config");
+  REQUIRE(d.exit_code == 0);
+  for (const char* key : {"[plant]", "payload_mass", "[controller.xy]", "[integrator]", "rtol",
+                          "[uncertainty]", "[mc]", "[pce]", "[design]", "[reference]"}) {
+    INFO(key);
+    CHECK(d.out.find(key) != std::string::npos);
+  }
+  const std::string dir = gsashape::test::temp_dir("config");
+  gsashape::test::write_text(dir + "/all.toml", d.out);
+  const auto again = run_cli("config --config " + dir + "/all.toml");
+  REQUIRE(again.exit_code == 0);
+  // Same values after the header line: the defaults round-trip.
+  CHECK(again.out.substr(again.out.find('\n')) == d.out.substr(d.out.find('\n')));
+  gsashape::test::write_text(dir + "/one.toml", "[plant]\ncable_length = 1.5\n");
+  const auto one = run_cli("config --json --config " + dir + "/one.toml");
+  REQUIRE(one.exit_code == 0);
+  CHECK(one.json()["plant"]["cable_length"].get<double>() == 1.5);
+  CHECK(one.json()["plant"]["payload_mass"].get<double>() == 0.6);
 }
