@@ -6,4 +6,5 @@ gsashape_add_test(NAME test_shaping
     identify_test.cpp
     design_estimator_test.cpp
     design_optimizer_test.cpp
+    study_test.cpp
   LIBS gsashape::shaping)

@@ -1,0 +1,754 @@
+#include "shaping/study.hpp"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+#include <stdexcept>
+#include <utility>
+
+#include "surrogate/chaos.hpp"
+#include "surrogate/index_set.hpp"
+#include "surrogate/quadrature.hpp"
+
+namespace gsashape::shaping {
+namespace {
+
+using surrogate::ChaosExpansion;
+using surrogate::MultiIndex;
+using surrogate::MultiIndexSet;
+using surrogate::OrthonormalFamily;
+using surrogate::PolynomialBasis;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// Nodes of different Smolyak component grids closer than this (germ units) are one run.
+constexpr double kNodeMergeTolerance = 1e-12;
+
+std::vector<OrthonormalFamily> families_of(const uq::JointDistribution& inputs) {
+  std::vector<OrthonormalFamily> f;
+  for (std::size_t i = 0; i < inputs.dimension(); ++i) {
+    f.push_back(OrthonormalFamily::from_germ(inputs.marginal(i).germ()));
+  }
+  return f;
+}
+
+Eigen::MatrixXd to_physical(const uq::JointDistribution& inputs,
+                            const Eigen::Ref<const Eigen::MatrixXd>& germ) {
+  Eigen::MatrixXd x(germ.rows(), germ.cols());
+  for (Eigen::Index r = 0; r < germ.rows(); ++r) {
+    x.row(r) = inputs.from_germ(germ.row(r).transpose()).transpose();
+  }
+  return x;
+}
+
+Eigen::MatrixXd to_germ(const uq::JointDistribution& inputs,
+                        const Eigen::Ref<const Eigen::MatrixXd>& physical) {
+  Eigen::MatrixXd z(physical.rows(), physical.cols());
+  for (Eigen::Index r = 0; r < physical.rows(); ++r) {
+    z.row(r) = inputs.to_germ(physical.row(r).transpose()).transpose();
+  }
+  return z;
+}
+
+std::vector<double> to_vector(const Eigen::VectorXd& v) {
+  return std::vector<double>(v.data(), v.data() + v.size());
+}
+
+StatisticsRecord record_of(const surrogate::SensitivitySummary& s) {
+  StatisticsRecord r;
+  r.mean = s.mean;
+  r.std = std::sqrt(std::max(0.0, s.variance));
+  r.first = to_vector(s.first);
+  r.total = to_vector(s.total);
+  r.shapley = to_vector(s.shapley);
+  return r;
+}
+
+StatisticsRecord record_of(const ChaosExpansion& e) {
+  StatisticsRecord r;
+  r.mean = e.mean();
+  r.std = std::sqrt(e.variance());
+  r.first = to_vector(e.sobol_first());
+  r.total = to_vector(e.sobol_total());
+  r.shapley = to_vector(e.shapley());
+  return r;
+}
+
+double max_halfwidth(const std::vector<uq::IndexEstimate>& v) {
+  double h = 0.0;
+  for (const auto& e : v) h = std::max(h, e.ci.width() / 2.0);
+  return v.empty() ? kNaN : h;
+}
+
+StatisticsRecord record_of(const uq::OutputSensitivity& s) {
+  StatisticsRecord r;
+  r.mean = s.moments.mean;
+  r.std = s.moments.std;
+  for (const auto& e : s.first) r.first.push_back(e.value);
+  for (const auto& e : s.total) r.total.push_back(e.value);
+  for (const auto& e : s.shapley) r.shapley.push_back(e.value);
+  r.mean_halfwidth = s.moments.mean_ci.width() / 2.0;
+  r.std_halfwidth = s.moments.std_ci.width() / 2.0;
+  r.first_halfwidth = max_halfwidth(s.first);
+  r.total_halfwidth = max_halfwidth(s.total);
+  r.shapley_halfwidth = max_halfwidth(s.shapley);
+  return r;
+}
+
+double max_abs_diff(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() != b.size()) return kNaN;
+  double m = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) m = std::max(m, std::abs(a[i] - b[i]));
+  return m;
+}
+
+struct Errors {
+  double mean = 0, std = 0, first = 0, total = 0, shapley = 0;
+};
+Errors errors_of(const StatisticsRecord& e, const StatisticsRecord& ref) {
+  return {std::abs(e.mean - ref.mean) / std::abs(ref.mean), std::abs(e.std - ref.std) / ref.std,
+          max_abs_diff(e.first, ref.first), max_abs_diff(e.total, ref.total),
+          max_abs_diff(e.shapley, ref.shapley)};
+}
+
+// Root mean square of the replications' errors into the row.
+void set_errors(ErrorRow& row, const std::vector<Errors>& reps) {
+  auto rms = [&](double Errors::*field) {
+    double s = 0.0;
+    for (const auto& e : reps) s += (e.*field) * (e.*field);
+    return std::sqrt(s / static_cast<double>(reps.size()));
+  };
+  row.replications = static_cast<unsigned>(reps.size());
+  row.mean_error = rms(&Errors::mean);
+  row.std_error = rms(&Errors::std);
+  row.first_error = rms(&Errors::first);
+  row.total_error = rms(&Errors::total);
+  row.shapley_error = rms(&Errors::shapley);
+}
+
+void set_shapley_checks(ErrorRow& row) {
+  const auto& sh = row.estimate.shapley;
+  row.shapley_min = sh.empty() ? kNaN : *std::min_element(sh.begin(), sh.end());
+  row.shapley_sum = 0.0;
+  for (double s : sh) row.shapley_sum += s;
+}
+
+// Runs the model on physical points; failures become a message.
+class Runner {
+ public:
+  Runner(const uq::Model& model, const StudyOptions& options) : model_(model), options_(options) {}
+
+  std::optional<Eigen::MatrixXd> run(const std::string& stage, const Eigen::MatrixXd& physical,
+                                     std::string* message) {
+    uq::BatchOptions b = options_.batch;
+    if (options_.progress) {
+      const auto& cb = options_.progress;
+      b.progress = [&cb, &stage](std::size_t done, std::size_t total) { cb(stage, done, total); };
+    } else {
+      b.progress = nullptr;
+    }
+    const uq::BatchResult r = uq::evaluate_batch(model_, physical, b);
+    runs += static_cast<std::size_t>(physical.rows());
+    evaluated += r.evaluated;
+    cached += r.cached;
+    failed += r.failures.size();
+    if (!r.ok()) {
+      *message = stage + ": " + std::to_string(r.failures.size()) + " of " +
+                 std::to_string(physical.rows()) + " runs failed (first: run " +
+                 std::to_string(r.failures.front().index) + ": " + r.failures.front().message + ")";
+      return std::nullopt;
+    }
+    return r.outputs;
+  }
+  std::size_t runs = 0, evaluated = 0, cached = 0, failed = 0;
+
+ private:
+  const uq::Model& model_;
+  const StudyOptions& options_;
+};
+
+void check_uniform(const uq::JointDistribution& inputs, const std::string& why) {
+  for (std::size_t i = 0; i < inputs.dimension(); ++i) {
+    if (inputs.marginal(i).kind() != uq::Distribution::Kind::kUniform) {
+      throw std::invalid_argument("inputs " + inputs.names()[i] + " = " +
+                                  inputs.marginal(i).describe() + ": expected a uniform input (" +
+                                  why + ")");
+    }
+  }
+}
+
+// Germ edges of one input: its breaks mapped to the germ, each sub-interval cut
+// into `panels` equal panels.
+std::vector<double> panel_edges(const uq::Distribution& d, const std::vector<double>& breaks,
+                                std::size_t panels) {
+  std::vector<double> cuts{-1.0};
+  for (double b : breaks) cuts.push_back(d.to_germ(b));
+  cuts.push_back(1.0);
+  std::vector<double> e{-1.0};
+  for (std::size_t s = 0; s + 1 < cuts.size(); ++s) {
+    for (std::size_t p = 1; p <= panels; ++p) {
+      e.push_back(p == panels ? cuts[s + 1]
+                              : cuts[s] + (cuts[s + 1] - cuts[s]) * static_cast<double>(p) /
+                                              static_cast<double>(panels));
+    }
+  }
+  return e;
+}
+
+double binomial(unsigned n, unsigned k) {
+  double b = 1.0;
+  for (unsigned j = 1; j <= k; ++j) b = b * (n - k + j) / j;
+  return b;
+}
+
+// All multi-levels l (l_i >= 0) with lo <= |l| <= hi.
+void levels_between(std::size_t d, unsigned lo, unsigned hi, std::vector<unsigned>& cur,
+                    std::vector<std::vector<unsigned>>& out) {
+  const unsigned used = [&] {
+    unsigned s = 0;
+    for (unsigned c : cur) s += c;
+    return s;
+  }();
+  if (cur.size() == d) {
+    if (used >= lo && used <= hi) out.push_back(cur);
+    return;
+  }
+  for (unsigned l = 0; used + l <= hi; ++l) {
+    cur.push_back(l);
+    levels_between(d, lo, hi, cur, out);
+    cur.pop_back();
+  }
+}
+
+}  // namespace
+
+ReferenceKind parse_reference_kind(const std::string& text) {
+  if (text == "quadrature") return ReferenceKind::kQuadrature;
+  if (text == "mc") return ReferenceKind::kMonteCarlo;
+  throw std::invalid_argument("reference = \"" + text + "\": expected quadrature or mc");
+}
+
+std::string to_string(ReferenceKind kind) {
+  return kind == ReferenceKind::kQuadrature ? "quadrature" : "mc";
+}
+
+void ReferenceOptions::validate(std::size_t dimension) const {
+  if (!breaks.empty() && breaks.size() != dimension) {
+    throw std::invalid_argument("reference.breaks = [" + std::to_string(breaks.size()) +
+                                " lists]: expected one per input (" + std::to_string(dimension) +
+                                ") or none");
+  }
+  if (points_per_panel == 0) {
+    throw std::invalid_argument("reference.points_per_panel = 0: expected at least 1");
+  }
+  if (min_level > max_level || max_level > 12) {
+    throw std::invalid_argument("reference.max_level = " + std::to_string(max_level) +
+                                ": expected min_level (" + std::to_string(min_level) +
+                                ") <= max_level <= 12");
+  }
+  if (!(tolerance > 0.0)) {
+    throw std::invalid_argument("reference.tolerance = " + std::to_string(tolerance) +
+                                ": expected a relative tolerance > 0");
+  }
+  const std::size_t blocks = std::size_t{1} << dimension;
+  if (kind == ReferenceKind::kMonteCarlo && mc_runs < 2 * blocks) {
+    throw std::invalid_argument("reference.mc_runs = " + std::to_string(mc_runs) +
+                                ": expected at least " + std::to_string(2 * blocks));
+  }
+}
+
+void StudyOptions::validate(std::size_t dimension) const {
+  reference.validate(dimension);
+  for (unsigned n : tensor_points) {
+    if (n < 1 || n > 64) {
+      throw std::invalid_argument("tensor_points = " + std::to_string(n) + ": expected 1 .. 64");
+    }
+  }
+  if (smolyak_max_level > 8) {
+    throw std::invalid_argument("smolyak_max_level = " + std::to_string(smolyak_max_level) +
+                                ": expected 0 .. 8");
+  }
+  for (std::size_t n : design_sizes) {
+    if (n < 4) {
+      throw std::invalid_argument("design_sizes = " + std::to_string(n) + ": expected >= 4");
+    }
+  }
+  if (max_degree < 1) throw std::invalid_argument("max_degree = 0: expected >= 1");
+  if (replications < 1) throw std::invalid_argument("replications = 0: expected >= 1");
+  if (!split_at.empty()) {
+    if (split_input >= dimension) {
+      throw std::invalid_argument("split_input = " + std::to_string(split_input) + ": expected < " +
+                                  std::to_string(dimension));
+    }
+    for (unsigned n : element_points) {
+      if (n < 1 || n > 64) {
+        throw std::invalid_argument("element_points = " + std::to_string(n) + ": expected 1 .. 64");
+      }
+    }
+  }
+}
+
+Reference compute_reference(const uq::Model& model, const uq::JointDistribution& inputs,
+                            const StudyOptions& options) {
+  const std::size_t d = inputs.dimension();
+  options.validate(d);
+  const ReferenceOptions& ro = options.reference;
+  Runner runner(model, options);
+  Reference ref;
+  ref.kind = ro.kind;
+
+  if (ro.kind == ReferenceKind::kMonteCarlo) {
+    uq::SensitivityOptions so;
+    so.samples = ro.mc_runs / (std::size_t{1} << d);
+    so.seed = ro.mc_seed;
+    so.shapley = true;
+    const Eigen::MatrixXd x = uq::pick_freeze_inputs(inputs, so);
+    auto y = runner.run("reference mc", x, &ref.message);
+    ref.runs = ref.total_runs = static_cast<std::size_t>(x.rows());
+    if (!y) return ref;
+    const uq::SensitivityResult s = uq::sensitivity_from_outputs(*y, d, so);
+    if (s.outputs.empty()) {
+      ref.message = "reference mc: too few complete rows";
+      return ref;
+    }
+    for (const auto& o : s.outputs) ref.outputs.push_back(record_of(o));
+    // Held-out points: the independent rows of A and B.
+    const auto rows = static_cast<Eigen::Index>(2 * so.samples);
+    ref.germ_points = to_germ(inputs, x.topRows(rows));
+    ref.weights = Eigen::VectorXd::Constant(rows, 1.0 / static_cast<double>(rows));
+    ref.values = y->topRows(rows);
+    ref.converged = true;
+    return ref;
+  }
+
+  check_uniform(inputs, "the quadrature reference uses Gauss-Legendre panels");
+  std::vector<std::vector<double>> previous_closed;
+  for (unsigned level = ro.min_level; level <= ro.max_level; ++level) {
+    std::vector<surrogate::Rule1D> axes;
+    for (std::size_t i = 0; i < d; ++i) {
+      const std::vector<double> none;
+      axes.push_back(surrogate::composite_gauss_legendre(
+          panel_edges(inputs.marginal(i), ro.breaks.empty() ? none : ro.breaks[i],
+                      std::size_t{1} << level),
+          ro.points_per_panel));
+    }
+    const surrogate::TensorRule rule(std::move(axes));
+    const Eigen::MatrixXd germ = rule.nodes();
+    auto y = runner.run("reference level " + std::to_string(level), to_physical(inputs, germ),
+                        &ref.message);
+    ref.total_runs += rule.size();
+    if (!y) return ref;
+    ReferenceLevel lv;
+    lv.level = level;
+    lv.runs = rule.size();
+    std::vector<std::vector<double>> closed;
+    double change = 0.0;
+    for (Eigen::Index j = 0; j < y->cols(); ++j) {
+      closed.push_back(rule.closed_variances(y->col(j)));
+      const auto s = surrogate::sensitivity_from_closed_variances(rule.weights().dot(y->col(j)),
+                                                                  closed.back());
+      lv.outputs.push_back(record_of(s));
+      if (!ref.history.empty()) {
+        const auto& p = ref.history.back().outputs[static_cast<std::size_t>(j)];
+        const auto& c = lv.outputs.back();
+        change = std::max(change, std::abs(c.mean - p.mean) / std::abs(c.mean));
+        change = std::max(change, std::abs(c.std - p.std) / c.std);
+        const double v = closed.back().back();
+        for (std::size_t u = 1; u < closed.back().size(); ++u) {
+          change = std::max(
+              change,
+              std::abs(closed.back()[u] - previous_closed[static_cast<std::size_t>(j)][u]) / v);
+        }
+      }
+    }
+    lv.change = ref.history.empty() ? kNaN : change;
+    ref.history.push_back(lv);
+    previous_closed = std::move(closed);
+    ref.outputs = lv.outputs;
+    ref.runs = lv.runs;
+    ref.level = level;
+    ref.change = lv.change;
+    ref.germ_points = germ;
+    ref.weights = rule.weights();
+    ref.values = std::move(*y);
+    if (!std::isnan(lv.change) && lv.change <= ro.tolerance) {
+      ref.converged = true;
+      break;
+    }
+  }
+  return ref;
+}
+
+StudyResult run_study(const uq::Model& model, const uq::JointDistribution& inputs,
+                      const StudyOptions& options, Reference reference) {
+  const std::size_t d = inputs.dimension();
+  options.validate(d);
+  if (!reference.ok()) {
+    throw std::invalid_argument("reference: expected a usable reference (" + reference.message +
+                                ")");
+  }
+  StudyResult result;
+  Runner runner(model, options);
+  const auto families = families_of(inputs);
+  const std::size_t m = reference.outputs.size();
+  const Eigen::VectorXd& w = reference.weights;
+
+  auto true_error = [&](const Eigen::VectorXd& predicted, std::size_t j) {
+    const Eigen::VectorXd r = reference.values.col(static_cast<Eigen::Index>(j)) - predicted;
+    const double s = reference.outputs[j].std;
+    return w.dot(r.cwiseAbs2()) / (s * s);
+  };
+  auto failed_rows = [&](const std::string& method, const std::string& design, std::size_t runs,
+                         const std::string& message) {
+    for (std::size_t j = 0; j < m; ++j) {
+      ErrorRow row;
+      row.method = method;
+      row.design = design;
+      row.runs = runs;
+      row.output = j;
+      row.mean_error = row.std_error = row.first_error = row.total_error = row.shapley_error = kNaN;
+      row.message = message;
+      result.rows.push_back(row);
+    }
+  };
+  auto expansion_row = [&](const std::string& method, const std::string& design, std::size_t runs,
+                           std::size_t j, const ChaosExpansion& e) {
+    ErrorRow row;
+    row.method = method;
+    row.design = design;
+    row.runs = runs;
+    row.output = j;
+    row.estimate = record_of(e);
+    set_errors(row, {errors_of(row.estimate, reference.outputs[j])});
+    set_shapley_checks(row);
+    row.true_error = true_error(e.evaluate_rows(reference.germ_points), j);
+    row.degree = e.basis().indices().total_degree();
+    row.terms = e.basis().size();
+    return row;
+  };
+
+  // Tensor Gauss grids, projection with total degree n - 1.
+  for (unsigned n : options.tensor_points) {
+    const auto rule = surrogate::tensor_gauss_grid(families, std::vector<unsigned>(d, n));
+    const std::size_t runs = static_cast<std::size_t>(rule.nodes.rows());
+    std::string msg;
+    auto y = runner.run("tensor " + std::to_string(n), to_physical(inputs, rule.nodes), &msg);
+    if (!y) {
+      failed_rows("tensor", "gauss", runs, msg);
+      continue;
+    }
+    const surrogate::Fitter fitter(PolynomialBasis(families, MultiIndexSet::total_degree(d, n - 1)),
+                                   rule);
+    const auto fits = fitter.fit(*y);
+    for (std::size_t j = 0; j < m; ++j) {
+      if (!fits[j].ok()) {
+        failed_rows("tensor", "gauss", runs, "projection refused");
+        break;
+      }
+      ErrorRow row = expansion_row("tensor", "gauss", runs, j, *fits[j].expansion);
+      row.loo_error = fits[j].loo_error;
+      result.rows.push_back(row);
+    }
+  }
+
+  // Smolyak sparse interpolation by the combination technique.
+  const bool all_legendre = std::all_of(
+      families.begin(), families.end(),
+      [](const OrthonormalFamily& f) { return f.kind() == OrthonormalFamily::Kind::kLegendre; });
+  const auto sparse_rule =
+      all_legendre ? surrogate::SparseRule::kClenshawCurtis : surrogate::SparseRule::kGauss;
+  const std::string sparse_name = all_legendre ? "cc" : "gauss";
+  for (unsigned level = 1; level <= options.smolyak_max_level; ++level) {
+    const unsigned lo = level + 1 >= d ? level + 1 - static_cast<unsigned>(d) : 0;
+    std::vector<std::vector<unsigned>> levels;
+    std::vector<unsigned> cur;
+    levels_between(d, lo, level, cur, levels);
+    struct Component {
+      double coefficient;
+      std::vector<unsigned> degrees;
+      Eigen::MatrixXd nodes;
+    };
+    std::vector<Component> comps;
+    std::map<std::vector<long long>, Eigen::Index> node_index;
+    std::vector<Eigen::VectorXd> unique;
+    auto key_of = [](const Eigen::VectorXd& z) {
+      std::vector<long long> k;
+      for (Eigen::Index i = 0; i < z.size(); ++i) {
+        k.push_back(std::llround(z(i) / kNodeMergeTolerance));
+      }
+      return k;
+    };
+    for (const auto& l : levels) {
+      unsigned norm = 0;
+      for (unsigned li : l) norm += li;
+      const unsigned gap = level - norm;
+      const double c = (gap % 2 ? -1.0 : 1.0) * binomial(static_cast<unsigned>(d) - 1, gap);
+      std::vector<surrogate::Rule1D> axes;
+      std::vector<unsigned> deg;
+      for (std::size_t i = 0; i < d; ++i) {
+        axes.push_back(surrogate::sparse_rule(sparse_rule, families[i], l[i]));
+        deg.push_back(static_cast<unsigned>(axes.back().nodes.size()) - 1);
+      }
+      Component comp{c, deg, surrogate::TensorRule(axes).nodes()};
+      for (Eigen::Index r = 0; r < comp.nodes.rows(); ++r) {
+        const Eigen::VectorXd z = comp.nodes.row(r).transpose();
+        if (node_index.emplace(key_of(z), static_cast<Eigen::Index>(unique.size())).second) {
+          unique.push_back(z);
+        }
+      }
+      comps.push_back(std::move(comp));
+    }
+    Eigen::MatrixXd nodes(static_cast<Eigen::Index>(unique.size()), static_cast<Eigen::Index>(d));
+    for (std::size_t r = 0; r < unique.size(); ++r) {
+      nodes.row(static_cast<Eigen::Index>(r)) = unique[r].transpose();
+    }
+    const std::size_t runs = unique.size();
+    std::string msg;
+    auto y = runner.run("smolyak " + std::to_string(level), to_physical(inputs, nodes), &msg);
+    if (!y) {
+      failed_rows("smolyak", sparse_name, runs, msg);
+      continue;
+    }
+    for (std::size_t j = 0; j < m; ++j) {
+      std::map<MultiIndex, double> coef;
+      for (const auto& comp : comps) {
+        const PolynomialBasis basis(families, MultiIndexSet::tensor(comp.degrees));
+        Eigen::VectorXd yy(comp.nodes.rows());
+        for (Eigen::Index r = 0; r < comp.nodes.rows(); ++r) {
+          yy(r) = (*y)(node_index.at(key_of(comp.nodes.row(r).transpose())),
+                       static_cast<Eigen::Index>(j));
+        }
+        // The tensor interpolant: a square, well-conditioned Legendre-Vandermonde system.
+        const Eigen::VectorXd c = basis.design_matrix(comp.nodes).partialPivLu().solve(yy);
+        for (std::size_t t = 0; t < basis.size(); ++t) {
+          coef[basis.indices()[t]] += comp.coefficient * c(static_cast<Eigen::Index>(t));
+        }
+      }
+      std::vector<MultiIndex> idx;
+      Eigen::VectorXd c(static_cast<Eigen::Index>(coef.size()));
+      for (const auto& [alpha, v] : coef) idx.push_back(alpha);
+      const MultiIndexSet set = MultiIndexSet::from_list(d, idx);
+      for (std::size_t t = 0; t < set.size(); ++t) {
+        c(static_cast<Eigen::Index>(t)) = coef.at(set[t]);
+      }
+      const ChaosExpansion e(PolynomialBasis(families, set), c);
+      result.rows.push_back(expansion_row("smolyak", sparse_name, runs, j, e));
+    }
+  }
+
+  // Regression PCE on random designs, with repetitions.
+  for (uq::DesignKind kind : options.designs) {
+    for (std::size_t n : options.design_sizes) {
+      std::vector<std::vector<Errors>> errs(options.regressions.size() * m);
+      std::vector<ErrorRow> first(options.regressions.size() * m);
+      std::vector<std::string> msgs(options.regressions.size());
+      for (unsigned rep = 0; rep < options.replications; ++rep) {
+        const Eigen::MatrixXd x =
+            inputs.from_unit_design(uq::make_design(kind, n, d, options.seed + rep));
+        std::string msg;
+        auto y = runner.run(uq::to_string(kind) + " " + std::to_string(n), x, &msg);
+        if (!y) {
+          for (auto& s : msgs) s = msg;
+          break;
+        }
+        const Eigen::MatrixXd z = to_germ(inputs, x);
+        for (std::size_t k = 0; k < options.regressions.size(); ++k) {
+          if (!msgs[k].empty()) continue;
+          surrogate::AdaptiveOptions ao;
+          ao.fit.method = options.regressions[k];
+          ao.min_degree = 1;
+          ao.max_degree = options.max_degree;
+          surrogate::AdaptiveFit fit;
+          try {
+            fit = surrogate::fit_adaptive(families, z, *y, ao);
+          } catch (const std::invalid_argument& e) {
+            msgs[k] = e.what();
+            continue;
+          }
+          for (std::size_t j = 0; j < m; ++j) {
+            const auto& ex = *fit.outputs[j].expansion;
+            const StatisticsRecord s = record_of(ex);
+            errs[k * m + j].push_back(errors_of(s, reference.outputs[j]));
+            if (rep == 0) {
+              ErrorRow row = expansion_row(surrogate::to_string(options.regressions[k]),
+                                           uq::to_string(kind), n, j, ex);
+              row.loo_error = fit.outputs[j].loo_error;
+              first[k * m + j] = row;
+            }
+          }
+        }
+      }
+      for (std::size_t k = 0; k < options.regressions.size(); ++k) {
+        const std::string method = surrogate::to_string(options.regressions[k]);
+        if (!msgs[k].empty()) {
+          failed_rows(method, uq::to_string(kind), n, msgs[k]);
+          continue;
+        }
+        for (std::size_t j = 0; j < m; ++j) {
+          ErrorRow row = first[k * m + j];
+          set_errors(row, errs[k * m + j]);
+          result.rows.push_back(row);
+        }
+      }
+    }
+  }
+
+  // Pick-freeze Monte Carlo at the same run counts.
+  if (options.monte_carlo) {
+    const std::size_t blocks = std::size_t{1} << d;
+    for (std::size_t n : options.design_sizes) {
+      const std::size_t base = n / blocks;
+      if (base < 2) continue;
+      const std::size_t runs = uq::model_runs(base, d, true);
+      std::vector<std::vector<Errors>> errs(m);
+      std::vector<ErrorRow> first(m);
+      std::string msg;
+      for (unsigned rep = 0; rep < options.replications && msg.empty(); ++rep) {
+        uq::SensitivityOptions so;
+        so.samples = base;
+        so.seed = options.seed + rep;
+        so.shapley = true;
+        const Eigen::MatrixXd x = uq::pick_freeze_inputs(inputs, so);
+        auto y = runner.run("mc " + std::to_string(runs), x, &msg);
+        if (!y) break;
+        const auto s = uq::sensitivity_from_outputs(*y, d, so);
+        if (s.outputs.empty()) {
+          msg = "mc: too few complete rows";
+          break;
+        }
+        for (std::size_t j = 0; j < m; ++j) {
+          const StatisticsRecord r = record_of(s.outputs[j]);
+          errs[j].push_back(errors_of(r, reference.outputs[j]));
+          if (rep == 0) {
+            first[j].method = "mc";
+            first[j].design = "mc";
+            first[j].runs = runs;
+            first[j].output = j;
+            first[j].estimate = r;
+            set_shapley_checks(first[j]);
+          }
+        }
+      }
+      if (!msg.empty()) {
+        failed_rows("mc", "mc", runs, msg);
+        continue;
+      }
+      for (std::size_t j = 0; j < m; ++j) {
+        set_errors(first[j], errs[j]);
+        result.rows.push_back(first[j]);
+      }
+    }
+  }
+
+  // Multi-element projection, the remedy for the kinks.
+  if (!options.split_at.empty()) {
+    const std::size_t s = options.split_input;
+    if (inputs.marginal(s).kind() != uq::Distribution::Kind::kUniform) {
+      throw std::invalid_argument("split_input = " + std::to_string(s) +
+                                  ": expected a uniform input, got " +
+                                  inputs.marginal(s).describe());
+    }
+    std::vector<double> edges{-1.0};
+    for (double b : options.split_at) edges.push_back(inputs.marginal(s).to_germ(b));
+    edges.push_back(1.0);
+    const std::string design = "gauss:" + std::to_string(edges.size() - 1);
+    for (unsigned n : options.element_points) {
+      const surrogate::MultiElementProjection proj(families, s, edges, std::vector<unsigned>(d, n));
+      const std::size_t runs = static_cast<std::size_t>(proj.nodes().rows());
+      std::string msg;
+      auto y =
+          runner.run("multi-element " + std::to_string(n), to_physical(inputs, proj.nodes()), &msg);
+      if (!y) {
+        failed_rows("multi_element", design, runs, msg);
+        continue;
+      }
+      for (std::size_t j = 0; j < m; ++j) {
+        const auto fit = proj.fit(y->col(static_cast<Eigen::Index>(j)));
+        ErrorRow row;
+        row.method = "multi_element";
+        row.design = design;
+        row.runs = runs;
+        row.output = j;
+        row.estimate = record_of(fit.expansion.sensitivity());
+        set_errors(row, {errors_of(row.estimate, reference.outputs[j])});
+        set_shapley_checks(row);
+        row.loo_error = fit.loo_error;
+        row.true_error = true_error(fit.expansion.evaluate_rows(reference.germ_points), j);
+        row.degree = n - 1;
+        for (const auto& e : fit.expansion.elements()) row.terms += e.basis().size();
+        result.rows.push_back(row);
+      }
+    }
+  }
+
+  result.reference = std::move(reference);
+  result.runs = runner.runs;
+  result.evaluated = runner.evaluated;
+  result.cached = runner.cached;
+  result.failed = runner.failed;
+  return result;
+}
+
+std::vector<TargetCheck> check_target(const std::vector<ErrorRow>& rows, std::size_t outputs,
+                                      const TargetOptions& options) {
+  std::vector<std::pair<std::string, std::string>> groups;
+  for (const auto& r : rows) {
+    const auto g = std::make_pair(r.method, r.design);
+    if (std::find(groups.begin(), groups.end(), g) == groups.end()) groups.push_back(g);
+  }
+  std::vector<TargetCheck> checks;
+  for (const auto& [method, design] : groups) {
+    // The largest run count <= max_runs at which every output has a usable row.
+    std::map<std::size_t, std::vector<const ErrorRow*>> by_runs;
+    for (const auto& r : rows) {
+      if (r.method == method && r.design == design && r.runs <= options.max_runs &&
+          r.message.empty()) {
+        by_runs[r.runs].push_back(&r);
+      }
+    }
+    TargetCheck c;
+    c.method = method;
+    c.design = design;
+    for (auto it = by_runs.rbegin(); it != by_runs.rend(); ++it) {
+      if (it->second.size() != outputs) continue;
+      c.runs = it->first;
+      c.shapley_min = std::numeric_limits<double>::infinity();
+      for (const ErrorRow* r : it->second) {
+        c.mean_error = std::max(c.mean_error, r->mean_error);
+        c.std_error = std::max(c.std_error, r->std_error);
+        c.shapley_error = std::max(c.shapley_error, r->shapley_error);
+        c.shapley_min = std::min(c.shapley_min, r->shapley_min);
+        c.shapley_sum_deviation = std::max(c.shapley_sum_deviation, std::abs(r->shapley_sum - 1.0));
+      }
+      // Sum to one and non-negativity hold to rounding for a PCE; 1e-9 leaves room for it.
+      constexpr double kByConstruction = 1e-9;
+      c.met = c.mean_error <= options.mean_tolerance && c.std_error <= options.std_tolerance &&
+              c.shapley_error <= options.shapley_tolerance && c.shapley_min >= -kByConstruction &&
+              c.shapley_sum_deviation <= kByConstruction;
+      break;
+    }
+    checks.push_back(c);
+  }
+  return checks;
+}
+
+std::vector<double> detect_jumps(const std::vector<double>& parameter,
+                                 const std::vector<double>& times, double jump) {
+  if (parameter.size() != times.size()) {
+    throw std::invalid_argument("times = [" + std::to_string(times.size()) +
+                                " values]: expected one per sweep point (" +
+                                std::to_string(parameter.size()) + ")");
+  }
+  if (!(jump > 0.0)) {
+    throw std::invalid_argument("jump = " + std::to_string(jump) + ": expected > 0");
+  }
+  std::vector<double> at;
+  for (std::size_t k = 1; k < times.size(); ++k) {
+    if (std::abs(times[k] - times[k - 1]) > jump)
+      at.push_back((parameter[k] + parameter[k - 1]) / 2);
+  }
+  return at;
+}
+
+}  // namespace gsashape::shaping

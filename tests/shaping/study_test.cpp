@@ -1,0 +1,175 @@
+#include "shaping/study.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "test_support.hpp"
+
+using namespace gsashape;
+using gsashape::test::kEps;
+
+namespace {
+
+// f(x, y) = |x - 0.3| + y^2 + 1 on U(-1, 1)^2: a kink across the whole domain at x = 0.3,
+// exact statistics (see tests/surrogate/multi_element_test.cpp for the derivation):
+//   mean = 0.545 + 1/3 + 1, V_x = 1/3 + 0.09 - 0.545^2, V_y = 4/45, no interaction.
+// The constant keeps relative errors of the mean well defined.
+constexpr double kKink = 0.3;
+const double kVarX = 1.0 / 3 + 0.09 - 0.545 * 0.545;
+const double kVarY = 4.0 / 45;
+const double kMean = 0.545 + 1.0 / 3 + 1.0;
+
+uq::Model kinked_model() {
+  return [](const Eigen::Ref<const Eigen::VectorXd>& x) {
+    Eigen::VectorXd y(1);
+    y(0) = std::abs(x(0) - kKink) + x(1) * x(1) + 1.0;
+    return y;
+  };
+}
+
+uq::JointDistribution unit_square() {
+  return uq::JointDistribution(
+      {"x", "y"}, {uq::Distribution::uniform(-1, 1), uq::Distribution::uniform(-1, 1)});
+}
+
+shaping::StudyOptions small_options() {
+  shaping::StudyOptions o;
+  o.tensor_points = {3, 6, 12};
+  o.smolyak_max_level = 3;
+  o.design_sizes = {16, 64};
+  o.replications = 2;
+  o.max_degree = 8;
+  o.split_input = 0;
+  o.split_at = {kKink};
+  o.element_points = {4};
+  o.reference.breaks = {{kKink}, {}};
+  o.reference.min_level = 1;
+  o.reference.max_level = 3;
+  o.reference.points_per_panel = 3;
+  return o;
+}
+
+// Sums of O(1) terms over ~10^3 reference nodes: 10^4 eps covers their rounding.
+constexpr double kExactTol = 1e4 * kEps;
+
+const shaping::ErrorRow& row_of(const shaping::StudyResult& r, const std::string& method,
+                                std::size_t runs) {
+  for (const auto& row : r.rows) {
+    if (row.method == method && row.runs == runs) return row;
+  }
+  FAIL("no row " << method << " at " << runs << " runs");
+  return r.rows.front();
+}
+
+}  // namespace
+
+TEST_CASE("the quadrature reference is exact on a kink at a panel break and stops refining") {
+  const auto o = small_options();
+  const auto ref = shaping::compute_reference(kinked_model(), unit_square(), o);
+  REQUIRE(ref.ok());
+  CHECK(ref.converged);
+  CHECK(ref.history.size() == 2);  // the second level only confirms the first
+  CHECK(ref.change <= o.reference.tolerance);
+  const auto& s = ref.outputs[0];
+  CHECK_NEAR(s.mean, kMean, kExactTol);
+  CHECK_NEAR(s.std, std::sqrt(kVarX + kVarY), kExactTol);
+  CHECK_NEAR(s.first[0], kVarX / (kVarX + kVarY), kExactTol);
+  CHECK_NEAR(s.total[1], kVarY / (kVarX + kVarY), kExactTol);
+  CHECK_NEAR(s.shapley[0] + s.shapley[1], 1.0, kExactTol);
+  CHECK(ref.germ_points.rows() == ref.values.rows());
+  CHECK_NEAR(ref.weights.sum(), 1.0, kExactTol);
+}
+
+TEST_CASE("a Monte Carlo reference covers the exact mean with its interval") {
+  auto o = small_options();
+  o.reference.kind = shaping::ReferenceKind::kMonteCarlo;
+  o.reference.mc_runs = 4000;  // N = 1000: the 95% interval is ~0.02 wide here
+  o.reference.mc_seed = 7;
+  const auto ref = shaping::compute_reference(kinked_model(), unit_square(), o);
+  REQUIRE(ref.ok());
+  CHECK(ref.runs == 4000);
+  const auto& s = ref.outputs[0];
+  // Fails only with the interval's 5% chance for this fixed seed; checked once.
+  CHECK(std::abs(s.mean - kMean) <= s.mean_halfwidth);
+  CHECK(s.mean_halfwidth > 0.0);
+}
+
+TEST_CASE("study: PCE error falls with grid size and the multi-element split beats it") {
+  const auto o = small_options();
+  const auto model = kinked_model();
+  const auto inputs = unit_square();
+  const auto r = shaping::run_study(model, inputs, o, shaping::compute_reference(model, inputs, o));
+  const auto& t3 = row_of(r, "tensor", 9);
+  const auto& t6 = row_of(r, "tensor", 36);
+  const auto& t12 = row_of(r, "tensor", 144);
+  // Algebraic convergence on the kink: each doubling must reduce the true error.
+  CHECK(t6.true_error < t3.true_error);
+  CHECK(t12.true_error < t6.true_error);
+  CHECK(t12.mean_error < t3.mean_error);
+  // The split at the kink leaves a polynomial in each element: exact with 2 x 4^2 = 32 runs,
+  // where the global expansion with more runs (36) is not.
+  const auto& me = row_of(r, "multi_element", 32);
+  CHECK(me.mean_error <= kExactTol);
+  CHECK(me.std_error <= kExactTol);
+  CHECK(me.shapley_error <= kExactTol);
+  CHECK(me.true_error <= kExactTol);
+  CHECK(t6.mean_error > 100 * me.mean_error);
+  CHECK(t6.true_error > 1e-6);
+  // Every PCE row has Shapley effects summing to one; MC uses 4N runs.
+  for (const auto& row : r.rows) {
+    INFO(row.method << " " << row.design << " " << row.runs << " " << row.message);
+    CHECK(row.message.empty());
+    if (row.method != "mc") CHECK_NEAR(row.shapley_sum, 1.0, 1e-12);
+    if (row.method == "mc") CHECK(row.runs % 4 == 0);
+    if (row.method == "ols" || row.method == "tensor") CHECK(std::isfinite(row.loo_error));
+  }
+  // Smolyak levels 1..3 on nested Clenshaw-Curtis nodes: 5, 13, 29 runs.
+  CHECK(row_of(r, "smolyak", 5).runs == 5);
+  CHECK(row_of(r, "smolyak", 29).true_error < row_of(r, "smolyak", 5).true_error);
+  // Both designs with both sizes and every regression, plus mc and the tensor/smolyak/me rows.
+  CHECK(r.rows.size() == 3 + 3 + 2 * 2 * 3 + 2 + 1);
+
+  // Tolerances far below any global-PCE error on the kink, far above the split's rounding.
+  const shaping::TargetOptions tight{100, 1e-8, 1e-8, 1e-8};
+  const auto checks = shaping::check_target(r.rows, 1, tight);
+  bool me_met = false, t3_met = true;
+  for (const auto& c : checks) {
+    if (c.method == "multi_element") me_met = c.met;
+    if (c.method == "tensor") {
+      CHECK(c.runs == 36);  // the largest grid <= 100 runs
+      t3_met = c.met;
+    }
+  }
+  CHECK(me_met);
+  CHECK_FALSE(t3_met);
+}
+
+TEST_CASE("detect_jumps finds where the time of an extremum jumps") {
+  const std::vector<double> p{0.0, 1.0, 2.0, 3.0, 4.0};
+  const std::vector<double> t{5.0, 5.1, 5.2, 7.0, 7.1};
+  const auto j = shaping::detect_jumps(p, t, 1.0);
+  REQUIRE(j.size() == 1);
+  CHECK_NEAR(j[0], 2.5, kEps);
+  CHECK_THROWS_AS(shaping::detect_jumps(p, {1.0}, 1.0), std::invalid_argument);
+  CHECK_THROWS_AS(shaping::detect_jumps(p, t, 0.0), std::invalid_argument);
+}
+
+TEST_CASE("study options are validated, naming the field") {
+  auto o = small_options();
+  o.reference.max_level = 0;
+  CHECK_THROWS_WITH(shaping::compute_reference(kinked_model(), unit_square(), o),
+                    Catch::Contains("reference.max_level"));
+  o = small_options();
+  o.replications = 0;
+  CHECK_THROWS_WITH(shaping::compute_reference(kinked_model(), unit_square(), o),
+                    Catch::Contains("replications"));
+  o = small_options();
+  o.split_input = 5;
+  CHECK_THROWS_WITH(shaping::compute_reference(kinked_model(), unit_square(), o),
+                    Catch::Contains("split_input"));
+  CHECK_THROWS_WITH(shaping::parse_reference_kind("exact"), Catch::Contains("reference"));
+  const uq::JointDistribution normal(
+      {"x", "y"}, {uq::Distribution::normal(0, 1), uq::Distribution::uniform(-1, 1)});
+  CHECK_THROWS_WITH(shaping::compute_reference(kinked_model(), normal, small_options()),
+                    Catch::Contains("uniform"));
+}
