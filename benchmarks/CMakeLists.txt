@@ -5,6 +5,11 @@ add_executable(bench_flight dynamics_bench_flight.cpp)
 target_link_libraries(bench_flight PRIVATE gsashape::dynamics Boost::headers)
 gsashape_set_warnings(bench_flight)
 
+# Monte Carlo: flights per second, parallel speed-up, the paper's 10,000-flight estimate.
+add_executable(bench_mc bench_mc.cpp)
+target_link_libraries(bench_mc PRIVATE gsashape::uq gsashape::dynamics)
+gsashape_set_warnings(bench_mc)
+
 # Polynomial chaos: fit time vs runs and terms, dense QR vs SuiteSparseQR, projection vs
 # regression, Fitter reuse, and OpenTURNS (scripts/openturns_peer.py) on the same basis.
 add_executable(bench_pce bench_pce.cpp)
