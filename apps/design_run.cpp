@@ -459,7 +459,8 @@ DesignOutcome run_design(const Context& ctx, const DesignRequest& request) {
     starts.push_back({{"status", s.status},
                       {"evaluations", s.evaluations},
                       {"objective", s.objective},
-                      {"max_violation", s.max_violation}});
+                      {"max_violation", s.max_violation},
+                      {"history", s.history}});
   }
   j["starts"] = starts;
 

@@ -239,6 +239,7 @@ struct Run {
   std::vector<std::vector<double>> grad_f_rows;  // per constraint gradients at last_x
   std::vector<double> last_grad_f;
   // Best point so far: feasible first, then objective.
+  std::vector<std::pair<double, double>> history;
   bool have_best = false;
   std::vector<double> best_x;
   Estimate best;
@@ -301,6 +302,7 @@ struct Run {
       }
     }
     record_best(x);
+    history.emplace_back(last_f, max_violation(problem, last_c));
     if (options.progress) options.progress(evaluations, last_f, max_violation(problem, last_c));
   }
 };
@@ -403,7 +405,7 @@ DesignResult optimize_shaper(const DesignProblem& problem, const Estimator& esti
     result.evaluations += run.evaluations;
     result.flights += run.flights;
     StartSummary summary{status, run.evaluations, run.have_best ? run.best_f : 0.0,
-                         run.have_best ? run.best_violation : 0.0};
+                         run.have_best ? run.best_violation : 0.0, run.history};
     result.starts.push_back(summary);
     if (!run.have_best) continue;
     const bool feas = run.best_violation <= options.constraint_tolerance;

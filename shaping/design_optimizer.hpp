@@ -101,6 +101,9 @@ struct StartSummary {
   int evaluations = 0;
   double objective = 0.0;
   double max_violation = 0.0;
+  /// (objective, max violation) after every evaluation, in order: the course
+  /// of the optimisation, to judge whether more evaluations would pay.
+  std::vector<std::pair<double, double>> history;
 };
 
 struct DesignResult {
