@@ -58,6 +58,7 @@ std::vector<OutputReport> output_reports(const uq::SensitivityResult& result,
       r.shapley.push_back(e.value);
       r.shapley_ci.push_back(ci(e.ci));
     }
+    for (const auto& q : o.quantiles) r.quantiles.push_back({q.p, q.value, ci(q.ci)});
     reports.push_back(std::move(r));
   }
   return reports;
@@ -75,6 +76,16 @@ nlohmann::json outputs_json(const std::vector<OutputReport>& reports) {
     if (!r.sobol_first_ci.empty()) j["sobol_first_ci"] = per_input(r.inputs, r.sobol_first_ci);
     if (!r.sobol_total_ci.empty()) j["sobol_total_ci"] = per_input(r.inputs, r.sobol_total_ci);
     if (!r.shapley_ci.empty()) j["shapley_ci"] = per_input(r.inputs, r.shapley_ci);
+    if (!r.quantiles.empty()) {
+      nlohmann::json q = nlohmann::json::object();
+      for (const auto& e : r.quantiles) {
+        std::ostringstream level;
+        level << e.level;  // "0.05", "0.5", "0.95"
+        q[level.str()] = {{"value", e.value}};
+        if (e.ci) q[level.str()]["ci"] = {(*e.ci)[0], (*e.ci)[1]};
+      }
+      j["quantiles"] = std::move(q);
+    }
     outputs[r.name] = std::move(j);
   }
   return outputs;
@@ -94,6 +105,16 @@ void print_outputs(std::ostream& out, const std::vector<OutputReport>& reports, 
   for (const auto& r : reports) {
     out << std::setw(18) << r.name << std::setw(32) << with_ci(r.mean, r.mean_ci)
         << with_ci(r.std, r.std_ci) << "\n";
+  }
+  for (const auto& r : reports) {
+    if (r.quantiles.empty()) continue;
+    out << std::setw(18) << r.name << "quantiles:";
+    for (const auto& q : r.quantiles) {
+      std::ostringstream level;
+      level << q.level;
+      out << "  q" << level.str() << " = " << with_ci(q.value, q.ci);
+    }
+    out << "\n";
   }
   out << "\n"
       << std::setw(18) << "output" << std::setw(8) << "input" << std::setw(28) << "Sobol first"

@@ -29,6 +29,13 @@ struct OutputReport {
   std::vector<std::string> inputs;                             ///< e.g. {"mass", "length"}
   std::vector<double> sobol_first, sobol_total, shapley;       ///< empty = not estimated
   std::vector<Ci> sobol_first_ci, sobol_total_ci, shapley_ci;  ///< empty = no intervals
+  /// Quantiles (level, value, interval); empty = not estimated. JSON:
+  /// "quantiles": {"0.05": {"value": .., "ci": [lo, hi]}, ...}.
+  struct Quantile {
+    double level, value;
+    std::optional<Ci> ci;
+  };
+  std::vector<Quantile> quantiles;
 };
 
 /// The names of the flight outputs, in model order.

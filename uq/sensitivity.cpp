@@ -139,6 +139,9 @@ SensitivityResult sensitivity_from_outputs(const Eigen::Ref<const Eigen::MatrixX
     }
     OutputSensitivity out;
     out.moments = estimate_moments(pooled, options.confidence);
+    for (double level : options.quantile_levels) {
+      out.quantiles.push_back(estimate_quantile(pooled, level, options.confidence));
+    }
     const double mu = out.moments.mean;
 
     Eigen::VectorXd a(m), b(m), q(m);

@@ -45,7 +45,9 @@ struct IndexEstimate {
 struct OutputSensitivity {
   /// Mean and standard deviation from the 2N independent rows of A and B.
   MomentEstimate moments;
-  double variance = 0.0;               ///< the pooled V used as the denominator of every index
+  double variance = 0.0;  ///< the pooled V used as the denominator of every index
+  /// At SensitivityOptions::quantile_levels, from the same 2N rows.
+  std::vector<QuantileEstimate> quantiles;
   std::vector<IndexEstimate> first;    ///< per input
   std::vector<IndexEstimate> total;    ///< per input
   std::vector<IndexEstimate> shapley;  ///< per input; empty unless requested
@@ -57,7 +59,8 @@ struct SensitivityOptions {
   DesignKind design = DesignKind::kMonteCarlo;
   double confidence = 0.95;  ///< of every interval
   bool shapley = true;       ///< also estimate Shapley effects (N 2^d runs instead of N (d+2))
-  BatchOptions batch;        ///< threads, progress, cache
+  std::vector<double> quantile_levels{0.05, 0.5, 0.95};  ///< quantiles of each output to report
+  BatchOptions batch;                                    ///< threads, progress, cache
 };
 
 struct SensitivityResult {

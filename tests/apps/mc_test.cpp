@@ -49,6 +49,8 @@ TEST_CASE("mc --json has the shared outputs shape", "[mc]") {
     CHECK(o.at("mean_ci").size() == 2);
     CHECK(o.at("mean_ci")[0].get<double>() <= o.at("mean").get<double>());
     CHECK(o.at("std_ci").size() == 2);
+    CHECK(o.at("quantiles").at("0.5").at("value").is_number());
+    CHECK(o.at("quantiles").at("0.95").at("ci").size() == 2);
     for (const char* key : {"sobol_first", "sobol_total", "shapley"}) {
       CHECK(o.at(key).at("mass").is_number());
       CHECK(o.at(key).at("length").is_number());

@@ -119,6 +119,12 @@ TEST_CASE("linear model: Shapley, first and total indices are the variance share
     CHECK(o.shapley[j].ci.lo <= o.total[j].ci.hi);
   }
   CHECK(o.moments.mean_ci.contains(beta(2) * 2.0));
+  // Y is symmetric about its mean 6, so the median is 6.
+  REQUIRE(o.quantiles.size() == 3);
+  CHECK(o.quantiles[1].p == 0.5);
+  CHECK(o.quantiles[1].ci.contains(6.0));
+  CHECK(o.quantiles[0].value < o.quantiles[1].value);
+  CHECK(o.quantiles[1].value < o.quantiles[2].value);
 }
 
 TEST_CASE("Sobol g-function a = (0, 1, 4.5, 9) with a Sobol' design", "[sensitivity]") {
