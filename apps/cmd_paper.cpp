@@ -1,0 +1,395 @@
+// gsashape paper: the paper's pipeline end to end on the configured setup
+// (the embedded defaults are the paper's): identification, the classic
+// shapers, Monte Carlo and PCE statistics of P-PID, non-robust, robust and
+// minimax, the standard and the Shapley GSA designs, then the paper's Tables
+// II to VI with this project's numbers beside the paper's, and the HTML report.
+#include <chrono>
+#include <filesystem>
+#include <iomanip>
+#include <ostream>
+
+#include "apps/cli.hpp"
+#include "apps/config_uq.hpp"
+#include "apps/design_run.hpp"
+#include "apps/flight_model.hpp"
+#include "apps/flight_setup.hpp"
+#include "apps/io.hpp"
+#include "apps/modes.hpp"
+#include "apps/progress.hpp"
+#include "apps/report.hpp"
+#include "apps/report_plot.hpp"
+#include "shaping/classic.hpp"
+
+namespace gsashape::app {
+namespace {
+
+// ---- The paper's reported numbers (shared/spec/model.md §7 and the paper's
+// Tables II, IV, VI), for the side-by-side tables. Not used in any computation.
+namespace paper {
+/// The paper's identified modes, unrounded as its switch times imply (spec §5).
+constexpr const char* kModes = "0.56294:0.033,0.49667:0.0711";
+constexpr std::size_t kImpulses = 9;
+constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+/// Table II: switch times T_0..T_8 [s] and magnitudes A_0..A_8; NaN = no impulse.
+struct ShaperColumn {
+  double t[kImpulses], a[kImpulses];
+};
+constexpr ShaperColumn kNonRobust{{0, 0.8882, 1.0067, 1.8949, kNan, kNan, kNan, kNan, kNan},
+                                  {0.2923, 0.2635, 0.2336, 0.2106, kNan, kNan, kNan, kNan, kNan}};
+constexpr ShaperColumn kRobust{
+    {0, 0.8882, 1.0067, 1.7764, 1.8949, 2.0134, 2.7831, 2.9016, 3.7898},
+    {0.0854, 0.1540, 0.1366, 0.0694, 0.2462, 0.0546, 0.1110, 0.0984, 0.0444}};
+constexpr ShaperColumn kMinimax{
+    {0, 0.8882, 1.0067, 1.7764, 1.8949, 2.0134, 2.7831, 2.9016, 3.7898},
+    {0.0777, 0.1234, 0.1234, 0.0777, 0.1956, 0.0777, 0.1234, 0.1234, 0.0777}};
+/// Table IV: the GSA shapers.
+constexpr ShaperColumn kStandardGsa{
+    {0, 0.6579, 1.1374, 1.4381, 1.7447, 2.1806, 2.6691, 3.1736, 3.7898},
+    {0.2175, 0.1519, 0.0920, 0.0812, 0.0879, 0.1207, 0.0956, 0.0914, 0.0618}};
+constexpr ShaperColumn kShapleyGsa{
+    {0, 0.2994, 0.3998, 0.9713, 1.5756, 2.3869, 2.7090, 3.2766, 3.7898},
+    {0.1215, 0.1067, 0.0433, 0.1839, 0.1437, 0.1543, 0.0546, 0.0896, 0.1024}};
+/// Tables III and V: mu(R_a), sigma(R_a), mu(R_b), sigma(R_b) [deg] per shaper,
+/// in the order P-PID, non-robust, robust, minimax, standard GSA, Shapley GSA.
+constexpr double kMoments[6][4] = {
+    {15.7166, 1.6721, 31.4199, 3.4905}, {9.6368, 1.4922, 17.6050, 5.5046},
+    {8.9806, 1.2422, 13.1290, 5.9510},  {8.7637, 1.2303, 12.5919, 6.3497},
+    {7.8303, 0.8959, 4.7433, 0.6097},   {7.9743, 0.7807, 7.6740, 2.2978}};
+/// Table VI: Sh_m(R_a), Sh_L(R_a), Sh_m(R_b), Sh_L(R_b) for standard, Shapley GSA.
+constexpr double kShapley[2][4] = {{0.1090, 0.8850, 0.0256, 0.9932},
+                                   {0.1969, 0.8500, -0.0178, 0.9640}};
+}  // namespace paper
+
+// Default Monte Carlo base size: the paper's 10,000 flights per shaper. With
+// the two designs (each 300 PCE evaluations of 100 flights and a 10,000-flight
+// check) the whole run is ~160,000 flights: ~5 min on 2 cores (docs/results.md).
+constexpr long kDefaultMcSamples = 2500;
+
+struct Options {
+  std::string out = "paper-out";
+  std::optional<long> mc_samples, grid, max_evaluations;
+  bool quick = false;
+};
+
+Cell opt_num(double v, int p = 4) { return std::isnan(v) ? Cell{} : Cell::num(v, p); }
+
+// Impulse table: rows T_0..T_n, A_0..A_n; columns (ours, paper) per shaper.
+Table impulse_table(const std::string& id, const std::string& title, const std::string& note,
+                    const std::vector<std::string>& names,
+                    const std::vector<dynamics::ImpulseSequence>& ours,
+                    const std::vector<const paper::ShaperColumn*>& theirs) {
+  Table t{id, title, note, {"entry"}, {}};
+  for (const auto& n : names) {
+    t.columns.push_back(n + " (this project)");
+    t.columns.push_back(n + " (paper)");
+  }
+  std::size_t rows = paper::kImpulses;
+  for (const auto& s : ours) rows = std::max(rows, s.times.size());
+  for (int part = 0; part < 2; ++part) {
+    for (std::size_t k = 0; k < rows; ++k) {
+      std::vector<Cell> r{
+          Cell::str((part == 0 ? "T_" : "A_") + std::to_string(k) + (part == 0 ? " [s]" : ""))};
+      for (std::size_t c = 0; c < ours.size(); ++c) {
+        const auto& v = part == 0 ? ours[c].times : ours[c].amplitudes;
+        r.push_back(k < v.size() ? Cell::num(v[k]) : Cell{});
+        const double* p = part == 0 ? theirs[c]->t : theirs[c]->a;
+        r.push_back(k < paper::kImpulses ? opt_num(p[k]) : Cell{});
+      }
+      t.rows.push_back(r);
+    }
+  }
+  return t;
+}
+
+const char* kStatNames[4] = {"μ(R_α)", "σ(R_α)", "μ(R_β)", "σ(R_β)"};
+
+double moment(const shaping::Estimate& e, int q) {
+  const auto& s = e.outputs.at(q / 2);
+  return q % 2 == 0 ? s.mean : s.std;
+}
+double moment_half_ci(const shaping::Estimate& e, int q) {
+  const auto& s = e.outputs.at(q / 2);
+  return 0.5 * (q % 2 == 0 ? s.mean_ci.width() : s.std_ci.width());
+}
+
+Table moments_table(const std::string& id, const std::string& title, const std::string& note,
+                    const std::vector<std::string>& names, const std::vector<int>& paper_rows,
+                    const std::vector<const shaping::Estimate*>& mc,
+                    const std::vector<const shaping::Estimate*>& pce) {
+  Table t{id,
+          title,
+          note,
+          {"shaper", "statistic", "paper", "MC (this project)", "± 95 % CI", "PCE (this project)"},
+          {}};
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    for (int q = 0; q < 4; ++q) {
+      t.rows.push_back({Cell::str(names[i]), Cell::str(std::string(kStatNames[q]) + " [deg]"),
+                        Cell::num(paper::kMoments[paper_rows[i]][q]), Cell::num(moment(*mc[i], q)),
+                        Cell::num(moment_half_ci(*mc[i], q)), Cell::num(moment(*pce[i], q))});
+    }
+  }
+  return t;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+Runner setup(CLI::App& sub) {
+  auto opt = std::make_shared<Options>();
+  sub.add_option("--out", opt->out,
+                 "Output directory (default paper-out/): results.json, every table as CSV, the "
+                 "HTML report (index.html)");
+  sub.add_option("--mc-samples", opt->mc_samples,
+                 "Monte Carlo base size N of the statistics tables: 4N flights per shaper, and "
+                 "the designs' independent check (default 2500 = 10,000 flights, as the paper)");
+  sub.add_option("--grid", opt->grid, "Heat-map points per input (default 15)");
+  sub.add_option("--max-evaluations", opt->max_evaluations,
+                 "Estimator evaluations of each design (default [design] max_evaluations, 300)");
+  sub.add_flag("--quick", opt->quick,
+               "A much smaller run for smoke tests: 4x4 PCE grid, 8 design evaluations, "
+               "N = 16, 4x4 heat maps; the numbers are not meaningful");
+
+  return [opt](const Context& ctx) {
+    const auto t_start = std::chrono::steady_clock::now();
+    require_gnuplot();  // the report needs it: fail before the long run
+    const long mc_samples = opt->mc_samples.value_or(opt->quick ? 16 : kDefaultMcSamples);
+    if (mc_samples < 2) {
+      throw UsageError("--mc-samples = " + std::to_string(mc_samples) + ": expected >= 2");
+    }
+    const long seed = static_cast<long>(ctx.config.get<McConfig>().seed);
+    nlohmann::json timings = nlohmann::json::object();
+
+    // 1. Identification.
+    auto t0 = std::chrono::steady_clock::now();
+    FlightSetup flight = flight_setup(ctx);
+    flight.plant.validate();
+    const uq::JointDistribution inputs = uncertain_inputs(ctx, "", "");
+    const IdentifiedModes modes = identify_nominal_modes(ctx, flight);
+    timings["identification_s"] = seconds_since(t0);
+
+    // 2. Classic shapers from the identified modes, and from the paper's.
+    auto classic = [](const std::vector<shaping::Mode>& m) {
+      return std::vector<dynamics::ImpulseSequence>{
+          shaping::to_impulse_sequence(shaping::cascade_modes(m, shaping::zv)),
+          shaping::to_impulse_sequence(shaping::cascade_modes(m, shaping::zvd)),
+          shaping::to_impulse_sequence(shaping::cascade_modes(
+              m, [](const shaping::Mode& x) { return shaping::minimax(x); }))};
+    };
+    const auto ours = classic(modes.modes);
+    const auto from_paper = classic(parse_mode_list("paper modes", paper::kModes));
+
+    // 3. The standard and the Shapley GSA designs (each also estimates the
+    // classic shapers with its PCE, and checks its shaper by Monte Carlo).
+    DesignRequest base;
+    base.config = ctx.config.get<DesignConfig>();
+    base.config.modes.clear();  // identified, as above
+    base.config.check_flights = 4 * mc_samples;
+    if (opt->quick) {
+      base.config.nodes = 4;
+      base.config.max_evaluations = 8;
+    }
+    if (opt->max_evaluations) base.config.max_evaluations = *opt->max_evaluations;
+    base.print_text = false;
+    DesignRequest shapley = base;
+    shapley.shapley_limits = {"L:alpha:0.85"};
+    shapley.comparison = false;
+    t0 = std::chrono::steady_clock::now();
+    if (ctx.progress) ctx.err << "gsashape paper: standard GSA design\n";
+    const DesignOutcome standard = run_design(ctx, base);
+    timings["standard_design_s"] = seconds_since(t0);
+    t0 = std::chrono::steady_clock::now();
+    if (ctx.progress) ctx.err << "gsashape paper: Shapley GSA design (Sh_L(R_α) <= 0.85)\n";
+    const DesignOutcome constrained = run_design(ctx, shapley);
+    timings["shapley_design_s"] = seconds_since(t0);
+
+    // 4. Monte Carlo statistics of the unshaped and classic flights (the GSA
+    // shapers' are their designs' independent checks, same N).
+    t0 = std::chrono::steady_clock::now();
+    const auto model = shaped_flight_model(flight);
+    const std::vector<std::string> keys{"none", "nonrobust", "robust", "minimax"};
+    const std::vector<std::string> labels{"P-PID (unshaped)", "non-robust (ZV)", "robust (ZVD)",
+                                          "minimax"};
+    std::vector<dynamics::ImpulseSequence> seqs{dynamics::ImpulseSequence{}};
+    seqs.insert(seqs.end(), ours.begin(), ours.end());
+    std::vector<shaping::Estimate> mc, pce;
+    for (std::size_t i = 0; i < 4; ++i) {
+      mc.push_back(mc_statistics(ctx, model, inputs, seqs[i], labels[i], mc_samples, seed));
+      pce.push_back(standard.table.at(i).second);  // same order: none, nonrobust, robust, minimax
+    }
+    mc.push_back(*standard.check);
+    mc.push_back(*constrained.check);
+    pce.push_back(standard.design.estimate);
+    pce.push_back(constrained.design.estimate);
+    timings["monte_carlo_s"] = seconds_since(t0);
+
+    // 5. The paper's tables.
+    const std::string mc_note = "MC: N = " + std::to_string(mc_samples) + " (" +
+                                std::to_string(4 * mc_samples) +
+                                " flights per shaper), pick-freeze";
+    std::vector<Table> tables;
+    tables.push_back(impulse_table(
+        "table_II", "Table II: classic shapers from the paper's modes",
+        std::string("This project's shapers built from the paper's modes ") + paper::kModes +
+            " (f [Hz]:ζ) beside the paper's printed values. The shapers flown below use this "
+            "model's identified modes instead (see Shapers).",
+        {"non-robust", "robust", "minimax"}, from_paper,
+        {&paper::kNonRobust, &paper::kRobust, &paper::kMinimax}));
+    tables.push_back(moments_table(
+        "table_III", "Table III: mean and standard deviation, P-PID and classic shapers",
+        mc_note + ", seed " + std::to_string(seed) + "; PCE: the design's " +
+            std::to_string(base.config.nodes) + "x" + std::to_string(base.config.nodes) +
+            " Gauss grid. Shapers from this model's identified modes.",
+        {"P-PID", "non-robust", "robust", "minimax"}, {0, 1, 2, 3},
+        {&mc[0], &mc[1], &mc[2], &mc[3]}, {&pce[0], &pce[1], &pce[2], &pce[3]}));
+    tables.push_back(impulse_table(
+        "table_IV", "Table IV: the GSA shapers",
+        "t_f = this model's robust duration (" + Cell::num(ours[1].duration()).format() +
+            " s; the paper's 3.7898 s comes from its modes).",
+        {"standard GSA", "Shapley GSA"}, {standard.design.shaper, constrained.design.shaper},
+        {&paper::kStandardGsa, &paper::kShapleyGsa}));
+    tables.push_back(moments_table(
+        "table_V", "Table V: mean and standard deviation, GSA shapers",
+        "MC: each design's independent check, N = " + std::to_string(mc_samples) +
+            " (seed 20251215); PCE: the design's own surrogate at its optimum.",
+        {"standard GSA", "Shapley GSA"}, {4, 5}, {&mc[4], &mc[5]}, {&pce[4], &pce[5]}));
+    {
+      Table t{"table_VI",
+              "Table VI: Shapley effects of the GSA shapers",
+              "Sh_m: payload mass, Sh_L: cable length. MC: the designs' checks; PCE: analytic "
+              "from the surrogate. The Shapley design's constraint is Sh_L(R_α) <= 0.85.",
+              {"shaper", "effect", "paper", "MC (this project)", "± 95 % CI", "PCE (this project)"},
+              {}};
+      const char* names[4] = {"Sh_m(R_α)", "Sh_L(R_α)", "Sh_m(R_β)", "Sh_L(R_β)"};
+      for (int d = 0; d < 2; ++d) {
+        const auto& m = mc[4 + d];
+        const auto& p = pce[4 + d];
+        for (int q = 0; q < 4; ++q) {
+          const std::size_t o = q / 2, in = q % 2;
+          const double half = m.outputs[o].shapley_ci.size() > in
+                                  ? 0.5 * m.outputs[o].shapley_ci[in].width()
+                                  : std::numeric_limits<double>::quiet_NaN();
+          t.rows.push_back({Cell::str(d == 0 ? "standard GSA" : "Shapley GSA"), Cell::str(names[q]),
+                            Cell::num(paper::kShapley[d][q]), Cell::num(m.outputs[o].shapley[in]),
+                            opt_num(half), Cell::num(p.outputs[o].shapley[in])});
+        }
+      }
+      tables.push_back(t);
+    }
+    {
+      Table t{"designs",
+              "The two design runs",
+              "Objective E[R_α] + E[R_β] by the PCE; "
+              "constraint values by the surrogate and by the Monte Carlo check.",
+              {"design", "status", "evaluations", "flights", "wall time [s]", "objective (PCE)",
+               "objective (MC check)", "constraint Sh_L(R_α) (PCE)", "(MC check)", "holds"},
+              {}};
+      for (const auto* d : {&standard, &constrained}) {
+        const auto& j = d->result;
+        const bool has_c = !j["constraints"].empty();
+        t.rows.push_back(
+            {Cell::str(d == &standard ? "standard GSA" : "Shapley GSA"),
+             Cell::str(j["status"].get<std::string>()), Cell::num(j["iterations"].get<double>(), 0),
+             Cell::num(j["flights"].get<double>(), 0), Cell::num(j["wall_time_s"].get<double>(), 1),
+             Cell::num(j["objective"]["value"].get<double>()),
+             Cell::num(j["check"]["objective"].get<double>()),
+             has_c ? Cell::num(j["constraints"][0]["surrogate"].get<double>()) : Cell{},
+             has_c ? Cell::num(j["constraints"][0]["check"].get<double>()) : Cell{},
+             Cell::str(has_c ? (j["constraints"][0]["satisfied"].get<bool>() ? "yes" : "NO")
+                             : "-")});
+        if (!d->design.converged || !d->design.feasible) {
+          ctx.err << "gsashape paper: warning: the " << (d == &standard ? "standard" : "Shapley")
+                  << " design " << (d->design.feasible ? "" : "is infeasible and ")
+                  << "stopped: " << d->design.status << "\n";
+        }
+      }
+      tables.push_back(t);
+    }
+
+    // 6. The report (its own MC for none/classic is not repeated: given).
+    t0 = std::chrono::steady_clock::now();
+    ReportInput in{flight, inputs, modes, {}, {}, tables, {}, nlohmann::json::object()};
+    for (std::size_t i = 0; i < 4; ++i) in.shapers.push_back({keys[i], labels[i], seqs[i]});
+    in.shapers.push_back({"gsa", "standard GSA", standard.design.shaper});
+    in.shapers.push_back({"gsa_shapley", "Shapley GSA", constrained.design.shaper});
+    for (std::size_t i = 0; i < 6; ++i) {
+      in.given.push_back(
+          {mc[i], pce[i],
+           i < 4 ? "N = " + std::to_string(mc_samples) + ", seed " + std::to_string(seed)
+                 : "design check, N = " + std::to_string(mc_samples) + ", seed 20251215",
+           i < 4 ? "standard design's PCE" : "the design's PCE"});
+    }
+    in.lead_html =
+        "<p>The paper's pipeline on its setup (this project's controller reading, spec §2): "
+        "modes identified from the nominal flight, classic shapers, Monte Carlo and PCE "
+        "statistics, the standard and the Shapley GSA designs. The summary tables put the "
+        "paper's printed numbers beside this project's. " +
+        std::string(opt->quick ? "<strong>Quick run: tiny samples, the numbers are not "
+                                 "meaningful.</strong>"
+                               : "") +
+        "</p>\n";
+    nlohmann::json paper_numbers{
+        {"modes", paper::kModes},
+        {"moments_order",
+         {"P-PID", "nonrobust", "robust", "minimax", "standard_gsa", "shapley_gsa"}},
+        {"moments", paper::kMoments},
+        {"shapley", paper::kShapley}};
+    in.extra["paper_reported"] = paper_numbers;
+    in.extra["designs"] = {{"standard", standard.result}, {"shapley", constrained.result}};
+    ReportOptions ro;
+    ro.title = "gsashape paper: uncertainty-aware input shaping, the paper's study";
+    ro.mc_samples = mc_samples;
+    ro.mc_seed = seed;
+    ro.pce_nodes = base.config.nodes;
+    ro.grid = opt->grid.value_or(opt->quick ? 4 : 15);
+    ReportResult report = write_report(ctx, in, ro, opt->out);
+    timings["report_s"] = seconds_since(t0);
+    timings["total_s"] = seconds_since(t_start);
+
+    nlohmann::json j = report.json;
+    j["quick"] = opt->quick;
+    j["mc_samples"] = mc_samples;
+    j["timings"] = timings;
+    j["out"] = opt->out;
+    j["index"] = (std::filesystem::path(opt->out) / "index.html").string();
+    nlohmann::json jt = nlohmann::json::object();
+    for (const auto& t : tables) jt[t.id] = t.json();
+    j["paper_tables"] = jt;
+    write_file_atomic((std::filesystem::path(opt->out) / "results.json").string(),
+                      j.dump(2) + "\n");
+    if (ctx.json) {
+      ctx.out << j.dump(2) << "\n";
+    } else {
+      auto& o = ctx.out;
+      o << "gsashape paper" << (opt->quick ? " (--quick: tiny samples, not meaningful)" : "")
+        << "\n\nModes " << modes.source << ":\n";
+      for (const auto& m : modes.modes) {
+        o << "  f = " << Cell::num(m.frequency_hz).format()
+          << " Hz, zeta = " << Cell::num(m.damping_ratio).format() << "\n";
+      }
+      o << "\n";
+      for (const auto& t : report.tables) o << t.text() << "\n";
+      o << "timings [s]:";
+      for (auto it = timings.begin(); it != timings.end(); ++it) {
+        o << " " << it.key() << " " << Cell::num(it.value().get<double>(), 1).format();
+      }
+      o << "\nwritten: " << opt->out << "/results.json, " << opt->out << "/data/*.csv, "
+        << j["index"].get<std::string>() << "\n";
+    }
+    return kExitSuccess;
+  };
+}
+
+const CommandRegistrar kReg{
+    {"paper",
+     "Run the paper's study end to end: modes, shapers, MC and PCE statistics, GSA "
+     "designs, Tables II-VI beside the paper's, HTML report",
+     "Examples:\n"
+     "  gsashape paper                      # the full study, ~5 min on 2 cores\n"
+     "  gsashape paper --quick --out smoke  # seconds; numbers not meaningful\n"
+     "  gsashape paper --mc-samples 1000 --json > paper.json\n"
+     "Needs gnuplot (Debian: gnuplot-nox) for the report's figures.\n",
+     5, &setup}};
+
+}  // namespace
+}  // namespace gsashape::app

@@ -1,0 +1,306 @@
+// gsashape report: a self-contained HTML report (figures by gnuplot, every
+// number also as JSON and CSV) of the classic shapers over the uncertain
+// (m, L), or of a `gsashape design` result for the user's own bounds.
+#include <filesystem>
+#include <optional>
+#include <ostream>
+
+#include "apps/cli.hpp"
+#include "apps/config_uq.hpp"
+#include "apps/design_run.hpp"
+#include "apps/distribution_spec.hpp"
+#include "apps/flight_setup.hpp"
+#include "apps/io.hpp"
+#include "apps/modes.hpp"
+#include "apps/report.hpp"
+#include "shaping/classic.hpp"
+
+namespace gsashape::app {
+namespace {
+
+struct Options {
+  std::string out = "report-out";
+  std::string design, mass, length, modes, title;
+  std::optional<long> grid, mc_samples, pce_nodes, seed;
+};
+
+// Field access into a design result with one-line errors naming file and field.
+struct DesignFile {
+  std::string path;
+  nlohmann::json j;
+
+  [[noreturn]] void fail(const std::string& field, const std::string& what) const {
+    throw UsageError("--design = \"" + path + "\": field \"" + field + "\" " + what);
+  }
+  const nlohmann::json& at(const nlohmann::json& parent, const std::string& key,
+                           const std::string& field) const {
+    if (!parent.is_object() || !parent.contains(key)) {
+      fail(field, "missing: expected a result written by gsashape design --out");
+    }
+    return parent.at(key);
+  }
+  std::vector<double> numbers(const nlohmann::json& v, const std::string& field) const {
+    if (!v.is_array() || v.empty()) fail(field, "is not a non-empty array of numbers");
+    std::vector<double> out;
+    for (const auto& x : v) {
+      if (!x.is_number()) fail(field, "holds a non-number: expected numbers");
+      out.push_back(x.get<double>());
+    }
+    return out;
+  }
+  std::string text(const nlohmann::json& v, const std::string& field) const {
+    if (!v.is_string()) fail(field, "is not a string");
+    return v.get<std::string>();
+  }
+};
+
+dynamics::ImpulseSequence read_shaper(const DesignFile& f, const nlohmann::json& parent,
+                                      const std::string& field) {
+  const auto& s = f.at(parent, "shaper", field);
+  dynamics::ImpulseSequence seq;
+  seq.times = f.numbers(f.at(s, "times", field + ".times"), field + ".times");
+  seq.amplitudes = f.numbers(f.at(s, "amplitudes", field + ".amplitudes"), field + ".amplitudes");
+  if (seq.times.size() != seq.amplitudes.size()) {
+    f.fail(field, "has times and amplitudes of different lengths");
+  }
+  try {
+    seq.validate();
+  } catch (const std::invalid_argument& e) {
+    f.fail(field, std::string("is not a valid shaper: ") + e.what());
+  }
+  return seq;
+}
+
+// Tables from the design result's own numbers (its estimator and its check).
+std::vector<Table> design_tables(const DesignFile& f) {
+  const auto& j = f.j;
+  std::vector<Table> out;
+  Table run{"design_run", "Design run", "From " + f.path + ".", {"item", "value"}, {}};
+  auto add = [&](const std::string& name, const char* key) {
+    if (!j.contains(key)) return;
+    const auto& v = j.at(key);
+    if (v.is_number())
+      run.rows.push_back(
+          {Cell::str(name), Cell::num(v.get<double>(), v.is_number_integer() ? 0 : 4)});
+    else if (v.is_string())
+      run.rows.push_back({Cell::str(name), Cell::str(v.get<std::string>())});
+    else if (v.is_boolean())
+      run.rows.push_back({Cell::str(name), Cell::str(v.get<bool>() ? "yes" : "no")});
+  };
+  add("status", "status");
+  add("converged", "converged");
+  add("feasible", "feasible");
+  add("estimator", "estimator");
+  add("algorithm", "algorithm");
+  add("evaluations", "iterations");
+  add("flights (design + check)", "flights");
+  add("flights per evaluation", "flights_per_evaluation");
+  add("wall time [s]", "wall_time_s");
+  add("duration t_f [s]", "duration_s");
+  if (j.contains("objective") && j["objective"].is_object()) {
+    const auto& o = j["objective"];
+    if (o.contains("expression") && o["expression"].is_string() && o.contains("value") &&
+        o["value"].is_number()) {
+      run.rows.push_back({Cell::str("objective " + o["expression"].get<std::string>()),
+                          Cell::num(o["value"].get<double>())});
+    }
+  }
+  out.push_back(run);
+
+  Table stats{"design_statistics",
+              "The design's own statistics [deg]",
+              "As computed by gsashape design: its estimator for every shaper, and the "
+              "independent Monte Carlo check of the designed shaper.",
+              {"shaper", "estimator", "μ(R_α)", "σ(R_α)", "Sh_m(R_α)", "Sh_L(R_α)", "μ(R_β)",
+               "σ(R_β)", "Sh_m(R_β)", "Sh_L(R_β)"},
+              {}};
+  auto row = [&](const std::string& name, const std::string& estimator,
+                 const nlohmann::json& outputs) {
+    std::vector<Cell> r{Cell::str(name), Cell::str(estimator)};
+    for (const char* o : {"range_alpha_deg", "range_beta_deg"}) {
+      const nlohmann::json empty = nlohmann::json::object();
+      const auto& s = outputs.is_object() && outputs.contains(o) ? outputs.at(o) : empty;
+      auto get = [&](const char* k) {
+        return s.contains(k) && s[k].is_number() ? Cell::num(s[k].get<double>()) : Cell{};
+      };
+      auto sh = [&](const char* input) {
+        return s.contains("shapley") && s["shapley"].is_object() && s["shapley"].contains(input) &&
+                       s["shapley"][input].is_number()
+                   ? Cell::num(s["shapley"][input].get<double>())
+                   : Cell{};
+      };
+      r.push_back(get("mean"));
+      r.push_back(get("std"));
+      r.push_back(sh("mass"));
+      r.push_back(sh("length"));
+    }
+    stats.rows.push_back(r);
+  };
+  const std::string est = j.contains("estimator") && j["estimator"].is_string()
+                              ? j["estimator"].get<std::string>()
+                              : "surrogate";
+  if (j.contains("comparison") && j["comparison"].is_object()) {
+    for (const char* k : {"none", "nonrobust", "robust", "minimax"}) {
+      if (j["comparison"].contains(k)) row(k, est, j["comparison"][k]);
+    }
+  }
+  if (j.contains("surrogate") && j["surrogate"].is_object() && j["surrogate"].contains("outputs")) {
+    row("design", est, j["surrogate"]["outputs"]);
+  }
+  if (j.contains("check") && j["check"].is_object() && j["check"].contains("outputs")) {
+    row("design", "mc check", j["check"]["outputs"]);
+  }
+  if (!stats.rows.empty()) out.push_back(stats);
+
+  if (j.contains("constraints") && j["constraints"].is_array() && !j["constraints"].empty()) {
+    Table c{"design_constraints",
+            "The design's constraints",
+            "Surrogate value and the "
+            "independent Monte Carlo check (holds: the limit is within the check's CI).",
+            {"constraint", "limit", "surrogate", "check", "holds"},
+            {}};
+    for (const auto& k : j["constraints"]) {
+      if (!k.is_object()) continue;
+      c.rows.push_back(
+          {Cell::str(k.contains("name") && k["name"].is_string() ? k["name"].get<std::string>()
+                                                                 : "?"),
+           k.contains("limit") && k["limit"].is_number() ? Cell::num(k["limit"].get<double>())
+                                                         : Cell{},
+           k.contains("surrogate") && k["surrogate"].is_number()
+               ? Cell::num(k["surrogate"].get<double>())
+               : Cell{},
+           k.contains("check") && k["check"].is_number() ? Cell::num(k["check"].get<double>())
+                                                         : Cell{},
+           Cell::str(k.contains("satisfied") && k["satisfied"].is_boolean()
+                         ? (k["satisfied"].get<bool>() ? "yes" : "NO")
+                         : "-")});
+    }
+    out.push_back(c);
+  }
+  return out;
+}
+
+Runner setup(CLI::App& sub) {
+  auto opt = std::make_shared<Options>();
+  sub.add_option("--out", opt->out,
+                 "Report directory (default report-out/): index.html, "
+                 "report.json, data/*.csv, figures/*.png, gnuplot/*.gp");
+  sub.add_option("--design", opt->design,
+                 "A result of `gsashape design --out FILE`: report its shaper against the "
+                 "classic ones on its own bounds and modes");
+  sub.add_option("--mass", opt->mass,
+                 "Payload mass bounds LO:HI [kg], uniform (not with --design)");
+  sub.add_option("--length", opt->length,
+                 "Cable length bounds LO:HI [m], uniform (not with --design)");
+  sub.add_option("--modes", opt->modes,
+                 "Modes f:zeta,... of the classic shapers (default: identified, or the design's)");
+  sub.add_option("--grid", opt->grid,
+                 "Heat-map points per input (default 15: 225 flights per shaper)");
+  sub.add_option("--mc-samples", opt->mc_samples,
+                 "Monte Carlo base size N per shaper (4N flights; default 500)");
+  sub.add_option("--pce-nodes", opt->pce_nodes, "PCE Gauss points per input (default 10)");
+  sub.add_option("--seed", opt->seed, "Monte Carlo seed, one for every shaper (default 20251214)");
+  sub.add_option("--title", opt->title, "Report title");
+
+  return [opt](const Context& ctx) {
+    ReportOptions ro;
+    if (opt->grid) ro.grid = *opt->grid;
+    if (opt->mc_samples) ro.mc_samples = *opt->mc_samples;
+    if (opt->pce_nodes) ro.pce_nodes = *opt->pce_nodes;
+    if (opt->seed) ro.mc_seed = *opt->seed;
+    ReportInput in{
+        flight_setup(ctx),       uncertain_inputs(ctx, opt->mass, opt->length), {}, {}, {}, {}, {},
+        nlohmann::json::object()};
+    in.flight.plant.validate();
+    std::optional<DesignFile> design;
+    if (!opt->design.empty()) {
+      if (!opt->mass.empty() || !opt->length.empty()) {
+        throw UsageError(
+            "--mass/--length: expected none with --design (the design's bounds are "
+            "used)");
+      }
+      design = DesignFile{opt->design, read_json_file("--design", opt->design)};
+      if (!design->j.is_object()) design->fail("(top level)", "is not a JSON object");
+      const auto gsa = read_shaper(*design, design->j, "shaper");
+      const auto& inputs = design->at(design->j, "inputs", "inputs");
+      const std::string mass =
+          design->text(design->at(inputs, kMassInput, "inputs.mass"), "inputs.mass");
+      const std::string length =
+          design->text(design->at(inputs, kLengthInput, "inputs.length"), "inputs.length");
+      in.inputs = uq::JointDistribution({kMassInput, kLengthInput},
+                                        {parse_distribution("--design inputs.mass", mass),
+                                         parse_distribution("--design inputs.length", length)});
+      if (opt->modes.empty() && design->j.contains("modes")) {
+        const auto& jm = design->j["modes"];
+        if (!jm.is_array() || jm.empty()) design->fail("modes", "is not a non-empty array");
+        for (std::size_t k = 0; k < jm.size(); ++k) {
+          const std::string field = "modes[" + std::to_string(k) + "]";
+          const auto& m = jm[k];
+          if (!m.is_object() || !m.contains("frequency_hz") || !m["frequency_hz"].is_number() ||
+              !m.contains("damping_ratio") || !m["damping_ratio"].is_number()) {
+            design->fail(field, "expected {\"frequency_hz\": number, \"damping_ratio\": number}");
+          }
+          shaping::Mode mode{m["frequency_hz"].get<double>(), m["damping_ratio"].get<double>()};
+          try {
+            mode.validate();
+          } catch (const std::invalid_argument& e) {
+            design->fail(field, e.what());
+          }
+          in.modes.modes.push_back(mode);
+        }
+        in.modes.source = "from " + opt->design;
+      }
+      in.shapers.push_back({"design", "GSA design", gsa});
+      in.lead_tables = design_tables(*design);
+      in.lead_html = "<p>Design result: <code>" + html_escape(opt->design) +
+                     "</code>. Its shaper is flown here against the classic shapers built from "
+                     "the same modes, on the same bounds.</p>\n";
+      in.extra["design_result"] = design->j;
+      if (ro.title == ReportOptions{}.title) ro.title = "gsashape design report";
+    }
+    if (!opt->modes.empty()) {
+      in.modes = {parse_mode_list("--modes", opt->modes), "--modes"};
+    } else if (in.modes.modes.empty()) {
+      in.modes = identify_nominal_modes(ctx, in.flight);
+    }
+    std::vector<ReportShaper> shapers{
+        {"none", "P-PID (unshaped)", {}},
+        {"nonrobust", "non-robust (ZV)",
+         shaping::to_impulse_sequence(shaping::cascade_modes(in.modes.modes, shaping::zv))},
+        {"robust", "robust (ZVD)",
+         shaping::to_impulse_sequence(shaping::cascade_modes(in.modes.modes, shaping::zvd))},
+        {"minimax", "minimax",
+         shaping::to_impulse_sequence(shaping::cascade_modes(
+             in.modes.modes, [](const shaping::Mode& m) { return shaping::minimax(m); }))}};
+    shapers.insert(shapers.end(), in.shapers.begin(), in.shapers.end());
+    in.shapers = shapers;
+    if (!opt->title.empty()) ro.title = opt->title;
+
+    const ReportResult r = write_report(ctx, in, ro, opt->out);
+    const std::string index = (std::filesystem::path(opt->out) / "index.html").string();
+    if (ctx.json) {
+      nlohmann::json j = r.json;
+      j["out"] = opt->out;
+      j["index"] = index;
+      ctx.out << j.dump(2) << "\n";
+    } else {
+      for (const auto& t : r.tables) ctx.out << t.text() << "\n";
+      ctx.out << "report written: " << index << "\n";
+    }
+    return kExitSuccess;
+  };
+}
+
+const CommandRegistrar kReg{
+    {"report",
+     "Write an HTML report with figures (gnuplot), JSON and CSV of the shapers over (m, L)",
+     "Examples:\n"
+     "  gsashape report --out report/                  # classic shapers, default bounds\n"
+     "  gsashape design --mass 0.5:2 --out result.json && gsashape report --design result.json\n"
+     "  gsashape report --grid 25 --mc-samples 2500    # finer heat maps, the paper's MC size\n"
+     "Needs gnuplot with the pngcairo terminal (Debian: gnuplot-nox); GSASHAPE_GNUPLOT\n"
+     "overrides the program.\n",
+     75, &setup}};
+
+}  // namespace
+}  // namespace gsashape::app
