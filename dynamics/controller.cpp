@@ -5,14 +5,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "dynamics/format.hpp"
+
 namespace gsashape::dynamics {
 namespace {
 
-std::string fmt(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.16g", v);
-  return buf;
-}
+using detail::fmt;
 
 void require(bool ok, const std::string& field, double value, const char* expected) {
   if (!ok) {

@@ -7,16 +7,14 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "dynamics/format.hpp"
+
 namespace gsashape::dynamics {
 namespace {
 
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
-std::string fmt(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.16g", v);
-  return buf;
-}
+using detail::fmt;
 
 struct Range {
   double lo = std::numeric_limits<double>::infinity();

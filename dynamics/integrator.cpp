@@ -3,14 +3,12 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "dynamics/format.hpp"
+
 namespace gsashape::dynamics {
 namespace {
 
-std::string fmt(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.16g", v);
-  return buf;
-}
+using detail::fmt;
 
 void require(bool ok, const char* field, double value, const char* expected) {
   if (!ok) {

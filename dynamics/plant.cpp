@@ -8,14 +8,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "dynamics/format.hpp"
+
 namespace gsashape::dynamics {
 namespace {
 
-std::string fmt(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.16g", v);
-  return buf;
-}
+using detail::fmt;
 
 void require_positive(const char* field, double value) {
   if (!(std::isfinite(value) && value > 0.0)) {

@@ -5,14 +5,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "dynamics/format.hpp"
+
 namespace gsashape::dynamics {
 namespace {
 
-std::string fmt(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.16g", v);
-  return buf;
-}
+using detail::fmt;
 
 std::string indexed(const char* field, std::size_t i) {
   return std::string(field) + "[" + std::to_string(i) + "]";

@@ -8,15 +8,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "shaping/format.hpp"
+
 namespace gsashape::shaping {
 namespace {
 
-std::string num(double x) {
-  std::ostringstream s;
-  s.precision(17);
-  s << x;
-  return s.str();
-}
+using detail::num;
 
 void check_mode(double f, double z) {
   if (!std::isfinite(f) || !(f > 0.0)) {

@@ -5,15 +5,12 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "shaping/format.hpp"
+
 namespace gsashape::shaping {
 namespace {
 
-std::string num(double x) {
-  std::ostringstream s;
-  s.precision(17);
-  s << x;
-  return s.str();
-}
+using detail::num;
 
 }  // namespace
 

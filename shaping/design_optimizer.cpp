@@ -5,20 +5,15 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <nlopt.hpp>
 #include <random>
 #include <stdexcept>
 
-#include <nlopt.hpp>
+#include "shaping/format.hpp"
 
 namespace gsashape::shaping {
 
-namespace {
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-}  // namespace
+using detail::num;
 
 void DesignProblem::validate() const {
   if (impulses < 2) {
@@ -29,8 +24,8 @@ void DesignProblem::validate() const {
   }
   if (free_duration && !(std::isfinite(min_duration) && std::isfinite(max_duration) &&
                          min_duration >= 0.0 && max_duration > min_duration)) {
-    throw std::invalid_argument("duration bounds = " + num(min_duration) + ":" +
-                                num(max_duration) + ": expected 0 <= min < max, finite");
+    throw std::invalid_argument("duration bounds = " + num(min_duration) + ":" + num(max_duration) +
+                                ": expected 0 <= min < max, finite");
   }
   if (objective.empty()) throw std::invalid_argument("objective: expected at least one term");
   for (const auto& t : objective) {
@@ -47,8 +42,11 @@ void DesignProblem::validate() const {
 }
 
 ShaperParameterization::ShaperParameterization(const DesignProblem& problem)
-    : n_(problem.impulses), free_(problem.free_duration), duration_(problem.duration),
-      t_min_(problem.min_duration), t_max_(problem.max_duration) {
+    : n_(problem.impulses),
+      free_(problem.free_duration),
+      duration_(problem.duration),
+      t_min_(problem.min_duration),
+      t_max_(problem.max_duration) {
   problem.validate();
 }
 
@@ -152,9 +150,12 @@ DesignAlgorithm design_algorithm_from_string(const std::string& name) {
 
 std::string to_string(DesignAlgorithm a) {
   switch (a) {
-    case DesignAlgorithm::kCobyla: return "cobyla";
-    case DesignAlgorithm::kAuglagBobyqa: return "auglag-bobyqa";
-    case DesignAlgorithm::kSlsqp: return "slsqp";
+    case DesignAlgorithm::kCobyla:
+      return "cobyla";
+    case DesignAlgorithm::kAuglagBobyqa:
+      return "auglag-bobyqa";
+    case DesignAlgorithm::kSlsqp:
+      return "slsqp";
   }
   return "?";
 }
@@ -166,7 +167,8 @@ void OptimizerOptions::validate() const {
   }
   auto positive = [](const char* field, double v) {
     if (!(std::isfinite(v) && v > 0.0)) {
-      throw std::invalid_argument(std::string(field) + " = " + num(v) + ": expected a finite value > 0");
+      throw std::invalid_argument(std::string(field) + " = " + num(v) +
+                                  ": expected a finite value > 0");
     }
   };
   positive("xtol_rel", xtol_rel);
@@ -174,8 +176,11 @@ void OptimizerOptions::validate() const {
   positive("initial_step", initial_step);
   positive("constraint_tolerance", constraint_tolerance);
   positive("fd_step", fd_step);
-  if (!(max_time_s >= 0.0)) throw std::invalid_argument("max_time_s = " + num(max_time_s) + ": expected >= 0");
-  if (random_starts < 0) throw std::invalid_argument("random_starts = " + std::to_string(random_starts) + ": expected >= 0");
+  if (!(max_time_s >= 0.0))
+    throw std::invalid_argument("max_time_s = " + num(max_time_s) + ": expected >= 0");
+  if (random_starts < 0)
+    throw std::invalid_argument("random_starts = " + std::to_string(random_starts) +
+                                ": expected >= 0");
 }
 
 double objective_value(const DesignProblem& problem, const Estimate& estimate) {
@@ -203,18 +208,30 @@ namespace {
 
 std::string result_text(nlopt::result r) {
   switch (r) {
-    case nlopt::SUCCESS: return "converged";
-    case nlopt::STOPVAL_REACHED: return "converged: stopval reached";
-    case nlopt::FTOL_REACHED: return "converged: ftol_rel reached";
-    case nlopt::XTOL_REACHED: return "converged: xtol_rel reached";
-    case nlopt::MAXEVAL_REACHED: return "stopped early: max_evaluations reached";
-    case nlopt::MAXTIME_REACHED: return "stopped early: max_time reached";
-    case nlopt::ROUNDOFF_LIMITED: return "stopped: roundoff limited";
-    case nlopt::FORCED_STOP: return "stopped: forced";
-    case nlopt::FAILURE: return "failed";
-    case nlopt::INVALID_ARGS: return "failed: invalid arguments";
-    case nlopt::OUT_OF_MEMORY: return "failed: out of memory";
-    default: return "unknown";
+    case nlopt::SUCCESS:
+      return "converged";
+    case nlopt::STOPVAL_REACHED:
+      return "converged: stopval reached";
+    case nlopt::FTOL_REACHED:
+      return "converged: ftol_rel reached";
+    case nlopt::XTOL_REACHED:
+      return "converged: xtol_rel reached";
+    case nlopt::MAXEVAL_REACHED:
+      return "stopped early: max_evaluations reached";
+    case nlopt::MAXTIME_REACHED:
+      return "stopped early: max_time reached";
+    case nlopt::ROUNDOFF_LIMITED:
+      return "stopped: roundoff limited";
+    case nlopt::FORCED_STOP:
+      return "stopped: forced";
+    case nlopt::FAILURE:
+      return "failed";
+    case nlopt::INVALID_ARGS:
+      return "failed: invalid arguments";
+    case nlopt::OUT_OF_MEMORY:
+      return "failed: out of memory";
+    default:
+      return "unknown";
   }
 }
 
@@ -251,8 +268,10 @@ struct Run {
     const bool best_feas = have_best && best_violation <= options.constraint_tolerance;
     bool better = !have_best;
     if (have_best) {
-      if (feas && !best_feas) better = true;
-      else if (feas == best_feas) better = feas ? last_f < best_f : viol < best_violation;
+      if (feas && !best_feas)
+        better = true;
+      else if (feas == best_feas)
+        better = feas ? last_f < best_f : viol < best_violation;
     }
     if (better) {
       have_best = true;
@@ -410,8 +429,9 @@ DesignResult optimize_shaper(const DesignProblem& problem, const Estimator& esti
     if (!run.have_best) continue;
     const bool feas = run.best_violation <= options.constraint_tolerance;
     const bool best_feas = have && best_viol <= options.constraint_tolerance;
-    const bool better = !have || (feas && !best_feas) ||
-                        (feas == best_feas && (feas ? run.best_f < best_f : run.best_violation < best_viol));
+    const bool better =
+        !have || (feas && !best_feas) ||
+        (feas == best_feas && (feas ? run.best_f < best_f : run.best_violation < best_viol));
     if (better) {
       have = true;
       best_f = run.best_f;

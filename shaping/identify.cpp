@@ -7,18 +7,15 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "shaping/format.hpp"
+
 namespace gsashape::shaping {
 namespace {
 
 using Complex = std::complex<double>;
 constexpr double kPi = std::numbers::pi;
 
-std::string num(double x) {
-  std::ostringstream s;
-  s.precision(17);
-  s << x;
-  return s.str();
-}
+using detail::num;
 
 void check_signal(std::span<const double> x, double dt) {
   if (x.size() < 8) {

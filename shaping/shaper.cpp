@@ -7,15 +7,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "shaping/format.hpp"
+
 namespace gsashape::shaping {
 namespace {
 
-std::string num(double x) {
-  std::ostringstream s;
-  s.precision(17);
-  s << x;
-  return s.str();
-}
+using detail::num;
 
 [[noreturn]] void fail(const std::string& field, const std::string& value,
                        const std::string& expected) {
