@@ -510,13 +510,14 @@ ReportResult write_report(const Context& ctx, const ReportInput& in, const Repor
     std::ostringstream gp;
     gp << gp_preamble("figures/flight_path.png", 1100, 480)
        << "set multiplot layout 1,2 title 'UAV flight path, nominal payload'\n"
-       << "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset key bottom right\nset size ratio -1\n"
-       << "set title 'horizontal path'\nplot ";
+       << "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset zlabel 'z [m]' rotate parallel\n"
+       << "set view 62,35\nset ticslevel 0\nset key top left\n"
+       << "set title '3-D path'\nsplot ";
     for (std::size_t i = 0; i < ns; ++i) {
-      gp << (i ? ", " : "") << gp_quote(trace_files[i]) << " using 2:3 with lines lw 2 lc rgb '"
+      gp << (i ? ", " : "") << gp_quote(trace_files[i]) << " using 2:3:4 with lines lw 2 lc rgb '"
          << colour(i) << "' title " << gp_quote(shapers[i].label);
     }
-    gp << "\nset size noratio\nset xlabel 't [s]'\nset ylabel 'altitude z [m]'\n"
+    gp << "\nset xlabel 't [s]'\nset ylabel 'altitude z [m]'\nset key bottom right\n"
        << "set title 'altitude'\nplot ";
     for (std::size_t i = 0; i < ns; ++i) {
       gp << (i ? ", " : "") << gp_quote(trace_files[i]) << " using 1:4 with lines lw 2 lc rgb '"
@@ -525,7 +526,7 @@ ReportResult write_report(const Context& ctx, const ReportInput& in, const Repor
     gp << "\nunset multiplot\n";
     run_gnuplot(dir, "flight_path", gp.str(), "figures/flight_path.png");
     figures.push_back({"figures/flight_path.png",
-                       "The UAV's path for each shaper: x-y plane (left) and altitude over time "
+                       "The UAV's path for each shaper: in 3-D (left) and its altitude over time "
                        "(right). Step from (0, 0, 0) to the target.",
                        trace_files});
   }
