@@ -67,17 +67,21 @@ class ShaperParameterization {
   double duration_, t_min_, t_max_;
 };
 
+/// Measured on the paper's problem (docs/benchmarks.md, "GSA shaper design"),
+/// 300 evaluations of 100 flights each: BOBYQA inside an augmented Lagrangian
+/// reaches an objective 3x lower than COBYLA for the same flights; SLSQP with
+/// finite-difference gradients goes lower still but needs ~5x the flights.
 enum class DesignAlgorithm {
-  kCobyla,       ///< derivative-free, native inequality constraints (default)
-  kAuglagBobyqa, ///< augmented Lagrangian around BOBYQA
-  kSlsqp,        ///< gradient-based; forward-difference gradients, one parallel batch each
+  kCobyla,        ///< derivative-free, native inequality constraints
+  kAuglagBobyqa,  ///< augmented Lagrangian around BOBYQA (default)
+  kSlsqp,         ///< gradient-based; forward-difference gradients, one parallel batch each
 };
 /// "cobyla", "auglag-bobyqa", "slsqp". @throws std::invalid_argument naming "algorithm".
 DesignAlgorithm design_algorithm_from_string(const std::string& name);
 std::string to_string(DesignAlgorithm a);
 
 struct OptimizerOptions {
-  DesignAlgorithm algorithm = DesignAlgorithm::kCobyla;
+  DesignAlgorithm algorithm = DesignAlgorithm::kAuglagBobyqa;
   int max_evaluations = 300;     ///< estimator calls per start (gradients count their flights)
   double xtol_rel = 1e-4;        ///< on the [0, 1] parameters
   double ftol_rel = 1e-6;
