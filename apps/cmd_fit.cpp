@@ -188,27 +188,15 @@ Runner setup(CLI::App& sub) {
                          ": expected <= " + std::to_string(pmax) +
                          " (nodes - 1: higher products are not integrated exactly by the grid)");
       }
-      const surrogate::Fitter fitter(
-          surrogate::PolynomialBasis(families,
-                                     surrogate::MultiIndexSet::hyperbolic(names.size(), p, qnorm)),
-          std::move(rule));
-      fits = fitter.fit(y);
-      degrees.assign(degrees.size(), p);
-    } else if (degree >= 0) {
-      const surrogate::Fitter fitter(
-          surrogate::PolynomialBasis(
-              families, surrogate::MultiIndexSet::hyperbolic(names.size(),
-                                                             static_cast<unsigned>(degree), qnorm)),
-          z, fo);
-      fits = fitter.fit(y);
-      degrees.assign(degrees.size(), static_cast<unsigned>(degree));
+      surrogate::FitRequest request{&rule, static_cast<int>(p), qnorm, fo};
+      auto m = surrogate::fit_outputs(families, z, y, request);
+      fits = std::move(m.outputs);
+      degrees = std::move(m.degree);
     } else {
-      surrogate::AdaptiveOptions ao;
-      ao.fit = fo;
-      ao.qnorms = {qnorm};
-      auto a = surrogate::fit_adaptive(families, z, y, ao);
-      fits = std::move(a.outputs);
-      degrees = a.degree;
+      auto m =
+          surrogate::fit_outputs(families, z, y, {nullptr, static_cast<int>(degree), qnorm, fo});
+      fits = std::move(m.outputs);
+      degrees = std::move(m.degree);
     }
     for (std::size_t j = 0; j < fits.size(); ++j) {
       if (!fits[j].ok()) {

@@ -185,29 +185,12 @@ Runner setup(CLI::App& sub) {
 
     std::vector<surrogate::OutputFit> fits;
     std::vector<unsigned> degrees(static_cast<std::size_t>(yk.cols()));
-    if (method == surrogate::FitMethod::kProjection) {
-      const surrogate::Fitter f(
-          surrogate::PolynomialBasis(
-              families, surrogate::MultiIndexSet::hyperbolic(families.size(),
-                                                             static_cast<unsigned>(degree), qnorm)),
-          rule);
-      fits = f.fit(yk);
-      degrees.assign(degrees.size(), static_cast<unsigned>(degree));
-    } else if (degree >= 0) {
-      const surrogate::Fitter f(
-          surrogate::PolynomialBasis(
-              families, surrogate::MultiIndexSet::hyperbolic(families.size(),
-                                                             static_cast<unsigned>(degree), qnorm)),
-          zk, fo);
-      fits = f.fit(yk);
-      degrees.assign(degrees.size(), static_cast<unsigned>(degree));
-    } else {
-      surrogate::AdaptiveOptions ao;
-      ao.fit = fo;
-      ao.qnorms = {qnorm};
-      auto a = surrogate::fit_adaptive(families, zk, yk, ao);
-      fits = std::move(a.outputs);
-      degrees = a.degree;
+    {
+      const bool projection = method == surrogate::FitMethod::kProjection;
+      auto m = surrogate::fit_outputs(
+          families, zk, yk, {projection ? &rule : nullptr, static_cast<int>(degree), qnorm, fo});
+      fits = std::move(m.outputs);
+      degrees = std::move(m.degree);
     }
     const auto& names = flight_output_names();
     for (std::size_t j = 0; j < fits.size(); ++j) {

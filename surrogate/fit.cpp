@@ -256,4 +256,32 @@ Validation validate(const ChaosExpansion& expansion,
   return v;
 }
 
+MultiFit fit_outputs(const std::vector<OrthonormalFamily>& families,
+                     const Eigen::Ref<const Eigen::MatrixXd>& points,
+                     const Eigen::Ref<const Eigen::MatrixXd>& values, const FitRequest& request) {
+  const auto outputs = static_cast<std::size_t>(values.cols());
+  MultiFit out;
+  if (request.rule != nullptr || request.degree >= 0) {
+    if (request.degree < 0) {
+      throw std::invalid_argument("degree = " + std::to_string(request.degree) +
+                                  ": projection needs a degree >= 0");
+    }
+    const auto p = static_cast<unsigned>(request.degree);
+    PolynomialBasis basis(families, MultiIndexSet::hyperbolic(families.size(), p, request.qnorm));
+    const Fitter fitter = request.rule != nullptr
+                              ? Fitter(std::move(basis), *request.rule)
+                              : Fitter(std::move(basis), points, request.options);
+    out.outputs = fitter.fit(values);
+    out.degree.assign(outputs, p);
+    return out;
+  }
+  AdaptiveOptions ao;
+  ao.fit = request.options;
+  ao.qnorms = {request.qnorm};
+  auto a = fit_adaptive(families, points, values, ao);
+  out.outputs = std::move(a.outputs);
+  out.degree = std::move(a.degree);
+  return out;
+}
+
 }  // namespace gsashape::surrogate

@@ -109,6 +109,25 @@ AdaptiveFit fit_adaptive(const std::vector<OrthonormalFamily>& families,
                          const Eigen::Ref<const Eigen::MatrixXd>& values,
                          const AdaptiveOptions& options);
 
+/// The three ways a command fits several outputs at once: projection on a
+/// quadrature rule (values at rule.nodes), regression at a fixed degree, or
+/// degree-adaptive regression. The basis is the hyperbolic set of `qnorm`.
+struct FitRequest {
+  const QuadratureRule* rule = nullptr;  ///< projection when set (not owned)
+  int degree = -1;                       ///< total degree; < 0: adaptive (regression only)
+  double qnorm = 1.0;
+  FitOptions options;  ///< regression method and solver
+};
+struct MultiFit {
+  std::vector<OutputFit> outputs;
+  std::vector<unsigned> degree;  ///< per output
+};
+/// @throws std::invalid_argument naming "degree" for projection without a
+/// degree, or as Fitter and fit_adaptive.
+MultiFit fit_outputs(const std::vector<OrthonormalFamily>& families,
+                     const Eigen::Ref<const Eigen::MatrixXd>& points,
+                     const Eigen::Ref<const Eigen::MatrixXd>& values, const FitRequest& request);
+
 /// Validation of an expansion against held-out runs (germ points, true values).
 struct Validation {
   double relative_rmse = 0.0;  ///< sqrt(mean (y - yhat)^2) / std(y)
