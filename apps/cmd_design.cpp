@@ -47,9 +47,9 @@ Runner setup(CLI::App& sub) {
                  "MC estimator base size N per evaluation (4N flights; default 2500 = 10,000 "
                  "flights, as in the paper)");
   sub.add_option("--algorithm", opt->algorithm,
-                 "NLopt algorithm: auglag-bobyqa (default; best per flight in "
-                 "docs/benchmarks.md), cobyla, or slsqp (parallel finite-difference gradients: "
-                 "the lowest objective, ~5x the flights)");
+                 "NLopt algorithm: auto (default: auglag-bobyqa without constraints, "
+                 "cobyla with them; measured in docs/benchmarks.md), auglag-bobyqa, cobyla, or "
+                 "slsqp (parallel finite-difference gradients: lowest objective, ~5x the flights)");
   sub.add_option("--max-evaluations", opt->max_evaluations,
                  "Estimator evaluations per start (default 300)");
   sub.add_option("--start", opt->start,

@@ -430,7 +430,7 @@ DesignOutcome run_design(const Context& ctx, const DesignRequest& request) {
       {"wall_time_s", result.wall_time_s},
       {"estimator", estimator->name()},
       {"flights_per_evaluation", estimator->flights_per_estimate()},
-      {"algorithm", shaping::to_string(oo.algorithm)},
+      {"algorithm", shaping::to_string(result.algorithm)},
       {"objective", {{"expression", c.objective}, {"value", result.objective}}},
       {"inputs",
        {{kMassInput, inputs.marginal(0).describe()},
@@ -471,7 +471,7 @@ DesignOutcome run_design(const Context& ctx, const DesignRequest& request) {
   if (!ctx.json && request.print_text) {
     auto& o = ctx.out;
     o << "GSA shaper design (" << estimator->name() << ", " << estimator->flights_per_estimate()
-      << " flights per evaluation, " << shaping::to_string(oo.algorithm) << ")\n";
+      << " flights per evaluation, " << shaping::to_string(result.algorithm) << ")\n";
     o << "inputs: mass " << inputs.marginal(0).describe() << ", length "
       << inputs.marginal(1).describe() << "\n";
     o << "status: " << result.status << (result.feasible ? "" : " (INFEASIBLE)") << "\n";

@@ -24,7 +24,7 @@ struct DesignConfig {
   long nodes = 10;         ///< PCE tensor Gauss points per input
   long degree = 0;         ///< PCE total degree; 0 = nodes - 1
   long mc_samples = 2500;  ///< MC estimator base size N (4N flights per evaluation)
-  std::string algorithm = "auglag-bobyqa";
+  std::string algorithm = "auto";
   long max_evaluations = 300;
   double xtol_rel = 1e-4;
   std::string start = "robust";

@@ -140,16 +140,24 @@ std::vector<double> ShaperParameterization::from_shaper(
   return x;
 }
 
+DesignAlgorithm resolve_algorithm(DesignAlgorithm a, const DesignProblem& problem) {
+  if (a != DesignAlgorithm::kAuto) return a;
+  return problem.constraints.empty() ? DesignAlgorithm::kAuglagBobyqa : DesignAlgorithm::kCobyla;
+}
+
 DesignAlgorithm design_algorithm_from_string(const std::string& name) {
+  if (name == "auto") return DesignAlgorithm::kAuto;
   if (name == "cobyla") return DesignAlgorithm::kCobyla;
   if (name == "auglag-bobyqa") return DesignAlgorithm::kAuglagBobyqa;
   if (name == "slsqp") return DesignAlgorithm::kSlsqp;
   throw std::invalid_argument("algorithm = \"" + name +
-                              "\": expected cobyla, auglag-bobyqa or slsqp");
+                              "\": expected auto, cobyla, auglag-bobyqa or slsqp");
 }
 
 std::string to_string(DesignAlgorithm a) {
   switch (a) {
+    case DesignAlgorithm::kAuto:
+      return "auto";
     case DesignAlgorithm::kCobyla:
       return "cobyla";
     case DesignAlgorithm::kAuglagBobyqa:
@@ -361,6 +369,7 @@ DesignResult optimize_shaper(const DesignProblem& problem, const Estimator& esti
   const ShaperParameterization param(problem);
   const auto t_start = std::chrono::steady_clock::now();
   const unsigned n = static_cast<unsigned>(param.size());
+  const DesignAlgorithm algorithm = resolve_algorithm(options.algorithm, problem);
 
   std::vector<std::vector<double>> starts;
   for (const auto& s : options.starts) starts.push_back(param.from_shaper(s));
@@ -379,10 +388,10 @@ DesignResult optimize_shaper(const DesignProblem& problem, const Estimator& esti
   for (const auto& x0 : starts) {
     Run run(problem, estimator, options, param);
     nlopt::algorithm alg = nlopt::LN_COBYLA;
-    if (options.algorithm == DesignAlgorithm::kAuglagBobyqa) alg = nlopt::AUGLAG;
-    if (options.algorithm == DesignAlgorithm::kSlsqp) alg = nlopt::LD_SLSQP;
+    if (algorithm == DesignAlgorithm::kAuglagBobyqa) alg = nlopt::AUGLAG;
+    if (algorithm == DesignAlgorithm::kSlsqp) alg = nlopt::LD_SLSQP;
     nlopt::opt opt(alg, n);
-    if (options.algorithm == DesignAlgorithm::kAuglagBobyqa) {
+    if (alg == nlopt::AUGLAG) {
       nlopt::opt local(nlopt::LN_BOBYQA, n);
       local.set_xtol_rel(options.xtol_rel);
       local.set_ftol_rel(options.ftol_rel);
@@ -449,6 +458,7 @@ DesignResult optimize_shaper(const DesignProblem& problem, const Estimator& esti
     result.status = result.starts.empty() ? "failed: no start" : result.starts.front().status;
     result.converged = false;
   }
+  result.algorithm = algorithm;
   result.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return result;

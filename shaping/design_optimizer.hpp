@@ -11,12 +11,11 @@
 //   and, when t_f is free, t_f = t_min + c (t_max - t_min).
 // So every point of the box is a valid shaper, and every shaper with
 // non-negative amplitudes and ordered times has a preimage.
+#include <Eigen/Core>
 #include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "dynamics/reference.hpp"
 #include "shaping/design_estimator.hpp"
@@ -32,7 +31,7 @@ struct DesignConstraint {
   StatisticRef statistic;
   bool upper = true;  ///< true: statistic <= limit; false: statistic >= limit
   double limit = 0.0;
-  std::string name;   ///< for reports, e.g. "shapley(length, range_alpha_deg) <= 0.85"
+  std::string name;  ///< for reports, e.g. "shapley(length, range_alpha_deg) <= 0.85"
 };
 
 struct DesignProblem {
@@ -68,31 +67,36 @@ class ShaperParameterization {
 };
 
 /// Measured on the paper's problem (docs/benchmarks.md, "GSA shaper design"),
-/// 300 evaluations of 100 flights each: BOBYQA inside an augmented Lagrangian
-/// reaches an objective 3x lower than COBYLA for the same flights; SLSQP with
+/// 300 evaluations of 100 flights each: without constraints BOBYQA reaches an
+/// objective 3x lower than COBYLA for the same flights; with the Shapley
+/// constraint the augmented Lagrangian around BOBYQA had not yet met the
+/// constraint after 300 evaluations, while COBYLA had. SLSQP with
 /// finite-difference gradients goes lower still but needs ~5x the flights.
 enum class DesignAlgorithm {
+  kAuto,          ///< BOBYQA without constraints, COBYLA with them (default)
   kCobyla,        ///< derivative-free, native inequality constraints
-  kAuglagBobyqa,  ///< augmented Lagrangian around BOBYQA (default)
+  kAuglagBobyqa,  ///< augmented Lagrangian around BOBYQA
   kSlsqp,         ///< gradient-based; forward-difference gradients, one parallel batch each
 };
-/// "cobyla", "auglag-bobyqa", "slsqp". @throws std::invalid_argument naming "algorithm".
+/// kAuto resolved for a problem; other algorithms unchanged.
+DesignAlgorithm resolve_algorithm(DesignAlgorithm a, const DesignProblem& problem);
+/// "auto", "cobyla", "auglag-bobyqa", "slsqp". @throws std::invalid_argument naming "algorithm".
 DesignAlgorithm design_algorithm_from_string(const std::string& name);
 std::string to_string(DesignAlgorithm a);
 
 struct OptimizerOptions {
-  DesignAlgorithm algorithm = DesignAlgorithm::kAuglagBobyqa;
-  int max_evaluations = 300;     ///< estimator calls per start (gradients count their flights)
-  double xtol_rel = 1e-4;        ///< on the [0, 1] parameters
+  DesignAlgorithm algorithm = DesignAlgorithm::kAuto;
+  int max_evaluations = 300;  ///< estimator calls per start (gradients count their flights)
+  double xtol_rel = 1e-4;     ///< on the [0, 1] parameters
   double ftol_rel = 1e-6;
-  double max_time_s = 0.0;       ///< 0 = no limit
-  double initial_step = 0.05;    ///< COBYLA/BOBYQA initial trust radius in the box
+  double max_time_s = 0.0;     ///< 0 = no limit
+  double initial_step = 0.05;  ///< COBYLA/BOBYQA initial trust radius in the box
   double constraint_tolerance = 1e-6;
-  double fd_step = 1e-4;         ///< SLSQP forward-difference step in the box
+  double fd_step = 1e-4;  ///< SLSQP forward-difference step in the box
   /// Starting shapers (padded to N impulses). Empty: the centre of the box.
   std::vector<dynamics::ImpulseSequence> starts;
-  int random_starts = 0;         ///< extra starts drawn uniformly in the box
-  std::uint64_t seed = 1;        ///< for random_starts
+  int random_starts = 0;   ///< extra starts drawn uniformly in the box
+  std::uint64_t seed = 1;  ///< for random_starts
   /// Called after every estimate with (evaluation, objective, max constraint violation).
   std::function<void(int, double, double)> progress;
   /// @throws std::invalid_argument naming the field.
@@ -115,12 +119,13 @@ struct DesignResult {
   Estimate estimate;                 ///< the estimator's statistics at `shaper`
   double objective = 0.0;
   std::vector<double> constraint_values;  ///< statistic values, in problem order
-  bool feasible = false;             ///< every constraint within its tolerance
+  bool feasible = false;                  ///< every constraint within its tolerance
   /// In words: the termination of the best start ("converged: xtol_rel reached", ...).
   std::string status;
-  bool converged = false;  ///< false when stopped by max_evaluations, time, or a failure
-  int evaluations = 0;     ///< estimator calls over all starts
-  std::size_t flights = 0; ///< flights over all starts
+  DesignAlgorithm algorithm = DesignAlgorithm::kAuto;  ///< the one that ran
+  bool converged = false;   ///< false when stopped by max_evaluations, time, or a failure
+  int evaluations = 0;      ///< estimator calls over all starts
+  std::size_t flights = 0;  ///< flights over all starts
   double wall_time_s = 0.0;
   std::vector<StartSummary> starts;
 };

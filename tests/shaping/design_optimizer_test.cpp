@@ -188,3 +188,13 @@ TEST_CASE("bad problems and options are rejected naming the field", "[shaping][d
   CHECK_THROWS_WITH(o.validate(), Catch::Contains("max_evaluations"));
   CHECK_THROWS_WITH(gs::design_algorithm_from_string("fmincon"), Catch::Contains("algorithm"));
 }
+
+TEST_CASE("auto picks BOBYQA without constraints and COBYLA with them", "[shaping][design_optimizer]") {
+  gs::DesignProblem p = problem(3, 1.0);
+  CHECK(gs::resolve_algorithm(gs::DesignAlgorithm::kAuto, p) == gs::DesignAlgorithm::kAuglagBobyqa);
+  p.constraints = {{{K::kShapley, 0, 1}, true, 0.5, "c"}};
+  CHECK(gs::resolve_algorithm(gs::DesignAlgorithm::kAuto, p) == gs::DesignAlgorithm::kCobyla);
+  CHECK(gs::resolve_algorithm(gs::DesignAlgorithm::kSlsqp, p) == gs::DesignAlgorithm::kSlsqp);
+  CHECK(gs::design_algorithm_from_string("auto") == gs::DesignAlgorithm::kAuto);
+  CHECK(gs::to_string(gs::DesignAlgorithm::kAuto) == "auto");
+}
