@@ -6,7 +6,7 @@ add_library(gsashape_catch_main STATIC catch_main.cpp)
 target_link_libraries(gsashape_catch_main PUBLIC Catch2::Catch2)
 target_include_directories(gsashape_catch_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
-foreach(module uq dynamics surrogate shaping apps install)
+foreach(module uq dynamics surrogate shaping apps install architecture)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()
