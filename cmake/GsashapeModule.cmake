@@ -42,6 +42,8 @@ function(gsashape_add_test)
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_LIBS} gsashape_catch_main)
   gsashape_set_warnings(${ARG_NAME})
   set_target_properties(${ARG_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/tests")
-  catch_discover_tests(${ARG_NAME} TEST_PREFIX "${ARG_NAME}:"
+  # --warn NoTests: a test whose name the discovery mangled (a ';' or '[' in
+  # it) matches nothing, and must then fail rather than pass having run nothing.
+  catch_discover_tests(${ARG_NAME} TEST_PREFIX "${ARG_NAME}:" EXTRA_ARGS --warn NoTests
                        PROPERTIES ENVIRONMENT "GSASHAPE_BIN=${CMAKE_BINARY_DIR}/bin/gsashape")
 endfunction()

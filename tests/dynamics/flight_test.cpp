@@ -32,7 +32,7 @@ ImpulseSequence zv2() {
 
 }  // namespace
 
-TEST_CASE("flight: R converges as the tolerance tightens; the default is within 1e-6 deg",
+TEST_CASE("flight: R converges as the tolerance tightens, and the default is within 1e-6 deg",
           "[dynamics][flight]") {
   // Nominal, a short light cable near the attitude-loop mode (spec §8) and a long one.
   struct Case {

@@ -121,7 +121,7 @@ TEST_CASE("EI: undamped closed form, damped curve fit near its tolerance", "[cla
   CHECK_THROWS_AS(ei({0.5, 0.4}, 0.05), std::invalid_argument);
 }
 
-TEST_CASE("modes are validated: f > 0, zeta in [0, 1)", "[classic][bad-input]") {
+TEST_CASE("modes are validated: f > 0 and 0 <= zeta < 1", "[classic][bad-input]") {
   const auto message = [](const Mode& m) {
     try {
       m.validate();
