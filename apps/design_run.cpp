@@ -400,12 +400,14 @@ DesignOutcome run_design(const Context& ctx, const DesignRequest& request) {
   // The classic shapers under the same bounds, by the same estimator.
   nlohmann::json comparison = nlohmann::json::object();
   std::vector<std::pair<std::string, shaping::Estimate>> table;
+  std::size_t comparison_flights = 0;
   if (request.comparison) {
     std::vector<dynamics::ImpulseSequence> shapers{dynamics::ImpulseSequence{}};
     for (const auto& [name, s] : classic) shapers.push_back(shaping::to_impulse_sequence(s));
     const auto estimates = estimator->estimate_many(shapers);
     const std::vector<std::string> names{"none", "nonrobust", "robust", "minimax"};
     for (std::size_t i = 0; i < names.size(); ++i) {
+      comparison_flights += estimates[i].flights;
       if (!estimates[i].ok()) throw ComputationError(names[i] + ": " + estimates[i].message);
       comparison[names[i]] = estimate_json(estimates[i]);
       comparison[names[i]]["shaper"] = shaper_json(shapers[i].times, shapers[i].amplitudes);
@@ -425,7 +427,9 @@ DesignOutcome run_design(const Context& ctx, const DesignRequest& request) {
       {"converged", result.converged},
       {"feasible", result.feasible},
       {"iterations", result.evaluations},
-      {"flights", result.flights + check_flights},
+      {"flights", result.flights + check_flights + comparison_flights},
+      {"check_flights", check_flights},
+      {"comparison_flights", comparison_flights},
       {"design_flights", result.flights},
       {"wall_time_s", result.wall_time_s},
       {"estimator", estimator->name()},

@@ -205,7 +205,6 @@ McEstimator::McEstimator(ShapedModel model, uq::JointDistribution inputs,
     : model_(std::move(model)), inputs_(std::move(inputs)), options_(std::move(options)),
       quantiles_(std::move(quantiles)) {
   options_.shapley = true;
-  (void)uq::model_runs(options_.samples, inputs_.dimension(), true);
   if (options_.samples == 0) throw std::invalid_argument("mc.samples = 0: expected >= 2");
 }
 
