@@ -157,11 +157,7 @@ Runner setup(CLI::App& sub) {
     surrogate::FitOptions fo;
     fo.method = method;
     const std::string solver = opt->solver.value_or(cfg.solver);
-    try {
-      fo.least_squares.backend = surrogate::qr_backend_from_string(solver);
-    } catch (const std::invalid_argument&) {
-      throw UsageError("--solver = " + solver + ": expected auto, householder, colpiv or spqr");
-    }
+    fo.least_squares.backend = parse_solver(solver);
 
     const CsvTable table = read_csv("--data", opt->data);
     const Eigen::MatrixXd z = to_germ(table, names, dists);

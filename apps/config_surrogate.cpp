@@ -40,6 +40,14 @@ nlohmann::json family_json(const surrogate::OrthonormalFamily& f) {
 
 }  // namespace
 
+surrogate::QrBackend parse_solver(const std::string& solver) {
+  try {
+    return surrogate::qr_backend_from_string(solver);
+  } catch (const std::invalid_argument&) {
+    throw UsageError("--solver = " + solver + ": expected auto, householder, colpiv or spqr");
+  }
+}
+
 nlohmann::json model_to_json(const SavedModel& model) {
   nlohmann::json j{{"format", kFormat},
                    {"inputs", nlohmann::json::array()},

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "surrogate/chaos.hpp"
+#include "surrogate/least_squares.hpp"
 #include "uq/distribution.hpp"
 
 namespace gsashape::app {
@@ -48,6 +49,10 @@ struct SavedModel {
   std::vector<uq::Distribution> inputs;
   std::vector<SavedOutput> outputs;
 };
+
+/// The least-squares backend named by --solver / [pce] solver.
+/// @throws UsageError naming --solver for any other name.
+surrogate::QrBackend parse_solver(const std::string& solver);
 
 nlohmann::json model_to_json(const SavedModel& model);
 /// @throws UsageError naming the file and the key for any malformed or missing field.
