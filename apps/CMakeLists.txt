@@ -4,7 +4,7 @@ file(GLOB app_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
 add_executable(gsashape ${app_sources})
 target_include_directories(gsashape PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(gsashape PRIVATE
-  gsashape::uq gsashape::dynamics gsashape::surrogate gsashape::shaping
+  gsashape::uq gsashape::dynamics gsashape::surrogate gsashape::shaping gsashape::design gsashape::study
   CLI11::CLI11 nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus Threads::Threads)
 target_compile_definitions(gsashape PRIVATE GSASHAPE_VERSION="${PROJECT_VERSION}")
 gsashape_set_warnings(gsashape)

@@ -3,7 +3,7 @@
 #include <ostream>
 
 #include "apps/cli.hpp"
-#include "apps/flight_setup.hpp"
+#include "apps/config_flight.hpp"
 #include "apps/io.hpp"
 #include "shaping/identify.hpp"
 
@@ -47,7 +47,7 @@ Runner setup(CLI::App& sub) {
                  "FFT length factor over the record (power of two above; default 8)");
 
   return [opt](const Context& ctx) {
-    FlightSetup s = flight_setup(ctx, opt->flight);
+    dynamics::FlightScenario s = flight_scenario(ctx, opt->flight);
     if (opt->mass) s.plant.payload_mass = *opt->mass;
     if (opt->length) s.plant.cable_length = *opt->length;
     s.plant.validate();

@@ -12,8 +12,8 @@
 #include "apps/cli.hpp"
 #include "apps/config_uq.hpp"
 #include "apps/flight_cache.hpp"
-#include "apps/flight_model.hpp"
-#include "apps/flight_setup.hpp"
+#include "shaping/design/flight_model.hpp"
+#include "apps/config_flight.hpp"
 #include "apps/progress.hpp"
 #include "apps/stats_json.hpp"
 #include "uq/sensitivity.hpp"
@@ -75,7 +75,7 @@ Runner setup(CLI::App& sub) {
                        ": expected a number in (0, 1)");
     }
     const uq::JointDistribution inputs = uncertain_inputs(ctx, opt->mass, opt->length);
-    const FlightSetup flight = flight_setup(ctx, opt->flight);
+    const dynamics::FlightScenario flight = flight_scenario(ctx, opt->flight);
 
     uq::SensitivityOptions so;
     so.samples = static_cast<std::size_t>(samples);
@@ -95,7 +95,7 @@ Runner setup(CLI::App& sub) {
         study += inputs.names()[i] + "=" + inputs.marginal(i).describe() + ";";
       }
       cache = std::make_unique<FileBatchCache>(opt->cache, fnv1a_hex(study), inputs.dimension(),
-                                               flight_output_names().size());
+                                               design::flight_outputs().size());
       so.batch.cache = cache.get();
     }
 
@@ -104,7 +104,7 @@ Runner setup(CLI::App& sub) {
       progress.update(static_cast<long>(done));
     };
     const auto start = std::chrono::steady_clock::now();
-    const uq::SensitivityResult r = uq::estimate_sensitivity(flight_model(flight), inputs, so);
+    const uq::SensitivityResult r = uq::estimate_sensitivity(design::flight_model(flight, inputs.names()), inputs, so);
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     progress.finish();
@@ -114,7 +114,7 @@ Runner setup(CLI::App& sub) {
       throw ComputationError(std::to_string(r.failures.size()) + " of " + std::to_string(flights) +
                              " flights failed, too few complete samples for any estimate" + first);
     }
-    const auto reports = output_reports(r, inputs.names(), flight_output_names());
+    const auto reports = output_reports(r, inputs.names(), design::flight_outputs());
 
     if (ctx.json) {
       nlohmann::json j{{"flights", r.model_runs},

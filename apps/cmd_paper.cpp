@@ -11,8 +11,8 @@
 #include "apps/cli.hpp"
 #include "apps/config_uq.hpp"
 #include "apps/design_run.hpp"
-#include "apps/flight_model.hpp"
-#include "apps/flight_setup.hpp"
+#include "shaping/design/flight_model.hpp"
+#include "apps/config_flight.hpp"
 #include "apps/io.hpp"
 #include "apps/modes.hpp"
 #include "apps/progress.hpp"
@@ -103,19 +103,19 @@ Table impulse_table(const std::string& id, const std::string& title, const std::
 
 const char* kStatNames[4] = {"μ(R_α)", "σ(R_α)", "μ(R_β)", "σ(R_β)"};
 
-double moment(const shaping::Estimate& e, int q) {
+double moment(const design::Estimate& e, int q) {
   const auto& s = e.outputs.at(q / 2);
   return q % 2 == 0 ? s.mean : s.std;
 }
-double moment_half_ci(const shaping::Estimate& e, int q) {
+double moment_half_ci(const design::Estimate& e, int q) {
   const auto& s = e.outputs.at(q / 2);
   return 0.5 * (q % 2 == 0 ? s.mean_ci.width() : s.std_ci.width());
 }
 
 Table moments_table(const std::string& id, const std::string& title, const std::string& note,
                     const std::vector<std::string>& names, const std::vector<int>& paper_rows,
-                    const std::vector<const shaping::Estimate*>& mc,
-                    const std::vector<const shaping::Estimate*>& pce) {
+                    const std::vector<const design::Estimate*>& mc,
+                    const std::vector<const design::Estimate*>& pce) {
   Table t{id,
           title,
           note,
@@ -162,7 +162,7 @@ Runner setup(CLI::App& sub) {
 
     // 1. Identification.
     auto t0 = std::chrono::steady_clock::now();
-    FlightSetup flight = flight_setup(ctx);
+    dynamics::FlightScenario flight = flight_scenario(ctx);
     flight.plant.validate();
     const uq::JointDistribution inputs = uncertain_inputs(ctx, "", "");
     const IdentifiedModes modes = identify_nominal_modes(ctx, flight);
@@ -170,11 +170,9 @@ Runner setup(CLI::App& sub) {
 
     // 2. Classic shapers from the identified modes, and from the paper's.
     auto classic = [](const std::vector<shaping::Mode>& m) {
-      return std::vector<dynamics::ImpulseSequence>{
-          shaping::to_impulse_sequence(shaping::cascade_modes(m, shaping::zv)),
-          shaping::to_impulse_sequence(shaping::cascade_modes(m, shaping::zvd)),
-          shaping::to_impulse_sequence(shaping::cascade_modes(
-              m, [](const shaping::Mode& x) { return shaping::minimax(x); }))};
+      std::vector<dynamics::ImpulseSequence> out;
+      for (const auto& s : shaping::classic_set(m)) out.push_back(shaping::to_impulse_sequence(s.shaper));
+      return out;
     };
     const auto ours = classic(modes.modes);
     const auto from_paper = classic(parse_mode_list("paper modes", paper::kModes));
@@ -206,13 +204,13 @@ Runner setup(CLI::App& sub) {
     // 4. Monte Carlo statistics of the unshaped and classic flights (the GSA
     // shapers' are their designs' independent checks, same N).
     t0 = std::chrono::steady_clock::now();
-    const auto model = shaped_flight_model(flight);
+    const auto model = design::shaped_flight_model(flight, inputs.names());
     const std::vector<std::string> keys{"none", "nonrobust", "robust", "minimax"};
     const std::vector<std::string> labels{"P-PID (unshaped)", "non-robust (ZV)", "robust (ZVD)",
                                           "minimax"};
     std::vector<dynamics::ImpulseSequence> seqs{dynamics::ImpulseSequence{}};
     seqs.insert(seqs.end(), ours.begin(), ours.end());
-    std::vector<shaping::Estimate> mc, pce;
+    std::vector<design::Estimate> mc, pce;
     for (std::size_t i = 0; i < 4; ++i) {
       mc.push_back(mc_statistics(ctx, model, inputs, seqs[i], labels[i], mc_samples, seed));
       pce.push_back(standard.table.at(i).second);  // same order: none, nonrobust, robust, minimax

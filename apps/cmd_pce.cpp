@@ -11,8 +11,8 @@
 #include "apps/cli.hpp"
 #include "apps/config_surrogate.hpp"
 #include "apps/config_uq.hpp"
-#include "apps/flight_model.hpp"
-#include "apps/flight_setup.hpp"
+#include "shaping/design/flight_model.hpp"
+#include "apps/config_flight.hpp"
 #include "apps/progress.hpp"
 #include "apps/stats_json.hpp"
 #include "surrogate/fit.hpp"
@@ -89,7 +89,7 @@ Runner setup(CLI::App& sub) {
     fo.least_squares.backend = parse_solver(solver);
 
     const uq::JointDistribution inputs = uncertain_inputs(ctx, opt->mass, opt->length);
-    const FlightSetup flight = flight_setup(ctx, opt->flight);
+    const dynamics::FlightScenario flight = flight_scenario(ctx, opt->flight);
     std::vector<surrogate::OrthonormalFamily> families;
     for (std::size_t i = 0; i < inputs.dimension(); ++i) {
       families.push_back(surrogate::OrthonormalFamily::from_germ(inputs.marginal(i).germ()));
@@ -156,7 +156,7 @@ Runner setup(CLI::App& sub) {
       progress.update(static_cast<long>(done));
     };
     const auto start = std::chrono::steady_clock::now();
-    const uq::BatchResult batch = uq::evaluate_batch(flight_model(flight), x, bo);
+    const uq::BatchResult batch = uq::evaluate_batch(design::flight_model(flight, inputs.names()), x, bo);
     progress.finish();
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -188,7 +188,7 @@ Runner setup(CLI::App& sub) {
       fits = std::move(m.outputs);
       degrees = std::move(m.degree);
     }
-    const auto& names = flight_output_names();
+    const auto& names = design::flight_outputs();
     for (std::size_t j = 0; j < fits.size(); ++j) {
       if (!fits[j].ok()) throw ComputationError(names[j] + ": " + fits[j].report.message);
     }

@@ -9,7 +9,7 @@
 #include "apps/config_uq.hpp"
 #include "apps/design_run.hpp"
 #include "apps/distribution_spec.hpp"
-#include "apps/flight_setup.hpp"
+#include "apps/config_flight.hpp"
 #include "apps/io.hpp"
 #include "apps/modes.hpp"
 #include "apps/report.hpp"
@@ -209,7 +209,7 @@ Runner setup(CLI::App& sub) {
     if (opt->pce_nodes) ro.pce_nodes = *opt->pce_nodes;
     if (opt->seed) ro.mc_seed = *opt->seed;
     ReportInput in{
-        flight_setup(ctx),       uncertain_inputs(ctx, opt->mass, opt->length), {}, {}, {}, {}, {},
+        flight_scenario(ctx),       uncertain_inputs(ctx, opt->mass, opt->length), {}, {}, {}, {}, {},
         nlohmann::json::object()};
     in.flight.plant.validate();
     std::optional<DesignFile> design;
@@ -263,15 +263,12 @@ Runner setup(CLI::App& sub) {
     } else if (in.modes.modes.empty()) {
       in.modes = identify_nominal_modes(ctx, in.flight);
     }
+    const std::vector<shaping::NamedShaper> classic = shaping::classic_set(in.modes.modes);
     std::vector<ReportShaper> shapers{
         {"none", "P-PID (unshaped)", {}},
-        {"nonrobust", "non-robust (ZV)",
-         shaping::to_impulse_sequence(shaping::cascade_modes(in.modes.modes, shaping::zv))},
-        {"robust", "robust (ZVD)",
-         shaping::to_impulse_sequence(shaping::cascade_modes(in.modes.modes, shaping::zvd))},
-        {"minimax", "minimax",
-         shaping::to_impulse_sequence(shaping::cascade_modes(
-             in.modes.modes, [](const shaping::Mode& m) { return shaping::minimax(m); }))}};
+        {"nonrobust", "non-robust (ZV)", shaping::to_impulse_sequence(classic[0].shaper)},
+        {"robust", "robust (ZVD)", shaping::to_impulse_sequence(classic[1].shaper)},
+        {"minimax", "minimax", shaping::to_impulse_sequence(classic[2].shaper)}};
     shapers.insert(shapers.end(), in.shapers.begin(), in.shapers.end());
     in.shapers = shapers;
     if (!opt->title.empty()) ro.title = opt->title;

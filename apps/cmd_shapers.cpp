@@ -5,7 +5,7 @@
 #include <ostream>
 
 #include "apps/cli.hpp"
-#include "apps/flight_setup.hpp"
+#include "apps/config_flight.hpp"
 #include "apps/io.hpp"
 #include "apps/modes.hpp"
 #include "shaping/analysis.hpp"
@@ -90,7 +90,7 @@ Runner setup(CLI::App& sub) {
     if (!opt->modes.empty()) {
       modes = parse_mode_list("--modes", opt->modes);
     } else {
-      FlightSetup s = flight_setup(ctx, opt->flight);
+      dynamics::FlightScenario s = flight_scenario(ctx, opt->flight);
       if (opt->mass) s.plant.payload_mass = *opt->mass;
       if (opt->length) s.plant.cable_length = *opt->length;
       s.plant.validate();
@@ -100,15 +100,11 @@ Runner setup(CLI::App& sub) {
     }
 
     const double vtol = opt->ei_vtol / 100.0;
-    const std::vector<std::pair<std::string, shaping::Shaper>> shapers = {
-        {"nonrobust", shaping::cascade_modes(modes, shaping::zv)},
-        {"robust", shaping::cascade_modes(modes, shaping::zvd)},
-        {"minimax", shaping::cascade_modes(
-                        modes, [&](const shaping::Mode& m) { return shaping::minimax(m, band); })},
-        {"zvdd", shaping::cascade_modes(modes, shaping::zvdd)},
-        {"ei", shaping::cascade_modes(
-                   modes, [&](const shaping::Mode& m) { return shaping::ei(m, vtol); })},
-    };
+    std::vector<std::pair<std::string, shaping::Shaper>> shapers;
+    for (auto& s : shaping::classic_set(modes, band)) shapers.emplace_back(s.name, s.shaper);
+    shapers.emplace_back("zvdd", shaping::cascade_modes(modes, shaping::zvdd));
+    shapers.emplace_back(
+        "ei", shaping::cascade_modes(modes, [&](const shaping::Mode& m) { return shaping::ei(m, vtol); }));
 
     nlohmann::json j;
     nlohmann::json jm = nlohmann::json::array();

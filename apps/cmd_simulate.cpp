@@ -6,7 +6,7 @@
 #include <ostream>
 
 #include "apps/cli.hpp"
-#include "apps/flight_setup.hpp"
+#include "apps/config_flight.hpp"
 #include "apps/io.hpp"
 
 namespace gsashape::app {
@@ -43,7 +43,7 @@ Runner setup(CLI::App& sub) {
                  "Sampling interval of --trace [s], from the dense output (default 0.01)");
 
   return [opt](const Context& ctx) {
-    FlightSetup s = flight_setup(ctx, opt->flight);
+    dynamics::FlightScenario s = flight_scenario(ctx, opt->flight);
     if (opt->mass) s.plant.payload_mass = *opt->mass;
     if (opt->length) s.plant.cable_length = *opt->length;
     if (!opt->trace_path.empty()) {

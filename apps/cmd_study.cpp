@@ -19,15 +19,15 @@
 #include "apps/cli.hpp"
 #include "apps/config_uq.hpp"
 #include "apps/flight_cache.hpp"
-#include "apps/flight_model.hpp"
-#include "apps/flight_setup.hpp"
+#include "shaping/design/flight_model.hpp"
+#include "apps/config_flight.hpp"
 #include "apps/io.hpp"
 #include "apps/modes.hpp"
 #include "apps/progress.hpp"
 #include "apps/stats_json.hpp"
 #include "shaping/classic.hpp"
 #include "shaping/shaper.hpp"
-#include "shaping/study.hpp"
+#include "surrogate/study/study.hpp"
 
 namespace gsashape::app {
 namespace {
@@ -83,7 +83,7 @@ nlohmann::json per_input(const std::vector<std::string>& names, const std::vecto
   return j;
 }
 
-nlohmann::json record_json(const shaping::StatisticsRecord& r,
+nlohmann::json record_json(const study::StatisticsRecord& r,
                            const std::vector<std::string>& inputs) {
   nlohmann::json j{{"mean", number(r.mean)},
                    {"std", number(r.std)},
@@ -98,31 +98,6 @@ nlohmann::json record_json(const shaping::StatisticsRecord& r,
     j["shapley_ci_halfwidth"] = number(r.shapley_halfwidth);
   }
   return j;
-}
-
-// The flight with a trace, returning (R_a, R_b, t(max a), t(min a), t(max b), t(min b)).
-uq::Model sweep_model(FlightSetup setup) {
-  setup.options.trace_interval = kTraceInterval;
-  auto s = std::make_shared<const FlightSetup>(setup);
-  auto ref = std::make_shared<const dynamics::Reference>(setup.reference());
-  return [s, ref](const Eigen::Ref<const Eigen::VectorXd>& x) {
-    dynamics::PlantParams plant = s->plant;
-    plant.payload_mass = x(0);
-    plant.cable_length = x(1);
-    const auto r = dynamics::simulate_flight(plant, s->controller, *ref, s->options);
-    if (r.status != dynamics::IntegrationStatus::kSuccess) throw std::runtime_error(r.message);
-    auto arg = [&](const std::vector<double>& v, bool max) {
-      std::size_t k = 0;
-      for (std::size_t i = 1; i < v.size(); ++i) {
-        if (max ? v[i] > v[k] : v[i] < v[k]) k = i;
-      }
-      return r.trace.t[k];
-    };
-    Eigen::VectorXd y(6);
-    y << r.range_alpha_deg, r.range_beta_deg, arg(r.trace.alpha_deg, true),
-        arg(r.trace.alpha_deg, false), arg(r.trace.beta_deg, true), arg(r.trace.beta_deg, false);
-    return y;
-  };
 }
 
 struct Sweep {
@@ -160,7 +135,7 @@ Sweep run_sweep(const uq::Model& model, const uq::JointDistribution& inputs, std
     for (int col : {2 + 2 * out, 3 + 2 * out}) {
       std::vector<double> t(points);
       for (unsigned i = 0; i < points; ++i) t[i] = s.outputs(i, col);
-      for (double at : shaping::detect_jumps(p, t, kKinkJumpSeconds)) k.push_back(at);
+      for (double at : study::detect_jumps(p, t, kKinkJumpSeconds)) k.push_back(at);
     }
     // The max and the min may jump in the same sweep interval: one kink.
     std::sort(k.begin(), k.end());
@@ -170,14 +145,14 @@ Sweep run_sweep(const uq::Model& model, const uq::JointDistribution& inputs, std
   return s;
 }
 
-std::string errors_csv(const std::vector<shaping::ErrorRow>& rows) {
+std::string errors_csv(const std::vector<study::ErrorRow>& rows) {
   std::ostringstream o;
   o << "method,design,flights,output,replications,mean_error,std_error,sobol_first_error,"
        "sobol_total_error,shapley_error,loo_error,true_error,shapley_min,shapley_sum,degree,"
        "terms,mean,std\n";
   for (const auto& r : rows) {
     o << csv_escape(r.method) << "," << csv_escape(r.design) << "," << r.runs << ","
-      << flight_output_names()[r.output] << "," << r.replications << "," << fmt(r.mean_error) << ","
+      << design::flight_outputs()[r.output] << "," << r.replications << "," << fmt(r.mean_error) << ","
       << fmt(r.std_error) << "," << fmt(r.first_error) << "," << fmt(r.total_error) << ","
       << fmt(r.shapley_error) << "," << fmt(r.loo_error) << "," << fmt(r.true_error) << ","
       << fmt(r.shapley_min) << "," << fmt(r.shapley_sum) << "," << r.degree << "," << r.terms << ","
@@ -189,7 +164,7 @@ std::string errors_csv(const std::vector<shaping::ErrorRow>& rows) {
 // One figure per statistic group, each a pair of log-log panels (R_alpha, R_beta), one
 // curve per (method, design); data files per curve under DIR/plot/.
 void write_figures(const std::string& out_dir, const std::string& fig_dir,
-                   const std::string& shaper, const std::vector<shaping::ErrorRow>& rows,
+                   const std::string& shaper, const std::vector<study::ErrorRow>& rows,
                    const std::vector<Sweep>& sweeps) {
   const fs::path data = fs::path(out_dir) / "plot";
   std::error_code ec;
@@ -367,9 +342,9 @@ Runner setup(CLI::App& sub) {
 
   return [opt](const Context& ctx) {
     const Options& o = *opt;
-    shaping::StudyOptions so;
+    study::StudyOptions so;
     try {
-      so.reference.kind = shaping::parse_reference_kind(o.reference);
+      so.reference.kind = study::parse_reference_kind(o.reference);
     } catch (const std::invalid_argument&) {
       throw UsageError("--reference = " + o.reference + ": expected quadrature or mc");
     }
@@ -431,7 +406,7 @@ Runner setup(CLI::App& sub) {
     ff.rtol = o.rtol;
     ff.atol = o.atol;
     if (o.quick && !o.duration) ff.duration = 2.0;
-    FlightSetup base = flight_setup(ctx, ff);
+    dynamics::FlightScenario base = flight_scenario(ctx, ff);
     base.plant.validate();
 
     so.tensor_points = range_from(2, o.quick ? 4 : o.max_points);
@@ -463,8 +438,8 @@ Runner setup(CLI::App& sub) {
         modes_source = "--modes";
       } else {
         // --quick shortens the flights, not the identification flight (it needs the window).
-        FlightSetup id_setup = base;
-        if (o.quick && !o.duration) id_setup.options.duration = flight_setup(ctx).options.duration;
+        dynamics::FlightScenario id_setup = base;
+        if (o.quick && !o.duration) id_setup.options.duration = flight_scenario(ctx).options.duration;
         IdentifiedModes id = identify_nominal_modes(ctx, id_setup);
         modes = id.modes;
         modes_source = id.source;
@@ -504,7 +479,7 @@ Runner setup(CLI::App& sub) {
     std::size_t flights = 0, evaluated = 0, cached = 0;
     bool any_failed = false;
     for (const auto& sh : shapers) {
-      FlightSetup setup = base;
+      dynamics::FlightScenario setup = base;
       setup.shaper = sh.sequence;
       std::unique_ptr<FileBatchCache> cache;
       if (!o.cache.empty()) {
@@ -513,37 +488,37 @@ Runner setup(CLI::App& sub) {
           key += inputs.names()[i] + "=" + inputs.marginal(i).describe() + ";";
         }
         cache = std::make_unique<FileBatchCache>(o.cache + "." + sh.name, fnv1a_hex(key),
-                                                 inputs.dimension(), flight_output_names().size());
+                                                 inputs.dimension(), design::flight_outputs().size());
         so.batch.cache = cache.get();
       } else {
         so.batch.cache = nullptr;
       }
-      const uq::Model model = flight_model(setup);
-      shaping::Reference ref = shaping::compute_reference(model, inputs, so);
+      const uq::Model model = design::flight_model(setup, inputs.names());
+      study::Reference ref = study::compute_reference(model, inputs, so);
       if (progress) progress->finish();
       progress.reset();
       if (!ref.ok()) throw ComputationError(sh.name + " reference: " + ref.message);
-      const shaping::StudyResult res = shaping::run_study(model, inputs, so, ref);
+      const study::StudyResult res = study::run_study(model, inputs, so, ref);
       if (progress) progress->finish();
       progress.reset();
       flights += res.runs + res.reference.total_runs;
       std::vector<Sweep> sweeps;
       if (sweep_points >= 2) {
-        const uq::Model sm = sweep_model(setup);
+        const uq::Model sm = design::extremes_flight_model(setup, inputs.names(), kTraceInterval);
         sweeps.push_back(run_sweep(sm, inputs, 1, sweep_points, o.threads));
         sweeps.push_back(run_sweep(sm, inputs, 0, (sweep_points + 1) / 2, o.threads));
         flights += sweep_points + (sweep_points + 1) / 2;
       }
       evaluated += res.evaluated;
       cached += res.cached;
-      const auto checks = shaping::check_target(res.rows, flight_output_names().size());
+      const auto checks = study::check_target(res.rows, design::flight_outputs().size());
 
       nlohmann::json jref{
-          {"method", shaping::to_string(ref.kind)},    {"flights", res.reference.runs},
+          {"method", study::to_string(ref.kind)},    {"flights", res.reference.runs},
           {"total_flights", res.reference.total_runs}, {"converged", res.reference.converged},
           {"change", number(res.reference.change)},    {"tolerance", so.reference.tolerance},
           {"outputs", nlohmann::json::object()}};
-      if (ref.kind == shaping::ReferenceKind::kQuadrature) {
+      if (ref.kind == study::ReferenceKind::kQuadrature) {
         jref["level"] = res.reference.level;
         jref["points_per_panel"] = so.reference.points_per_panel;
         jref["length_breaks"] = ref_breaks;
@@ -552,7 +527,7 @@ Runner setup(CLI::App& sub) {
           nlohmann::json jl{
               {"level", lv.level}, {"flights", lv.runs}, {"change", number(lv.change)}};
           for (std::size_t j = 0; j < lv.outputs.size(); ++j) {
-            jl[flight_output_names()[j]] = record_json(lv.outputs[j], inputs.names());
+            jl[design::flight_outputs()[j]] = record_json(lv.outputs[j], inputs.names());
           }
           h.push_back(jl);
         }
@@ -561,7 +536,7 @@ Runner setup(CLI::App& sub) {
         jref["seed"] = so.reference.mc_seed;
       }
       for (std::size_t j = 0; j < res.reference.outputs.size(); ++j) {
-        jref["outputs"][flight_output_names()[j]] =
+        jref["outputs"][design::flight_outputs()[j]] =
             record_json(res.reference.outputs[j], inputs.names());
       }
       nlohmann::json jerr = nlohmann::json::array();
@@ -569,7 +544,7 @@ Runner setup(CLI::App& sub) {
         nlohmann::json e{{"method", r.method},
                          {"design", r.design},
                          {"flights", r.runs},
-                         {"output", flight_output_names()[r.output]},
+                         {"output", design::flight_outputs()[r.output]},
                          {"replications", r.replications},
                          {"mean_error", number(r.mean_error)},
                          {"std_error", number(r.std_error)},
@@ -626,9 +601,9 @@ Runner setup(CLI::App& sub) {
 
       if (!ctx.json) {
         auto& out = ctx.out;
-        out << "== " << sh.name << " ==\nreference: " << shaping::to_string(ref.kind) << ", "
+        out << "== " << sh.name << " ==\nreference: " << study::to_string(ref.kind) << ", "
             << res.reference.runs << " flights (" << res.reference.total_runs << " in all)";
-        if (ref.kind == shaping::ReferenceKind::kQuadrature) {
+        if (ref.kind == study::ReferenceKind::kQuadrature) {
           out << ", level " << res.reference.level << ", last change " << std::setprecision(2)
               << std::scientific << res.reference.change
               << (res.reference.converged ? " (converged)" : " (NOT converged)");
@@ -636,14 +611,14 @@ Runner setup(CLI::App& sub) {
         out << std::defaultfloat << "\n";
         for (std::size_t j = 0; j < res.reference.outputs.size(); ++j) {
           const auto& r = res.reference.outputs[j];
-          out << "  " << std::left << std::setw(16) << flight_output_names()[j] << std::right
+          out << "  " << std::left << std::setw(16) << design::flight_outputs()[j] << std::right
               << std::setprecision(6) << " mean " << r.mean << "  std " << r.std << "  Sh(mass) "
               << r.shapley[0] << "  Sh(length) " << r.shapley[1] << "\n";
         }
         for (const auto& s : sweeps) {
           out << "kinks along " << s.input << " (other input at " << s.fixed << "):";
           for (std::size_t j = 0; j < 2; ++j) {
-            out << " " << flight_output_names()[j] << " [";
+            out << " " << design::flight_outputs()[j] << " [";
             for (std::size_t k = 0; k < s.kinks[j].size(); ++k) {
               out << (k ? " " : "") << std::setprecision(3) << s.kinks[j][k];
             }
@@ -670,7 +645,7 @@ Runner setup(CLI::App& sub) {
       nlohmann::json j{{"flights", flights},
                        {"evaluated", evaluated},
                        {"cached", cached},
-                       {"reference", shaping::to_string(so.reference.kind)},
+                       {"reference", study::to_string(so.reference.kind)},
                        {"quick", o.quick},
                        {"seed", o.seed},
                        {"replications", so.replications},

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "apps/cli.hpp"
-#include "shaping/design_optimizer.hpp"
+#include "shaping/design/optimizer.hpp"
 
 namespace gsashape::app {
 
@@ -47,10 +47,10 @@ struct DesignRequest {
 
 struct DesignOutcome {
   nlohmann::json result;  ///< the result JSON (docs: `gsashape design --help`)
-  shaping::DesignResult design;
-  std::optional<shaping::Estimate> check;
+  design::DesignResult design;
+  std::optional<design::Estimate> check;
   /// ("none", ...), ("gsa", ...): the estimator's statistics per shaper.
-  std::vector<std::pair<std::string, shaping::Estimate>> table;
+  std::vector<std::pair<std::string, design::Estimate>> table;
   bool consistent = true;  ///< surrogate within its stated error of the check
   int exit_code = kExitSuccess;
 };
@@ -61,6 +61,6 @@ DesignOutcome run_design(const Context& ctx, const DesignRequest& request);
 
 /// The "outputs" JSON shape (as `gsashape mc`) of an estimate, plus
 /// loo_error, degree and terms for a PCE.
-nlohmann::json estimate_json(const shaping::Estimate& e);
+nlohmann::json estimate_json(const design::Estimate& e);
 
 }  // namespace gsashape::app

@@ -153,7 +153,7 @@ void FileBatchCache::store(const Eigen::VectorXd& x, const Eigen::VectorXd& y) {
   map_[bytes_key(x)] = y;
 }
 
-std::string flight_setup_key(const FlightSetup& s) {
+std::string flight_setup_key(const dynamics::FlightScenario& s) {
   std::string k;
   auto add = [&](double v) {
     k += hexfloat(v);
@@ -176,7 +176,7 @@ std::string flight_setup_key(const FlightSetup& s) {
         i.pi_beta, i.safety, i.min_factor, i.max_factor}) {
     add(v);
   }
-  k += s.mission.kind + ',';
+  k += dynamics::to_string(s.mission.kind) + ',';
   for (const auto* v : {&s.mission.start, &s.mission.target, &s.mission.velocity}) {
     for (int j = 0; j < 3; ++j) add((*v)(j));
   }

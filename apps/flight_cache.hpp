@@ -15,7 +15,7 @@
 #include <string>
 #include <unordered_map>
 
-#include "apps/flight_setup.hpp"
+#include "apps/config_flight.hpp"
 #include "uq/batch.hpp"
 
 namespace gsashape::app {
@@ -51,7 +51,7 @@ class FileBatchCache : public uq::BatchCache {
 /// payload mass and cable length (the inputs). Covers the plant, controller,
 /// integrator and flight options, mission and shaper fields known today; a
 /// field added to those structs must be added here.
-std::string flight_setup_key(const FlightSetup& setup);
+std::string flight_setup_key(const dynamics::FlightScenario& setup);
 
 /// FNV-1a 64-bit hash as 16 hex digits.
 std::string fnv1a_hex(const std::string& text);

@@ -32,21 +32,10 @@ std::vector<shaping::Mode> parse_mode_list(const std::string& flag, const std::s
   return modes;
 }
 
-IdentifiedModes identify_nominal_modes(const Context&, FlightSetup setup) {
-  setup.shaper = {};
-  setup.options.trace_interval = 0.01;
-  const auto id =
-      shaping::identify_flight(setup.plant, setup.controller, setup.reference(), setup.options);
-  if (id.flight.status != dynamics::IntegrationStatus::kSuccess) {
-    throw ComputationError("identification flight: " + id.flight.message);
-  }
-  IdentifiedModes out;
-  for (const auto* e : {&id.modes.alpha, &id.modes.beta}) {
-    if (!e->ok) throw ComputationError("identification failed: " + e->message);
-    out.modes.push_back(e->mode);
-  }
-  out.source = "identified from the unshaped flight (alpha, beta)";
-  return out;
+IdentifiedModes identify_nominal_modes(const Context&, const dynamics::FlightScenario& scenario) {
+  const shaping::ScenarioModes id = shaping::identify_scenario_modes(scenario);
+  if (!id.ok()) throw ComputationError(id.message);
+  return {id.modes, "identified from the unshaped flight (alpha, beta)"};
 }
 
 }  // namespace gsashape::app

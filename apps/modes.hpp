@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "apps/flight_setup.hpp"
+#include "apps/config_flight.hpp"
 #include "shaping/classic.hpp"
 
 namespace gsashape::app {
@@ -20,6 +20,6 @@ std::vector<shaping::Mode> parse_mode_list(const std::string& field, const std::
 
 /// Flies `setup` unshaped and identifies the alpha and beta modes.
 /// @throws ComputationError if the flight or the identification fails.
-IdentifiedModes identify_nominal_modes(const Context& ctx, FlightSetup setup);
+IdentifiedModes identify_nominal_modes(const Context& ctx, const dynamics::FlightScenario& scenario);
 
 }  // namespace gsashape::app

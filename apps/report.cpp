@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "apps/design_run.hpp"
-#include "apps/flight_model.hpp"
+#include "shaping/design/flight_model.hpp"
 #include "apps/io.hpp"
 #include "apps/progress.hpp"
 #include "apps/report_plot.hpp"
@@ -249,7 +249,7 @@ nav ul{columns:2}code{background:#f4f4f4;padding:0 .2em})";
 
 }  // namespace
 
-shaping::Estimate mc_statistics(const Context& ctx, const shaping::ShapedModel& model,
+design::Estimate mc_statistics(const Context& ctx, const design::ShapedModel& model,
                                 const uq::JointDistribution& inputs,
                                 const dynamics::ImpulseSequence& shaper, const std::string& label,
                                 long samples, long seed) {
@@ -263,8 +263,8 @@ shaping::Estimate mc_statistics(const Context& ctx, const shaping::ShapedModel& 
   Progress pm(ctx.err, ctx.progress, "Monte Carlo " + label,
               static_cast<long>(uq::model_runs(so.samples, inputs.dimension(), so.shapley)));
   so.batch.progress = [&pm](std::size_t done, std::size_t) { pm.update(static_cast<long>(done)); };
-  const shaping::McEstimator est(model, inputs, so);
-  shaping::Estimate e = est.estimate(shaper);
+  const design::McEstimator est(model, inputs, so);
+  design::Estimate e = est.estimate(shaper);
   pm.finish();
   if (!e.ok()) {
     throw ComputationError("Monte Carlo (" + label +
@@ -306,7 +306,7 @@ ReportResult write_report(const Context& ctx, const ReportInput& in, const Repor
   std::vector<Figure> figures;
 
   // 1. Identification flight and its spectrum (spec §5).
-  FlightSetup nominal = in.flight;
+  dynamics::FlightScenario nominal = in.flight;
   nominal.shaper = {};
   nominal.options.trace_interval = 0.01;
   const auto id = shaping::identify_flight(nominal.plant, nominal.controller, nominal.reference(),
@@ -482,7 +482,7 @@ ReportResult write_report(const Context& ctx, const ReportInput& in, const Repor
   {
     Progress pr(ctx.err, ctx.progress, "nominal flights", static_cast<long>(ns));
     for (std::size_t i = 0; i < ns; ++i) {
-      FlightSetup f = in.flight;
+      dynamics::FlightScenario f = in.flight;
       f.shaper = shapers[i].shaper;
       f.options.trace_interval = opt.trace_interval;
       const auto r = dynamics::simulate_flight(f.plant, f.controller, f.reference(), f.options);
@@ -551,7 +551,7 @@ ReportResult write_report(const Context& ctx, const ReportInput& in, const Repor
   }
 
   // 4. Heat maps over (m, L): one batch of flights for every shaper.
-  const auto model = shaped_flight_model(in.flight);
+  const auto model = design::shaped_flight_model(in.flight, in.inputs.names());
   const long n = opt.grid;
   const std::size_t per = static_cast<std::size_t>(n * n);
   Eigen::MatrixXd points(static_cast<Eigen::Index>(ns * per), 3);
@@ -658,7 +658,7 @@ ReportResult write_report(const Context& ctx, const ReportInput& in, const Repor
   }
 
   // 5. Statistics by Monte Carlo and PCE.
-  std::vector<shaping::Estimate> mc(ns), pce(ns);
+  std::vector<design::Estimate> mc(ns), pce(ns);
   std::vector<std::string> mc_note(ns), pce_note(ns);
   std::vector<std::size_t> need_pce;
   for (std::size_t i = 0; i < ns; ++i) {
@@ -679,14 +679,14 @@ ReportResult write_report(const Context& ctx, const ReportInput& in, const Repor
     mc_note[i] = "N = " + std::to_string(opt.mc_samples) + ", seed " + std::to_string(opt.mc_seed);
   }
   if (!need_pce.empty()) {
-    shaping::PceEstimatorOptions po;
+    design::PceEstimatorOptions po;
     po.nodes = static_cast<unsigned>(opt.pce_nodes);
     const long total = static_cast<long>(need_pce.size()) * opt.pce_nodes * opt.pce_nodes;
     Progress pp(ctx.err, ctx.progress, "PCE flights", total);
     po.batch.progress = [&pp](std::size_t done, std::size_t) {
       pp.update(static_cast<long>(done));
     };
-    const shaping::PceEstimator est(model, in.inputs, po);
+    const design::PceEstimator est(model, in.inputs, po);
     std::vector<dynamics::ImpulseSequence> list;
     for (std::size_t i : need_pce) list.push_back(shapers[i].shaper);
     const auto estimates = est.estimate_many(list);
@@ -719,7 +719,7 @@ ReportResult write_report(const Context& ctx, const ReportInput& in, const Repor
   std::vector<std::vector<std::vector<double>>> index_rows(2);
   nlohmann::json jstats = nlohmann::json::object();
   for (std::size_t i = 0; i < ns; ++i) {
-    const std::pair<const char*, const shaping::Estimate*> both[] = {{"MC", &mc[i]},
+    const std::pair<const char*, const design::Estimate*> both[] = {{"MC", &mc[i]},
                                                                      {"PCE", &pce[i]}};
     for (const auto& [name, e] : both) {
       const auto& a = e->outputs.at(0);

@@ -16,9 +16,9 @@
 
 #include "apps/cli.hpp"
 #include "apps/config_uq.hpp"
-#include "apps/flight_setup.hpp"
+#include "apps/config_flight.hpp"
 #include "apps/modes.hpp"
-#include "shaping/design_estimator.hpp"
+#include "shaping/design/estimator.hpp"
 #include "uq/distribution.hpp"
 
 namespace gsashape::app {
@@ -60,7 +60,7 @@ struct ReportShaper {
 /// Statistics already computed elsewhere (e.g. by a design run); missing ones
 /// the report computes itself.
 struct GivenStatistics {
-  std::optional<shaping::Estimate> mc, pce;
+  std::optional<design::Estimate> mc, pce;
   std::string mc_note, pce_note;  ///< where they came from (seed, flights)
 };
 
@@ -75,7 +75,7 @@ struct ReportOptions {
 
 /// What the report shows.
 struct ReportInput {
-  FlightSetup flight;  ///< the nominal flight (mission, plant, controller, options)
+  dynamics::FlightScenario flight;  ///< the nominal flight (mission, plant, controller, options)
   uq::JointDistribution inputs;
   IdentifiedModes modes;  ///< the modes the classic shapers were built from
   std::vector<ReportShaper> shapers;
@@ -91,7 +91,7 @@ struct ReportResult {
   nlohmann::json json;        ///< report.json
   std::vector<Table> tables;  ///< every table written (lead tables first)
   /// Per shaper, in input order.
-  std::vector<shaping::Estimate> mc, pce;
+  std::vector<design::Estimate> mc, pce;
 };
 
 /// Flies everything the report needs, draws the figures and writes DIR.
@@ -105,7 +105,7 @@ ReportResult write_report(const Context& ctx, const ReportInput& input,
 /// `samples` (4N flights for mass and length), one seed for every shaper so
 /// that shapers are compared on the same draws. Progress line on ctx.err.
 /// @throws UsageError for samples < 2, ComputationError if flights fail.
-shaping::Estimate mc_statistics(const Context& ctx, const shaping::ShapedModel& model,
+design::Estimate mc_statistics(const Context& ctx, const design::ShapedModel& model,
                                 const uq::JointDistribution& inputs,
                                 const dynamics::ImpulseSequence& shaper, const std::string& label,
                                 long samples, long seed);

@@ -38,12 +38,6 @@ struct OutputReport {
   std::vector<Quantile> quantiles;
 };
 
-/// The names of the flight outputs, in model order.
-inline const std::vector<std::string>& flight_output_names() {
-  static const std::vector<std::string> kNames{"range_alpha_deg", "range_beta_deg"};
-  return kNames;
-}
-
 /// Reports from a Monte Carlo sensitivity result.
 /// @throws std::invalid_argument if the name counts do not match the result.
 std::vector<OutputReport> output_reports(const uq::SensitivityResult& result,

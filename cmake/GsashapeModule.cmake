@@ -3,12 +3,17 @@ function(gsashape_set_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
 endfunction()
 
-# gsashape_add_module(NAME <name> [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
+# gsashape_add_module(NAME <name> [HEADER_DIR <dir>] [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
 # Builds the library gsashape_<name> with alias gsashape::<name> from every .cpp
-# in the calling folder. Public headers sit beside their sources and are
-# included as "<name>/<header>.hpp". Installs library and headers.
+# in the calling folder (not its subfolders: a subfolder is its own library).
+# Public headers sit beside their sources and are included as
+# "<dir>/<header>.hpp", where <dir> is the folder's path from the top
+# (HEADER_DIR, default <name>: e.g. shaping/design). Installs library and headers.
 function(gsashape_add_module)
-  cmake_parse_arguments(ARG "" "NAME" "PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "NAME;HEADER_DIR" "PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  if(NOT ARG_HEADER_DIR)
+    set(ARG_HEADER_DIR ${ARG_NAME})
+  endif()
   file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
   file(GLOB headers CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.hpp")
   set(target gsashape_${ARG_NAME})
@@ -31,7 +36,7 @@ function(gsashape_add_module)
   install(TARGETS ${target} EXPORT gsashapeTargets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
           LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-  install(FILES ${headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/gsashape/${ARG_NAME})
+  install(FILES ${headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/gsashape/${ARG_HEADER_DIR})
 endfunction()
 
 # gsashape_add_test(NAME <name> SOURCES ... LIBS ...)

@@ -8,20 +8,20 @@
 #include <stdexcept>
 #include <string>
 
-#include "shaping/format.hpp"
+#include "dynamics/format.hpp"
 
 namespace gsashape::shaping {
 namespace {
 
-using detail::num;
+using dynamics::detail::fmt;
 
 void check_mode(double f, double z) {
   if (!std::isfinite(f) || !(f > 0.0)) {
-    throw std::invalid_argument("frequency_hz = " + num(f) +
+    throw std::invalid_argument("frequency_hz = " + fmt(f) +
                                 ": expected a finite frequency > 0 Hz");
   }
   if (!std::isfinite(z) || !(z >= 0.0 && z < 1.0)) {
-    throw std::invalid_argument("damping_ratio = " + num(z) +
+    throw std::invalid_argument("damping_ratio = " + fmt(z) +
                                 ": expected a damping ratio in [0, 1)");
   }
 }
@@ -51,8 +51,8 @@ std::vector<SensitivityPoint> sensitivity_curve(const Shaper& shaper, double f_l
                                                 int points, double damping_ratio) {
   check_mode(f_lo, damping_ratio);
   if (!std::isfinite(f_hi) || !(f_hi > f_lo)) {
-    throw std::invalid_argument("f_hi = " + num(f_hi) +
-                                ": expected a finite frequency > f_lo = " + num(f_lo));
+    throw std::invalid_argument("f_hi = " + fmt(f_hi) +
+                                ": expected a finite frequency > f_lo = " + fmt(f_lo));
   }
   if (points < 2) {
     throw std::invalid_argument("points = " + std::to_string(points) + ": expected >= 2");
@@ -69,15 +69,15 @@ InsensitivityBand insensitivity(const Shaper& shaper, double f_design, double da
                                 const InsensitivityOptions& options) {
   check_mode(f_design, damping_ratio);
   if (!std::isfinite(options.tolerance) || !(options.tolerance > 0.0)) {
-    throw std::invalid_argument("tolerance = " + num(options.tolerance) +
+    throw std::invalid_argument("tolerance = " + fmt(options.tolerance) +
                                 ": expected a vibration > 0 %");
   }
   if (!std::isfinite(options.scan_step) || !(options.scan_step > 0.0 && options.scan_step < 1.0)) {
-    throw std::invalid_argument("scan_step = " + num(options.scan_step) +
+    throw std::invalid_argument("scan_step = " + fmt(options.scan_step) +
                                 ": expected a fraction in (0, 1)");
   }
   if (!std::isfinite(options.max_ratio) || !(options.max_ratio > 1.0)) {
-    throw std::invalid_argument("max_ratio = " + num(options.max_ratio) + ": expected > 1");
+    throw std::invalid_argument("max_ratio = " + fmt(options.max_ratio) + ": expected > 1");
   }
   const double tol = options.tolerance;
   const auto excess = [&](double f) { return vibration(shaper, f, damping_ratio) - tol; };
@@ -108,8 +108,8 @@ InsensitivityBand insensitivity(const Shaper& shaper, double f_design, double da
   for (int k = 1;; ++k) {
     const double f = f_design + k * h;
     if (f > f_max) {
-      throw std::invalid_argument("insensitivity: V stays below " + num(tol) + " % up to " +
-                                  num(f_max) + " Hz: expected a bounded band");
+      throw std::invalid_argument("insensitivity: V stays below " + fmt(tol) + " % up to " +
+                                  fmt(f_max) + " Hz: expected a bounded band");
     }
     if (excess(f) > 0.0) {
       band.f_high = refine(inside, f);

@@ -5,22 +5,22 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "shaping/format.hpp"
+#include "dynamics/format.hpp"
 
 namespace gsashape::shaping {
 namespace {
 
-using detail::num;
+using dynamics::detail::fmt;
 
 }  // namespace
 
 void Mode::validate() const {
   if (!std::isfinite(frequency_hz) || !(frequency_hz > 0.0)) {
-    throw std::invalid_argument("mode frequency_hz = " + num(frequency_hz) +
+    throw std::invalid_argument("mode frequency_hz = " + fmt(frequency_hz) +
                                 ": expected a finite frequency > 0 Hz");
   }
   if (!std::isfinite(damping_ratio) || !(damping_ratio >= 0.0 && damping_ratio < 1.0)) {
-    throw std::invalid_argument("mode damping_ratio = " + num(damping_ratio) +
+    throw std::invalid_argument("mode damping_ratio = " + fmt(damping_ratio) +
                                 ": expected a damping ratio in [0, 1)");
   }
 }
@@ -59,12 +59,12 @@ Shaper zv_power(const Mode& mode, int n) {
 Shaper ei(const Mode& mode, double v_tol) {
   mode.validate();
   if (!std::isfinite(v_tol) || !(v_tol > 0.0 && v_tol <= 0.25)) {
-    throw std::invalid_argument("EI v_tol = " + num(v_tol) +
+    throw std::invalid_argument("EI v_tol = " + fmt(v_tol) +
                                 ": expected a tolerable vibration fraction in (0, 0.25]");
   }
   const double z = mode.damping_ratio, v = v_tol;
   if (z > 0.3) {
-    throw std::invalid_argument("mode damping_ratio = " + num(z) +
+    throw std::invalid_argument("mode damping_ratio = " + fmt(z) +
                                 ": expected <= 0.3 for the EI curve fit");
   }
   const double a1 =
@@ -82,12 +82,12 @@ Shaper ei(const Mode& mode, double v_tol) {
 
 void MinimaxBand::validate() const {
   if (!std::isfinite(lower_ratio) || !(lower_ratio > 0.0)) {
-    throw std::invalid_argument("minimax lower_ratio = " + num(lower_ratio) +
+    throw std::invalid_argument("minimax lower_ratio = " + fmt(lower_ratio) +
                                 ": expected a finite ratio omega_L/omega_d > 0");
   }
   if (!std::isfinite(upper_ratio) || !(upper_ratio > lower_ratio)) {
-    throw std::invalid_argument("minimax upper_ratio = " + num(upper_ratio) +
-                                ": expected a finite ratio > lower_ratio = " + num(lower_ratio));
+    throw std::invalid_argument("minimax upper_ratio = " + fmt(upper_ratio) +
+                                ": expected a finite ratio > lower_ratio = " + fmt(lower_ratio));
   }
 }
 
@@ -122,6 +122,12 @@ Shaper cascade_modes(const std::vector<Mode>& modes,
   parts.reserve(modes.size());
   for (const Mode& m : modes) parts.push_back(per_mode(m));
   return cascade(parts);
+}
+
+std::vector<NamedShaper> classic_set(const std::vector<Mode>& modes, const MinimaxBand& band) {
+  return {{"nonrobust", cascade_modes(modes, zv)},
+          {"robust", cascade_modes(modes, zvd)},
+          {"minimax", cascade_modes(modes, [&band](const Mode& m) { return minimax(m, band); })}};
 }
 
 }  // namespace gsashape::shaping

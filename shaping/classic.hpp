@@ -83,4 +83,17 @@ double minimax_ripple(const MinimaxBand& band = {});
 Shaper cascade_modes(const std::vector<Mode>& modes,
                      const std::function<Shaper(const Mode&)>& per_mode);
 
+/// A shaper with the name reports use for it.
+struct NamedShaper {
+  std::string name;
+  Shaper shaper;
+};
+
+/// The classic trio every comparison uses, for the given modes, in this order:
+/// "nonrobust" (ZV per mode), "robust" (ZVD per mode), "minimax" (per mode, over `band`),
+/// each cascaded over the modes.
+/// @throws std::invalid_argument as the per-mode shapers for an invalid mode.
+std::vector<NamedShaper> classic_set(const std::vector<Mode>& modes,
+                                     const MinimaxBand& band = {});
+
 }  // namespace gsashape::shaping

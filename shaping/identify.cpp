@@ -7,7 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "shaping/format.hpp"
+#include "dynamics/format.hpp"
 
 namespace gsashape::shaping {
 namespace {
@@ -15,7 +15,7 @@ namespace {
 using Complex = std::complex<double>;
 constexpr double kPi = std::numbers::pi;
 
-using detail::num;
+using dynamics::detail::fmt;
 
 void check_signal(std::span<const double> x, double dt) {
   if (x.size() < 8) {
@@ -23,11 +23,11 @@ void check_signal(std::span<const double> x, double dt) {
                                 ": expected at least 8 samples");
   }
   if (!std::isfinite(dt) || !(dt > 0.0)) {
-    throw std::invalid_argument("sample interval = " + num(dt) + ": expected a finite dt > 0 s");
+    throw std::invalid_argument("sample interval = " + fmt(dt) + ": expected a finite dt > 0 s");
   }
   for (std::size_t i = 0; i < x.size(); ++i) {
     if (!std::isfinite(x[i])) {
-      throw std::invalid_argument("signal[" + std::to_string(i) + "] = " + num(x[i]) +
+      throw std::invalid_argument("signal[" + std::to_string(i) + "] = " + fmt(x[i]) +
                                   ": expected a finite sample");
     }
   }
@@ -147,8 +147,8 @@ Spectrum amplitude_spectrum(std::span<const double> signal, double dt,
 double spectral_peak_hz(std::span<const double> signal, double dt, const PeakOptions& options) {
   const Spectrum s = amplitude_spectrum(signal, dt, options.spectrum);
   if (!(options.f_max > options.f_min) || std::isnan(options.f_min)) {
-    throw std::invalid_argument("peak band f_max = " + num(options.f_max) +
-                                ": expected > f_min = " + num(options.f_min));
+    throw std::invalid_argument("peak band f_max = " + fmt(options.f_max) +
+                                ": expected > f_min = " + fmt(options.f_min));
   }
   std::size_t best = 0;
   for (std::size_t k = 1; k + 1 < s.amplitude.size(); ++k) {
@@ -157,7 +157,7 @@ double spectral_peak_hz(std::span<const double> signal, double dt, const PeakOpt
     if (best == 0 || s.amplitude[k] > s.amplitude[best]) best = k;
   }
   if (best == 0) {
-    throw std::invalid_argument("peak band [" + num(options.f_min) + ", " + num(options.f_max) +
+    throw std::invalid_argument("peak band [" + fmt(options.f_min) + ", " + fmt(options.f_max) +
                                 "] Hz: expected at least one spectral bin inside (0, Nyquist)");
   }
   const double df = s.frequency_hz[1];
@@ -197,11 +197,11 @@ DecrementResult logarithmic_decrement(std::span<const double> signal, double dt,
                                       double frequency_hz, const DecrementOptions& options) {
   check_signal(signal, dt);
   if (!std::isfinite(frequency_hz) || !(frequency_hz > 0.0)) {
-    throw std::invalid_argument("frequency_hz = " + num(frequency_hz) +
+    throw std::invalid_argument("frequency_hz = " + fmt(frequency_hz) +
                                 ": expected a finite frequency > 0 Hz");
   }
   if (!(options.min_relative_amplitude >= 0.0 && options.min_relative_amplitude < 1.0)) {
-    throw std::invalid_argument("min_relative_amplitude = " + num(options.min_relative_amplitude) +
+    throw std::invalid_argument("min_relative_amplitude = " + fmt(options.min_relative_amplitude) +
                                 ": expected a fraction in [0, 1)");
   }
   // Extrema of the raw signal, alternating maximum and minimum. No detrending here: the
@@ -280,7 +280,7 @@ DecrementResult logarithmic_decrement(std::span<const double> signal, double dt,
       r.log_decrement / std::sqrt(4.0 * kPi * kPi + r.log_decrement * r.log_decrement);
   r.frequency_hz = 0.5 / slope_t;
   r.ok = std::isfinite(r.damping_ratio) && r.damping_ratio >= 0.0 && r.damping_ratio < 1.0;
-  if (!r.ok) r.message = "log decrement " + num(r.log_decrement) + ": the oscillation grows";
+  if (!r.ok) r.message = "log decrement " + fmt(r.log_decrement) + ": the oscillation grows";
   return r;
 }
 
@@ -303,20 +303,20 @@ TraceSegment trace_segment(const dynamics::Trace& trace, const FlightWindow& win
   const double dt = trace.t[1] - trace.t[0];
   for (std::size_t i = 1; i < trace.size(); ++i) {
     if (std::abs(trace.t[i] - trace.t[i - 1] - dt) > 1e-9 * std::max(1.0, trace.t[i])) {
-      throw std::invalid_argument("trace.t[" + std::to_string(i) + "] = " + num(trace.t[i]) +
-                                  ": expected uniform sampling with dt = " + num(dt));
+      throw std::invalid_argument("trace.t[" + std::to_string(i) + "] = " + fmt(trace.t[i]) +
+                                  ": expected uniform sampling with dt = " + fmt(dt));
     }
   }
   if (!(window.t_end > window.t_start) || !std::isfinite(window.t_start)) {
-    throw std::invalid_argument("window t_end = " + num(window.t_end) +
-                                ": expected > t_start = " + num(window.t_start));
+    throw std::invalid_argument("window t_end = " + fmt(window.t_end) +
+                                ": expected > t_start = " + fmt(window.t_start));
   }
   const auto first = std::lower_bound(trace.t.begin(), trace.t.end(), window.t_start - 1e-12);
   const auto last = std::upper_bound(trace.t.begin(), trace.t.end(), window.t_end + 1e-12);
   const std::size_t i0 = static_cast<std::size_t>(first - trace.t.begin());
   const std::size_t i1 = static_cast<std::size_t>(last - trace.t.begin());
   if (i1 < i0 + 8) {
-    throw std::invalid_argument("window [" + num(window.t_start) + ", " + num(window.t_end) +
+    throw std::invalid_argument("window [" + fmt(window.t_start) + ", " + fmt(window.t_end) +
                                 "] s: expected at least 8 trace samples inside");
   }
   return {dt, trace.t[i0], trace.t[i1 - 1],
@@ -347,6 +347,30 @@ FlightIdentification identify_flight(const dynamics::PlantParams& plant,
   out.used = {seg.t_start, seg.t_end};
   out.modes = {identify_mode(seg.alpha_deg, seg.dt, identify),
                identify_mode(seg.beta_deg, seg.dt, identify)};
+  return out;
+}
+
+ScenarioModes identify_scenario_modes(dynamics::FlightScenario scenario) {
+  // 10 ms resolves the ~0.5 Hz swing with ~200 samples per period, far more
+  // than the spectrum and the logarithmic decrement need.
+  constexpr double kIdentificationInterval = 0.01;  // [s]
+  scenario.shaper = {};
+  scenario.options.trace_interval = kIdentificationInterval;
+  const auto id = identify_flight(scenario.plant, scenario.controller, scenario.reference(),
+                                  scenario.options);
+  ScenarioModes out;
+  if (id.flight.status != dynamics::IntegrationStatus::kSuccess) {
+    out.message = "identification flight: " + id.flight.message;
+    return out;
+  }
+  for (const auto* e : {&id.modes.alpha, &id.modes.beta}) {
+    if (!e->ok) {
+      out.message = "identification failed: " + e->message;
+      out.modes.clear();
+      return out;
+    }
+    out.modes.push_back(e->mode);
+  }
   return out;
 }
 

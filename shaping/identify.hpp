@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "dynamics/flight.hpp"
+#include "dynamics/scenario.hpp"
 #include "shaping/classic.hpp"
 
 namespace gsashape::shaping {
@@ -156,5 +157,18 @@ FlightIdentification identify_flight(const dynamics::PlantParams& plant,
                                      dynamics::FlightOptions options,
                                      const FlightWindow& window = {},
                                      const IdentifyOptions& identify = {});
+
+/// The swing modes of a scenario's nominal flight, for the classic shapers.
+struct ScenarioModes {
+  std::vector<Mode> modes;  ///< (alpha, beta) when ok()
+  std::string message;      ///< why identification failed; empty on success
+  bool ok() const { return message.empty(); }
+};
+
+/// Flies the scenario unshaped (its shaper is ignored), recorded every 10 ms,
+/// and identifies the alpha and beta modes (spec §5). A failed flight or
+/// identification is a message in the result, not an exception.
+/// @throws std::invalid_argument as identify_flight for invalid parameters.
+ScenarioModes identify_scenario_modes(dynamics::FlightScenario scenario);
 
 }  // namespace gsashape::shaping

@@ -7,12 +7,12 @@
 #include <stdexcept>
 #include <string>
 
-#include "shaping/format.hpp"
+#include "dynamics/format.hpp"
 
 namespace gsashape::shaping {
 namespace {
 
-using detail::num;
+using dynamics::detail::fmt;
 
 [[noreturn]] void fail(const std::string& field, const std::string& value,
                        const std::string& expected) {
@@ -27,20 +27,20 @@ void validate(const std::vector<double>& times, const std::vector<double>& ampli
   }
   for (std::size_t i = 0; i < times.size(); ++i) {
     const std::string ti = "times[" + std::to_string(i) + "]";
-    if (!std::isfinite(times[i])) fail(ti, num(times[i]), "a finite time [s]");
-    if (times[i] < 0.0) fail(ti, num(times[i]), "a time >= 0 s");
+    if (!std::isfinite(times[i])) fail(ti, fmt(times[i]), "a finite time [s]");
+    if (times[i] < 0.0) fail(ti, fmt(times[i]), "a time >= 0 s");
     if (i > 0 && times[i] < times[i - 1]) {
-      fail(ti, num(times[i]),
-           "times non-decreasing (times[" + std::to_string(i - 1) + "] = " + num(times[i - 1]) +
+      fail(ti, fmt(times[i]),
+           "times non-decreasing (times[" + std::to_string(i - 1) + "] = " + fmt(times[i - 1]) +
                ")");
     }
     if (!std::isfinite(amplitudes[i])) {
-      fail("amplitudes[" + std::to_string(i) + "]", num(amplitudes[i]), "a finite amplitude");
+      fail("amplitudes[" + std::to_string(i) + "]", fmt(amplitudes[i]), "a finite amplitude");
     }
   }
   const double sum = std::accumulate(amplitudes.begin(), amplitudes.end(), 0.0);
   if (!(std::abs(sum - 1.0) <= kAmplitudeSumTolerance)) {
-    fail("sum of amplitudes", num(sum), "1 within " + num(kAmplitudeSumTolerance));
+    fail("sum of amplitudes", fmt(sum), "1 within " + fmt(kAmplitudeSumTolerance));
   }
 }
 
@@ -55,7 +55,7 @@ Shaper::Shaper(std::vector<double> times, std::vector<double> amplitudes)
 
 Shaper Shaper::merged(double tolerance) const {
   if (!(tolerance >= 0.0) || !std::isfinite(tolerance)) {
-    throw std::invalid_argument("merge tolerance = " + num(tolerance) +
+    throw std::invalid_argument("merge tolerance = " + fmt(tolerance) +
                                 ": expected a finite time >= 0 s");
   }
   std::vector<double> t, a;

@@ -1,17 +1,23 @@
 # cmake -P script: fails if a module includes a header of a module it may not
-cmake_minimum_required(VERSION 3.25)
 # depend on (docs/architecture.md), or if a library reads files or flags.
+cmake_minimum_required(VERSION 3.25)
+# A module is a folder; shaping/design and surrogate/study are libraries of
+# their own inside the module they extend.
+set(modules uq dynamics surrogate surrogate/study shaping shaping/design)
 set(allowed_uq "uq")
 set(allowed_dynamics "dynamics")
 set(allowed_surrogate "surrogate;uq")
-set(allowed_shaping "shaping;dynamics;uq;surrogate")
+set(allowed_surrogate/study "surrogate/study;surrogate;uq")
+# Shaper theory needs the flight alone: no statistics, no surrogates.
+set(allowed_shaping "shaping;dynamics")
+set(allowed_shaping/design "shaping/design;shaping;dynamics;uq;surrogate")
 set(failures "")
-foreach(module uq dynamics surrogate shaping)
+foreach(module IN LISTS modules)
   file(GLOB files "${SOURCE_DIR}/${module}/*.hpp" "${SOURCE_DIR}/${module}/*.cpp")
   foreach(f IN LISTS files)
     file(STRINGS "${f}" includes REGEX "^#include \"[a-z]+/")
     foreach(line IN LISTS includes)
-      string(REGEX REPLACE "^#include \"([a-z]+)/.*" "\\1" used "${line}")
+      string(REGEX REPLACE "^#include \"([a-z_/]+)/[a-z_]+\\.hpp\".*" "\\1" used "${line}")
       if(NOT used IN_LIST allowed_${module})
         list(APPEND failures "${f}: ${line} (${module} may use: ${allowed_${module}})")
       endif()

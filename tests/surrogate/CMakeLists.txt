@@ -3,3 +3,4 @@ gsashape_add_test(NAME test_surrogate
           chaos_test.cpp least_squares_test.cpp sparse_regression_test.cpp fit_test.cpp
           multi_element_test.cpp
   LIBS gsashape::surrogate)
+add_subdirectory(study)

@@ -4,6 +4,8 @@
 
 #include "dynamics/flight.hpp"
 #include "shaping/classic.hpp"
+#include "shaping/design/optimizer.hpp"
+#include "surrogate/study/study.hpp"
 #include "surrogate/polynomials.hpp"
 #include "uq/distribution.hpp"
 

@@ -24,7 +24,7 @@
 #include "uq/sensitivity.hpp"
 #include "uq/statistics.hpp"
 
-namespace gsashape::shaping {
+namespace gsashape::design {
 
 /// A flight model with the shaper as a parameter: (shaper, uncertain inputs x
 /// in physical units) -> outputs (e.g. R_alpha, R_beta [deg]). Called from
@@ -163,4 +163,4 @@ double statistic_value(const Estimate& estimate, const StatisticRef& ref);
 std::string describe(const StatisticRef& ref, const std::vector<std::string>& input_names,
                      const std::vector<std::string>& output_names);
 
-}  // namespace gsashape::shaping
+}  // namespace gsashape::design

@@ -18,9 +18,9 @@
 #include <vector>
 
 #include "dynamics/reference.hpp"
-#include "shaping/design_estimator.hpp"
+#include "shaping/design/estimator.hpp"
 
-namespace gsashape::shaping {
+namespace gsashape::design {
 
 struct ObjectiveTerm {
   StatisticRef statistic;
@@ -142,4 +142,4 @@ std::vector<double> constraint_values(const DesignProblem& problem, const Estima
 /// max(0, violation) over the constraints (0 when all hold).
 double max_violation(const DesignProblem& problem, const std::vector<double>& values);
 
-}  // namespace gsashape::shaping
+}  // namespace gsashape::design

@@ -1,4 +1,4 @@
-#include "shaping/study.hpp"
+#include "surrogate/study/study.hpp"
 
 #include <Eigen/LU>
 #include <algorithm>
@@ -12,7 +12,7 @@
 #include "surrogate/index_set.hpp"
 #include "surrogate/quadrature.hpp"
 
-namespace gsashape::shaping {
+namespace gsashape::study {
 namespace {
 
 using surrogate::ChaosExpansion;
@@ -751,4 +751,4 @@ std::vector<double> detect_jumps(const std::vector<double>& parameter,
   return at;
 }
 
-}  // namespace gsashape::shaping
+}  // namespace gsashape::study

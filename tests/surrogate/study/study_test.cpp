@@ -1,4 +1,4 @@
-#include "shaping/study.hpp"
+#include "surrogate/study/study.hpp"
 
 #include <cmath>
 #include <string>
@@ -32,8 +32,8 @@ uq::JointDistribution unit_square() {
       {"x", "y"}, {uq::Distribution::uniform(-1, 1), uq::Distribution::uniform(-1, 1)});
 }
 
-shaping::StudyOptions small_options() {
-  shaping::StudyOptions o;
+study::StudyOptions small_options() {
+  study::StudyOptions o;
   o.tensor_points = {3, 6, 12};
   o.smolyak_max_level = 3;
   o.design_sizes = {16, 64};
@@ -52,7 +52,7 @@ shaping::StudyOptions small_options() {
 // Sums of O(1) terms over ~10^3 reference nodes: 10^4 eps covers their rounding.
 constexpr double kExactTol = 1e4 * kEps;
 
-const shaping::ErrorRow& row_of(const shaping::StudyResult& r, const std::string& method,
+const study::ErrorRow& row_of(const study::StudyResult& r, const std::string& method,
                                 std::size_t runs) {
   for (const auto& row : r.rows) {
     if (row.method == method && row.runs == runs) return row;
@@ -65,7 +65,7 @@ const shaping::ErrorRow& row_of(const shaping::StudyResult& r, const std::string
 
 TEST_CASE("the quadrature reference is exact on a kink at a panel break and stops refining") {
   const auto o = small_options();
-  const auto ref = shaping::compute_reference(kinked_model(), unit_square(), o);
+  const auto ref = study::compute_reference(kinked_model(), unit_square(), o);
   REQUIRE(ref.ok());
   CHECK(ref.converged);
   CHECK(ref.history.size() == 2);  // the second level only confirms the first
@@ -82,10 +82,10 @@ TEST_CASE("the quadrature reference is exact on a kink at a panel break and stop
 
 TEST_CASE("a Monte Carlo reference covers the exact mean with its interval") {
   auto o = small_options();
-  o.reference.kind = shaping::ReferenceKind::kMonteCarlo;
+  o.reference.kind = study::ReferenceKind::kMonteCarlo;
   o.reference.mc_runs = 4000;  // N = 1000: the 95% interval is ~0.02 wide here
   o.reference.mc_seed = 7;
-  const auto ref = shaping::compute_reference(kinked_model(), unit_square(), o);
+  const auto ref = study::compute_reference(kinked_model(), unit_square(), o);
   REQUIRE(ref.ok());
   CHECK(ref.runs == 4000);
   const auto& s = ref.outputs[0];
@@ -98,7 +98,7 @@ TEST_CASE("study: PCE error falls with grid size and the multi-element split bea
   const auto o = small_options();
   const auto model = kinked_model();
   const auto inputs = unit_square();
-  const auto r = shaping::run_study(model, inputs, o, shaping::compute_reference(model, inputs, o));
+  const auto r = study::run_study(model, inputs, o, study::compute_reference(model, inputs, o));
   const auto& t3 = row_of(r, "tensor", 9);
   const auto& t6 = row_of(r, "tensor", 36);
   const auto& t12 = row_of(r, "tensor", 144);
@@ -130,8 +130,8 @@ TEST_CASE("study: PCE error falls with grid size and the multi-element split bea
   CHECK(r.rows.size() == 3 + 3 + 2 * 2 * 3 + 2 + 1);
 
   // Tolerances far below any global-PCE error on the kink, far above the split's rounding.
-  const shaping::TargetOptions tight{100, 1e-8, 1e-8, 1e-8};
-  const auto checks = shaping::check_target(r.rows, 1, tight);
+  const study::TargetOptions tight{100, 1e-8, 1e-8, 1e-8};
+  const auto checks = study::check_target(r.rows, 1, tight);
   bool me_met = false, t3_met = true;
   for (const auto& c : checks) {
     if (c.method == "multi_element") me_met = c.met;
@@ -147,29 +147,29 @@ TEST_CASE("study: PCE error falls with grid size and the multi-element split bea
 TEST_CASE("detect_jumps finds where the time of an extremum jumps") {
   const std::vector<double> p{0.0, 1.0, 2.0, 3.0, 4.0};
   const std::vector<double> t{5.0, 5.1, 5.2, 7.0, 7.1};
-  const auto j = shaping::detect_jumps(p, t, 1.0);
+  const auto j = study::detect_jumps(p, t, 1.0);
   REQUIRE(j.size() == 1);
   CHECK_NEAR(j[0], 2.5, kEps);
-  CHECK_THROWS_AS(shaping::detect_jumps(p, {1.0}, 1.0), std::invalid_argument);
-  CHECK_THROWS_AS(shaping::detect_jumps(p, t, 0.0), std::invalid_argument);
+  CHECK_THROWS_AS(study::detect_jumps(p, {1.0}, 1.0), std::invalid_argument);
+  CHECK_THROWS_AS(study::detect_jumps(p, t, 0.0), std::invalid_argument);
 }
 
 TEST_CASE("study options are validated, naming the field") {
   auto o = small_options();
   o.reference.max_level = 0;
-  CHECK_THROWS_WITH(shaping::compute_reference(kinked_model(), unit_square(), o),
+  CHECK_THROWS_WITH(study::compute_reference(kinked_model(), unit_square(), o),
                     Catch::Contains("reference.max_level"));
   o = small_options();
   o.replications = 0;
-  CHECK_THROWS_WITH(shaping::compute_reference(kinked_model(), unit_square(), o),
+  CHECK_THROWS_WITH(study::compute_reference(kinked_model(), unit_square(), o),
                     Catch::Contains("replications"));
   o = small_options();
   o.split_input = 5;
-  CHECK_THROWS_WITH(shaping::compute_reference(kinked_model(), unit_square(), o),
+  CHECK_THROWS_WITH(study::compute_reference(kinked_model(), unit_square(), o),
                     Catch::Contains("split_input"));
-  CHECK_THROWS_WITH(shaping::parse_reference_kind("exact"), Catch::Contains("reference"));
+  CHECK_THROWS_WITH(study::parse_reference_kind("exact"), Catch::Contains("reference"));
   const uq::JointDistribution normal(
       {"x", "y"}, {uq::Distribution::normal(0, 1), uq::Distribution::uniform(-1, 1)});
-  CHECK_THROWS_WITH(shaping::compute_reference(kinked_model(), normal, small_options()),
+  CHECK_THROWS_WITH(study::compute_reference(kinked_model(), normal, small_options()),
                     Catch::Contains("uniform"));
 }

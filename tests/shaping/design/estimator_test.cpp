@@ -1,5 +1,5 @@
 // The design estimators on models with closed-form statistics.
-#include "shaping/design_estimator.hpp"
+#include "shaping/design/estimator.hpp"
 
 #include <cmath>
 #include <stdexcept>
@@ -8,7 +8,7 @@
 
 #include "test_support.hpp"
 
-namespace gs = gsashape::shaping;
+namespace gs = gsashape::design;
 namespace uq = gsashape::uq;
 using gsashape::dynamics::ImpulseSequence;
 

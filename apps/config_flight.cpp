@@ -1,4 +1,4 @@
-#include "apps/flight_setup.hpp"
+#include "apps/config_flight.hpp"
 
 #include "apps/io.hpp"
 
@@ -62,12 +62,14 @@ Eigen::Vector3d read_vector(const ConfigTable& t, std::string_view key, Eigen::V
   return {values[0], values[1], values[2]};
 }
 
-void read_reference(const ConfigTable& t, ReferenceConfig& r) {
-  t.get("kind", r.kind);
-  if (r.kind != "step" && r.kind != "velocity_pulse") {
-    throw UsageError("config: key '" + t.full_key("kind") + "' = \"" + r.kind +
+void read_reference(const ConfigTable& t, dynamics::Mission& r) {
+  std::string kind = dynamics::to_string(r.kind);
+  t.get("kind", kind);
+  if (kind != "step" && kind != "velocity_pulse") {
+    throw UsageError("config: key '" + t.full_key("kind") + "' = \"" + kind +
                      "\": expected \"step\" or \"velocity_pulse\"");
   }
+  r.kind = dynamics::mission_kind_from_string(kind);
   r.start = read_vector(t, "start", r.start);
   r.target = read_vector(t, "target", r.target);
   r.velocity = read_vector(t, "velocity", r.velocity);
@@ -78,17 +80,9 @@ const ConfigSection<dynamics::PlantParams> kPlant{"plant", &read_plant};
 const ConfigSection<dynamics::ControllerParams> kController{"controller", &read_controller};
 const ConfigSection<dynamics::IntegratorOptions> kIntegrator{"integrator", &read_integrator};
 const ConfigSection<FlightSection> kFlight{"flight", &read_flight};
-const ConfigSection<ReferenceConfig> kReference{"reference", &read_reference};
+const ConfigSection<dynamics::Mission> kReference{"reference", &read_reference};
 
 }  // namespace
-
-dynamics::Reference FlightSetup::reference() const {
-  if (mission.kind == "velocity_pulse") {
-    return dynamics::Reference::velocity_pulse(mission.velocity, mission.pulse_duration,
-                                               mission.start, 0.0, shaper);
-  }
-  return dynamics::Reference::step(mission.start, mission.target, 0.0, shaper);
-}
 
 void add_flight_flags(CLI::App& sub, FlightFlags& flags) {
   sub.add_option("--duration", flags.duration, "Flight horizon T_f [s] (default 15)");
@@ -98,18 +92,18 @@ void add_flight_flags(CLI::App& sub, FlightFlags& flags) {
                  "Shaper JSON {\"times\": [...], \"amplitudes\": [...]} (default: unshaped)");
 }
 
-FlightSetup flight_setup(const Context& ctx) {
-  FlightSetup s;
+dynamics::FlightScenario flight_scenario(const Context& ctx) {
+  dynamics::FlightScenario s;
   s.plant = ctx.config.get<dynamics::PlantParams>();
   s.controller = ctx.config.get<dynamics::ControllerParams>();
   s.options.integrator = ctx.config.get<dynamics::IntegratorOptions>();
   s.options.duration = ctx.config.get<FlightSection>().duration;
-  s.mission = ctx.config.get<ReferenceConfig>();
+  s.mission = ctx.config.get<dynamics::Mission>();
   return s;
 }
 
-FlightSetup flight_setup(const Context& ctx, const FlightFlags& flags) {
-  FlightSetup s = flight_setup(ctx);
+dynamics::FlightScenario flight_scenario(const Context& ctx, const FlightFlags& flags) {
+  dynamics::FlightScenario s = flight_scenario(ctx);
   if (flags.duration) s.options.duration = *flags.duration;
   if (flags.rtol) s.options.integrator.rtol = *flags.rtol;
   if (flags.atol) s.options.integrator.atol = *flags.atol;

@@ -1,5 +1,5 @@
 // The shaper parameterisation and the NLopt optimiser on problems with known optima.
-#include "shaping/design_optimizer.hpp"
+#include "shaping/design/optimizer.hpp"
 
 #include <cmath>
 #include <random>
@@ -9,7 +9,7 @@
 
 #include "test_support.hpp"
 
-namespace gs = gsashape::shaping;
+namespace gs = gsashape::design;
 namespace uq = gsashape::uq;
 using gsashape::dynamics::ImpulseSequence;
 using K = gs::StatisticRef::Kind;

@@ -1,4 +1,4 @@
-#include "shaping/design_optimizer.hpp"
+#include "shaping/design/optimizer.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -9,33 +9,33 @@
 #include <random>
 #include <stdexcept>
 
-#include "shaping/format.hpp"
+#include "dynamics/format.hpp"
 
-namespace gsashape::shaping {
+namespace gsashape::design {
 
-using detail::num;
+using dynamics::detail::fmt;
 
 void DesignProblem::validate() const {
   if (impulses < 2) {
     throw std::invalid_argument("impulses = " + std::to_string(impulses) + ": expected >= 2");
   }
   if (!free_duration && !(std::isfinite(duration) && duration > 0.0)) {
-    throw std::invalid_argument("duration = " + num(duration) + ": expected a finite value > 0");
+    throw std::invalid_argument("duration = " + fmt(duration) + ": expected a finite value > 0");
   }
   if (free_duration && !(std::isfinite(min_duration) && std::isfinite(max_duration) &&
                          min_duration >= 0.0 && max_duration > min_duration)) {
-    throw std::invalid_argument("duration bounds = " + num(min_duration) + ":" + num(max_duration) +
+    throw std::invalid_argument("duration bounds = " + fmt(min_duration) + ":" + fmt(max_duration) +
                                 ": expected 0 <= min < max, finite");
   }
   if (objective.empty()) throw std::invalid_argument("objective: expected at least one term");
   for (const auto& t : objective) {
     if (!std::isfinite(t.weight)) {
-      throw std::invalid_argument("objective weight = " + num(t.weight) + ": expected finite");
+      throw std::invalid_argument("objective weight = " + fmt(t.weight) + ": expected finite");
     }
   }
   for (const auto& c : constraints) {
     if (!std::isfinite(c.limit)) {
-      throw std::invalid_argument("constraint " + c.name + " limit = " + num(c.limit) +
+      throw std::invalid_argument("constraint " + c.name + " limit = " + fmt(c.limit) +
                                   ": expected finite");
     }
   }
@@ -109,7 +109,7 @@ std::vector<double> ShaperParameterization::from_shaper(
   }
   std::vector<double> t = shaper.times, a = shaper.amplitudes;
   for (double v : a) {
-    if (v < 0.0) throw std::invalid_argument("start amplitude = " + num(v) + ": expected >= 0");
+    if (v < 0.0) throw std::invalid_argument("start amplitude = " + fmt(v) + ": expected >= 0");
   }
   const double t0 = t.front();
   for (double& v : t) v -= t0;
@@ -175,7 +175,7 @@ void OptimizerOptions::validate() const {
   }
   auto positive = [](const char* field, double v) {
     if (!(std::isfinite(v) && v > 0.0)) {
-      throw std::invalid_argument(std::string(field) + " = " + num(v) +
+      throw std::invalid_argument(std::string(field) + " = " + fmt(v) +
                                   ": expected a finite value > 0");
     }
   };
@@ -185,7 +185,7 @@ void OptimizerOptions::validate() const {
   positive("constraint_tolerance", constraint_tolerance);
   positive("fd_step", fd_step);
   if (!(max_time_s >= 0.0))
-    throw std::invalid_argument("max_time_s = " + num(max_time_s) + ": expected >= 0");
+    throw std::invalid_argument("max_time_s = " + fmt(max_time_s) + ": expected >= 0");
   if (random_starts < 0)
     throw std::invalid_argument("random_starts = " + std::to_string(random_starts) +
                                 ": expected >= 0");
@@ -464,4 +464,4 @@ DesignResult optimize_shaper(const DesignProblem& problem, const Estimator& esti
   return result;
 }
 
-}  // namespace gsashape::shaping
+}  // namespace gsashape::design

@@ -1,4 +1,4 @@
-#include "shaping/design_estimator.hpp"
+#include "shaping/design/estimator.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include "surrogate/quadrature.hpp"
 #include "uq/design.hpp"
 
-namespace gsashape::shaping {
+namespace gsashape::design {
 
 std::vector<Estimate> Estimator::estimate_many(
     const std::vector<dynamics::ImpulseSequence>& shapers) const {
@@ -313,4 +313,4 @@ std::string describe(const StatisticRef& ref, const std::vector<std::string>& in
   return "?";
 }
 
-}  // namespace gsashape::shaping
+}  // namespace gsashape::design

@@ -42,7 +42,7 @@
 #include "uq/distribution.hpp"
 #include "uq/sensitivity.hpp"
 
-namespace gsashape::shaping {
+namespace gsashape::study {
 
 enum class ReferenceKind { kQuadrature, kMonteCarlo };
 /// "quadrature" or "mc". @throws std::invalid_argument naming "reference".
@@ -200,4 +200,4 @@ std::vector<TargetCheck> check_target(const std::vector<ErrorRow>& rows, std::si
 std::vector<double> detect_jumps(const std::vector<double>& parameter,
                                  const std::vector<double>& times, double jump);
 
-}  // namespace gsashape::shaping
+}  // namespace gsashape::study

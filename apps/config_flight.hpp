@@ -1,0 +1,29 @@
+#pragma once
+// The flight a subcommand runs (a dynamics::FlightScenario), read from the
+// config ([plant], [controller], [integrator], [flight], [reference]) and then
+// from flags.
+#include <optional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "apps/cli.hpp"
+#include "dynamics/scenario.hpp"
+
+namespace gsashape::app {
+
+/// Flags shared by commands that fly: --duration, --rtol, --atol, --shaper-file.
+struct FlightFlags {
+  std::optional<double> duration, rtol, atol;
+  std::string shaper_file;
+};
+void add_flight_flags(CLI::App& sub, FlightFlags& flags);
+
+/// The scenario from the config alone (defaults: spec §1-§4).
+dynamics::FlightScenario flight_scenario(const Context& ctx);
+/// The scenario from the config, then the flags; validates the controller, the
+/// options and the shaper (the caller validates the plant after its own flags).
+/// @throws UsageError for a bad value or shaper file.
+dynamics::FlightScenario flight_scenario(const Context& ctx, const FlightFlags& flags);
+
+}  // namespace gsashape::app

@@ -1,0 +1,63 @@
+#pragma once
+// A flight scenario: everything one flight needs (mission, plant, controller,
+// integrator and horizon, shaper) as one value, and the uncertain-parameter
+// keys by which a study or a design sets a plant parameter per flight.
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "dynamics/flight.hpp"
+#include "dynamics/reference.hpp"
+
+namespace gsashape::dynamics {
+
+/// The mission flown before shaping: the paper's step by default (spec §3).
+struct Mission {
+  enum class Kind { kStep, kVelocityPulse };
+  Kind kind = Kind::kStep;
+  Eigen::Vector3d start{0.0, 0.0, 0.0};     ///< p0 [m]
+  Eigen::Vector3d target{2.0, 4.0, 10.0};   ///< pf [m] (step)
+  Eigen::Vector3d velocity{5.0, 0.0, 0.0};  ///< [m/s] (velocity pulse)
+  double pulse_duration = 5.0;              ///< [s] (velocity pulse)
+};
+
+/// "step" or "velocity_pulse". @throws std::invalid_argument naming "reference.kind".
+Mission::Kind mission_kind_from_string(std::string_view name);
+std::string to_string(Mission::Kind kind);
+
+/// Everything one flight needs. The reference is the mission shaped by `shaper`
+/// (empty: unshaped).
+struct FlightScenario {
+  Mission mission;
+  PlantParams plant;
+  ControllerParams controller;
+  FlightOptions options;
+  ImpulseSequence shaper;
+
+  /// The mission shaped by `shaper`.
+  /// @throws std::invalid_argument for an invalid shaper or mission.
+  Reference reference() const;
+  /// The same scenario with another shaper.
+  FlightScenario with_shaper(ImpulseSequence s) const;
+  /// @throws std::invalid_argument naming the first invalid field.
+  void validate() const;
+};
+
+/// The plant parameter a study may make uncertain, by name: "mass" (payload
+/// mass m [kg]) and "length" (cable length L [m]) as the classic pair, and every
+/// numeric plant field by its config key ("plant.uav_mass", ...).
+/// @throws std::invalid_argument naming "input" for an unknown name.
+double& scenario_parameter(FlightScenario& scenario, std::string_view name);
+
+/// Every name scenario_parameter() accepts, in a fixed order.
+std::vector<std::string> scenario_parameter_names();
+
+/// Flies the scenario with the named parameters set to `values` (one per name).
+/// @throws std::invalid_argument naming "input" for an unknown name or a size mismatch.
+FlightResult fly_at(FlightScenario scenario, const Reference& reference,
+                    const std::vector<std::string>& names,
+                    const Eigen::Ref<const Eigen::VectorXd>& values);
+
+}  // namespace gsashape::dynamics

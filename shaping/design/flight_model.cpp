@@ -1,0 +1,93 @@
+#include "shaping/design/flight_model.hpp"
+
+#include <memory>
+#include <stdexcept>
+
+#include "dynamics/format.hpp"
+
+namespace gsashape::design {
+namespace {
+
+void check_inputs(const std::vector<std::string>& inputs) {
+  dynamics::FlightScenario probe;
+  for (const auto& name : inputs) dynamics::scenario_parameter(probe, name);
+}
+
+dynamics::FlightResult fly(const dynamics::FlightScenario& s, const dynamics::Reference& reference,
+                           const std::vector<std::string>& inputs,
+                           const Eigen::Ref<const Eigen::VectorXd>& x) {
+  auto r = dynamics::fly_at(s, reference, inputs, x);
+  if (r.status != dynamics::IntegrationStatus::kSuccess) {
+    throw std::runtime_error(r.message.empty() ? dynamics::to_string(r.status) : r.message);
+  }
+  return r;
+}
+
+Eigen::VectorXd ranges(const dynamics::FlightResult& r) {
+  return Eigen::Vector2d(r.range_alpha_deg, r.range_beta_deg);
+}
+
+}  // namespace
+
+const std::vector<std::string>& flight_outputs() {
+  static const std::vector<std::string> names{"range_alpha_deg", "range_beta_deg"};
+  return names;
+}
+
+const std::vector<std::string>& extremes_outputs() {
+  static const std::vector<std::string> names{"range_alpha_deg", "range_beta_deg",
+                                              "t_max_alpha_s",   "t_min_alpha_s",
+                                              "t_max_beta_s",    "t_min_beta_s"};
+  return names;
+}
+
+uq::Model flight_model(const dynamics::FlightScenario& scenario, std::vector<std::string> inputs) {
+  check_inputs(inputs);
+  auto s = std::make_shared<const dynamics::FlightScenario>(scenario);
+  auto reference = std::make_shared<const dynamics::Reference>(scenario.reference());
+  auto names = std::make_shared<const std::vector<std::string>>(std::move(inputs));
+  return [s, reference, names](const Eigen::Ref<const Eigen::VectorXd>& x) {
+    return ranges(fly(*s, *reference, *names, x));
+  };
+}
+
+ShapedModel shaped_flight_model(const dynamics::FlightScenario& scenario,
+                                std::vector<std::string> inputs) {
+  check_inputs(inputs);
+  auto s = std::make_shared<const dynamics::FlightScenario>(scenario);
+  auto names = std::make_shared<const std::vector<std::string>>(std::move(inputs));
+  return [s, names](const dynamics::ImpulseSequence& shaper,
+                    const Eigen::Ref<const Eigen::VectorXd>& x) {
+    const dynamics::FlightScenario shaped = s->with_shaper(shaper);
+    return ranges(fly(shaped, shaped.reference(), *names, x));
+  };
+}
+
+uq::Model extremes_flight_model(dynamics::FlightScenario scenario, std::vector<std::string> inputs,
+                                double trace_interval) {
+  if (!(trace_interval > 0.0)) {
+    throw std::invalid_argument("trace_interval = " + dynamics::detail::fmt(trace_interval) +
+                                ": expected > 0 s");
+  }
+  check_inputs(inputs);
+  scenario.options.trace_interval = trace_interval;
+  auto s = std::make_shared<const dynamics::FlightScenario>(scenario);
+  auto ref = std::make_shared<const dynamics::Reference>(scenario.reference());
+  auto names = std::make_shared<const std::vector<std::string>>(std::move(inputs));
+  return [s, ref, names](const Eigen::Ref<const Eigen::VectorXd>& x) {
+    const auto r = fly(*s, *ref, *names, x);
+    auto arg = [&](const std::vector<double>& v, bool max) {
+      std::size_t k = 0;
+      for (std::size_t i = 1; i < v.size(); ++i) {
+        if (max ? v[i] > v[k] : v[i] < v[k]) k = i;
+      }
+      return r.trace.t[k];
+    };
+    Eigen::VectorXd y(6);
+    y << r.range_alpha_deg, r.range_beta_deg, arg(r.trace.alpha_deg, true),
+        arg(r.trace.alpha_deg, false), arg(r.trace.beta_deg, true), arg(r.trace.beta_deg, false);
+    return y;
+  };
+}
+
+}  // namespace gsashape::design

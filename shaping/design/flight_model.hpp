@@ -1,0 +1,38 @@
+#pragma once
+// The flight as a model of named uncertain inputs: x (physical units, one value
+// per input name, e.g. "mass" [kg], "length" [m]; see
+// dynamics::scenario_parameter) -> the scenario flown with those parameters ->
+// outputs (R_alpha, R_beta) [deg]. A failed flight throws, which the batch
+// evaluator records as that sample's failure.
+#include <string>
+#include <vector>
+
+#include "dynamics/scenario.hpp"
+#include "shaping/design/estimator.hpp"
+#include "uq/batch.hpp"
+
+namespace gsashape::design {
+
+/// Output names of flight_model() and shaped_flight_model(), in order.
+const std::vector<std::string>& flight_outputs();
+
+/// The scenario's own shaper and mission, flown at x.
+/// @throws std::invalid_argument naming "input" for a name the scenario does not know.
+uq::Model flight_model(const dynamics::FlightScenario& scenario, std::vector<std::string> inputs);
+
+/// The scenario's mission shaped by the shaper given per call, flown at x.
+/// @throws std::invalid_argument naming "input" for a name the scenario does not know.
+ShapedModel shaped_flight_model(const dynamics::FlightScenario& scenario,
+                                std::vector<std::string> inputs);
+
+/// Output names of extremes_flight_model(), in order.
+const std::vector<std::string>& extremes_outputs();
+
+/// The flight recorded every `trace_interval` [s], returning (R_alpha, R_beta
+/// [deg], then the times [s] of max alpha, min alpha, max beta, min beta on
+/// that record): where the swing range is decided, for kink studies.
+/// @throws std::invalid_argument naming "trace_interval" unless > 0, or "input".
+uq::Model extremes_flight_model(dynamics::FlightScenario scenario, std::vector<std::string> inputs,
+                                double trace_interval);
+
+}  // namespace gsashape::design

@@ -1,0 +1,184 @@
+#include "shaping/design/pipeline.hpp"
+
+#include <memory>
+#include <stdexcept>
+
+#include "dynamics/format.hpp"
+#include "shaping/design/flight_model.hpp"
+#include "shaping/identify.hpp"
+
+namespace gsashape::design {
+namespace {
+
+using dynamics::detail::fmt;
+
+std::vector<double> quantiles_of(const DesignProblem& problem) {
+  std::vector<double> q;
+  for (const auto& t : problem.objective) {
+    if (t.statistic.kind == StatisticRef::Kind::kQuantile) q.push_back(t.statistic.p);
+  }
+  for (const auto& k : problem.constraints) {
+    if (k.statistic.kind == StatisticRef::Kind::kQuantile) q.push_back(k.statistic.p);
+  }
+  return q;
+}
+
+std::unique_ptr<Estimator> make_estimator(const DesignSpec& spec, const ShapedModel& model,
+                                          const std::vector<double>& quantiles) {
+  const auto& e = spec.estimator;
+  if (e.kind == "pce") {
+    PceEstimatorOptions po;
+    po.nodes = e.nodes;
+    po.degree = e.degree;
+    po.seed = e.seed;
+    po.quantiles = quantiles;
+    return std::make_unique<PceEstimator>(model, spec.inputs, po);
+  }
+  uq::SensitivityOptions so;
+  so.samples = e.mc_samples;
+  so.seed = e.seed;
+  return std::make_unique<McEstimator>(model, spec.inputs, so, quantiles);
+}
+
+void report_stage(const DesignSpec& spec, const std::string& stage, long done, long total) {
+  if (spec.progress) spec.progress(stage, done, total);
+}
+
+}  // namespace
+
+void EstimatorSettings::validate() const {
+  if (kind != "pce" && kind != "mc") {
+    throw std::invalid_argument("estimator = \"" + kind + "\": expected pce or mc");
+  }
+  if (nodes < 2) throw std::invalid_argument("nodes = " + std::to_string(nodes) + ": expected >= 2");
+  if (mc_samples < 2) {
+    throw std::invalid_argument("mc_samples = " + std::to_string(mc_samples) + ": expected >= 2");
+  }
+}
+
+void DesignSpec::validate() const {
+  scenario.validate();
+  nominal.validate();
+  estimator.validate();
+  optimizer.validate();
+  if (problem.impulses < 2) {
+    throw std::invalid_argument("impulses = " + std::to_string(problem.impulses) +
+                                ": expected >= 2");
+  }
+  if (check_flights > 0 && check_flights < 8) {
+    throw std::invalid_argument("check_flights = " + std::to_string(check_flights) +
+                                ": expected 0 (skip) or >= 8");
+  }
+  if (!(duration >= 0.0) || !(max_duration >= 0.0)) {
+    throw std::invalid_argument("duration = " + fmt(duration) + ", max_duration = " +
+                                fmt(max_duration) + ": expected >= 0 s (0 = default)");
+  }
+  if (!start_shaper && start != "robust" && start != "minimax" && start != "nonrobust") {
+    throw std::invalid_argument("start = \"" + start +
+                                "\": expected robust, minimax, nonrobust or a shaper");
+  }
+  for (const auto& m : modes) m.validate();
+}
+
+DesignRun run_design(const DesignSpec& spec) {
+  spec.validate();
+  DesignRun run;
+  DesignReport rep;
+
+  // Modes -> classic shapers -> t_f and the start.
+  if (spec.modes.empty()) {
+    const shaping::ScenarioModes id = shaping::identify_scenario_modes(spec.nominal);
+    if (!id.ok()) {
+      run.failure = id.message;
+      return run;
+    }
+    rep.modes = id.modes;
+    rep.modes_identified = true;
+  } else {
+    rep.modes = spec.modes;
+  }
+  rep.classic = shaping::classic_set(rep.modes);
+  const double robust_duration = rep.classic[1].shaper.duration();
+  rep.problem = spec.problem;
+  if (spec.free_duration) {
+    rep.problem.free_duration = true;
+    rep.problem.min_duration = 0.0;
+    rep.problem.max_duration = spec.max_duration > 0.0 ? spec.max_duration : 2.0 * robust_duration;
+  } else {
+    rep.problem.duration = spec.duration > 0.0 ? spec.duration : robust_duration;
+  }
+  OptimizerOptions oo = spec.optimizer;
+  if (spec.start_shaper) {
+    oo.starts = {*spec.start_shaper};
+  } else {
+    for (const auto& c : rep.classic) {
+      if (c.name == spec.start) oo.starts = {shaping::to_impulse_sequence(c.shaper)};
+    }
+  }
+  rep.problem.validate();
+
+  // The estimator and the optimisation.
+  const auto model = shaped_flight_model(spec.scenario, spec.inputs.names());
+  const auto quantiles = quantiles_of(rep.problem);
+  const auto estimator = make_estimator(spec, model, quantiles);
+  rep.estimator = estimator->name();
+  rep.flights_per_evaluation = estimator->flights_per_estimate();
+  const long budget = oo.max_evaluations;
+  oo.progress = [&spec, budget](int k, double, double) {
+    report_stage(spec, "design evaluations", k, budget);
+  };
+  rep.result = optimize_shaper(rep.problem, *estimator, oo);
+  if (!rep.result.estimate.ok()) {
+    run.failure = "design: " + rep.result.status;
+    return run;
+  }
+
+  // The independent Monte Carlo check: a fresh pick-freeze design with its
+  // own seed, 2^d flights per base sample.
+  if (spec.check_flights > 0) {
+    uq::SensitivityOptions so;
+    so.samples = spec.check_flights / (std::size_t{1} << spec.inputs.dimension());
+    so.seed = kCheckSeed;
+    report_stage(spec, "Monte Carlo check", 0, 1);
+    const McEstimator mc(model, spec.inputs, so, quantiles);
+    rep.check = mc.estimate(rep.result.shaper);
+    report_stage(spec, "Monte Carlo check", 1, 1);
+    rep.check_flights = rep.check->flights;
+    if (!rep.check->ok()) {
+      run.failure = "Monte Carlo check: " + rep.check->message;
+      return run;
+    }
+  }
+  rep.constraints =
+      judge_constraints(rep.problem, rep.result, rep.check, oo.constraint_tolerance);
+  if (rep.check) {
+    rep.agreement = compare_means(rep.result.estimate, *rep.check, flight_outputs());
+    for (const auto& a : rep.agreement) rep.consistent = rep.consistent && a.consistent;
+  }
+
+  // The classic shapers under the same bounds, by the same estimator.
+  if (spec.comparison) {
+    std::vector<dynamics::ImpulseSequence> shapers{dynamics::ImpulseSequence{}};
+    std::vector<std::string> names{"none"};
+    for (const auto& c : rep.classic) {
+      shapers.push_back(shaping::to_impulse_sequence(c.shaper));
+      names.push_back(c.name);
+    }
+    const auto estimates = estimator->estimate_many(shapers);
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      rep.comparison_flights += estimates[i].flights;
+      if (!estimates[i].ok()) {
+        run.failure = names[i] + ": " + estimates[i].message;
+        return run;
+      }
+      rep.table.emplace_back(names[i], estimates[i]);
+      rep.table_shapers.push_back(shapers[i]);
+    }
+  }
+  rep.table.emplace_back("gsa", rep.result.estimate);
+  rep.table_shapers.push_back(rep.result.shaper);
+  run.report = std::move(rep);
+  return run;
+}
+
+}  // namespace gsashape::design

@@ -1,0 +1,98 @@
+#pragma once
+// The whole GSA design, from settings to a verified shaper: swing modes ->
+// classic shapers -> t_f and the start -> estimator -> NLopt -> independent
+// check -> the classic shapers under the same bounds. apps/ turns flags and
+// files into a DesignSpec and the DesignReport into JSON and text.
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dynamics/scenario.hpp"
+#include "shaping/classic.hpp"
+#include "shaping/design/estimator.hpp"
+#include "shaping/design/optimizer.hpp"
+#include "shaping/design/verify.hpp"
+#include "uq/distribution.hpp"
+
+namespace gsashape::design {
+
+/// Which estimator the optimiser runs on.
+struct EstimatorSettings {
+  std::string kind = "pce";    ///< "pce" (tensor Gauss projection) or "mc" (pick-freeze)
+  unsigned nodes = 10;         ///< PCE Gauss points per input
+  unsigned degree = 0;         ///< PCE total degree; 0 = nodes - 1
+  std::size_t mc_samples = 2500;  ///< MC base size N (4N flights per evaluation for 2 inputs)
+  std::uint64_t seed = 1;
+  /// @throws std::invalid_argument naming "estimator", "nodes" or "mc_samples".
+  void validate() const;
+};
+
+/// Progress of a stage: (stage name, done, total).
+using StageProgress = std::function<void(const std::string&, long, long)>;
+
+struct DesignSpec {
+  /// The flights of the design (horizon and tolerances as the design wants).
+  dynamics::FlightScenario scenario;
+  /// The flight the modes are identified from (the full swing record).
+  dynamics::FlightScenario nominal;
+  uq::JointDistribution inputs{{"mass", "length"},
+                               {uq::Distribution::uniform(0.2, 1.0),
+                                uq::Distribution::uniform(0.2, 1.8)}};
+  /// Impulses, objective and constraints; its duration fields are set by run_design
+  /// from the ones below.
+  DesignProblem problem;
+  double duration = 0.0;      ///< fixed t_f [s]; 0 = the robust shaper's
+  bool free_duration = false;
+  double max_duration = 0.0;  ///< free t_f upper bound [s]; 0 = twice the robust duration
+  /// Algorithm, budget, random starts; its starts are set by run_design.
+  OptimizerOptions optimizer;
+  EstimatorSettings estimator;
+  /// The modes of the classic shapers; empty = identified from `nominal`.
+  std::vector<shaping::Mode> modes;
+  /// "robust", "minimax" or "nonrobust" (a classic shaper), unless start_shaper is set.
+  std::string start = "robust";
+  std::optional<dynamics::ImpulseSequence> start_shaper;
+  std::size_t check_flights = 10000;  ///< independent MC check; 0 skips it
+  bool comparison = true;  ///< also estimate none/nonrobust/robust/minimax
+  StageProgress progress;  ///< optional
+  /// @throws std::invalid_argument naming the field.
+  void validate() const;
+};
+
+/// The seed of the independent check: apart from every design seed.
+inline constexpr std::uint64_t kCheckSeed = 20251215;
+
+struct DesignReport {
+  std::vector<shaping::Mode> modes;
+  bool modes_identified = false;
+  std::vector<shaping::NamedShaper> classic;  ///< classic_set(modes)
+  DesignProblem problem;                      ///< as solved (t_f filled in)
+  std::string estimator;                      ///< "pce" or "mc"
+  std::size_t flights_per_evaluation = 0;
+  DesignResult result;
+  std::optional<Estimate> check;  ///< the independent check of result.shaper
+  std::vector<ConstraintVerdict> constraints;
+  std::vector<Agreement> agreement;  ///< empty without a check
+  bool consistent = true;            ///< every agreement holds
+  /// ("none", ...), ("nonrobust", ...), ... ("gsa", result.estimate): the
+  /// estimator's statistics of each shaper (only "gsa" without comparison).
+  std::vector<std::pair<std::string, Estimate>> table;
+  std::vector<dynamics::ImpulseSequence> table_shapers;  ///< in table order
+  std::size_t check_flights = 0, comparison_flights = 0;
+  std::size_t total_flights() const { return result.flights + check_flights + comparison_flights; }
+};
+
+/// Runs the design. Numerical trouble (an optimiser stopped early, an
+/// infeasible design, surrogate and check disagreeing) is in the report; a
+/// design whose estimates cannot be computed at all (failed flights,
+/// identification) is returned with `failure` set.
+/// @throws std::invalid_argument for an invalid spec.
+struct DesignRun {
+  std::optional<DesignReport> report;
+  std::string failure;  ///< why there is no report
+};
+DesignRun run_design(const DesignSpec& spec);
+
+}  // namespace gsashape::design

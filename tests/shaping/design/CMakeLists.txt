@@ -1,0 +1,5 @@
+gsashape_add_test(NAME test_design
+  SOURCES
+    estimator_test.cpp
+    optimizer_test.cpp
+  LIBS gsashape::design)
