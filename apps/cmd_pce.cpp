@@ -90,10 +90,7 @@ Runner setup(CLI::App& sub) {
 
     const uq::JointDistribution inputs = uncertain_inputs(ctx, opt->mass, opt->length);
     const dynamics::FlightScenario flight = flight_scenario(ctx, opt->flight);
-    std::vector<surrogate::OrthonormalFamily> families;
-    for (std::size_t i = 0; i < inputs.dimension(); ++i) {
-      families.push_back(surrogate::OrthonormalFamily::from_germ(inputs.marginal(i).germ()));
-    }
+    const std::vector<surrogate::OrthonormalFamily> families = surrogate::families_of(inputs);
 
     // Germ points z and physical points x of the design.
     Eigen::MatrixXd z, x;

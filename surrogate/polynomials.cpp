@@ -277,4 +277,12 @@ std::string OrthonormalFamily::describe() const {
   return "";
 }
 
+std::vector<OrthonormalFamily> families_of(const uq::JointDistribution& inputs) {
+  std::vector<OrthonormalFamily> f;
+  for (std::size_t i = 0; i < inputs.dimension(); ++i) {
+    f.push_back(OrthonormalFamily::from_germ(inputs.marginal(i).germ()));
+  }
+  return f;
+}
+
 }  // namespace gsashape::surrogate

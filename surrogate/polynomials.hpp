@@ -97,4 +97,7 @@ class OrthonormalFamily {
   std::vector<double> a_, b_;  // tabulated only
 };
 
+/// The family orthonormal for each input's germ, in input order.
+std::vector<OrthonormalFamily> families_of(const uq::JointDistribution& inputs);
+
 }  // namespace gsashape::surrogate

@@ -446,4 +446,37 @@ Eigen::VectorXd JointDistribution::from_germ(const Eigen::Ref<const Eigen::Vecto
   return x;
 }
 
+namespace {
+void check_columns(Eigen::Index cols, std::size_t d) {
+  if (cols != static_cast<Eigen::Index>(d)) {
+    throw std::invalid_argument("points: " + std::to_string(cols) + " columns, expected " +
+                                std::to_string(d) + " (one per input)");
+  }
+}
+}  // namespace
+
+Eigen::MatrixXd JointDistribution::to_germ_rows(
+    const Eigen::Ref<const Eigen::MatrixXd>& physical) const {
+  check_columns(physical.cols(), dimension());
+  Eigen::MatrixXd z(physical.rows(), physical.cols());
+  for (Eigen::Index i = 0; i < physical.rows(); ++i) {
+    for (Eigen::Index j = 0; j < physical.cols(); ++j) {
+      z(i, j) = marginals_[static_cast<std::size_t>(j)].to_germ(physical(i, j));
+    }
+  }
+  return z;
+}
+
+Eigen::MatrixXd JointDistribution::from_germ_rows(
+    const Eigen::Ref<const Eigen::MatrixXd>& germ) const {
+  check_columns(germ.cols(), dimension());
+  Eigen::MatrixXd x(germ.rows(), germ.cols());
+  for (Eigen::Index i = 0; i < germ.rows(); ++i) {
+    for (Eigen::Index j = 0; j < germ.cols(); ++j) {
+      x(i, j) = marginals_[static_cast<std::size_t>(j)].from_germ(germ(i, j));
+    }
+  }
+  return x;
+}
+
 }  // namespace gsashape::uq

@@ -125,6 +125,12 @@ class JointDistribution {
   Eigen::VectorXd to_germ(const Eigen::Ref<const Eigen::VectorXd>& x) const;
   /// Germ coordinates -> physical point.
   Eigen::VectorXd from_germ(const Eigen::Ref<const Eigen::VectorXd>& z) const;
+  /// Every row of a matrix of physical points (rows = points) to germ coordinates.
+  /// @throws std::invalid_argument naming "points" on a wrong column count.
+  Eigen::MatrixXd to_germ_rows(const Eigen::Ref<const Eigen::MatrixXd>& physical) const;
+  /// Every row of a matrix of germ points to physical units.
+  /// @throws std::invalid_argument naming "points" on a wrong column count.
+  Eigen::MatrixXd from_germ_rows(const Eigen::Ref<const Eigen::MatrixXd>& germ) const;
 
  private:
   std::vector<std::string> names_;

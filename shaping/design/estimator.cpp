@@ -43,35 +43,6 @@ void PceEstimatorOptions::validate() const {
 
 namespace {
 
-// Germ-space image of physical points, and back.
-Eigen::MatrixXd to_germ(const uq::JointDistribution& d, const Eigen::MatrixXd& x) {
-  Eigen::MatrixXd z(x.rows(), x.cols());
-  for (Eigen::Index i = 0; i < x.rows(); ++i) {
-    for (Eigen::Index j = 0; j < x.cols(); ++j) {
-      z(i, j) = d.marginal(static_cast<std::size_t>(j)).to_germ(x(i, j));
-    }
-  }
-  return z;
-}
-
-Eigen::MatrixXd from_germ(const uq::JointDistribution& d, const Eigen::MatrixXd& z) {
-  Eigen::MatrixXd x(z.rows(), z.cols());
-  for (Eigen::Index i = 0; i < z.rows(); ++i) {
-    for (Eigen::Index j = 0; j < z.cols(); ++j) {
-      x(i, j) = d.marginal(static_cast<std::size_t>(j)).from_germ(z(i, j));
-    }
-  }
-  return x;
-}
-
-std::vector<surrogate::OrthonormalFamily> families_of(const uq::JointDistribution& d) {
-  std::vector<surrogate::OrthonormalFamily> f;
-  for (std::size_t j = 0; j < d.dimension(); ++j) {
-    f.push_back(surrogate::OrthonormalFamily::from_germ(d.marginal(j).germ()));
-  }
-  return f;
-}
-
 std::vector<double> to_std(const Eigen::VectorXd& v) { return {v.data(), v.data() + v.size()}; }
 
 // Runs every (shaper, design point) flight in one batch: rows are
@@ -102,7 +73,7 @@ PceEstimator::PceEstimator(ShapedModel model, uq::JointDistribution inputs,
     : model_(std::move(model)), inputs_(std::move(inputs)), options_(std::move(options)) {
   options_.validate();
   const std::size_t dim = inputs_.dimension();
-  const auto families = families_of(inputs_);
+  const auto families = surrogate::families_of(inputs_);
   if (options_.nodes > 0) {
     const unsigned degree = options_.degree > 0 ? options_.degree : options_.nodes - 1;
     auto rule = surrogate::tensor_gauss_grid(families, std::vector<unsigned>(dim, options_.nodes));
@@ -113,7 +84,7 @@ PceEstimator::PceEstimator(ShapedModel model, uq::JointDistribution inputs,
     const Eigen::MatrixXd unit = uq::sobol_design(options_.samples, dim, options_.seed);
     Eigen::MatrixXd x(unit.rows(), unit.cols());
     for (Eigen::Index i = 0; i < unit.rows(); ++i) x.row(i) = inputs_.from_unit(unit.row(i).transpose()).transpose();
-    germ_ = to_germ(inputs_, x);
+    germ_ = inputs_.to_germ_rows(x);
     unsigned degree = options_.degree;
     if (degree == 0) {
       // The largest total degree with at least two runs per term.
@@ -125,12 +96,12 @@ PceEstimator::PceEstimator(ShapedModel model, uq::JointDistribution inputs,
     surrogate::PolynomialBasis basis(families, surrogate::MultiIndexSet::total_degree(dim, degree));
     fitter_ = std::make_shared<const surrogate::Fitter>(std::move(basis), germ_);
   }
-  physical_ = from_germ(inputs_, germ_);
+  physical_ = inputs_.from_germ_rows(germ_);
   if (!options_.quantiles.empty()) {
     const Eigen::MatrixXd unit = uq::monte_carlo_design(options_.quantile_samples, dim, options_.seed);
     Eigen::MatrixXd x(unit.rows(), unit.cols());
     for (Eigen::Index i = 0; i < unit.rows(); ++i) x.row(i) = inputs_.from_unit(unit.row(i).transpose()).transpose();
-    quantile_points_ = to_germ(inputs_, x);
+    quantile_points_ = inputs_.to_germ_rows(x);
   }
 }
 

@@ -25,32 +25,6 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // Nodes of different Smolyak component grids closer than this (germ units) are one run.
 constexpr double kNodeMergeTolerance = 1e-12;
 
-std::vector<OrthonormalFamily> families_of(const uq::JointDistribution& inputs) {
-  std::vector<OrthonormalFamily> f;
-  for (std::size_t i = 0; i < inputs.dimension(); ++i) {
-    f.push_back(OrthonormalFamily::from_germ(inputs.marginal(i).germ()));
-  }
-  return f;
-}
-
-Eigen::MatrixXd to_physical(const uq::JointDistribution& inputs,
-                            const Eigen::Ref<const Eigen::MatrixXd>& germ) {
-  Eigen::MatrixXd x(germ.rows(), germ.cols());
-  for (Eigen::Index r = 0; r < germ.rows(); ++r) {
-    x.row(r) = inputs.from_germ(germ.row(r).transpose()).transpose();
-  }
-  return x;
-}
-
-Eigen::MatrixXd to_germ(const uq::JointDistribution& inputs,
-                        const Eigen::Ref<const Eigen::MatrixXd>& physical) {
-  Eigen::MatrixXd z(physical.rows(), physical.cols());
-  for (Eigen::Index r = 0; r < physical.rows(); ++r) {
-    z.row(r) = inputs.to_germ(physical.row(r).transpose()).transpose();
-  }
-  return z;
-}
-
 std::vector<double> to_vector(const Eigen::VectorXd& v) {
   return std::vector<double>(v.data(), v.data() + v.size());
 }
@@ -315,7 +289,7 @@ Reference compute_reference(const uq::Model& model, const uq::JointDistribution&
     for (const auto& o : s.outputs) ref.outputs.push_back(record_of(o));
     // Held-out points: the independent rows of A and B.
     const auto rows = static_cast<Eigen::Index>(2 * so.samples);
-    ref.germ_points = to_germ(inputs, x.topRows(rows));
+    ref.germ_points = inputs.to_germ_rows(x.topRows(rows));
     ref.weights = Eigen::VectorXd::Constant(rows, 1.0 / static_cast<double>(rows));
     ref.values = y->topRows(rows);
     ref.converged = true;
@@ -335,7 +309,7 @@ Reference compute_reference(const uq::Model& model, const uq::JointDistribution&
     }
     const surrogate::TensorRule rule(std::move(axes));
     const Eigen::MatrixXd germ = rule.nodes();
-    auto y = runner.run("reference level " + std::to_string(level), to_physical(inputs, germ),
+    auto y = runner.run("reference level " + std::to_string(level), inputs.from_germ_rows(germ),
                         &ref.message);
     ref.total_runs += rule.size();
     if (!y) return ref;
@@ -390,7 +364,7 @@ StudyResult run_study(const uq::Model& model, const uq::JointDistribution& input
   }
   StudyResult result;
   Runner runner(model, options);
-  const auto families = families_of(inputs);
+  const auto families = surrogate::families_of(inputs);
   const std::size_t m = reference.outputs.size();
   const Eigen::VectorXd& w = reference.weights;
 
@@ -433,7 +407,7 @@ StudyResult run_study(const uq::Model& model, const uq::JointDistribution& input
     const auto rule = surrogate::tensor_gauss_grid(families, std::vector<unsigned>(d, n));
     const std::size_t runs = static_cast<std::size_t>(rule.nodes.rows());
     std::string msg;
-    auto y = runner.run("tensor " + std::to_string(n), to_physical(inputs, rule.nodes), &msg);
+    auto y = runner.run("tensor " + std::to_string(n), inputs.from_germ_rows(rule.nodes), &msg);
     if (!y) {
       failed_rows("tensor", "gauss", runs, msg);
       continue;
@@ -505,7 +479,7 @@ StudyResult run_study(const uq::Model& model, const uq::JointDistribution& input
     }
     const std::size_t runs = unique.size();
     std::string msg;
-    auto y = runner.run("smolyak " + std::to_string(level), to_physical(inputs, nodes), &msg);
+    auto y = runner.run("smolyak " + std::to_string(level), inputs.from_germ_rows(nodes), &msg);
     if (!y) {
       failed_rows("smolyak", sparse_name, runs, msg);
       continue;
@@ -552,7 +526,7 @@ StudyResult run_study(const uq::Model& model, const uq::JointDistribution& input
           for (auto& s : msgs) s = msg;
           break;
         }
-        const Eigen::MatrixXd z = to_germ(inputs, x);
+        const Eigen::MatrixXd z = inputs.to_germ_rows(x);
         for (std::size_t k = 0; k < options.regressions.size(); ++k) {
           if (!msgs[k].empty()) continue;
           surrogate::AdaptiveOptions ao;
@@ -658,7 +632,7 @@ StudyResult run_study(const uq::Model& model, const uq::JointDistribution& input
       const std::size_t runs = static_cast<std::size_t>(proj.nodes().rows());
       std::string msg;
       auto y =
-          runner.run("multi-element " + std::to_string(n), to_physical(inputs, proj.nodes()), &msg);
+          runner.run("multi-element " + std::to_string(n), inputs.from_germ_rows(proj.nodes()), &msg);
       if (!y) {
         failed_rows("multi_element", design, runs, msg);
         continue;
