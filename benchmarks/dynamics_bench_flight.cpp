@@ -3,8 +3,11 @@
 // runge_kutta_dopri5 (dense output) and runge_kutta_fehlberg78 (controlled) on the
 // same right-hand side at the loosest tolerance that reaches the same accuracy in R.
 //
-// Usage: bench_flight [repetitions=201]
-// Run it on an idle core; it reports medians, which resist interference.
+// Usage: bench_flight [repetitions=51]   full benchmark
+//        bench_flight --flights N          only N default flights (for callgrind/perf)
+// Every time is reported as the minimum and the median of `repetitions` runs, with the
+// load average before and after: on a shared machine the minimum is the least disturbed
+// run and the median the typical one; ratios are taken from the same run only.
 #include <algorithm>
 #include <array>
 #include <boost/numeric/odeint.hpp>
@@ -12,7 +15,10 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <fstream>
 #include <numbers>
+#include <string>
 #include <vector>
 
 #include "dynamics/flight.hpp"
@@ -27,20 +33,28 @@ constexpr double kDuration = 15.0;
 using Clock = std::chrono::steady_clock;
 using OdeState = std::array<double, gsa::kStateSize>;
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+struct Timing {
+  double min = 0, median = 0;  // [s]
+};
 
 template <class F>
-double median_seconds(int reps, F&& f) {
+Timing time_runs(int reps, F&& f) {
   std::vector<double> t;
   for (int i = 0; i < reps; ++i) {
     const auto t0 = Clock::now();
     f();
     t.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
   }
-  return median(t);
+  std::sort(t.begin(), t.end());
+  return Timing{t.front(), t[t.size() / 2]};
+}
+
+// The first three fields of /proc/loadavg (1, 5, 15 min), or "n/a".
+std::string load_average() {
+  std::ifstream in("/proc/loadavg");
+  std::string a, b, c;
+  if (!(in >> a >> b >> c)) return "n/a";
+  return a + " " + b + " " + c;
 }
 
 // The same closed-loop RHS behind odeint's std::array state, counting evaluations.
@@ -169,11 +183,33 @@ PeerResult run_rkf78(const gsa::ClosedLoop& cl, double tol) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const int reps = argc > 1 ? std::atoi(argv[1]) : 201;
   const gsa::PlantParams plant;
   const gsa::ControllerParams ctrl;
   const gsa::Reference ref = gsa::Reference::paper_step();
   const gsa::ClosedLoop cl{plant, ctrl, ref.affine_on(0.0, kDuration)};
+
+  if (argc > 2 && std::strcmp(argv[1], "--flights") == 0) {
+    // Fixed work for instruction counting: callgrind's count per flight is this run's
+    // total over N minus the setup, independent of the machine's load.
+    const int n = std::atoi(argv[2]);
+    const gsa::FlightOptions def;
+    double sink = 0;
+    long rhs = 0;
+    for (int i = 0; i < n; ++i) {
+      const gsa::FlightResult f = gsa::simulate_flight(plant, ctrl, ref, def);
+      sink += f.range_alpha_deg;
+      rhs = f.rhs_evaluations;
+    }
+    std::printf("%d default flights, %ld rhs evaluations each, mean R_alpha %.10f deg\n", n, rhs,
+                n > 0 ? sink / n : 0.0);
+    return 0;
+  }
+  const int reps = argc > 1 ? std::atoi(argv[1]) : 51;
+  if (reps < 1) {
+    std::fprintf(stderr, "bench_flight: repetitions = %s: expected an integer >= 1\n", argv[1]);
+    return 2;
+  }
+  const std::string load_before = load_average();
 
   // Converged R: our integrator at 1e-13 (R changes by < 1e-12 deg below 1e-11).
   gsa::FlightOptions tight;
@@ -191,54 +227,59 @@ int main(int argc, char** argv) {
     o.on_step = [&](double, double, const gsa::State& s) { x = s; };
     gsa::simulate_flight(plant, ctrl, ref, o);
   }
-  // Short chunks, many repetitions: the median then ignores preemption by other jobs.
+  // Short chunks, many repetitions: the minimum and median then ignore preemption.
   const int n_rhs = 5000;
-  const double t_rhs = median_seconds(201,
-                                      [&] {
-                                        for (int i = 0; i < n_rhs; ++i) {
-                                          x[0] += 1e-300;  // defeat hoisting
-                                          cl(x, dx, 1.0);
-                                        }
-                                      }) /
-                       n_rhs;
+  const Timing t_rhs = time_runs(201, [&] {
+    for (int i = 0; i < n_rhs; ++i) {
+      x[0] += 1e-300;  // defeat hoisting
+      cl(x, dx, 1.0);
+    }
+  });
 
   // 2. Our flight at the default tolerance.
   const gsa::FlightOptions def;
   gsa::FlightResult ours;
-  const double t_ours =
-      median_seconds(reps, [&] { ours = gsa::simulate_flight(plant, ctrl, ref, def); });
+  const Timing t_ours =
+      time_runs(reps, [&] { ours = gsa::simulate_flight(plant, ctrl, ref, def); });
   const double e_ours = r_error(ours.range_alpha_deg, ours.range_beta_deg);
 
-  std::printf("bench_flight: nominal unshaped 15-s paper flight, %d repetitions, medians\n", reps);
+  std::printf("bench_flight: nominal unshaped 15-s paper flight, %d repetitions each\n", reps);
+  std::printf("load average before: %s\n", load_before.c_str());
   std::printf("converged R_alpha = %.10f deg, R_beta = %.10f deg (DOP853 at 1e-13)\n",
               conv.range_alpha_deg, conv.range_beta_deg);
-  std::printf("rhs evaluation: %.1f ns\n", t_rhs * 1e9);
-  std::printf("%-34s %9s %10s %7s %8s %11s\n", "integrator", "tol", "time [ms]", "steps", "rhs",
-              "|dR| [deg]");
-  std::printf("%-34s %9.0e %10.3f %7ld %8ld %11.2e\n", "gsashape DOP853 (default)",
-              def.integrator.rtol, t_ours * 1e3, ours.steps, ours.rhs_evaluations, e_ours);
+  std::printf("rhs evaluation: min %.1f ns, median %.1f ns\n", t_rhs.min / n_rhs * 1e9,
+              t_rhs.median / n_rhs * 1e9);
+  std::printf("%-34s %9s %9s %9s %7s %8s %11s\n", "integrator", "tol", "min [ms]", "med [ms]",
+              "steps", "rhs", "|dR| [deg]");
+  const auto row = [](const char* name, double tol, const Timing& t, long steps, long rhs,
+                      double err, const char* note) {
+    std::printf("%-34s %9.0e %9.3f %9.3f %7ld %8ld %11.2e  %s\n", name, tol, t.min * 1e3,
+                t.median * 1e3, steps, rhs, err, note);
+  };
+  row("gsashape DOP853 (default)", def.integrator.rtol, t_ours, ours.steps, ours.rhs_evaluations,
+      e_ours, "");
 
   // Ours at the loosest grid tolerance that still meets the 1e-6 deg contract.
   const std::vector<double> grid{1e-6,  3e-7,  1e-7,  3e-8,  1e-8,  3e-9, 1e-9,
                                  3e-10, 1e-10, 3e-11, 1e-11, 3e-12, 1e-12};
   constexpr double kContract = 1e-6;  // spec §4 [deg]
-  double t_ours_contract = 0;
+  Timing t_ours_contract;
   for (double tol : grid) {
     gsa::FlightOptions o;
     o.integrator.rtol = o.integrator.atol = tol;
     gsa::FlightResult f = gsa::simulate_flight(plant, ctrl, ref, o);
     const double e = r_error(f.range_alpha_deg, f.range_beta_deg);
     if (e > kContract) continue;
-    t_ours_contract = median_seconds(reps, [&] { f = gsa::simulate_flight(plant, ctrl, ref, o); });
-    std::printf("%-34s %9.0e %10.3f %7ld %8ld %11.2e  (target %.1e deg)\n",
-                "gsashape DOP853 (loosest)", tol, t_ours_contract * 1e3, f.steps, f.rhs_evaluations,
-                e, kContract);
+    t_ours_contract = time_runs(reps, [&] { f = gsa::simulate_flight(plant, ctrl, ref, o); });
+    row("gsashape DOP853 (loosest)", tol, t_ours_contract, f.steps, f.rhs_evaluations, e,
+        "(target 1.0e-06 deg)");
     break;
   }
 
   // 3. Peers: the loosest grid tolerance whose R error meets (a) the contract and (b) the
   // accuracy our default actually delivers.
-  double best_peer_same = 1e300, best_peer_contract = 1e300;
+  Timing best_same{1e300, 1e300}, best_contract{1e300, 1e300};
+  const char* best_same_name = "none";
   for (int which = 0; which < 2; ++which) {
     const char* name = which == 0 ? "odeint runge_kutta_dopri5 dense" : "odeint rk_fehlberg78 ctrl";
     const auto run = [&](double tol) {
@@ -258,17 +299,26 @@ int main(int argc, char** argv) {
         continue;
       }
       PeerResult pr;
-      const double tp = median_seconds(reps, [&] { pr = run(tol_ok); });
-      (target == kContract ? best_peer_contract : best_peer_same) =
-          std::min(target == kContract ? best_peer_contract : best_peer_same, tp);
-      std::printf("%-34s %9.0e %10.3f %7ld %8ld %11.2e  (target %.1e deg)\n", name, tol_ok,
-                  tp * 1e3, pr.steps, pr.rhs, r_error(pr.range_alpha_deg, pr.range_beta_deg),
-                  target);
+      const Timing tp = time_runs(reps, [&] { pr = run(tol_ok); });
+      Timing& best = target == kContract ? best_contract : best_same;
+      // The best peer is the one with the lowest median; its minimum goes with it.
+      if (tp.median < best.median) {
+        best = tp;
+        if (target != kContract) best_same_name = name;
+      }
+      char note[64];
+      std::snprintf(note, sizeof note, "(target %.1e deg)", target);
+      row(name, tol_ok, tp, pr.steps, pr.rhs, r_error(pr.range_alpha_deg, pr.range_beta_deg),
+          note);
     }
   }
-  std::printf("ratio ours(default) / best peer at the same accuracy (%.1e deg): %.2f\n", e_ours,
-              t_ours / best_peer_same);
-  std::printf("ratio ours(loosest) / best peer at the 1e-6 deg contract:        %.2f\n",
-              t_ours_contract / best_peer_contract);
+  std::printf("load average after: %s\n", load_average().c_str());
+  std::printf("ratio ours(default) / best peer (%s) at the same accuracy (%.1e deg): "
+              "median %.2f, min %.2f\n",
+              best_same_name, e_ours, t_ours.median / best_same.median,
+              t_ours.min / best_same.min);
+  std::printf("ratio ours(loosest) / best peer at the 1e-6 deg contract: median %.2f, min %.2f\n",
+              t_ours_contract.median / best_contract.median,
+              t_ours_contract.min / best_contract.min);
   return 0;
 }
