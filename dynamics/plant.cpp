@@ -86,40 +86,6 @@ void compute_terms(const PlantParams& p, const AngleTrig& tr, const Coordinates&
   t.rot_bias.noalias() = t.W.transpose() * (inertia.cwiseProduct(t.wdot_etad) + t.omega.cross(Iw));
 }
 
-// Solves A x = b for a 5x5 SPD A by Cholesky, A = L Lᵀ. Hand-unrolled: Eigen's
-// generic fixed-size LLT took 40% of a right-hand-side evaluation.
-Eigen::Matrix<double, 5, 1> solve_spd5(const Eigen::Matrix<double, 5, 5>& a,
-                                       const Eigen::Matrix<double, 5, 1>& b) {
-  double l[5][5];
-  double inv_diag[5];
-  for (int j = 0; j < 5; ++j) {
-    double d = a(j, j);
-    for (int k = 0; k < j; ++k) d -= l[j][k] * l[j][k];
-    // d > 0 while cos β ≠ 0; a non-positive pivot yields NaN, which the integrator
-    // reports as a non-finite state instead of hiding it.
-    const double ljj = std::sqrt(d);
-    inv_diag[j] = 1.0 / ljj;
-    for (int i = j + 1; i < 5; ++i) {
-      double s = a(i, j);
-      for (int k = 0; k < j; ++k) s -= l[i][k] * l[j][k];
-      l[i][j] = s * inv_diag[j];
-    }
-  }
-  double y[5];
-  for (int i = 0; i < 5; ++i) {
-    double s = b[i];
-    for (int k = 0; k < i; ++k) s -= l[i][k] * y[k];
-    y[i] = s * inv_diag[i];
-  }
-  Eigen::Matrix<double, 5, 1> x;
-  for (int i = 4; i >= 0; --i) {
-    double s = y[i];
-    for (int k = i + 1; k < 5; ++k) s -= l[k][i] * x[k];
-    x[i] = s * inv_diag[i];
-  }
-  return x;
-}
-
 // Indices of the coordinates a constraint leaves free.
 int free_coordinates(PlantConstraint c, int idx[8]) {
   int n = 0;
@@ -238,14 +204,25 @@ Coordinates accelerations(const PlantParams& p, const AngleTrig& trig, const Coo
                           const Coordinates& qd, double thrust, const Eigen::Vector3d& torque) {
   (void)q;  // all of q that matters is in trig
   // Hot path, the same algebra as compute_terms + mass_matrix/bias_forces written out
-  // in scalars (Eigen's 3x5 and 5x5 fixed-size products cost ~3x more here; the test
-  // "eliminated hot path equals the full 8x8 solve" keeps the two in agreement).
-  // In the body frame the translation rows read
+  // in scalars and solved in closed form (the test "eliminated hot path equals the full
+  // 8x8 solve" keeps the two in agreement). In the body frame the translation rows read
   //   (M+m) a_b + m B q̈_r = e3 f - (M+m) g_b - m c_body,   a_b = Cᵀ r̈_Q,
   // and the rotation/swing rows
   //   m Bᵀ a_b + (m BᵀB + R) q̈_r = (Wᵀτ - rot_bias, 0, 0) - m Bᵀ (c_body + g_b).
   // Eliminating a_b leaves the 5x5 SPD system (μ BᵀB + R) q̈_r = rhs with
   // μ = M m / (M + m); gravity drops out of it (it acts uniformly).
+  //
+  // That system needs no factorisation. {u/L, e_a, u_b/L} (e_a = (0, cα, sα)) is an
+  // orthonormal frame, so L² W_i·W_j = (W_i·u)(W_j·u) + (W_i·u_b)(W_j·u_b) + L² (W_i·e_a)(W_j·e_a):
+  // the Schur complement of the (diagonal) swing block, μ (L² W_i·W_j − (W_i·u)(W_j·u)) + R
+  // − [swing couplings], is exactly R = Wᵀ I W, and the payload terms of its right-hand
+  // side cancel likewise. That is the physics of a cable attached at the UAV's centre:
+  // the payload exerts no torque, so Euler's equation I ω̇ + ω × I ω = τ holds alone, and
+  //   W η̈ = I⁻¹ (τ − ω × I ω) − Ẇ η̇,
+  //   α̈ = ((W η̈)·u_b − e_a·p) / (L cβ),   β̈ = −(u_b·p) / L² − (W η̈)·e_a,
+  // with p = c_body + (f / M) e3 (the swing rows divided by μ; they do not depend on m).
+  // At cβ = 0 (swing coordinates singular) α̈ is non-finite, which the integrator
+  // reports; at cθ = 0 (gimbal lock) η̈ is, likewise.
   using V3 = std::array<double, 3>;
   const auto cross = [](const V3& a, const V3& b) {
     return V3{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
@@ -256,21 +233,20 @@ Coordinates accelerations(const PlantParams& p, const AngleTrig& trig, const Coo
   const double phid = qd[kPhi], thd = qd[kTheta], psid = qd[kPsi];
   const double ad = qd[kAlpha], bd = qd[kBeta];
   const double M = p.uav_mass, m = p.payload_mass, L = p.cable_length;
-  const double mu = M * m / (M + m);
 
-  // W columns, ω = W η̇ and Ẇ η̇.
-  const V3 w_col[3] = {{1.0, 0.0, 0.0}, {0.0, cphi, -sphi}, {-sth, cth * sphi, cth * cphi}};
+  // ω = W η̇ and Ẇ η̇.
   const V3 omega{phid - sth * psid, cphi * thd + cth * sphi * psid,
                  -sphi * thd + cth * cphi * psid};
   const V3 wd{-cth * thd * psid, -sphi * phid * thd + (cth * cphi * phid - sth * sphi * thd) * psid,
               -cphi * phid * thd + (-cth * sphi * phid - sth * cphi * thd) * psid};
   const V3 u{-L * sb, L * sa * cb, -L * ca * cb};
-  const V3 u_a{0.0, L * ca * cb, L * sa * cb};
+  const V3 e_a{0.0, ca, sa};  // u_α = L cβ e_a
   const V3 u_b{-L * cb, -L * sa * sb, L * ca * sb};
   const V3 u_aa{0.0, -L * sa * cb, L * ca * cb};
   const V3 u_ab{0.0, -L * ca * sb, -L * sa * sb};
 
-  const V3 udot{u_a[0] * ad + u_b[0] * bd, u_a[1] * ad + u_b[1] * bd, u_a[2] * ad + u_b[2] * bd};
+  const double lcb = L * cb;
+  const V3 udot{u_b[0] * bd, lcb * e_a[1] * ad + u_b[1] * bd, lcb * e_a[2] * ad + u_b[2] * bd};
   const V3 t1 = cross(wd, u), t2 = cross(omega, cross(omega, u)), t3 = cross(omega, udot);
   V3 c_body;
   for (int i = 0; i < 3; ++i) {
@@ -278,74 +254,40 @@ Coordinates accelerations(const PlantParams& p, const AngleTrig& trig, const Coo
                 u[i] * (bd * bd);
   }
 
-  // B = [W_j × u | u_α | u_β] is never formed: with |u| = L, u ⊥ u_α ⊥ u_β,
-  // u × u_α = −L cβ u_β and u × u_β = L² e_a (e_a = (0, cα, sα)), its Gram matrix is
-  //   (W_i×u)·(W_j×u) = L² W_i·W_j − (W_i·u)(W_j·u),  (W_j×u)·u_α = −L cβ W_j·u_β,
-  //   (W_j×u)·u_β = L² W_j·e_a,  u_α·u_α = L² cβ²,  u_β·u_β = L²,  u_α·u_β = 0,
-  // and W_i·W_j = δ_ij except W_0·W_2 = −sθ.
-  const V3 e_a{0.0, ca, sa};
-  double wu[3], wub[3], wea[3];
-  for (int j = 0; j < 3; ++j) {
-    wu[j] = dot(w_col[j], u);
-    wub[j] = dot(w_col[j], u_b);
-    wea[j] = dot(w_col[j], e_a);
-  }
-  const double L2 = L * L;
-  const double ww[3][3] = {{1.0, 0.0, -sth}, {0.0, 1.0, 0.0}, {-sth, 0.0, 1.0}};
-
-  // Rotational terms: R = Wᵀ I W, rot_bias = Wᵀ (I Ẇη̇ + ω × I ω).
+  // Euler's equation, then η̈ = W⁻¹ (W η̈) with W⁻¹ = [[1, sφ tθ, cφ tθ], [0, cφ, −sφ],
+  // [0, sφ/cθ, cφ/cθ]] (det W = cθ).
   const V3 inertia{p.ixx, p.iyy, p.izz};
   const V3 iw{inertia[0] * omega[0], inertia[1] * omega[1], inertia[2] * omega[2]};
   const V3 gyro = cross(omega, iw);
-  const V3 h_rot{inertia[0] * wd[0] + gyro[0], inertia[1] * wd[1] + gyro[1],
-                 inertia[2] * wd[2] + gyro[2]};
+  const V3 w_etadd{(torque[0] - gyro[0]) / inertia[0] - wd[0],
+                   (torque[1] - gyro[1]) / inertia[1] - wd[1],
+                   (torque[2] - gyro[2]) / inertia[2] - wd[2]};
+  const double inv_cth = 1.0 / cth;
+  const double yaw_part = (sphi * w_etadd[1] + cphi * w_etadd[2]) * inv_cth;
 
-  Eigen::Matrix<double, 5, 5> a5;
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j <= i; ++j) {
-      a5(i, j) = mu * (L2 * ww[i][j] - wu[i] * wu[j]) + inertia[0] * w_col[i][0] * w_col[j][0] +
-                 inertia[1] * w_col[i][1] * w_col[j][1] + inertia[2] * w_col[i][2] * w_col[j][2];
-    }
-    a5(3, i) = -mu * L * cb * wub[i];
-    a5(4, i) = mu * L2 * wea[i];
-  }
-  a5(3, 3) = mu * L2 * cb * cb;
-  a5(4, 3) = 0.0;
-  a5(4, 4) = mu * L2;
-
-  // rhs = (Wᵀτ − rot_bias, 0, 0) − μ Bᵀ c_body − m/(M+m) f Bᵀ e3, with
-  // (W_j × u)·v = W_j·(u × v).
-  const double thrust_share = m / (M + m) * thrust;
-  const V3 uxc = cross(u, c_body);
-  const V3 uxe3{u[1], -u[0], 0.0};  // u × e3
-  const V3 tau{torque[0], torque[1], torque[2]};
-  Eigen::Matrix<double, 5, 1> rhs5;
-  for (int i = 0; i < 3; ++i) {
-    rhs5[i] = dot(w_col[i], tau) - dot(w_col[i], h_rot) - mu * dot(w_col[i], uxc) -
-              thrust_share * dot(w_col[i], uxe3);
-  }
-  rhs5[3] = -mu * dot(u_a, c_body) - thrust_share * u_a[2];
-  rhs5[4] = -mu * dot(u_b, c_body) - thrust_share * u_b[2];
-  const Eigen::Matrix<double, 5, 1> qdd_r = solve_spd5(a5, rhs5);
+  const V3 pvec{c_body[0], c_body[1], c_body[2] + thrust / M};
+  Coordinates qdd;
+  qdd[kPhi] = w_etadd[0] + sth * yaw_part;
+  qdd[kTheta] = cphi * w_etadd[1] - sphi * w_etadd[2];
+  qdd[kPsi] = yaw_part;
+  qdd[kAlpha] = (dot(w_etadd, u_b) - dot(e_a, pvec)) / lcb;
+  qdd[kBeta] = -dot(u_b, pvec) / (L * L) - dot(w_etadd, e_a);
 
   // a_b = (e3 f − (M+m) g_b − m c_body − m B q̈_r) / (M+m), B q̈_r = (W η̈) × u + u_α α̈ + u_β β̈.
-  const V3 w_etadd{qdd_r[0] - sth * qdd_r[2], cphi * qdd_r[1] + cth * sphi * qdd_r[2],
-                   -sphi * qdd_r[1] + cth * cphi * qdd_r[2]};
   const V3 bq = cross(w_etadd, u);
   const double g = p.gravity;
+  const double lcb_add = lcb * qdd[kAlpha], bdd = qdd[kBeta];
+  const V3 swing_acc{bq[0] + u_b[0] * bdd, bq[1] + e_a[1] * lcb_add + u_b[1] * bdd,
+                     bq[2] + e_a[2] * lcb_add + u_b[2] * bdd};
+  const double inv_total = 1.0 / (M + m);
   V3 a_b{(M + m) * g * sth, -(M + m) * g * cth * sphi, thrust - (M + m) * g * cth * cphi};
-  for (int i = 0; i < 3; ++i) {
-    a_b[i] -= m * (c_body[i] + bq[i] + u_a[i] * qdd_r[3] + u_b[i] * qdd_r[4]);
-    a_b[i] /= (M + m);
-  }
+  for (int i = 0; i < 3; ++i) a_b[i] = (a_b[i] - m * (c_body[i] + swing_acc[i])) * inv_total;
   const double spsi = trig.spsi, cpsi = trig.cpsi;
-  Coordinates qdd;
   qdd[kX] = cpsi * cth * a_b[0] + (cpsi * sth * sphi - spsi * cphi) * a_b[1] +
             (cpsi * sth * cphi + spsi * sphi) * a_b[2];
   qdd[kY] = spsi * cth * a_b[0] + (spsi * sth * sphi + cpsi * cphi) * a_b[1] +
             (spsi * sth * cphi - cpsi * sphi) * a_b[2];
   qdd[kZ] = -sth * a_b[0] + cth * sphi * a_b[1] + cth * cphi * a_b[2];
-  qdd.tail<5>() = qdd_r;
   return qdd;
 }
 
