@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 
@@ -86,6 +87,60 @@ void compute_terms(const PlantParams& p, const AngleTrig& tr, const Coordinates&
   t.rot_bias.noalias() = t.W.transpose() * (inertia.cwiseProduct(t.wdot_etad) + t.omega.cross(Iw));
 }
 
+// Taylor coefficients (−1)^k / n! of sin (n = 2k+1) and cos (n = 2k), in double.
+template <int kTerms>
+constexpr std::array<double, kTerms> taylor_coefficients(int first_power) {
+  std::array<double, kTerms> c{};
+  double f = 1.0;  // 1 / n!, built by repeated division (each step rounds once)
+  for (int n = 1; n < first_power; ++n) f /= n;
+  for (int k = 0; k < kTerms; ++k) {
+    const int n = first_power + 2 * k;
+    if (n > 0) f /= n;
+    c[k] = (k % 2 == 0) ? f : -f;
+    f /= (n + 1);
+  }
+  return c;
+}
+// On |r| <= π/4 the first omitted terms are r^17/17! <= 4.6e-17 (sin) and r^18/18! <= 2e-18
+// (cos): below half an ulp of the results' magnitude (sin ≥ |r|·0.9, cos ≥ 0.707).
+constexpr auto kSinTaylor = taylor_coefficients<8>(1);  // r, r^3, ..., r^15
+constexpr auto kCosTaylor = taylor_coefficients<9>(0);  // 1, r^2, ..., r^16
+
+// sin and cos of r, |r| <= π/4, by Horner in r².
+inline void sincos_reduced(double r, double& s, double& c) {
+  const double r2 = r * r;
+  double ps = kSinTaylor[7], pc = kCosTaylor[8];
+  for (int k = 6; k >= 0; --k) ps = ps * r2 + kSinTaylor[k];
+  for (int k = 7; k >= 0; --k) pc = pc * r2 + kCosTaylor[k];
+  s = ps * r;
+  c = pc;
+}
+
+// sin and cos of x [rad]. libm's sincos pays for an argument reduction valid for any x
+// (a quarter of a right-hand side's instructions went there); every angle of a flight
+// that has not failed is within ±135°, where one Sterbenz-exact subtraction of π/2
+// suffices. Accurate to a few ulp there; elsewhere (and for NaN, inf) it is libm's.
+inline void fast_sincos(double x, double& s, double& c) {
+  constexpr double kQuarterPi = std::numbers::pi / 4;
+  constexpr double kHalfPiHi = std::numbers::pi / 2;  // fl(π/2)
+  // π/2 − fl(π/2): the rounding error of kHalfPiHi (equals cos(fl(π/2)), tested).
+  constexpr double kHalfPiLo = 6.123233995736766e-17;
+  const double a = std::abs(x);
+  if (a <= kQuarterPi) {
+    sincos_reduced(x, s, c);
+  } else if (a <= 3 * kQuarterPi) {
+    // a − fl(π/2) is exact (Sterbenz: fl(π/2)/2 <= a <= 2 fl(π/2)); sin a = cos r, cos a = −sin r.
+    const double r = (a - kHalfPiHi) - kHalfPiLo;
+    double sr, cr;
+    sincos_reduced(r, sr, cr);
+    s = std::copysign(cr, x);
+    c = -sr;
+  } else {
+    s = std::sin(x);
+    c = std::cos(x);
+  }
+}
+
 // Indices of the coordinates a constraint leaves free.
 int free_coordinates(PlantConstraint c, int idx[8]) {
   int n = 0;
@@ -101,17 +156,13 @@ int free_coordinates(PlantConstraint c, int idx[8]) {
 
 }  // namespace
 
-AngleTrig::AngleTrig(const Coordinates& q)
-    : sphi(std::sin(q[kPhi])),
-      cphi(std::cos(q[kPhi])),
-      sth(std::sin(q[kTheta])),
-      cth(std::cos(q[kTheta])),
-      spsi(std::sin(q[kPsi])),
-      cpsi(std::cos(q[kPsi])),
-      sa(std::sin(q[kAlpha])),
-      ca(std::cos(q[kAlpha])),
-      sb(std::sin(q[kBeta])),
-      cb(std::cos(q[kBeta])) {}
+AngleTrig::AngleTrig(const Coordinates& q) {
+  fast_sincos(q[kPhi], sphi, cphi);
+  fast_sincos(q[kTheta], sth, cth);
+  fast_sincos(q[kPsi], spsi, cpsi);
+  fast_sincos(q[kAlpha], sa, ca);
+  fast_sincos(q[kBeta], sb, cb);
+}
 
 void PlantParams::validate() const {
   require_positive("uav_mass", uav_mass);

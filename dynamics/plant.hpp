@@ -57,7 +57,9 @@ Coordinates accelerations(const PlantParams& p, const Coordinates& q, const Coor
                           PlantConstraint constraint = PlantConstraint::kNone);
 
 /// Sines and cosines of φ, θ, ψ, α, β, computed once per right-hand-side evaluation
-/// and shared by the controller and the plant (trigonometry is a third of its cost).
+/// and shared by the controller and the plant. Within ±135° by short polynomials
+/// (a few ulp; libm's general argument reduction cost a quarter of an evaluation),
+/// elsewhere by std::sin/std::cos.
 struct AngleTrig {
   double sphi, cphi, sth, cth, spsi, cpsi, sa, ca, sb, cb;
   explicit AngleTrig(const Coordinates& q);

@@ -111,6 +111,53 @@ TEST_CASE("plant: equations of motion satisfy Euler-Lagrange with finite differe
   }
 }
 
+TEST_CASE("plant: AngleTrig's sines and cosines match libm's to a few ulp, NaN propagates",
+          "[dynamics][plant]") {
+  // Our polynomials and libm are each within ~1 ulp of the exact value; Horner's rounding
+  // adds about one more. 4 eps relative bounds the gap; a wrong coefficient or quadrant
+  // (errors of 1e-17 .. 1) fails it.
+  const double kTrigTol = 4 * kEps;
+  const auto close = [&](double fast, double ref) {
+    return std::abs(fast - ref) <= kTrigTol * std::abs(ref);  // false on NaN
+  };
+  // π/2 − fl(π/2), the constant the reduction uses, is cos(fl(π/2)).
+  REQUIRE(close(std::cos(M_PI_2), 6.123233995736766e-17));
+  long bad = 0;
+  const int n = 200001;
+  for (int i = 0; i < n; ++i) {
+    // Dense on [-4, 4] rad: both reduction branches, their boundaries and libm's range.
+    const double x = -4.0 + 8.0 * i / (n - 1);
+    Coordinates q = Coordinates::Zero();
+    q[kPhi] = x;
+    q[kTheta] = -x;
+    q[kPsi] = 0.5 * x;
+    q[kAlpha] = std::nextafter(x, 0.0);
+    q[kBeta] = 1e-3 * x;
+    const AngleTrig t(q);
+    const double ang[5] = {q[kPhi], q[kTheta], q[kPsi], q[kAlpha], q[kBeta]};
+    const double sv[5] = {t.sphi, t.sth, t.spsi, t.sa, t.sb};
+    const double cv[5] = {t.cphi, t.cth, t.cpsi, t.ca, t.cb};
+    for (int k = 0; k < 5; ++k) {
+      bad += !close(sv[k], std::sin(ang[k]));
+      bad += !close(cv[k], std::cos(ang[k]));
+    }
+  }
+  CHECK(bad == 0);
+  for (double x : {M_PI_4, std::nextafter(M_PI_4, 1.0), 3 * M_PI_4, std::nextafter(3 * M_PI_4, 4.0),
+                   M_PI_2, -M_PI_2, 0.0, -0.0, 1e-300, 100.0, -1e6}) {
+    Coordinates q = Coordinates::Constant(x);
+    const AngleTrig t(q);
+    INFO("x = " << x);
+    CHECK(close(t.sa, std::sin(x)));
+    CHECK(close(t.ca, std::cos(x)));
+  }
+  Coordinates q = Coordinates::Zero();
+  q[kBeta] = std::nan("");
+  const AngleTrig t(q);
+  CHECK(std::isnan(t.sb));
+  CHECK(std::isnan(t.cb));
+}
+
 TEST_CASE("plant: eliminated hot path equals the full 8x8 solve", "[dynamics][plant]") {
   std::mt19937 rng(99);
   PlantParams p;
