@@ -5,6 +5,7 @@
 //
 // Usage: bench_flight [repetitions=51]   full benchmark
 //        bench_flight --flights N          only N default flights (for callgrind/perf)
+//        bench_flight --sweep              worst |ΔR| per tolerance over the (m, L) grids
 // Every time is reported as the minimum and the median of `repetitions` runs, with the
 // load average before and after: on a shared machine the minimum is the least disturbed
 // run and the median the typical one; ratios are taken from the same run only.
@@ -180,6 +181,79 @@ PeerResult run_rkf78(const gsa::ClosedLoop& cl, double tol) {
 }
 #pragma GCC diagnostic pop
 
+// A robust-like three-impulse shaper (ZV squared at 0.56 Hz, ζ = 0.03), as in flight_test.
+gsa::ImpulseSequence zv2() {
+  const double k = std::exp(-0.03 * std::numbers::pi / std::sqrt(1 - 0.03 * 0.03));
+  const double d = (1 + k) * (1 + k);
+  const double half = 1.0 / (2 * 0.56);
+  return gsa::ImpulseSequence{{0.0, half, 2 * half}, {1 / d, 2 * k / d, k * k / d}};
+}
+
+// The evidence behind the default tolerance: for each tolerance, the worst |ΔR| over a
+// 5 x 17 grid of (m, L), shaped and unshaped, against the same flight at 1e-13, in the
+// paper's box and in the wider one; plus the reference's own spread (1e-12 vs 1e-13).
+int sweep() {
+  struct Box {
+    const char* name;
+    double m0, m1, l0, l1;
+  };
+  const std::vector<double> tols{1e-7, 3e-8, 1e-8, 5e-9, 3e-9, 2e-9, 1e-9};
+  const gsa::ControllerParams ctrl;
+  const auto fly = [&](const gsa::PlantParams& p, const gsa::Reference& r, double tol) {
+    gsa::FlightOptions o;
+    if (tol > 0) o.integrator.rtol = o.integrator.atol = tol;
+    return gsa::simulate_flight(p, ctrl, r, o);
+  };
+  const gsa::IntegratorOptions def;
+  std::printf("default rtol = %.1e, atol = %.1e\n", def.rtol, def.atol);
+  for (const Box& box : {Box{"paper box m [0.2, 1], L [0.2, 1.8]", 0.2, 1.0, 0.2, 1.8},
+                         Box{"wide box m [0.5, 2], L [0.5, 3]", 0.5, 2.0, 0.5, 3.0}}) {
+    std::vector<double> worst(tols.size(), 0.0);
+    std::vector<long> rhs(tols.size(), 0);
+    double worst_default = 0, ref_spread = 0;
+    long rhs_default = 0;
+    int points = 0;
+    for (int shaped = 0; shaped < 2; ++shaped) {
+      const gsa::Reference r =
+          shaped ? gsa::Reference::paper_step(zv2()) : gsa::Reference::paper_step();
+      for (int i = 0; i < 5; ++i) {
+        for (int j = 0; j < 17; ++j) {
+          gsa::PlantParams p;
+          p.payload_mass = box.m0 + (box.m1 - box.m0) * i / 4.0;
+          p.cable_length = box.l0 + (box.l1 - box.l0) * j / 16.0;
+          const gsa::FlightResult ref = fly(p, r, 1e-13);
+          const auto err = [&](const gsa::FlightResult& f) {
+            // NaN-safe: a failed or non-finite flight counts as an infinite error.
+            const double e = std::max(std::abs(f.range_alpha_deg - ref.range_alpha_deg),
+                                      std::abs(f.range_beta_deg - ref.range_beta_deg));
+            return f.status == gsa::IntegrationStatus::kSuccess && std::isfinite(e) ? e : 1e300;
+          };
+          ref_spread = std::max(ref_spread, err(fly(p, r, 1e-12)));
+          for (std::size_t t = 0; t < tols.size(); ++t) {
+            const gsa::FlightResult f = fly(p, r, tols[t]);
+            worst[t] = std::max(worst[t], err(f));
+            rhs[t] += f.rhs_evaluations;
+          }
+          const gsa::FlightResult f = fly(p, r, 0.0);
+          worst_default = std::max(worst_default, err(f));
+          rhs_default += f.rhs_evaluations;
+          ++points;
+        }
+      }
+    }
+    std::printf("%s, %d flights (5 x 17, shaped and unshaped); reference spread %.1e deg\n",
+                box.name, points, ref_spread);
+    std::printf("  %9s %14s %10s %12s\n", "tol", "worst |dR|", "margin", "mean rhs");
+    for (std::size_t t = 0; t < tols.size(); ++t) {
+      std::printf("  %9.0e %14.2e %9.1fx %12.0f\n", tols[t], worst[t], 1e-6 / worst[t],
+                  static_cast<double>(rhs[t]) / points);
+    }
+    std::printf("  %9s %14.2e %9.1fx %12.0f\n", "default", worst_default, 1e-6 / worst_default,
+                static_cast<double>(rhs_default) / points);
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -188,6 +262,7 @@ int main(int argc, char** argv) {
   const gsa::Reference ref = gsa::Reference::paper_step();
   const gsa::ClosedLoop cl{plant, ctrl, ref.affine_on(0.0, kDuration)};
 
+  if (argc > 1 && std::strcmp(argv[1], "--sweep") == 0) return sweep();
   if (argc > 2 && std::strcmp(argv[1], "--flights") == 0) {
     // Fixed work for instruction counting: callgrind's count per flight is this run's
     // total over N minus the setup, independent of the machine's load.

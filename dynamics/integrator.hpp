@@ -149,6 +149,8 @@ class Dop853 {
   };
   template <class Sys>
   static void build_dense(void* ctx);
+  template <int... J>
+  void combine(Vec& out, const Vec& y, double h, const std::array<double, 16>& a) const;
   template <class Sys>
   void stages(Sys& sys, double t, const Vec& y, double h, Vec& y_new);
   double error_norm(const Vec& y, const Vec& y_new, double h) const;
@@ -165,23 +167,46 @@ class Dop853 {
 
 // ---- implementation ----
 
+// y + h Σ_j a_j k_j over the stages J... (the nonzero entries of one tableau row), as a
+// single Eigen expression: one pass over the state instead of one per term.
+template <int N>
+template <int... J>
+void Dop853<N>::combine(Vec& out, const Vec& y, double h, const std::array<double, 16>& a) const {
+  const auto& k = w_.k;
+  out = y + (((h * a[J]) * k[J]) + ...);
+}
+
 template <int N>
 template <class Sys>
 void Dop853<N>::stages(Sys& sys, double t, const Vec& y, double h, Vec& y_new) {
   const auto& tb = dop853::tableau();
   auto& k = w_.k;
+  const auto& a = tb.a;
   Vec yt;
-  for (int i = 1; i < 12; ++i) {
-    yt = k[0] * tb.a[i][0];
-    for (int j = 1; j < i; ++j) {
-      if (tb.a[i][j] != 0.0) yt += k[j] * tb.a[i][j];
-    }
-    yt = y + h * yt;
-    sys(t + tb.c[i] * h, yt, k[i]);
-  }
-  yt = k[0] * tb.a[12][0];
-  for (int j = 5; j < 12; ++j) yt += k[j] * tb.a[12][j];  // a[12][1..4] = 0
-  y_new = y + h * yt;
+  // The sparsity of DOP853's rows (a[i][j] = 0 elsewhere; the order-8 test guards it).
+  combine<0>(yt, y, h, a[1]);
+  sys(t + tb.c[1] * h, yt, k[1]);
+  combine<0, 1>(yt, y, h, a[2]);
+  sys(t + tb.c[2] * h, yt, k[2]);
+  combine<0, 2>(yt, y, h, a[3]);
+  sys(t + tb.c[3] * h, yt, k[3]);
+  combine<0, 2, 3>(yt, y, h, a[4]);
+  sys(t + tb.c[4] * h, yt, k[4]);
+  combine<0, 3, 4>(yt, y, h, a[5]);
+  sys(t + tb.c[5] * h, yt, k[5]);
+  combine<0, 3, 4, 5>(yt, y, h, a[6]);
+  sys(t + tb.c[6] * h, yt, k[6]);
+  combine<0, 3, 4, 5, 6>(yt, y, h, a[7]);
+  sys(t + tb.c[7] * h, yt, k[7]);
+  combine<0, 3, 4, 5, 6, 7>(yt, y, h, a[8]);
+  sys(t + tb.c[8] * h, yt, k[8]);
+  combine<0, 3, 4, 5, 6, 7, 8>(yt, y, h, a[9]);
+  sys(t + tb.c[9] * h, yt, k[9]);
+  combine<0, 3, 4, 5, 6, 7, 8, 9>(yt, y, h, a[10]);
+  sys(t + tb.c[10] * h, yt, k[10]);
+  combine<0, 3, 4, 5, 6, 7, 8, 9, 10>(yt, y, h, a[11]);
+  sys(t + tb.c[11] * h, yt, k[11]);
+  combine<0, 5, 6, 7, 8, 9, 10, 11>(y_new, y, h, a[12]);  // a[12][1..4] = 0
   stats_.rhs_evaluations += 11;
 }
 
@@ -189,14 +214,18 @@ template <int N>
 double Dop853<N>::error_norm(const Vec& y, const Vec& y_new, double h) const {
   const auto& tb = dop853::tableau();
   const auto& k = w_.k;
-  Vec e5 = k[0] * tb.e5[0], e3 = k[0] * tb.e3[0];
-  for (int j = 5; j < 12; ++j) {
-    e5 += k[j] * tb.e5[j];
-    e3 += k[j] * tb.e3[j];
-  }
-  const Vec sk = (opt_.atol + opt_.rtol * y.cwiseAbs().cwiseMax(y_new.cwiseAbs()).array()).matrix();
-  const double err5 = e5.cwiseQuotient(sk).squaredNorm();
-  const double err3 = e3.cwiseQuotient(sk).squaredNorm();
+  const auto& e5c = tb.e5;
+  const auto& e3c = tb.e3;
+  // Both error weights vanish at stages 1..4, like the 8th-order weights b (e3 = b − bhh).
+  const Vec e5 = e5c[0] * k[0] + e5c[5] * k[5] + e5c[6] * k[6] + e5c[7] * k[7] + e5c[8] * k[8] +
+                 e5c[9] * k[9] + e5c[10] * k[10] + e5c[11] * k[11];
+  const Vec e3 = e3c[0] * k[0] + e3c[5] * k[5] + e3c[6] * k[6] + e3c[7] * k[7] + e3c[8] * k[8] +
+                 e3c[9] * k[9] + e3c[10] * k[10] + e3c[11] * k[11];
+  // One division per component instead of two.
+  const Vec inv_sk =
+      (opt_.atol + opt_.rtol * y.cwiseAbs().cwiseMax(y_new.cwiseAbs()).array()).inverse().matrix();
+  const double err5 = e5.cwiseProduct(inv_sk).squaredNorm();
+  const double err3 = e3.cwiseProduct(inv_sk).squaredNorm();
   double deno = err5 + 0.01 * err3;
   if (deno <= 0.0) deno = 1.0;
   return std::abs(h) * err5 / std::sqrt(deno * static_cast<double>(y.size()));
