@@ -14,12 +14,15 @@ namespace gsashape::dynamics {
 /// Step control options. Error per step, per component i:
 /// |err_i| <= atol + rtol * max(|y_i(t)|, |y_i(t+h)|), combined in the RMS norm.
 struct IntegratorOptions {
-  /// Defaults: the swing ranges R_α, R_β of 15-s flights come out within 1e-6 deg of
-  /// their converged value with a 20x margin (worst 4.8e-8 deg over a 5 x 17 grid of
-  /// (m, L) in the paper's box, shaped and unshaped; 1e-8 leaves only 5x). Verified by
-  /// flight_test.cpp. Loosening trades accuracy for ~25% fewer steps per decade.
-  double rtol = 1e-9;
-  double atol = 1e-9;
+  /// Defaults: chosen by the contract (R_α, R_β within 1e-6 deg of their converged value)
+  /// with a measured margin of 10x or more: over 5 x 17 grids of (m, L), shaped and
+  /// unshaped, the worst |ΔR| at 2e-9 was 7.6e-8 deg in the paper's box and 2.0e-8 deg in
+  /// m in [0.5, 2], L in [0.5, 3] (`bench_flight --sweep`). 10x because the error is not
+  /// monotonic in the tolerance (5e-9 did worse than 1e-8) nor, presumably, in (m, L)
+  /// between grid points; 1e-8 left 4x, 3e-9 6x, 1e-9 28x for 10% more work.
+  /// Verified at every grid point by flight_test.cpp.
+  double rtol = 2e-9;
+  double atol = 2e-9;
   double initial_step = 0.0;  ///< [s]; 0 = Hairer's automatic estimate at every restart
   double max_step = 0.0;      ///< [s]; 0 = unlimited (bounded by the piece length)
   double min_step = 1e-12;    ///< [s]; a step below this ends with kStepSizeUnderflow

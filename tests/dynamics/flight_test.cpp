@@ -62,6 +62,54 @@ TEST_CASE("flight: R converges as the tolerance tightens, and the default is wit
   }
 }
 
+TEST_CASE("flight: default tolerance keeps R within 1e-6 deg over 5 x 17 (m, L) grids",
+          "[dynamics][flight]") {
+  // The contract of spec §4 at every point of the grids the default was chosen on
+  // (docs/model.md §7): the paper's box and a wider one, shaped and unshaped.
+  constexpr double kContractDeg = 1e-6;
+  // The converged value is the flight at 1e-13; it must itself agree with 1e-12 to
+  // 1e-9 deg (measured: 5e-12), i.e. be 1000x inside the contract, so that the error of the
+  // reference cannot hide or fake a violation.
+  constexpr double kReferenceSpreadDeg = 1e-3 * kContractDeg;
+  struct Box {
+    double m0, m1, l0, l1;
+  };
+  for (const Box box : {Box{0.2, 1.0, 0.2, 1.8}, Box{0.5, 2.0, 0.5, 3.0}}) {
+    for (const bool shaped : {false, true}) {
+      const Reference r = shaped ? Reference::paper_step(zv2()) : Reference::paper_step();
+      double worst = 0.0;
+      long violations = 0;
+      for (int i = 0; i < 5; ++i) {
+        for (int j = 0; j < 17; ++j) {
+          PlantParams p;
+          p.payload_mass = box.m0 + (box.m1 - box.m0) * i / 4.0;
+          p.cable_length = box.l0 + (box.l1 - box.l0) * j / 16.0;
+          const FlightResult ref = fly(p, r, 1e-13), ref12 = fly(p, r, 1e-12);
+          const FlightResult f = fly(p, r, 0.0);
+          const auto diff = [](const FlightResult& a, const FlightResult& b) {
+            return std::max(std::abs(a.range_alpha_deg - b.range_alpha_deg),
+                            std::abs(a.range_beta_deg - b.range_beta_deg));
+          };
+          const double e = diff(f, ref), spread = diff(ref12, ref);
+          const bool ok = ref.status == IntegrationStatus::kSuccess &&
+                          f.status == IntegrationStatus::kSuccess &&
+                          spread <= kReferenceSpreadDeg && e <= kContractDeg;  // false on NaN
+          if (!ok) {
+            ++violations;
+            UNSCOPED_INFO("m = " << p.payload_mass << ", L = " << p.cable_length << ", shaped "
+                                 << shaped << ": |dR| = " << e << ", reference spread "
+                                 << spread);
+          }
+          worst = std::max(worst, e);
+        }
+      }
+      INFO("box m [" << box.m0 << ", " << box.m1 << "], L [" << box.l0 << ", " << box.l1
+                     << "], shaped " << shaped << ": worst |dR| = " << worst << " deg");
+      CHECK(violations == 0);
+    }
+  }
+}
+
 TEST_CASE("flight: no step straddles a command discontinuity", "[dynamics][flight]") {
   const Reference r =
       Reference::velocity_pulse(Eigen::Vector3d(5, 0, 0), 5.0, Eigen::Vector3d::Zero(), 0.0, zv2());
