@@ -16,11 +16,12 @@ namespace gsashape::dynamics {
 struct IntegratorOptions {
   /// Defaults: chosen by the contract (R_α, R_β within 1e-6 deg of their converged value)
   /// with a measured margin of 10x or more: over 5 x 17 grids of (m, L), shaped and
-  /// unshaped, the worst |ΔR| at 2e-9 was 7.6e-8 deg in the paper's box and 2.0e-8 deg in
-  /// m in [0.5, 2], L in [0.5, 3] (`bench_flight --sweep`). 10x because the error is not
-  /// monotonic in the tolerance (5e-9 did worse than 1e-8) nor, presumably, in (m, L)
-  /// between grid points; 1e-8 left 4x, 3e-9 6x, 1e-9 28x for 10% more work.
-  /// Verified at every grid point by flight_test.cpp.
+  /// unshaped, the worst |ΔR| at 2e-9 is 5.6e-8 deg in the paper's box (18x) and 2.0e-8 deg
+  /// in m in [0.5, 2], L in [0.5, 3] (50x) (`bench_flight --sweep`). 10x because the error is
+  /// not monotonic in the tolerance (5e-9 did worse than 1e-8), moves by 1.4x with rounding
+  /// alone (7.6e-8 before the stage sums were fused), and is only sampled in (m, L); 1e-8
+  /// leaves 4x, 3e-9 6.7x, 1e-9 28x for 10% more work. Checked at every grid point by
+  /// flight_test.cpp.
   double rtol = 2e-9;
   double atol = 2e-9;
   double initial_step = 0.0;  ///< [s]; 0 = Hairer's automatic estimate at every restart
