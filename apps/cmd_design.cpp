@@ -14,7 +14,7 @@ struct Options {
   std::string mass, length;
   std::optional<long> impulses, nodes, degree, samples, max_evaluations, random_starts, seed,
       check_flights;
-  std::string duration, objective, estimator, algorithm, start, modes, out;
+  std::string duration, objective, estimator, algorithm, start, modes, out, check;
   std::vector<std::string> shapley_limits, constraints;
   std::optional<double> max_duration, horizon, rtol, atol;
   bool no_comparison = false;
@@ -47,16 +47,24 @@ Runner setup(CLI::App& sub) {
                  "MC estimator base size N per evaluation (4N flights; default 2500 = 10,000 "
                  "flights, as in the paper)");
   sub.add_option("--algorithm", opt->algorithm,
-                 "NLopt algorithm: auto (default: auglag-bobyqa without constraints, "
-                 "cobyla with them; measured in docs/benchmarks.md), auglag-bobyqa, cobyla, or "
-                 "slsqp (parallel finite-difference gradients: lowest objective, ~5x the flights)");
+                 "auto (default: trust-region with the pce estimator; with mc, auglag-bobyqa "
+                 "without constraints and cobyla with them), trust-region (multi-fidelity: "
+                 "multi-start on the corrected superposition model, full flights at the "
+                 "centres, stops on a KKT test), auglag-bobyqa, cobyla, or slsqp (NLopt; "
+                 "finite-difference gradients); docs/benchmarks.md compares them");
   sub.add_option("--max-evaluations", opt->max_evaluations,
-                 "Estimator evaluations per start (default 300)");
+                 "Budget of estimates over the whole design, every start included; one "
+                 "estimate is one shaper's flights, a gradient costs one per parameter "
+                 "(default 300; never exceeded)");
   sub.add_option("--start", opt->start,
-                 "Starting shaper: robust (default, as the paper), minimax, nonrobust, or a "
-                 "shaper JSON file");
-  sub.add_option("--random-starts", opt->random_starts, "Extra random starts (default 0)");
+                 "Starting shaper: classic (default: robust, minimax and nonrobust, each a "
+                 "start), robust (the paper's), minimax, nonrobust, or a shaper JSON file");
+  sub.add_option("--random-starts", opt->random_starts, "Extra random starts (default 2)");
   sub.add_option("--seed", opt->seed, "Seed of random starts and of the MC estimator (default 1)");
+  sub.add_option("--check", opt->check,
+                 "Independent check of the design: quadrature (default: composite Gauss, 4 "
+                 "panels x 4 points per input, 256 flights, nodes apart from the design's), mc "
+                 "(pick-freeze with its own seed, --check-flights), or none");
   sub.add_option("--check-flights", opt->check_flights,
                  "Flights of the independent Monte Carlo check (default 10000; 0 skips it)");
   sub.add_option("--modes", opt->modes,
@@ -85,6 +93,7 @@ Runner setup(CLI::App& sub) {
     if (!opt->estimator.empty()) c.estimator = opt->estimator;
     if (!opt->algorithm.empty()) c.algorithm = opt->algorithm;
     if (!opt->start.empty()) c.start = opt->start;
+    if (!opt->check.empty()) c.check = opt->check;
     if (!opt->modes.empty()) c.modes = opt->modes;
     if (opt->max_duration) c.max_duration = *opt->max_duration;
     if (opt->duration == "free") {

@@ -37,6 +37,7 @@ void read_design(const ConfigTable& t, DesignConfig& c) {
   t.get("random_starts", c.random_starts);
   t.get("seed", c.seed);
   t.get("check_flights", c.check_flights);
+  t.get("check", c.check);
   t.get("modes", c.modes);
 }
 const ConfigSection<DesignConfig> kDesignSection{"design", &read_design};
@@ -235,6 +236,10 @@ design::DesignSpec design_spec(const Context& ctx, const DesignRequest& request)
   spec.estimator.mc_samples = static_cast<std::size_t>(c.mc_samples);
   spec.estimator.seed = static_cast<std::uint64_t>(c.seed);
   spec.check_flights = static_cast<std::size_t>(c.check_flights);
+  if (c.check != "quadrature" && c.check != "mc" && c.check != "none") {
+    throw UsageError("--check = \"" + c.check + "\": expected quadrature, mc or none");
+  }
+  spec.check = c.check_flights == 0 ? "none" : c.check;
   spec.comparison = request.comparison;
 
   // Modes come from the configured nominal flight, whatever --horizon the
@@ -246,7 +251,8 @@ design::DesignSpec design_spec(const Context& ctx, const DesignRequest& request)
   if (request.atol) spec.scenario.options.integrator.atol = *request.atol;
   spec.inputs = uncertain_inputs(ctx, request.mass_bounds, request.length_bounds);
   if (!c.modes.empty()) spec.modes = parse_mode_list("--modes", c.modes);
-  if (c.start == "robust" || c.start == "minimax" || c.start == "nonrobust") {
+  if (c.start == "classic" || c.start == "robust" || c.start == "minimax" ||
+      c.start == "nonrobust") {
     spec.start = c.start;
   } else {
     const ShaperFile f = read_shaper_file(c.start);
@@ -255,6 +261,10 @@ design::DesignSpec design_spec(const Context& ctx, const DesignRequest& request)
     spec.start_shaper = start;
   }
   return spec;
+}
+
+nlohmann::json number_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
 }
 
 nlohmann::json constraints_json(const std::vector<design::ConstraintVerdict>& verdicts) {
@@ -293,6 +303,13 @@ nlohmann::json report_json(const design::DesignReport& rep, const DesignConfig& 
       {"duration_s", result.shaper.times.back()},
       {"status", result.status},
       {"converged", result.converged},
+      {"optimality", {{"kkt_residual", number_or_null(result.optimality)},
+                      {"threshold", number_or_null(result.kkt_threshold)},
+                      {"measure", "max |projected grad f + sum lambda grad g| per unit box "
+                                  "parameter (trust region); null without gradients"}}},
+      {"trust_region_iterations", result.iterations},
+      {"superposition_flights", rep.cheap_flights},
+      {"start_spread", result.start_spread},
       {"feasible", result.feasible},
       {"iterations", result.evaluations},
       {"flights", rep.total_flights()},
@@ -326,11 +343,11 @@ nlohmann::json report_json(const design::DesignReport& rep, const DesignConfig& 
                            {"allowed", a.allowed},
                            {"consistent", a.consistent}});
     }
-    j["check"] = {{"estimator", "mc"},
+    j["check"] = {{"estimator", rep.check_kind},
                   {"flights", rep.check_flights},
-                  {"seed", design::kCheckSeed},
                   {"objective", design::objective_value(rep.problem, *rep.check)},
                   {"outputs", estimate_json(*rep.check)}};
+    if (rep.check_kind == "mc") j["check"]["seed"] = design::kCheckSeed;
     j["agreement"] = agreement;
     j["surrogate_consistent"] = rep.consistent;
   }
@@ -346,7 +363,9 @@ nlohmann::json report_json(const design::DesignReport& rep, const DesignConfig& 
   }
   nlohmann::json starts = nlohmann::json::array();
   for (const auto& s : result.starts) {
-    starts.push_back({{"status", s.status},
+    starts.push_back({{"name", s.name},
+                      {"status", s.status},
+                      {"start_objective", number_or_null(s.start_objective)},
                       {"evaluations", s.evaluations},
                       {"objective", s.objective},
                       {"max_violation", s.max_violation},
@@ -366,6 +385,17 @@ void print_report(std::ostream& o, const design::DesignReport& rep, const Design
   o << "status: " << result.status << (result.feasible ? "" : " (INFEASIBLE)") << "\n";
   o << "evaluations " << result.evaluations << ", flights " << result.flights << " (+"
     << rep.check_flights << " check), wall time " << fmt(result.wall_time_s, 1) << " s\n";
+  if (std::isfinite(result.optimality)) {
+    o << "first-order optimality: KKT residual " << fmt(result.optimality, 6) << " (threshold "
+      << fmt(result.kkt_threshold, 6) << ")\n";
+  }
+  if (result.starts.size() > 1) {
+    o << "starts:";
+    for (const auto& s : result.starts) {
+      o << " " << s.name << " " << fmt(s.start_objective, 3) << " -> " << fmt(s.objective, 3) << ";";
+    }
+    o << " spread " << fmt(result.start_spread, 3) << "\n";
+  }
   o << "objective " << c.objective << " = " << fmt(result.objective) << "\n\nshaper:\n  T [s]:";
   for (double t : result.shaper.times) o << " " << fmt(t);
   o << "\n  A    :";
@@ -385,7 +415,7 @@ void print_report(std::ostream& o, const design::DesignReport& rep, const Design
     o << "\n";
   };
   for (const auto& [name, e] : rep.table) row(name + " (" + rep.estimator + ")", e);
-  if (rep.check) row("gsa (mc)", *rep.check);
+  if (rep.check) row("gsa (" + rep.check_kind + ")", *rep.check);
   o << std::right;
   if (!rep.problem.constraints.empty()) o << "\nconstraints:\n";
   for (const auto& jc : constraints) {

@@ -27,10 +27,11 @@ struct DesignConfig {
   std::string algorithm = "auto";
   long max_evaluations = 300;
   double xtol_rel = 1e-4;
-  std::string start = "robust";
-  long random_starts = 0;
+  std::string start = "classic";
+  long random_starts = 2;
+  std::string check = "quadrature";  ///< quadrature | mc | none
   long seed = 1;
-  long check_flights = 10000;  ///< independent MC check; 0 skips it
+  long check_flights = 10000;  ///< MC check flights (check = "mc"); 0 skips the check
   std::string modes;           ///< "f:zeta,..."; empty = identified from the nominal flight
 };
 

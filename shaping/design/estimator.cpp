@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "surrogate/multi_element.hpp"
 #include "surrogate/quadrature.hpp"
 #include "uq/design.hpp"
 
@@ -70,7 +71,8 @@ uq::BatchResult fly_all(const ShapedModel& model,
 
 PceEstimator::PceEstimator(ShapedModel model, uq::JointDistribution inputs,
                            PceEstimatorOptions options)
-    : model_(std::move(model)), inputs_(std::move(inputs)), options_(std::move(options)) {
+    : NodeEstimator(std::move(model), std::move(inputs), options.batch),
+      options_(std::move(options)) {
   options_.validate();
   const std::size_t dim = inputs_.dimension();
   const auto families = surrogate::families_of(inputs_);
@@ -140,35 +142,99 @@ Estimate PceEstimator::from_outputs(const Eigen::Ref<const Eigen::MatrixXd>& out
   return e;
 }
 
-std::vector<Estimate> PceEstimator::estimate_many(
+NodeEstimator::NodeEstimator(ShapedModel model, uq::JointDistribution inputs,
+                             uq::BatchOptions batch)
+    : model_(std::move(model)), inputs_(std::move(inputs)), batch_(std::move(batch)) {}
+
+NodeEstimator::Runs NodeEstimator::fly(const std::vector<dynamics::ImpulseSequence>& shapers) const {
+  const Eigen::MatrixXd& points = design();
+  const auto batch = fly_all(model_, shapers, points, batch_);
+  const Eigen::Index n = points.rows();
+  Runs runs;
+  for (std::size_t s = 0; s < shapers.size(); ++s) {
+    const Eigen::Index r0 = static_cast<Eigen::Index>(s) * n;
+    std::vector<uq::SampleFailure> failed;
+    for (const auto& f : batch.failures) {
+      const auto idx = static_cast<Eigen::Index>(f.index);
+      if (idx >= r0 && idx < r0 + n) failed.push_back({static_cast<std::size_t>(idx - r0), f.message});
+    }
+    runs.failures.push_back(failed.empty() ? std::string()
+                                           : std::to_string(failed.size()) + " of " +
+                                                 std::to_string(n) + " flights failed; first: " +
+                                                 failed.front().message);
+    runs.outputs.push_back(failed.empty() ? Eigen::MatrixXd(batch.outputs.middleRows(r0, n))
+                                          : Eigen::MatrixXd());
+    runs.failed.push_back(std::move(failed));
+  }
+  return runs;
+}
+
+std::vector<Estimate> NodeEstimator::estimate_many(
     const std::vector<dynamics::ImpulseSequence>& shapers) const {
-  const auto batch = fly_all(model_, shapers, physical_, options_.batch);
-  const Eigen::Index n = physical_.rows();
+  const Runs runs = fly(shapers);
   std::vector<Estimate> out;
   out.reserve(shapers.size());
   for (std::size_t s = 0; s < shapers.size(); ++s) {
-    const Eigen::Index r0 = static_cast<Eigen::Index>(s) * n;
     Estimate e;
-    for (const auto& f : batch.failures) {
-      const auto idx = static_cast<Eigen::Index>(f.index);
-      if (idx >= r0 && idx < r0 + n) {
-        e.failures.push_back({static_cast<std::size_t>(idx - r0), f.message});
-      }
-    }
-    if (e.failures.empty()) {
-      e = from_outputs(batch.outputs.middleRows(r0, n));
+    if (runs.failures[s].empty()) {
+      e = from_outputs(runs.outputs[s]);
     } else {
-      e.flights = static_cast<std::size_t>(n);
-      e.message = std::to_string(e.failures.size()) + " of " + std::to_string(n) +
-                  " flights failed; first: " + e.failures.front().message;
+      e.flights = static_cast<std::size_t>(design().rows());
+      e.failures = runs.failed[s];
+      e.message = runs.failures[s];
     }
     out.push_back(std::move(e));
   }
   return out;
 }
 
-Estimate PceEstimator::estimate(const dynamics::ImpulseSequence& shaper) const {
+Estimate NodeEstimator::estimate(const dynamics::ImpulseSequence& shaper) const {
   return estimate_many({shaper}).front();
+}
+
+void QuadratureOptions::validate() const {
+  if (panels < 1) throw std::invalid_argument("quadrature.panels = 0: expected >= 1");
+  if (points < 1) throw std::invalid_argument("quadrature.points = 0: expected >= 1");
+}
+
+QuadratureEstimator::QuadratureEstimator(ShapedModel model, uq::JointDistribution inputs,
+                                         QuadratureOptions options)
+    : NodeEstimator(std::move(model), std::move(inputs), options.batch),
+      options_(std::move(options)) {
+  options_.validate();
+  std::vector<surrogate::Rule1D> axes;
+  for (const auto& family : surrogate::families_of(inputs_)) {
+    if (family.kind() == surrogate::OrthonormalFamily::Kind::kLegendre) {
+      std::vector<double> edges;
+      for (unsigned k = 0; k <= options_.panels; ++k) {
+        edges.push_back(-1.0 + 2.0 * k / options_.panels);
+      }
+      edges.back() = 1.0;
+      axes.push_back(surrogate::composite_gauss_legendre(edges, options_.points));
+    } else {
+      axes.push_back(family.gauss(options_.points * options_.panels));
+    }
+  }
+  rule_ = std::make_shared<const surrogate::TensorRule>(std::move(axes));
+  physical_ = inputs_.from_germ_rows(rule_->nodes());
+}
+
+Estimate QuadratureEstimator::from_outputs(const Eigen::Ref<const Eigen::MatrixXd>& outputs) const {
+  Estimate e;
+  e.flights = static_cast<std::size_t>(outputs.rows());
+  for (Eigen::Index k = 0; k < outputs.cols(); ++k) {
+    const auto st = rule_->statistics(outputs.col(k));
+    OutputStatistics s;
+    s.mean = st.mean;
+    s.std = std::sqrt(std::max(0.0, st.variance));
+    s.mean_ci = {s.mean, s.mean};
+    s.std_ci = {s.std, s.std};
+    s.sobol_first = to_std(st.first);
+    s.sobol_total = to_std(st.total);
+    s.shapley = to_std(st.shapley);
+    e.outputs.push_back(std::move(s));
+  }
+  return e;
 }
 
 McEstimator::McEstimator(ShapedModel model, uq::JointDistribution inputs,

@@ -19,6 +19,7 @@
 
 #include "dynamics/reference.hpp"
 #include "surrogate/fit.hpp"
+#include "surrogate/multi_element.hpp"
 #include "uq/batch.hpp"
 #include "uq/distribution.hpp"
 #include "uq/sensitivity.hpp"
@@ -77,6 +78,40 @@ class Estimator {
   virtual const uq::JointDistribution& inputs() const = 0;
 };
 
+/// An estimator whose statistics are a deterministic function of the outputs
+/// of flights at fixed design points: one batch of flights per shaper, then
+/// from_outputs(). Because the points never move, the statistics are smooth
+/// functions of the node outputs and their derivatives follow by the chain rule.
+class NodeEstimator : public Estimator {
+ public:
+  /// The design points in physical units (rows = flights).
+  virtual const Eigen::MatrixXd& design() const = 0;
+  /// The statistics of outputs known at design() (rows as design(), one column per output).
+  virtual Estimate from_outputs(const Eigen::Ref<const Eigen::MatrixXd>& outputs) const = 0;
+
+  /// Node outputs of several shapers, flown in one batch.
+  struct Runs {
+    std::vector<Eigen::MatrixXd> outputs;  ///< per shaper: rows = design points
+    std::vector<std::string> failures;     ///< per shaper: empty, or why its flights failed
+    std::vector<std::vector<uq::SampleFailure>> failed;  ///< per shaper
+  };
+  Runs fly(const std::vector<dynamics::ImpulseSequence>& shapers) const;
+
+  Estimate estimate(const dynamics::ImpulseSequence& shaper) const override;
+  std::vector<Estimate> estimate_many(
+      const std::vector<dynamics::ImpulseSequence>& shapers) const override;
+  std::size_t flights_per_estimate() const override {
+    return static_cast<std::size_t>(design().rows());
+  }
+  const uq::JointDistribution& inputs() const override { return inputs_; }
+
+ protected:
+  NodeEstimator(ShapedModel model, uq::JointDistribution inputs, uq::BatchOptions batch);
+  ShapedModel model_;
+  uq::JointDistribution inputs_;
+  uq::BatchOptions batch_;
+};
+
 struct PceEstimatorOptions {
   /// Gauss points per input of the tensor grid the flights run on (projection).
   /// 0 selects regression on a scrambled Sobol' design of `samples` runs instead.
@@ -98,31 +133,53 @@ struct PceEstimatorOptions {
 /// surrogate error as e Var; the mean's band is +- sqrt(e Var) (a bound on the
 /// mean's error, which is an average of the pointwise error), and the std's is
 /// std (1 -+ sqrt(e)).
-class PceEstimator : public Estimator {
+class PceEstimator : public NodeEstimator {
  public:
   /// @throws std::invalid_argument naming the option at fault.
   PceEstimator(ShapedModel model, uq::JointDistribution inputs, PceEstimatorOptions options);
   std::string name() const override { return "pce"; }
-  Estimate estimate(const dynamics::ImpulseSequence& shaper) const override;
-  std::vector<Estimate> estimate_many(
-      const std::vector<dynamics::ImpulseSequence>& shapers) const override;
-  std::size_t flights_per_estimate() const override {
-    return static_cast<std::size_t>(physical_.rows());
-  }
-  const uq::JointDistribution& inputs() const override { return inputs_; }
-  /// The design points in physical units (rows = flights).
-  const Eigen::MatrixXd& design() const { return physical_; }
-  /// Fits the outputs of flights at design() (rows as design()) into statistics.
-  Estimate from_outputs(const Eigen::Ref<const Eigen::MatrixXd>& outputs) const;
+  const Eigen::MatrixXd& design() const override { return physical_; }
+  Estimate from_outputs(const Eigen::Ref<const Eigen::MatrixXd>& outputs) const override;
 
  private:
-  ShapedModel model_;
-  uq::JointDistribution inputs_;
   PceEstimatorOptions options_;
   Eigen::MatrixXd germ_;      // design in germ coordinates
   Eigen::MatrixXd physical_;  // the same points in physical units
   std::shared_ptr<const surrogate::Fitter> fitter_;
   Eigen::MatrixXd quantile_points_;  // germ samples for quantiles (fixed: smooth objective)
+};
+
+struct QuadratureOptions {
+  /// Panels per uniform (Legendre) input of the composite Gauss-Legendre rule:
+  /// the rule is exact for piecewise polynomials broken at the panel edges, so
+  /// panels absorb kinks that a global rule resolves only slowly.
+  unsigned panels = 3;
+  /// Gauss points per panel (per input for non-uniform inputs, which get one
+  /// panel: a Gauss rule of their own family).
+  unsigned points = 4;
+  uq::BatchOptions batch;
+  /// @throws std::invalid_argument naming the field.
+  void validate() const;
+};
+
+/// Statistics by a tensor composite Gauss quadrature of the flights
+/// themselves (no surrogate): mean, variance and the closed variances of
+/// every subset of inputs are the rule's (exact for the tensor rule), so
+/// Sobol indices and Shapley effects follow exactly for the discrete measure.
+/// The independent check of a design: its nodes are not the design's.
+class QuadratureEstimator : public NodeEstimator {
+ public:
+  /// @throws std::invalid_argument for invalid options.
+  QuadratureEstimator(ShapedModel model, uq::JointDistribution inputs,
+                      QuadratureOptions options = {});
+  std::string name() const override { return "quadrature"; }
+  const Eigen::MatrixXd& design() const override { return physical_; }
+  Estimate from_outputs(const Eigen::Ref<const Eigen::MatrixXd>& outputs) const override;
+
+ private:
+  QuadratureOptions options_;
+  std::shared_ptr<const surrogate::TensorRule> rule_;
+  Eigen::MatrixXd physical_;
 };
 
 /// Statistics by Monte Carlo pick-freeze (uq::estimate_sensitivity): N 2^d

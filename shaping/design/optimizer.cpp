@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "dynamics/format.hpp"
+#include "shaping/design/trust_region.hpp"
 
 namespace gsashape::design {
 
@@ -140,24 +141,87 @@ std::vector<double> ShaperParameterization::from_shaper(
   return x;
 }
 
-DesignAlgorithm resolve_algorithm(DesignAlgorithm a, const DesignProblem& problem) {
+namespace {
+// d parts / d fractions of break_stick at f (k fractions, k + 1 parts): rows = parts.
+// part_i = f_i prod_{j<i} (1 - f_j) (i < k), part_k = prod_{j<k} (1 - f_j); a clamped
+// fraction (outside [0, 1]) has derivative 0, as the map is constant there.
+Eigen::MatrixXd stick_jacobian(const double* f, std::size_t k) {
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(k + 1),
+                                            static_cast<Eigen::Index>(k));
+  std::vector<double> c(k);
+  for (std::size_t i = 0; i < k; ++i) c[i] = std::clamp(f[i], 0.0, 1.0);
+  auto prod_except = [&](std::size_t upto, std::size_t skip) {
+    double p = 1.0;
+    for (std::size_t j = 0; j < upto; ++j) {
+      if (j != skip) p *= 1.0 - c[j];
+    }
+    return p;
+  };
+  for (std::size_t i = 0; i <= k; ++i) {
+    for (std::size_t m = 0; m < k; ++m) {
+      if (f[m] < 0.0 || f[m] > 1.0) continue;
+      double d = 0.0;
+      if (i < k) {
+        if (m < i) d = -c[i] * prod_except(i, m);
+        if (m == i) d = prod_except(i, k);
+      } else {
+        d = -prod_except(k, m);
+      }
+      J(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(m)) = d;
+    }
+  }
+  return J;
+}
+}  // namespace
+
+Eigen::MatrixXd ShaperParameterization::jacobian(const std::vector<double>& x) const {
+  if (x.size() != size()) {
+    throw std::invalid_argument("parameters: " + std::to_string(x.size()) + " values, expected " +
+                                std::to_string(size()));
+  }
+  const auto N = static_cast<Eigen::Index>(n_);
+  const double tf = free_ ? t_min_ + std::clamp(x.back(), 0.0, 1.0) * (t_max_ - t_min_) : duration_;
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(2 * N, static_cast<Eigen::Index>(size()));
+  // Amplitudes: the stick of the first N - 1 parameters.
+  J.block(N, 0, N, N - 1) = stick_jacobian(x.data(), n_ - 1);
+  // Times: T_k = tf sum_{i<k} g_i, the gaps g from the next N - 2 parameters; T_N = tf.
+  const Eigen::MatrixXd G = stick_jacobian(x.data() + (n_ - 1), n_ - 2);
+  const auto gaps = break_stick(x.data() + (n_ - 1), n_ - 2);
+  Eigen::RowVectorXd cum = Eigen::RowVectorXd::Zero(N - 2);
+  double cum_gap = 0.0;
+  for (Eigen::Index k = 1; k < N - 1; ++k) {
+    cum += G.row(k - 1);
+    cum_gap += gaps[static_cast<std::size_t>(k - 1)];
+    J.block(k, N - 1, 1, N - 2) = tf * cum;
+    if (free_) J(k, J.cols() - 1) = (t_max_ - t_min_) * cum_gap;
+  }
+  if (free_ && x.back() >= 0.0 && x.back() <= 1.0) J(N - 1, J.cols() - 1) = t_max_ - t_min_;
+  return J;
+}
+
+DesignAlgorithm resolve_algorithm(DesignAlgorithm a, const DesignProblem& problem,
+                                  bool have_cheap_model) {
   if (a != DesignAlgorithm::kAuto) return a;
+  if (have_cheap_model) return DesignAlgorithm::kTrustRegion;
   return problem.constraints.empty() ? DesignAlgorithm::kAuglagBobyqa : DesignAlgorithm::kCobyla;
 }
 
 DesignAlgorithm design_algorithm_from_string(const std::string& name) {
   if (name == "auto") return DesignAlgorithm::kAuto;
+  if (name == "trust-region") return DesignAlgorithm::kTrustRegion;
   if (name == "cobyla") return DesignAlgorithm::kCobyla;
   if (name == "auglag-bobyqa") return DesignAlgorithm::kAuglagBobyqa;
   if (name == "slsqp") return DesignAlgorithm::kSlsqp;
   throw std::invalid_argument("algorithm = \"" + name +
-                              "\": expected auto, cobyla, auglag-bobyqa or slsqp");
+                              "\": expected auto, trust-region, cobyla, auglag-bobyqa or slsqp");
 }
 
 std::string to_string(DesignAlgorithm a) {
   switch (a) {
     case DesignAlgorithm::kAuto:
       return "auto";
+    case DesignAlgorithm::kTrustRegion:
+      return "trust-region";
     case DesignAlgorithm::kCobyla:
       return "cobyla";
     case DesignAlgorithm::kAuglagBobyqa:
@@ -252,6 +316,8 @@ struct Run {
   const Estimator& estimator;
   const OptimizerOptions& options;
   const ShaperParameterization& param;
+  int* used = nullptr;  // estimates over every start, against options.max_evaluations
+  bool out_of_budget = false;
   int evaluations = 0;
   std::size_t flights = 0;
   std::string failure;  // set when flights failed: the run is stopped
@@ -293,6 +359,12 @@ struct Run {
   // Evaluates at x (and, if gradients are wanted, at x + h e_i in one batch).
   void evaluate(const std::vector<double>& x, bool gradients) {
     if (x == last_x && (!gradients || !last_grad_f.empty())) return;
+    const int cost = 1 + (gradients ? static_cast<int>(x.size()) : 0);
+    if (*used + cost > options.max_evaluations) {
+      out_of_budget = true;
+      throw nlopt::forced_stop();
+    }
+    *used += cost;
     std::vector<dynamics::ImpulseSequence> shapers{param.to_shaper(x)};
     if (gradients) {
       for (std::size_t i = 0; i < x.size(); ++i) {
@@ -303,7 +375,7 @@ struct Run {
       }
     }
     auto estimates = estimator.estimate_many(shapers);
-    ++evaluations;
+    evaluations += cost;
     for (const auto& e : estimates) flights += e.flights;
     for (const auto& e : estimates) {
       if (!e.ok()) {
@@ -330,7 +402,7 @@ struct Run {
     }
     record_best(x);
     history.emplace_back(last_f, max_violation(problem, last_c));
-    if (options.progress) options.progress(evaluations, last_f, max_violation(problem, last_c));
+    if (options.progress) options.progress(*used, last_f, max_violation(problem, last_c));
   }
 };
 
@@ -362,31 +434,54 @@ double constraint_cb(unsigned n, const double* x, double* grad, void* data) {
 
 }  // namespace
 
+std::vector<NamedStart> design_starts(const DesignProblem& problem,
+                                      const OptimizerOptions& options) {
+  const ShaperParameterization param(problem);
+  std::vector<NamedStart> starts;
+  for (std::size_t k = 0; k < options.starts.size(); ++k) {
+    const std::string name = k < options.start_names.size() ? options.start_names[k]
+                                                             : "start " + std::to_string(k + 1);
+    starts.push_back({name, param.from_shaper(options.starts[k])});
+  }
+  std::mt19937_64 rng(options.seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int k = 0; k < options.random_starts; ++k) {
+    std::vector<double> x(param.size());
+    for (auto& v : x) v = unit(rng);
+    starts.push_back({"random " + std::to_string(k + 1), std::move(x)});
+  }
+  if (starts.empty()) starts.push_back({"centre", std::vector<double>(param.size(), 0.5)});
+  return starts;
+}
+
 DesignResult optimize_shaper(const DesignProblem& problem, const Estimator& estimator,
                              const OptimizerOptions& options) {
   problem.validate();
   options.validate();
+  const DesignAlgorithm algorithm =
+      resolve_algorithm(options.algorithm, problem, options.cheap_model != nullptr);
+  if (algorithm == DesignAlgorithm::kTrustRegion) {
+    const auto* nodes = dynamic_cast<const NodeEstimator*>(&estimator);
+    if (nodes == nullptr || options.cheap_model == nullptr) {
+      throw std::invalid_argument(
+          "algorithm = trust-region: expected an estimator on fixed design points (pce, "
+          "multi-element, quadrature) and a superposition model");
+    }
+    return optimize_trust_region(problem, *nodes, *options.cheap_model, options);
+  }
   const ShaperParameterization param(problem);
   const auto t_start = std::chrono::steady_clock::now();
   const unsigned n = static_cast<unsigned>(param.size());
-  const DesignAlgorithm algorithm = resolve_algorithm(options.algorithm, problem);
-
-  std::vector<std::vector<double>> starts;
-  for (const auto& s : options.starts) starts.push_back(param.from_shaper(s));
-  std::mt19937_64 rng(options.seed);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  for (int k = 0; k < options.random_starts; ++k) {
-    std::vector<double> x(n);
-    for (auto& v : x) v = unit(rng);
-    starts.push_back(std::move(x));
-  }
-  if (starts.empty()) starts.emplace_back(n, 0.5);
+  const std::vector<NamedStart> named = design_starts(problem, options);
+  int used = 0;
 
   DesignResult result;
   bool have = false;
   double best_f = 0.0, best_viol = 0.0;
-  for (const auto& x0 : starts) {
+  for (const auto& [start_name, x0] : named) {
+    if (used >= options.max_evaluations) break;
     Run run(problem, estimator, options, param);
+    run.used = &used;
     nlopt::algorithm alg = nlopt::LN_COBYLA;
     if (algorithm == DesignAlgorithm::kAuglagBobyqa) alg = nlopt::AUGLAG;
     if (algorithm == DesignAlgorithm::kSlsqp) alg = nlopt::LD_SLSQP;
@@ -409,7 +504,6 @@ DesignResult optimize_shaper(const DesignProblem& problem, const Estimator& esti
     }
     opt.set_xtol_rel(options.xtol_rel);
     opt.set_ftol_rel(options.ftol_rel);
-    opt.set_maxeval(options.max_evaluations);
     if (options.max_time_s > 0.0) opt.set_maxtime(options.max_time_s);
     if (alg != nlopt::LD_SLSQP) opt.set_initial_step(options.initial_step);
 
@@ -418,13 +512,21 @@ DesignResult optimize_shaper(const DesignProblem& problem, const Estimator& esti
     double f = 0.0;
     std::string status;
     bool converged = false;
+    double start_f = std::numeric_limits<double>::quiet_NaN();
     try {
+      // The first estimate is the start itself, whatever the algorithm's own
+      // first move (BOBYQA steps every parameter inward by its initial step).
+      run.evaluate(x, false);
+      start_f = run.last_f;
+      opt.set_maxeval(std::max(1, options.max_evaluations - used));
       const nlopt::result r = opt.optimize(x, f);
       status = result_text(r);
       converged = r == nlopt::SUCCESS || r == nlopt::FTOL_REACHED || r == nlopt::XTOL_REACHED ||
                   r == nlopt::STOPVAL_REACHED;
     } catch (const nlopt::forced_stop&) {
-      status = "stopped: " + (run.failure.empty() ? std::string("forced") : run.failure);
+      status = run.out_of_budget ? "stopped early: max_evaluations reached"
+                                 : "stopped: " + (run.failure.empty() ? std::string("forced")
+                                                                      : run.failure);
     } catch (const nlopt::roundoff_limited&) {
       status = "stopped: roundoff limited";
     } catch (const std::runtime_error& e) {
@@ -432,7 +534,8 @@ DesignResult optimize_shaper(const DesignProblem& problem, const Estimator& esti
     }
     result.evaluations += run.evaluations;
     result.flights += run.flights;
-    StartSummary summary{status, run.evaluations, run.have_best ? run.best_f : 0.0,
+    StartSummary summary{start_name, status, run.evaluations, start_f,
+                         run.have_best ? run.best_f : 0.0,
                          run.have_best ? run.best_violation : 0.0, run.history};
     result.starts.push_back(summary);
     if (!run.have_best) continue;
@@ -457,6 +560,12 @@ DesignResult optimize_shaper(const DesignProblem& problem, const Estimator& esti
   if (!have) {
     result.status = result.starts.empty() ? "failed: no start" : result.starts.front().status;
     result.converged = false;
+  }
+  if (!result.starts.empty()) {
+    auto [lo, hi] = std::minmax_element(
+        result.starts.begin(), result.starts.end(),
+        [](const StartSummary& a, const StartSummary& b) { return a.objective < b.objective; });
+    result.start_spread = hi->objective - lo->objective;
   }
   result.algorithm = algorithm;
   result.wall_time_s =

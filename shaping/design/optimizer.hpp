@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -59,6 +60,10 @@ class ShaperParameterization {
   /// @throws std::invalid_argument naming "start" for more than N impulses,
   /// negative amplitudes or an empty shaper.
   std::vector<double> from_shaper(const dynamics::ImpulseSequence& shaper) const;
+  /// d(T_1..T_N, A_1..A_N) / dx at x: rows = 2N (times, then amplitudes), cols = size().
+  /// Exact (the closed-form derivative of the stick-breaking map).
+  /// @throws std::invalid_argument on a wrong size.
+  Eigen::MatrixXd jacobian(const std::vector<double>& x) const;
 
  private:
   std::size_t n_;
@@ -73,20 +78,31 @@ class ShaperParameterization {
 /// constraint after 300 evaluations, while COBYLA had. SLSQP with
 /// finite-difference gradients goes lower still but needs ~5x the flights.
 enum class DesignAlgorithm {
-  kAuto,          ///< BOBYQA without constraints, COBYLA with them (default)
+  kAuto,          ///< the trust region when a superposition model is given, else as measured:
+                  ///< BOBYQA without constraints, COBYLA with them
+  kTrustRegion,   ///< multi-fidelity trust region (see trust_region.hpp): multi-start on the
+                  ///< corrected superposition model, full flights at the centres
+
   kCobyla,        ///< derivative-free, native inequality constraints
   kAuglagBobyqa,  ///< augmented Lagrangian around BOBYQA
   kSlsqp,         ///< gradient-based; forward-difference gradients, one parallel batch each
 };
 /// kAuto resolved for a problem; other algorithms unchanged.
-DesignAlgorithm resolve_algorithm(DesignAlgorithm a, const DesignProblem& problem);
-/// "auto", "cobyla", "auglag-bobyqa", "slsqp". @throws std::invalid_argument naming "algorithm".
+DesignAlgorithm resolve_algorithm(DesignAlgorithm a, const DesignProblem& problem,
+                                  bool have_cheap_model = false);
+/// "auto", "trust-region", "cobyla", "auglag-bobyqa", "slsqp".
+/// @throws std::invalid_argument naming "algorithm".
 DesignAlgorithm design_algorithm_from_string(const std::string& name);
 std::string to_string(DesignAlgorithm a);
 
+class SuperpositionModel;
+
 struct OptimizerOptions {
   DesignAlgorithm algorithm = DesignAlgorithm::kAuto;
-  int max_evaluations = 300;  ///< estimator calls per start (gradients count their flights)
+  /// Estimates over the whole optimisation (every start), each one shaper's
+  /// statistics (a batch of flights); a forward-difference gradient in n
+  /// parameters costs n. Honoured exactly: never exceeded.
+  int max_evaluations = 300;
   double xtol_rel = 1e-4;     ///< on the [0, 1] parameters
   double ftol_rel = 1e-6;
   double max_time_s = 0.0;     ///< 0 = no limit
@@ -95,18 +111,36 @@ struct OptimizerOptions {
   double fd_step = 1e-4;  ///< SLSQP forward-difference step in the box
   /// Starting shapers (padded to N impulses). Empty: the centre of the box.
   std::vector<dynamics::ImpulseSequence> starts;
+  std::vector<std::string> start_names;  ///< optional, one per start ("robust", ...)
   int random_starts = 0;   ///< extra starts drawn uniformly in the box
   std::uint64_t seed = 1;  ///< for random_starts
-  /// Called after every estimate with (evaluation, objective, max constraint violation).
+  /// Called after every estimate with (evaluation, objective, max constraint violation);
+  /// evaluation never exceeds max_evaluations.
   std::function<void(int, double, double)> progress;
+  /// The cheap model of the trust region (not owned; its points must be the
+  /// estimator's design points, in order). Null: no trust region.
+  const SuperpositionModel* cheap_model = nullptr;
+  /// Trust region: first-order optimality reached when the KKT residual
+  /// (projected on the box and the active constraints, multipliers by least
+  /// squares; the smallest convex combination of those at the recent centres,
+  /// since the objective has kinks) is below kkt_tolerance (1 + |objective|)
+  /// per unit box parameter: no first-order decrease of more than 1 % of the
+  /// objective for a move across the whole box.
+  double kkt_tolerance = 1e-2;
+  double initial_radius = 0.1;  ///< trust region, in the [0, 1] box (max norm)
+  double min_radius = 1e-4;     ///< stop when the radius falls below
+  int cheap_evaluations = 150;  ///< cheap-model evaluations per subproblem
+
   /// @throws std::invalid_argument naming the field.
   void validate() const;
 };
 
 /// One start's course.
 struct StartSummary {
+  std::string name;    ///< "robust", "random 1", ...
   std::string status;  ///< NLopt's termination in words
   int evaluations = 0;
+  double start_objective = 0.0;  ///< at the exact start shaper
   double objective = 0.0;
   double max_violation = 0.0;
   /// (objective, max violation) after every evaluation, in order: the course
@@ -124,11 +158,29 @@ struct DesignResult {
   std::string status;
   DesignAlgorithm algorithm = DesignAlgorithm::kAuto;  ///< the one that ran
   bool converged = false;   ///< false when stopped by max_evaluations, time, or a failure
+  /// First-order optimality measure at `shaper` (trust region: the KKT
+  /// residual per unit parameter; NaN when the algorithm has no gradient).
+  double optimality = std::numeric_limits<double>::quiet_NaN();
+  double kkt_threshold = std::numeric_limits<double>::quiet_NaN();  ///< converged if below
+  int iterations = 0;  ///< trust-region iterations (centres tried)
   int evaluations = 0;      ///< estimator calls over all starts
   std::size_t flights = 0;  ///< flights over all starts
   double wall_time_s = 0.0;
   std::vector<StartSummary> starts;
+  /// max - min over the starts' objectives (the spread of the local optima found).
+  double start_spread = 0.0;
 };
+
+/// A start in the [0, 1] box with its name.
+struct NamedStart {
+  std::string name;
+  std::vector<double> x;
+};
+/// The starts of a design: options.starts (padded to N impulses), then the
+/// random ones, or the centre of the box if there are none.
+/// @throws std::invalid_argument as ShaperParameterization::from_shaper.
+std::vector<NamedStart> design_starts(const DesignProblem& problem,
+                                      const OptimizerOptions& options);
 
 /// Minimises the problem's objective over shapers.
 /// @throws std::invalid_argument for an invalid problem or options; numerical

@@ -65,7 +65,11 @@ void DesignSpec::validate() const {
     throw std::invalid_argument("impulses = " + std::to_string(problem.impulses) +
                                 ": expected >= 2");
   }
-  if (check_flights > 0 && check_flights < 8) {
+  if (check != "quadrature" && check != "mc" && check != "none") {
+    throw std::invalid_argument("check = \"" + check + "\": expected quadrature, mc or none");
+  }
+  check_quadrature.validate();
+  if (check == "mc" && check_flights < 8) {
     throw std::invalid_argument("check_flights = " + std::to_string(check_flights) +
                                 ": expected 0 (skip) or >= 8");
   }
@@ -73,9 +77,10 @@ void DesignSpec::validate() const {
     throw std::invalid_argument("duration = " + fmt(duration) + ", max_duration = " +
                                 fmt(max_duration) + ": expected >= 0 s (0 = default)");
   }
-  if (!start_shaper && start != "robust" && start != "minimax" && start != "nonrobust") {
+  if (!start_shaper && start != "classic" && start != "robust" && start != "minimax" &&
+      start != "nonrobust") {
     throw std::invalid_argument("start = \"" + start +
-                                "\": expected robust, minimax, nonrobust or a shaper");
+                                "\": expected classic, robust, minimax, nonrobust or a shaper");
   }
   for (const auto& m : modes) m.validate();
 }
@@ -110,9 +115,17 @@ DesignRun run_design(const DesignSpec& spec) {
   OptimizerOptions oo = spec.optimizer;
   if (spec.start_shaper) {
     oo.starts = {*spec.start_shaper};
+    oo.start_names = {"file"};
   } else {
-    for (const auto& c : rep.classic) {
-      if (c.name == spec.start) oo.starts = {shaping::to_impulse_sequence(c.shaper)};
+    // The robust shaper first: the paper's start, and the first centre on ties.
+    for (const char* name : {"robust", "minimax", "nonrobust"}) {
+      if (spec.start != "classic" && spec.start != name) continue;
+      for (const auto& c : rep.classic) {
+        if (c.name == name) {
+          oo.starts.push_back(shaping::to_impulse_sequence(c.shaper));
+          oo.start_names.push_back(name);
+        }
+      }
     }
   }
   rep.problem.validate();
@@ -124,28 +137,54 @@ DesignRun run_design(const DesignSpec& spec) {
   rep.estimator = estimator->name();
   rep.flights_per_evaluation = estimator->flights_per_estimate();
   const long budget = oo.max_evaluations;
+  std::unique_ptr<SuperpositionModel> cheap;
+  const auto* nodes = dynamic_cast<const NodeEstimator*>(estimator.get());
+  const DesignAlgorithm algorithm = resolve_algorithm(oo.algorithm, rep.problem, nodes != nullptr);
+  if (algorithm == DesignAlgorithm::kTrustRegion) {
+    if (nodes == nullptr) {
+      throw std::invalid_argument("algorithm = trust-region: expected an estimator on fixed "
+                                  "design points (pce), not " + estimator->name());
+    }
+    report_stage(spec, "superposition responses", 0, 1);
+    cheap = std::make_unique<SuperpositionModel>(spec.scenario, spec.inputs.names(),
+                                                 nodes->design(), spec.superposition);
+    report_stage(spec, "superposition responses", 1, 1);
+    oo.cheap_model = cheap.get();
+    oo.algorithm = algorithm;
+  }
   oo.progress = [&spec, budget](int k, double, double) {
     report_stage(spec, "design evaluations", k, budget);
   };
   rep.result = optimize_shaper(rep.problem, *estimator, oo);
+  if (cheap) rep.cheap_flights = cheap->flights();
   if (!rep.result.estimate.ok()) {
     run.failure = "design: " + rep.result.status;
     return run;
   }
 
-  // The independent Monte Carlo check: a fresh pick-freeze design with its
-  // own seed, 2^d flights per base sample.
-  if (spec.check_flights > 0) {
-    uq::SensitivityOptions so;
-    so.samples = spec.check_flights / (std::size_t{1} << spec.inputs.dimension());
-    so.seed = kCheckSeed;
-    report_stage(spec, "Monte Carlo check", 0, 1);
-    const McEstimator mc(model, spec.inputs, so, quantiles);
-    rep.check = mc.estimate(rep.result.shaper);
-    report_stage(spec, "Monte Carlo check", 1, 1);
+  // The independent check: a composite Gauss rule whose nodes are not the
+  // design's, or a fresh pick-freeze design with its own seed (2^d flights
+  // per base sample).
+  // A quadrature rule has no quantiles: a check of quantile statistics is by MC.
+  const std::string check_kind =
+      spec.check == "quadrature" && !quantiles.empty() ? std::string("mc") : spec.check;
+  if (check_kind != "none") {
+    report_stage(spec, check_kind + " check", 0, 1);
+    if (check_kind == "quadrature") {
+      const QuadratureEstimator q(model, spec.inputs, spec.check_quadrature);
+      rep.check = q.estimate(rep.result.shaper);
+    } else {
+      uq::SensitivityOptions so;
+      so.samples = spec.check_flights / (std::size_t{1} << spec.inputs.dimension());
+      so.seed = kCheckSeed;
+      const McEstimator mc(model, spec.inputs, so, quantiles);
+      rep.check = mc.estimate(rep.result.shaper);
+    }
+    report_stage(spec, check_kind + " check", 1, 1);
+    rep.check_kind = check_kind;
     rep.check_flights = rep.check->flights;
     if (!rep.check->ok()) {
-      run.failure = "Monte Carlo check: " + rep.check->message;
+      run.failure = check_kind + " check: " + rep.check->message;
       return run;
     }
   }

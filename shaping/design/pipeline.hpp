@@ -13,6 +13,7 @@
 #include "shaping/classic.hpp"
 #include "shaping/design/estimator.hpp"
 #include "shaping/design/optimizer.hpp"
+#include "shaping/design/superposition.hpp"
 #include "shaping/design/verify.hpp"
 #include "uq/distribution.hpp"
 
@@ -51,10 +52,17 @@ struct DesignSpec {
   EstimatorSettings estimator;
   /// The modes of the classic shapers; empty = identified from `nominal`.
   std::vector<shaping::Mode> modes;
-  /// "robust", "minimax" or "nonrobust" (a classic shaper), unless start_shaper is set.
-  std::string start = "robust";
+  /// "classic" (robust, minimax and nonrobust, each a start), "robust",
+  /// "minimax" or "nonrobust", unless start_shaper is set.
+  std::string start = "classic";
   std::optional<dynamics::ImpulseSequence> start_shaper;
-  std::size_t check_flights = 10000;  ///< independent MC check; 0 skips it
+  /// The independent check: "quadrature" (composite Gauss on nodes that are
+  /// not the design's), "mc" (pick-freeze with its own seed) or "none".
+  std::string check = "quadrature";
+  QuadratureOptions check_quadrature{4, 4, {}};  ///< 16 x 16 = 256 flights for two inputs
+  std::size_t check_flights = 10000;             ///< MC check flights
+  /// The trust region's cheap model (used when the estimator is on fixed nodes).
+  SuperpositionOptions superposition;
   bool comparison = true;  ///< also estimate none/nonrobust/robust/minimax
   StageProgress progress;  ///< optional
   /// @throws std::invalid_argument naming the field.
@@ -80,8 +88,12 @@ struct DesignReport {
   /// estimator's statistics of each shaper (only "gsa" without comparison).
   std::vector<std::pair<std::string, Estimate>> table;
   std::vector<dynamics::ImpulseSequence> table_shapers;  ///< in table order
+  std::string check_kind;  ///< "quadrature" or "mc" when a check ran
   std::size_t check_flights = 0, comparison_flights = 0;
-  std::size_t total_flights() const { return result.flights + check_flights + comparison_flights; }
+  std::size_t cheap_flights = 0;  ///< the superposition model's response flights
+  std::size_t total_flights() const {
+    return result.flights + check_flights + comparison_flights + cheap_flights;
+  }
 };
 
 /// Runs the design. Numerical trouble (an optimiser stopped early, an

@@ -1,0 +1,553 @@
+#include "shaping/design/trust_region.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <future>
+#include <limits>
+#include <nlopt.hpp>
+#include <stdexcept>
+#include <thread>
+#include <cstdio>
+#include <cstdlib>
+
+#include <Eigen/Dense>
+
+namespace gsashape::design {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// A parameter this close to 0 or 1 is on its bound for the KKT test.
+constexpr double kOnBound = 1e-9;
+// Central differences of from_outputs along dY/dx: the step moves the node
+// outputs by this fraction of their scale, far above rounding (1e-16 relative)
+// and small enough that O(h^2) terms of the ratios (Sobol, Shapley) stay ~1e-12.
+constexpr double kDirectionalStep = 1e-6;
+
+// Objective, constraint values and merit of one set of node outputs.
+struct Values {
+  bool ok = false;
+  Estimate estimate;
+  double f = 0.0;
+  std::vector<double> c;
+  double violation = 0.0;  // sum of max(0, violation) (the L1 penalty's argument)
+  double worst = 0.0;      // max violation
+};
+
+// Node outputs Y and their derivatives D_i = dY/dx_i.
+struct Linearised {
+  Eigen::MatrixXd Y;
+  std::vector<Eigen::MatrixXd> D;
+};
+
+class Problem {
+ public:
+  Problem(const DesignProblem& p, const NodeEstimator& e, const SuperpositionModel& cheap,
+          const OptimizerOptions& o)
+      : problem(p), estimator(e), cheap(cheap), options(o), param(p) {}
+
+  const DesignProblem& problem;
+  const NodeEstimator& estimator;
+  const SuperpositionModel& cheap;
+  const OptimizerOptions& options;
+  const ShaperParameterization param;
+
+  Values values(const Eigen::MatrixXd& Y) const {
+    Values v;
+    v.estimate = estimator.from_outputs(Y);
+    if (!v.estimate.ok()) return v;
+    v.ok = true;
+    v.f = objective_value(problem, v.estimate);
+    v.c = constraint_values(problem, v.estimate);
+    for (std::size_t k = 0; k < v.c.size(); ++k) {
+      const auto& dc = problem.constraints[k];
+      const double g = dc.upper ? v.c[k] - dc.limit : dc.limit - v.c[k];
+      v.violation += std::max(0.0, g);
+      v.worst = std::max(v.worst, g);
+    }
+    return v;
+  }
+
+  // Gradients of f and of every constraint g_k = sign (c_k - limit) with respect to x,
+  // by the chain rule through from_outputs (see the header).
+  void gradients(const Eigen::MatrixXd& Y, const std::vector<Eigen::MatrixXd>& D,
+                 std::vector<double>& gf, std::vector<std::vector<double>>& gg) const {
+    const std::size_t n = D.size(), m = problem.constraints.size();
+    gf.assign(n, 0.0);
+    gg.assign(m, std::vector<double>(n, 0.0));
+    const double scale = std::max(1.0, Y.cwiseAbs().maxCoeff());
+    for (std::size_t i = 0; i < n; ++i) {
+      const double dmax = D[i].cwiseAbs().maxCoeff();
+      if (!(dmax > 0.0)) continue;
+      const double h = kDirectionalStep * scale / dmax;
+      const Values up = values(Y + h * D[i]), dn = values(Y - h * D[i]);
+      if (!up.ok || !dn.ok) continue;
+      gf[i] = (up.f - dn.f) / (2.0 * h);
+      for (std::size_t k = 0; k < m; ++k) {
+        const double sign = problem.constraints[k].upper ? 1.0 : -1.0;
+        gg[k][i] = sign * (up.c[k] - dn.c[k]) / (2.0 * h);
+      }
+    }
+  }
+
+  // The cheap model's outputs at x, with dY/dx when asked.
+  Linearised cheap_at(const std::vector<double>& x, bool derivatives) const {
+    const auto shaper = param.to_shaper(x);
+    const auto ev = cheap.evaluate(shaper, derivatives);
+    Linearised out{ev.outputs, {}};
+    if (!derivatives) return out;
+    const Eigen::MatrixXd J = param.jacobian(x);
+    const Eigen::Index N = static_cast<Eigen::Index>(shaper.times.size());
+    for (Eigen::Index i = 0; i < J.cols(); ++i) {
+      Eigen::MatrixXd Di(ev.outputs.rows(), ev.outputs.cols());
+      for (Eigen::Index o = 0; o < Di.cols(); ++o) {
+        const auto uo = static_cast<std::size_t>(o);
+        Di.col(o) = ev.d_times[uo] * J.col(i).head(N) + ev.d_amplitudes[uo] * J.col(i).tail(N);
+      }
+      out.D.push_back(std::move(Di));
+    }
+    return out;
+  }
+};
+
+// The cheap model corrected to the full one at a centre xc:
+//   Y(x) = Y_cheap(x) + B + sum_i C_i (x_i - xc_i).
+struct Corrected {
+  const Problem* p;
+  std::vector<double> xc;
+  Eigen::MatrixXd B;
+  std::vector<Eigen::MatrixXd> C;  // empty: zeroth order
+  double mu = 0.0;                 // penalty weight of the merit
+
+  Linearised at(const std::vector<double>& x, bool derivatives) const {
+    Linearised l = p->cheap_at(x, derivatives || !C.empty());
+    l.Y += B;
+    for (std::size_t i = 0; i < C.size(); ++i) {
+      l.Y += (x[i] - xc[i]) * C[i];
+      if (derivatives) l.D[i] += C[i];
+    }
+    return l;
+  }
+};
+
+// Minimises the corrected model (objective with the constraints) within
+// |x - xc|_inf <= radius in the box, by SLSQP on its exact gradients. Returns the
+// point with the lowest merit seen (xc itself if nothing is better).
+struct SubproblemData {
+  const Corrected* model;
+  std::vector<double> last_x;
+  Linearised last;
+  Values last_v;
+  std::vector<double> gf;
+  std::vector<std::vector<double>> gg;
+  bool have_grad = false;
+  int evaluations = 0;
+  std::vector<double> best_x;
+  double best_merit = kInf;
+
+  void at(const std::vector<double>& x, bool grad) {
+    if (x == last_x && (!grad || have_grad)) return;
+    last = model->at(x, grad);
+    last_v = model->p->values(last.Y);
+    last_x = x;
+    have_grad = false;
+    ++evaluations;
+    if (grad && last_v.ok) {
+      model->p->gradients(last.Y, last.D, gf, gg);
+      have_grad = true;
+    }
+    if (last_v.ok) {
+      const double merit = last_v.f + model->mu * last_v.violation;
+      if (merit < best_merit) {
+        best_merit = merit;
+        best_x = x;
+      }
+    }
+  }
+};
+
+double sub_objective(unsigned n, const double* x, double* grad, void* data) {
+  auto* d = static_cast<SubproblemData*>(data);
+  d->at(std::vector<double>(x, x + n), grad != nullptr);
+  if (!d->last_v.ok) throw nlopt::forced_stop();
+  if (grad != nullptr) std::copy(d->gf.begin(), d->gf.end(), grad);
+  return d->last_v.f;
+}
+
+struct SubConstraint {
+  SubproblemData* data;
+  std::size_t k;
+};
+
+double sub_constraint(unsigned n, const double* x, double* grad, void* data) {
+  auto* c = static_cast<SubConstraint*>(data);
+  SubproblemData* d = c->data;
+  d->at(std::vector<double>(x, x + n), grad != nullptr);
+  if (!d->last_v.ok) throw nlopt::forced_stop();
+  const auto& dc = d->model->p->problem.constraints[c->k];
+  if (grad != nullptr) std::copy(d->gg[c->k].begin(), d->gg[c->k].end(), grad);
+  return dc.upper ? d->last_v.c[c->k] - dc.limit : dc.limit - d->last_v.c[c->k];
+}
+
+struct SubproblemResult {
+  std::vector<double> x;
+  double merit = kInf;  // of the corrected model at x
+};
+
+SubproblemResult solve_subproblem(const Corrected& model, double radius) {
+  const Problem& p = *model.p;
+  const auto n = static_cast<unsigned>(model.xc.size());
+  SubproblemData data{&model, {}, {}, {}, {}, {}, false, 0, model.xc, kInf};
+  data.at(model.xc, false);  // the centre's merit: a step must beat it
+  nlopt::opt opt(nlopt::LD_SLSQP, n);
+  std::vector<double> lo(n), hi(n);
+  for (unsigned i = 0; i < n; ++i) {
+    lo[i] = std::max(0.0, model.xc[i] - radius);
+    hi[i] = std::min(1.0, model.xc[i] + radius);
+  }
+  opt.set_lower_bounds(lo);
+  opt.set_upper_bounds(hi);
+  opt.set_min_objective(sub_objective, &data);
+  std::vector<SubConstraint> cons;
+  cons.reserve(p.problem.constraints.size());
+  for (std::size_t k = 0; k < p.problem.constraints.size(); ++k) cons.push_back({&data, k});
+  for (auto& c : cons) opt.add_inequality_constraint(sub_constraint, &c, 0.0);
+  opt.set_maxeval(p.options.cheap_evaluations);
+  opt.set_xtol_abs(1e-9);
+  opt.set_ftol_rel(1e-12);
+  std::vector<double> x = model.xc;
+  double f = 0.0;
+  try {
+    opt.optimize(x, f);
+  } catch (const std::exception&) {
+    // SLSQP's roundoff or a forced stop: the best point seen stands.
+  }
+  return {data.best_x, data.best_merit};
+}
+
+// Multipliers of the active constraints by non-negative least squares on the
+// free parameters, and the KKT residual: the largest component of
+// grad f + sum lambda_k grad g_k that the box does not absorb.
+Eigen::VectorXd kkt_residual(const std::vector<double>& x, const std::vector<double>& gf,
+                             const std::vector<std::vector<double>>& gg, const Values& v,
+                             const DesignProblem& problem, double active_tolerance,
+                             std::vector<double>& lambda) {
+  const std::size_t n = x.size();
+  std::vector<std::size_t> active;
+  for (std::size_t k = 0; k < problem.constraints.size(); ++k) {
+    const auto& dc = problem.constraints[k];
+    const double g = dc.upper ? v.c[k] - dc.limit : dc.limit - v.c[k];
+    if (g >= -active_tolerance) active.push_back(k);
+  }
+  lambda.assign(problem.constraints.size(), 0.0);
+  std::vector<std::size_t> free;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (x[i] > kOnBound && x[i] < 1.0 - kOnBound) free.push_back(i);
+  }
+  // Active-set NNLS: few constraints, so drop the most negative multiplier and repeat.
+  while (!active.empty() && !free.empty()) {
+    Eigen::MatrixXd A(free.size(), active.size());
+    Eigen::VectorXd b(free.size());
+    for (std::size_t r = 0; r < free.size(); ++r) {
+      b(static_cast<Eigen::Index>(r)) = -gf[free[r]];
+      for (std::size_t c = 0; c < active.size(); ++c) {
+        A(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = gg[active[c]][free[r]];
+      }
+    }
+    const Eigen::VectorXd l = A.colPivHouseholderQr().solve(b);
+    Eigen::Index worst = 0;
+    if (l.minCoeff(&worst) >= 0.0) {
+      for (std::size_t c = 0; c < active.size(); ++c) lambda[active[c]] = l(static_cast<Eigen::Index>(c));
+      break;
+    }
+    active.erase(active.begin() + worst);
+  }
+  Eigen::VectorXd res(static_cast<Eigen::Index>(n));
+  for (std::size_t i = 0; i < n; ++i) {
+    double r = gf[i];
+    for (std::size_t k = 0; k < lambda.size(); ++k) r += lambda[k] * gg[k][i];
+    if (x[i] <= kOnBound) r = std::min(r, 0.0);        // pushing below 0 is absorbed
+    if (x[i] >= 1.0 - kOnBound) r = std::max(r, 0.0);  // pushing above 1 is absorbed
+    res(static_cast<Eigen::Index>(i)) = r;
+  }
+  return res;
+}
+
+// The swing range is a max minus a min, so the objective has kinks wherever
+// the extreme of some node's swing moves from one peak to another, and at a
+// minimum it typically sits on one: its gradient does not vanish there, only
+// a convex combination of the gradients around it does (Clarke
+// stationarity). The measure is therefore the smallest norm of a convex
+// combination of the KKT residuals at the recent centres within `radius`
+// (gradient sampling, Burke, Lewis and Overton, SIAM J. Optim. 15, 2005),
+// computed by Frank-Wolfe with exact line search on the simplex.
+double bundle_measure(const std::vector<std::pair<std::vector<double>, Eigen::VectorXd>>& bundle,
+                      const std::vector<double>& xc, double radius) {
+  std::vector<const Eigen::VectorXd*> g;
+  for (const auto& [x, r] : bundle) {
+    double d = 0.0;
+    for (std::size_t i = 0; i < x.size(); ++i) d = std::max(d, std::abs(x[i] - xc[i]));
+    if (d <= radius) g.push_back(&r);
+  }
+  if (g.empty()) return kInf;
+  Eigen::VectorXd p = *g.back();  // the centre's own residual
+  constexpr int kIterations = 2000;  // ample for a handful of vectors in ~15 dimensions
+  for (int it = 0; it < kIterations; ++it) {
+    std::size_t best = 0;
+    double lowest = kInf;
+    for (std::size_t k = 0; k < g.size(); ++k) {
+      const double v = g[k]->dot(p);
+      if (v < lowest) {
+        lowest = v;
+        best = k;
+      }
+    }
+    const Eigen::VectorXd d = *g[best] - p;
+    const double dd = d.squaredNorm();
+    if (dd <= 0.0) break;
+    const double t = std::clamp(-p.dot(d) / dd, 0.0, 1.0);
+    if (t <= 0.0) break;
+    p += t * d;
+  }
+  return p.lpNorm<Eigen::Infinity>();
+}
+
+}  // namespace
+
+DesignResult optimize_trust_region(const DesignProblem& problem, const NodeEstimator& estimator,
+                                   const SuperpositionModel& cheap,
+                                   const OptimizerOptions& options) {
+  problem.validate();
+  options.validate();
+  if (cheap.points() != static_cast<std::size_t>(estimator.design().rows())) {
+    throw std::invalid_argument("cheap model: " + std::to_string(cheap.points()) +
+                                " points, expected the estimator's " +
+                                std::to_string(estimator.design().rows()));
+  }
+  const auto t_start = std::chrono::steady_clock::now();
+  const Problem p(problem, estimator, cheap, options);
+  const std::size_t n = p.param.size();
+  DesignResult result;
+  result.algorithm = DesignAlgorithm::kTrustRegion;
+  const std::size_t per = estimator.flights_per_estimate();
+  int used = 0;
+  bool budget_hit = false;
+  std::vector<std::pair<double, double>> history;
+
+  // Full flights of several points in one batch; nullopt entries failed.
+  auto fly = [&](const std::vector<std::vector<double>>& xs) {
+    std::vector<dynamics::ImpulseSequence> shapers;
+    for (const auto& x : xs) shapers.push_back(p.param.to_shaper(x));
+    auto runs = estimator.fly(shapers);
+    used += static_cast<int>(xs.size());
+    result.flights += per * xs.size();
+    return runs;
+  };
+  auto note = [&](const Values& v) {
+    history.emplace_back(v.f, std::max(0.0, v.worst));
+    if (options.progress) options.progress(used, v.f, std::max(0.0, v.worst));
+  };
+  auto fail = [&](const std::string& why) {
+    result.status = "stopped: " + why;
+    result.evaluations = used;
+    result.wall_time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    return result;
+  };
+  if (!cheap.failure().empty()) return fail(cheap.failure());
+
+  // 1. Multi-start on the zeroth-order corrected cheap model.
+  const std::vector<NamedStart> starts = design_starts(problem, options);
+  const auto S = static_cast<int>(starts.size());
+  if (2 * S > options.max_evaluations) {
+    throw std::invalid_argument("max_evaluations = " + std::to_string(options.max_evaluations) +
+                                ": expected >= 2 per start (" + std::to_string(2 * S) + ")");
+  }
+  std::vector<std::vector<double>> x0;
+  for (const auto& s : starts) x0.push_back(s.x);
+  const auto start_runs = fly(x0);
+  std::vector<Values> start_values(starts.size());
+  for (std::size_t s = 0; s < starts.size(); ++s) {
+    if (!start_runs.failures[s].empty()) return fail(starts[s].name + ": " + start_runs.failures[s]);
+    start_values[s] = p.values(start_runs.outputs[s]);
+    if (!start_values[s].ok) return fail(starts[s].name + ": " + start_values[s].estimate.message);
+    note(start_values[s]);
+  }
+  double mu = 10.0 * (1.0 + std::abs(start_values[0].f));
+  std::vector<std::vector<double>> x1(starts.size());
+  {
+    // Independent subproblems: one thread each, as many at once as there are cores.
+    std::vector<std::future<std::vector<double>>> jobs;
+    const unsigned width = std::max(1u, std::thread::hardware_concurrency());
+    for (std::size_t s = 0; s < starts.size(); ++s) {
+      if (jobs.size() >= width) {
+        for (std::size_t k = s - jobs.size(), j = 0; j < jobs.size(); ++j, ++k) x1[k] = jobs[j].get();
+        jobs.clear();
+      }
+      jobs.push_back(std::async(std::launch::async, [&, s] {
+        Corrected model{&p, starts[s].x, start_runs.outputs[s] - p.cheap_at(starts[s].x, false).Y,
+                        {}, mu};
+        return solve_subproblem(model, 1.0).x;
+      }));
+    }
+    for (std::size_t k = starts.size() - jobs.size(), j = 0; j < jobs.size(); ++j, ++k) x1[k] = jobs[j].get();
+  }
+  const auto cheap_runs = fly(x1);
+  std::size_t best = 0;
+  bool best_is_start = true;
+  std::vector<double> xc;
+  Values vc;
+  Eigen::MatrixXd Yc;
+  auto merit = [&](const Values& v) { return v.f + mu * v.violation; };
+  for (std::size_t s = 0; s < starts.size(); ++s) {
+    StartSummary sum;
+    sum.name = starts[s].name;
+    sum.start_objective = start_values[s].f;
+    sum.evaluations = 2;
+    Values v1;
+    if (cheap_runs.failures[s].empty()) v1 = p.values(cheap_runs.outputs[s]);
+    const bool improved = v1.ok && merit(v1) < merit(start_values[s]);
+    const Values& vs = improved ? v1 : start_values[s];
+    if (v1.ok) note(v1);
+    sum.status = improved ? "multi-start: improved by the corrected cheap model"
+                          : "multi-start: the cheap model's step did not improve the start";
+    sum.objective = vs.f;
+    sum.max_violation = std::max(0.0, vs.worst);
+    sum.history = {{start_values[s].f, std::max(0.0, start_values[s].worst)}};
+    if (v1.ok) sum.history.emplace_back(v1.f, std::max(0.0, v1.worst));
+    result.starts.push_back(sum);
+    const bool better = xc.empty() || (vs.worst <= options.constraint_tolerance &&
+                                       vc.worst > options.constraint_tolerance) ||
+                        ((vs.worst <= options.constraint_tolerance) ==
+                             (vc.worst <= options.constraint_tolerance) &&
+                         merit(vs) < merit(vc));
+    if (better) {
+      best = s;
+      best_is_start = !improved;
+      xc = improved ? x1[s] : starts[s].x;
+      vc = vs;
+      Yc = improved ? cheap_runs.outputs[s] : start_runs.outputs[s];
+    }
+  }
+  (void)best_is_start;
+  {
+    auto [lo, hi] = std::minmax_element(
+        result.starts.begin(), result.starts.end(),
+        [](const StartSummary& a, const StartSummary& b) { return a.objective < b.objective; });
+    result.start_spread = hi->objective - lo->objective;
+  }
+
+  // 2. The trust region from the best.
+  double radius = options.initial_radius;
+  std::vector<std::pair<std::vector<double>, Eigen::VectorXd>> bundle;
+  std::string status;
+  bool converged = false;
+  double chi = std::numeric_limits<double>::quiet_NaN();
+  const double threshold_scale = options.kkt_tolerance;
+  while (true) {
+    if (used + static_cast<int>(n) > options.max_evaluations) {
+      budget_hit = true;
+      break;
+    }
+    // Full Jacobian of the node outputs by forward differences, one batch.
+    std::vector<std::vector<double>> probes;
+    std::vector<double> steps;
+    for (std::size_t i = 0; i < n; ++i) {
+      auto xi = xc;
+      const double h = xi[i] + options.fd_step <= 1.0 ? options.fd_step : -options.fd_step;
+      xi[i] += h;
+      probes.push_back(xi);
+      steps.push_back(h);
+    }
+    const auto runs = fly(probes);
+    std::vector<Eigen::MatrixXd> Dfull;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!runs.failures[i].empty()) return fail("gradient flights: " + runs.failures[i]);
+      Dfull.push_back((runs.outputs[i] - Yc) / steps[i]);
+    }
+    ++result.iterations;
+    std::vector<double> gf, lambda;
+    std::vector<std::vector<double>> gg;
+    p.gradients(Yc, Dfull, gf, gg);
+    const Eigen::VectorXd residual = kkt_residual(xc, gf, gg, vc, problem, 1e-3, lambda);
+    bundle.emplace_back(xc, residual);
+    // The bundle's reach: where the last steps went, at least the smallest step.
+    chi = std::min(residual.lpNorm<Eigen::Infinity>(),
+                   bundle_measure(bundle, xc, std::max(4.0 * radius, 1e-3)));
+    if (std::getenv("GSASHAPE_DEBUG_TR")) {
+      std::fprintf(stderr, "TR it %d f %.6f chi %.4g radius %.3g used %d\n x:", result.iterations, vc.f, chi, radius, used);
+      for (double v : xc) std::fprintf(stderr, " %.4g", v);
+      std::fprintf(stderr, "\n g:");
+      for (double v : gf) std::fprintf(stderr, " %.4g", v);
+      std::fprintf(stderr, "\n");
+    }
+    for (double l : lambda) mu = std::max(mu, 2.0 * l);
+    if (chi <= threshold_scale * (1.0 + std::abs(vc.f)) &&
+        vc.worst <= options.constraint_tolerance) {
+      converged = true;
+      status = "converged: KKT residual below tolerance";
+      break;
+    }
+    // First-order corrected cheap model at the centre.
+    const Linearised lc = p.cheap_at(xc, true);
+    Corrected model{&p, xc, Yc - lc.Y, {}, mu};
+    for (std::size_t i = 0; i < n; ++i) model.C.push_back(Dfull[i] - lc.D[i]);
+    bool accepted = false;
+    while (!accepted) {
+      const SubproblemResult sub = solve_subproblem(model, radius);
+      const double phi_c = merit(vc);
+      const double predicted = phi_c - sub.merit;
+      double step = 0.0;
+      for (std::size_t i = 0; i < n; ++i) step = std::max(step, std::abs(sub.x[i] - xc[i]));
+      if (!(predicted > 1e-12 * (1.0 + std::abs(phi_c))) || step == 0.0) {
+        radius *= 0.25;
+      } else {
+        if (used + 1 > options.max_evaluations) {
+          budget_hit = true;
+          break;
+        }
+        const auto trial = fly({sub.x});
+        if (!trial.failures[0].empty()) return fail("trial flights: " + trial.failures[0]);
+        const Values vt = p.values(trial.outputs[0]);
+        if (!vt.ok) return fail(vt.estimate.message);
+        note(vt);
+        const double rho = (phi_c - merit(vt)) / predicted;
+        if (rho >= 0.1) {
+          accepted = true;
+          xc = sub.x;
+          vc = vt;
+          Yc = trial.outputs[0];
+          chi = std::numeric_limits<double>::quiet_NaN();  // measured at the next centre
+          if (rho >= 0.75 && step >= 0.8 * radius) radius = std::min(1.0, 2.0 * radius);
+        } else {
+          radius = 0.25 * step;
+        }
+      }
+      if (radius < options.min_radius) break;
+    }
+    if (budget_hit) break;
+    if (!accepted) {
+      status = "stopped: trust radius below min_radius before the KKT test passed";
+      break;
+    }
+  }
+  if (budget_hit) status = "stopped early: max_evaluations reached";
+  result.starts[best].history.insert(result.starts[best].history.end(), history.begin(),
+                                     history.end());
+  result.starts[best].evaluations = used - 2 * (S - 1);
+  result.shaper = p.param.to_shaper(xc);
+  result.estimate = vc.estimate;
+  result.objective = vc.f;
+  result.constraint_values = vc.c;
+  result.feasible = vc.worst <= options.constraint_tolerance;
+  result.status = status;
+  result.converged = converged;
+  result.optimality = chi;
+  result.kkt_threshold = threshold_scale * (1.0 + std::abs(vc.f));
+  result.evaluations = used;
+  result.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return result;
+}
+
+}  // namespace gsashape::design

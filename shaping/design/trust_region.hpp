@@ -1,0 +1,42 @@
+#pragma once
+// The multi-fidelity trust-region shaper optimiser (the default design
+// algorithm). Two models of the node outputs Y (rows = design points,
+// columns = outputs) as functions of the box parameters x:
+//   full:  flights of the shaped mission at the estimator's design points;
+//   cheap: the linearised superposition model (superposition.hpp), microseconds.
+// Statistics are the estimator's from_outputs(Y), so both models give the
+// same kind of objective and constraints.
+//
+// 1. Multi-start: every start is flown (full), the cheap model is corrected
+//    to the full one there (Y_cheap + (Y_full - Y_cheap)(x_start)) and
+//    minimised over the whole box with SLSQP on exact gradients; each result
+//    is flown. The best of starts and results (feasible first) is the first
+//    centre. Every start's course is reported.
+// 2. Trust region from that centre: the node Jacobian dY/dx is taken by
+//    forward differences of full flights (n shapers in one batch), the cheap
+//    model is corrected to first order there (value and Jacobian), and its
+//    minimum within the radius is the trial point; the step is accepted on
+//    the ratio of actual to predicted decrease of the exact-penalty merit
+//    f + mu * max violation, and the radius grows or shrinks.
+// 3. It stops converged when the KKT residual at the centre (projected on
+//    the box and the active constraints, multipliers by non-negative least
+//    squares) is below kkt_tolerance (1 + |f|) and the constraints hold;
+//    otherwise when the radius falls below min_radius or the budget ends
+//    (both reported as not converged).
+// Gradients of the statistics with respect to Y are exact for the cheap
+// steps up to rounding: from_outputs is differentiated along each column of
+// dY/dx by central differences, which are exact for the mean (linear in Y)
+// and the variances (quadratic), and O(h^2) for their ratios.
+#include "shaping/design/estimator.hpp"
+#include "shaping/design/optimizer.hpp"
+#include "shaping/design/superposition.hpp"
+
+namespace gsashape::design {
+
+/// @throws std::invalid_argument for an invalid problem or options, or if
+/// the cheap model's points differ from the estimator's design points.
+DesignResult optimize_trust_region(const DesignProblem& problem, const NodeEstimator& estimator,
+                                   const SuperpositionModel& cheap,
+                                   const OptimizerOptions& options);
+
+}  // namespace gsashape::design
