@@ -16,3 +16,10 @@ add_executable(bench_pce bench_pce.cpp)
 target_link_libraries(bench_pce PRIVATE gsashape::surrogate nlohmann_json::nlohmann_json)
 target_compile_definitions(bench_pce PRIVATE GSASHAPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gsashape_set_warnings(bench_pce)
+
+# Adaptive multi-element PCE (issue 19): flights and errors against the study's quadrature
+# reference and the hand-split multi-element PCE, on the flight model.
+add_executable(bench_adaptive_me bench_adaptive_me.cpp)
+target_link_libraries(bench_adaptive_me PRIVATE gsashape::surrogate gsashape::shaping
+                                                gsashape::dynamics gsashape::uq)
+gsashape_set_warnings(bench_adaptive_me)

@@ -1,0 +1,326 @@
+// Adaptive multi-element PCE (issue 19) against the study's quadrature reference
+// and the hand-split multi-element PCE (split at L = 0.5 m), on the flight
+// model (m, L) -> (R_alpha, R_beta) [deg], 15-s paper step, default tolerances.
+//
+// Cases: unshaped and robust (ZVD cascade of the identified modes, as
+// `gsashape study`) on m ~ U[0.2, 1] kg, L ~ U[0.2, 1.8] m; robust on
+// m ~ U[0.5, 2] kg, L ~ U[0.5, 3] m. For each: the composite Gauss reference
+// (shaping::compute_reference, refined until the relative change < 1e-4, its
+// level history states its accuracy), the adaptive PCE at several budgets, the
+// hand-split PCE with 2 n^2 flights (paper bounds) and the error of mu, sigma,
+// every Sobol index and Shapley effect against the reference (worse output).
+//
+//   bench_adaptive_me [--out DIR] [--cache FILE] [--threads N] [--quick]
+//                     [--budgets 40,60,80,100] [--degree 5] [--oversampling 1.5]
+//
+// --cache keeps every flight in FILE.<case> (binary, bitwise keys), so a rerun flies only new
+// points. DIR gets results.csv, elements_<case>.csv, nodes_<case>.csv, grid_<case>.csv
+// (the reference nodes with R, for the heat map of scripts/plot_adaptive_me.sh).
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "dynamics/flight.hpp"
+#include "shaping/classic.hpp"
+#include "shaping/identify.hpp"
+#include "shaping/shaper.hpp"
+#include "shaping/study.hpp"
+#include "surrogate/adaptive_multi_element.hpp"
+#include "surrogate/multi_element.hpp"
+#include "uq/batch.hpp"
+#include "uq/distribution.hpp"
+
+namespace {
+
+using namespace gsashape;
+
+// A file-backed flight store: every finished flight is appended as (x, y) doubles.
+class FileCache : public uq::BatchCache {
+ public:
+  explicit FileCache(std::string path) : path_(std::move(path)) {
+    std::ifstream in(path_, std::ios::binary);
+    double buf[4];
+    while (in.read(reinterpret_cast<char*>(buf), sizeof buf)) {
+      map_[key(Eigen::Vector2d(buf[0], buf[1]))] = Eigen::Vector2d(buf[2], buf[3]);
+    }
+    out_.open(path_, std::ios::binary | std::ios::app);
+  }
+  std::optional<Eigen::VectorXd> lookup(const Eigen::VectorXd& x) const override {
+    std::lock_guard<std::mutex> g(mu_);
+    const auto it = map_.find(key(x));
+    if (it == map_.end()) return std::nullopt;
+    return it->second;
+  }
+  void store(const Eigen::VectorXd& x, const Eigen::VectorXd& y) override {
+    std::lock_guard<std::mutex> g(mu_);
+    map_[key(x)] = y;
+    const double buf[4] = {x(0), x(1), y(0), y(1)};
+    out_.write(reinterpret_cast<const char*>(buf), sizeof buf);
+    out_.flush();
+  }
+
+ private:
+  static std::string key(const Eigen::VectorXd& x) {
+    return std::string(reinterpret_cast<const char*>(x.data()),
+                       static_cast<std::size_t>(x.size()) * sizeof(double));
+  }
+  std::string path_;
+  mutable std::mutex mu_;
+  std::map<std::string, Eigen::VectorXd> map_;
+  std::ofstream out_;
+};
+
+uq::Model flight(const dynamics::ImpulseSequence& shaper) {
+  const dynamics::PlantParams plant;
+  const dynamics::ControllerParams controller;
+  const dynamics::FlightOptions options;
+  const dynamics::Reference reference = dynamics::Reference::paper_step(shaper);
+  return [=](const Eigen::Ref<const Eigen::VectorXd>& x) -> Eigen::VectorXd {
+    dynamics::PlantParams p = plant;
+    p.payload_mass = x(0);
+    p.cable_length = x(1);
+    const auto r = dynamics::simulate_flight(p, controller, reference, options);
+    if (r.status != dynamics::IntegrationStatus::kSuccess) throw std::runtime_error(r.message);
+    return Eigen::Vector2d(r.range_alpha_deg, r.range_beta_deg);
+  };
+}
+
+dynamics::ImpulseSequence robust_shaper() {
+  const dynamics::PlantParams plant;
+  const dynamics::ControllerParams controller;
+  dynamics::FlightOptions options;
+  options.trace_interval = 0.01;
+  const auto id =
+      shaping::identify_flight(plant, controller, dynamics::Reference::paper_step(), options);
+  if (!id.modes.alpha.ok || !id.modes.beta.ok) throw std::runtime_error("identification failed");
+  std::printf("robust shaper: ZVD cascade of alpha %.5f Hz / %.4f, beta %.5f Hz / %.4f\n",
+              id.modes.alpha.mode.frequency_hz, id.modes.alpha.mode.damping_ratio,
+              id.modes.beta.mode.frequency_hz, id.modes.beta.mode.damping_ratio);
+  return shaping::to_impulse_sequence(
+      shaping::cascade_modes({id.modes.alpha.mode, id.modes.beta.mode}, shaping::zvd));
+}
+
+struct Errors {
+  double mean = 0, std = 0, first = 0, total = 0, shapley = 0, true_mse = 0;
+  double shapley_sum_dev = 0, shapley_min = 1;
+};
+
+// Worse output of the estimate against the reference.
+Errors errors_of(const std::vector<surrogate::SensitivitySummary>& est,
+                 const shaping::Reference& ref, const std::vector<Eigen::VectorXd>& at_nodes) {
+  Errors e;
+  for (std::size_t j = 0; j < est.size(); ++j) {
+    const auto& s = est[j];
+    const auto& r = ref.outputs[j];
+    e.mean = std::max(e.mean, std::abs(s.mean - r.mean) / std::abs(r.mean));
+    e.std = std::max(e.std, std::abs(std::sqrt(s.variance) - r.std) / r.std);
+    for (Eigen::Index i = 0; i < s.first.size(); ++i) {
+      const auto ii = static_cast<std::size_t>(i);
+      e.first = std::max(e.first, std::abs(s.first(i) - r.first[ii]));
+      e.total = std::max(e.total, std::abs(s.total(i) - r.total[ii]));
+      e.shapley = std::max(e.shapley, std::abs(s.shapley(i) - r.shapley[ii]));
+      e.shapley_min = std::min(e.shapley_min, s.shapley(i));
+    }
+    e.shapley_sum_dev = std::max(e.shapley_sum_dev, std::abs(s.shapley.sum() - 1.0));
+    const Eigen::VectorXd diff = at_nodes[j] - ref.values.col(static_cast<Eigen::Index>(j));
+    e.true_mse = std::max(e.true_mse, ref.weights.dot(diff.cwiseAbs2()) / (r.std * r.std));
+  }
+  return e;
+}
+
+std::vector<double> parse_list(const std::string& s) {
+  std::vector<double> v;
+  std::stringstream in(s);
+  for (std::string t; std::getline(in, t, ',');) v.push_back(std::stod(t));
+  return v;
+}
+
+struct Case {
+  std::string name;
+  dynamics::ImpulseSequence shaper;
+  uq::JointDistribution inputs;
+  std::vector<double> reference_breaks;  // L [m]
+  bool hand_split;                       // the study's split at L = 0.5 m applies
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string out_dir = "bench-adaptive-me", cache_path;
+  unsigned threads = 0;
+  bool quick = false;
+  std::vector<double> budgets = {40, 60, 80, 100};
+  surrogate::AdaptiveMultiElementOptions ao;
+  for (int a = 1; a < argc; ++a) {
+    const std::string k = argv[a];
+    auto next = [&]() -> std::string {
+      if (a + 1 >= argc) throw std::invalid_argument(k + ": expected a value");
+      return argv[++a];
+    };
+    if (k == "--out") out_dir = next();
+    else if (k == "--cache") cache_path = next();
+    else if (k == "--threads") threads = static_cast<unsigned>(std::stoul(next()));
+    else if (k == "--quick") quick = true;
+    else if (k == "--budgets") budgets = parse_list(next());
+    else if (k == "--degree") ao.degree = static_cast<unsigned>(std::stoul(next()));
+    else if (k == "--oversampling") ao.oversampling = std::stod(next());
+    else if (k == "--indicator") ao.indicator = surrogate::error_indicator_from_string(next());
+    else {
+      std::fprintf(stderr, "unknown argument %s\n", k.c_str());
+      return 2;
+    }
+  }
+  std::filesystem::create_directories(out_dir);
+
+  const dynamics::ImpulseSequence robust = robust_shaper();
+  const auto paper = uq::JointDistribution(
+      {"mass", "length"}, {uq::Distribution::uniform(0.2, 1.0), uq::Distribution::uniform(0.2, 1.8)});
+  const auto wide = uq::JointDistribution(
+      {"mass", "length"}, {uq::Distribution::uniform(0.5, 2.0), uq::Distribution::uniform(0.5, 3.0)});
+  const std::vector<Case> cases = {
+      {"unshaped", {}, paper, {0.5}, true},
+      {"robust", robust, paper, {0.5}, true},
+      {"robust_wide", robust, wide, {1.0}, false},
+  };
+
+  std::ofstream csv(out_dir + "/results.csv");
+  csv << "case,method,budget,flights,elements,mean_error,std_error,first_error,total_error,"
+         "shapley_error,true_mse,error_estimate,shapley_min,shapley_sum_deviation,status\n";
+  std::printf("adaptive options: degree %u, oversampling %.2f, indicator %s, tolerance %g\n",
+              ao.degree, ao.oversampling, surrogate::to_string(ao.indicator).c_str(),
+              ao.tolerance);
+
+  for (const Case& c : cases) {
+    const uq::Model model = flight(c.shaper);
+    // One store per case: the key is (m, L) only.
+    std::unique_ptr<FileCache> cache;
+    if (!cache_path.empty()) cache = std::make_unique<FileCache>(cache_path + "." + c.name);
+    uq::BatchOptions batch;
+    batch.threads = threads;
+    batch.cache = cache.get();
+    shaping::StudyOptions so;
+    so.reference.breaks = {{}, c.reference_breaks};
+    so.reference.max_level = quick ? 2 : 5;
+    so.batch = batch;
+    const auto t0 = std::chrono::steady_clock::now();
+    const shaping::Reference ref = shaping::compute_reference(model, c.inputs, so);
+    const double secs =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!ref.ok()) {
+      std::fprintf(stderr, "%s: reference failed: %s\n", c.name.c_str(), ref.message.c_str());
+      return 1;
+    }
+    std::printf("\n== %s: m ~ %s, L ~ %s\n", c.name.c_str(), c.inputs.marginal(0).describe().c_str(),
+                c.inputs.marginal(1).describe().c_str());
+    std::printf("reference: level %u, %zu nodes (%zu over all levels), %.0f s, converged %s\n",
+                ref.level, ref.runs, ref.total_runs, secs, ref.converged ? "yes" : "no");
+    for (const auto& lv : ref.history) {
+      std::printf("  level %u: %6zu nodes, change %.2e\n", lv.level, lv.runs, lv.change);
+    }
+    for (std::size_t j = 0; j < ref.outputs.size(); ++j) {
+      const auto& r = ref.outputs[j];
+      std::printf("  %s: mu %.4f sigma %.4f S (%.4f %.4f) ST (%.4f %.4f) Sh (%.4f %.4f)\n",
+                  j == 0 ? "R_alpha" : "R_beta", r.mean, r.std, r.first[0], r.first[1],
+                  r.total[0], r.total[1], r.shapley[0], r.shapley[1]);
+    }
+    {  // Heat-map data: the reference nodes in physical units with both outputs.
+      std::ofstream g(out_dir + "/grid_" + c.name + ".csv");
+      g << "mass,length,R_alpha,R_beta\n";
+      for (Eigen::Index r = 0; r < ref.germ_points.rows(); ++r) {
+        const Eigen::VectorXd x = c.inputs.from_germ(ref.germ_points.row(r).transpose());
+        g << x(0) << "," << x(1) << "," << ref.values(r, 0) << "," << ref.values(r, 1) << "\n";
+      }
+    }
+
+    std::printf("%-14s %6s %7s %5s %9s %9s %9s %9s %9s %9s  %s\n", "method", "budget", "flights",
+                "elem", "mu", "sigma", "S/ST", "Shapley", "true MSE", "estimate", "status");
+    auto report = [&](const std::string& method, std::size_t budget, std::size_t flights,
+                      std::size_t elements, const Errors& e, double estimate,
+                      const std::string& status) {
+      std::printf("%-14s %6zu %7zu %5zu %9.2e %9.2e %9.2e %9.2e %9.2e %9.2e  %s\n",
+                  method.c_str(), budget, flights, elements, e.mean, e.std,
+                  std::max(e.first, e.total), e.shapley, e.true_mse, estimate, status.c_str());
+      csv << c.name << "," << method << "," << budget << "," << flights << "," << elements << ","
+          << e.mean << "," << e.std << "," << e.first << "," << e.total << "," << e.shapley << ","
+          << e.true_mse << "," << estimate << "," << e.shapley_min << "," << e.shapley_sum_dev
+          << "," << status << "\n";
+    };
+
+    for (double b : budgets) {
+      surrogate::AdaptiveMultiElementOptions o = ao;
+      o.max_flights = static_cast<std::size_t>(b);
+      const auto r = surrogate::adapt_multi_element(model, c.inputs, o, batch);
+      if (!r.ok()) {
+        std::fprintf(stderr, "%s: adaptive failed: %s\n", c.name.c_str(), r.message.c_str());
+        return 1;
+      }
+      std::vector<surrogate::SensitivitySummary> s;
+      std::vector<Eigen::VectorXd> at;
+      for (std::size_t j = 0; j < r.fit.outputs.size(); ++j) {
+        s.push_back(r.fit.outputs[j].statistics);
+        at.push_back(r.fit.expansions[j].evaluate_rows(ref.germ_points));
+      }
+      report("adaptive", o.max_flights, r.flights, r.elements.size(), errors_of(s, ref, at),
+             r.error_estimate, surrogate::to_string(r.status));
+      if (b == budgets.back()) {
+        std::ofstream e(out_dir + "/elements_" + c.name + ".csv");
+        e << "mass_lo,mass_hi,length_lo,length_hi,probability,nodes,depth,error\n";
+        for (const auto& el : r.elements) {
+          e << el.physical_lower(0) << "," << el.physical_upper(0) << "," << el.physical_lower(1)
+            << "," << el.physical_upper(1) << "," << el.probability << "," << el.nodes << ","
+            << el.depth << "," << el.error << "\n";
+          std::printf("    element m [%.3f, %.3f] L [%.3f, %.3f]: %zu nodes, error %.2e\n",
+                      el.physical_lower(0), el.physical_upper(0), el.physical_lower(1),
+                      el.physical_upper(1), el.nodes, el.error);
+        }
+        std::ofstream n(out_dir + "/nodes_" + c.name + ".csv");
+        n << "mass,length\n";
+        for (Eigen::Index k = 0; k < r.design->nodes().rows(); ++k) {
+          const Eigen::VectorXd x = c.inputs.from_germ(r.design->nodes().row(k).transpose());
+          n << x(0) << "," << x(1) << "\n";
+        }
+        std::printf("    history:");
+        for (const auto& h : r.history) {
+          std::printf(" [%zu el, %zu fl, est %.1e]", h.elements, h.flights, h.error_estimate);
+        }
+        std::printf("\n");
+      }
+    }
+
+    if (c.hand_split) {
+      std::vector<surrogate::OrthonormalFamily> fam(2, surrogate::OrthonormalFamily::legendre());
+      const std::vector<double> edges{-1.0, c.inputs.marginal(1).to_germ(0.5), 1.0};
+      for (unsigned n = 2; n <= (quick ? 4u : 8u); ++n) {
+        const surrogate::MultiElementProjection proj(fam, 1, edges, {n, n});
+        Eigen::MatrixXd x(proj.nodes().rows(), 2);
+        for (Eigen::Index r = 0; r < x.rows(); ++r) {
+          x.row(r) = c.inputs.from_germ(proj.nodes().row(r).transpose()).transpose();
+        }
+        const auto y = uq::evaluate_batch(model, x, batch);
+        if (!y.ok()) return 1;
+        std::vector<surrogate::SensitivitySummary> s;
+        std::vector<Eigen::VectorXd> at;
+        double loo = 0.0;
+        for (Eigen::Index j = 0; j < 2; ++j) {
+          const auto f = proj.fit(y.outputs.col(j));
+          s.push_back(f.expansion.sensitivity());
+          at.push_back(f.expansion.evaluate_rows(ref.germ_points));
+          loo = std::max(loo, f.loo_error);
+        }
+        report("hand_split", 0, static_cast<std::size_t>(x.rows()), 2, errors_of(s, ref, at), loo,
+               "split L=0.5");
+      }
+    }
+  }
+  std::printf("\nresults in %s/results.csv\n", out_dir.c_str());
+  return 0;
+}
