@@ -155,6 +155,7 @@ struct Case {
 }  // namespace
 
 int main(int argc, char** argv) {
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress lines as they come, also into a file
   std::string out_dir = "bench-adaptive-me", cache_path;
   unsigned threads = 0;
   bool quick = false;

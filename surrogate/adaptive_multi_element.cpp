@@ -875,25 +875,34 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
                              .elements()[k]
                              .coefficients();
       const auto& idx = basis.indices();
-      const unsigned from = options.degree > 1 ? options.degree - 1 : 1;
-      double best = -1.0, best_width = 0.0;
-      for (std::size_t i = 0; i < d; ++i) {
-        const auto ii = static_cast<Eigen::Index>(i);
-        const double width = cells[k].box.upper(ii) - cells[k].box.lower(ii);
-        if (!split_ok[i] || width / 2.0 < options.min_width * (1.0 - 1e-12)) continue;
+      // Variance of degree >= from attributed to input i.
+      auto carried = [&](std::size_t i, unsigned from) {
         double t = 0.0;
         for (std::size_t j = 0; j < idx.size(); ++j) {
           const unsigned tot = total(idx[j]);
-          if (tot >= from && idx[j][i] > 0) {
+          if (tot >= from && tot > 0 && idx[j][i] > 0) {
             const double c = coef(static_cast<Eigen::Index>(j));
             t += c * c * idx[j][i] / tot;
           }
         }
-        if (t > best || (t == best && width > best_width)) {
-          best = t;
-          best_width = width;
-          input = i;
+        return t;
+      };
+      // The highest degree first; one degree lower when it is empty (e.g. by symmetry).
+      for (unsigned from : {std::max(options.degree, 1u), std::max(options.degree, 2u) - 1}) {
+        double best = -1.0, best_width = 0.0;
+        input = d;
+        for (std::size_t i = 0; i < d; ++i) {
+          const auto ii = static_cast<Eigen::Index>(i);
+          const double width = cells[k].box.upper(ii) - cells[k].box.lower(ii);
+          if (!split_ok[i] || width / 2.0 < options.min_width * (1.0 - 1e-12)) continue;
+          const double t = carried(i, from);
+          if (t > best || (t == best && width > best_width)) {
+            best = t;
+            best_width = width;
+            input = i;
+          }
         }
+        if (input == d || best > 0.0) break;
       }
       if (input < d) {
         chosen = k;
