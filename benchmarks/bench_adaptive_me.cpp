@@ -12,6 +12,7 @@
 //
 //   bench_adaptive_me [--out DIR] [--cache FILE] [--threads N] [--quick]
 //                     [--budgets 40,60,80,100] [--degree 5] [--oversampling 1.5]
+//                     [--indicator max|loo|decay] [--cases unshaped,robust,robust_wide]
 //
 // --cache keeps every flight in FILE.<case> (binary, bitwise keys), so a rerun flies only new
 // points. DIR gets results.csv, elements_<case>.csv, nodes_<case>.csv, grid_<case>.csv
@@ -159,6 +160,7 @@ int main(int argc, char** argv) {
   std::string out_dir = "bench-adaptive-me", cache_path;
   unsigned threads = 0;
   bool quick = false;
+  std::string only;  // ",name,name," or empty = every case
   std::vector<double> budgets = {40, 60, 80, 100};
   surrogate::AdaptiveMultiElementOptions ao;
   for (int a = 1; a < argc; ++a) {
@@ -172,9 +174,14 @@ int main(int argc, char** argv) {
     else if (k == "--threads") threads = static_cast<unsigned>(std::stoul(next()));
     else if (k == "--quick") quick = true;
     else if (k == "--budgets") budgets = parse_list(next());
+    else if (k == "--cases") only.append(",").append(next()).append(",");
     else if (k == "--degree") ao.degree = static_cast<unsigned>(std::stoul(next()));
+    else if (k == "--max-degree") ao.max_degree = static_cast<unsigned>(std::stoul(next()));
+    else if (k == "--p-gain") ao.p_gain = std::stod(next());
     else if (k == "--oversampling") ao.oversampling = std::stod(next());
-    else if (k == "--indicator") ao.indicator = surrogate::error_indicator_from_string(next());
+    else if (k == "--candidates") ao.candidates = surrogate::candidate_rule_from_string(next());
+    else if (k == "--indicator") ao.element.indicator = surrogate::error_indicator_from_string(next());
+    else if (k == "--weighted") ao.element.christoffel_weighting = true;
     else {
       std::fprintf(stderr, "unknown argument %s\n", k.c_str());
       return 2;
@@ -196,11 +203,17 @@ int main(int argc, char** argv) {
   std::ofstream csv(out_dir + "/results.csv");
   csv << "case,method,budget,flights,elements,mean_error,std_error,first_error,total_error,"
          "shapley_error,true_mse,error_estimate,shapley_min,shapley_sum_deviation,status\n";
-  std::printf("adaptive options: degree %u, oversampling %.2f, indicator %s, tolerance %g\n",
-              ao.degree, ao.oversampling, surrogate::to_string(ao.indicator).c_str(),
-              ao.tolerance);
+  std::printf(
+      "adaptive options: degree %u (max %u, p_gain %.2f), oversampling %.2f, indicator %s, candidates %s, tolerance "
+      "%g, christoffel weighting %s\n",
+      ao.degree, ao.max_degree, ao.p_gain, ao.oversampling, surrogate::to_string(ao.element.indicator).c_str(),
+      surrogate::to_string(ao.candidates).c_str(), ao.tolerance,
+      ao.element.christoffel_weighting ? "yes" : "no");
 
   for (const Case& c : cases) {
+    if (!only.empty() && only.find(std::string(",").append(c.name).append(",")) == std::string::npos) {
+      continue;
+    }
     const uq::Model model = flight(c.shaper);
     // One store per case: the key is (m, L) only.
     std::unique_ptr<FileCache> cache;
@@ -274,14 +287,26 @@ int main(int argc, char** argv) {
              r.error_estimate, surrogate::to_string(r.status));
       if (b == budgets.back()) {
         std::ofstream e(out_dir + "/elements_" + c.name + ".csv");
-        e << "mass_lo,mass_hi,length_lo,length_hi,probability,nodes,depth,error\n";
+        e << "mass_lo,mass_hi,length_lo,length_hi,probability,nodes,depth,degree,error\n";
+        // True error per element from the reference nodes inside it (worst output's share).
+        std::vector<double> el_mse(r.elements.size(), 0.0), el_mean(r.elements.size(), 0.0);
+        for (Eigen::Index q = 0; q < ref.germ_points.rows(); ++q) {
+          const std::size_t k = r.fit.expansions[0].element_of(ref.germ_points.row(q).transpose());
+          const double dy = at[0](q) - ref.values(q, 0);
+          el_mse[k] += ref.weights(q) * dy * dy / (ref.outputs[0].std * ref.outputs[0].std);
+          el_mean[k] += ref.weights(q) * dy / std::abs(ref.outputs[0].mean);
+        }
+        std::size_t kk = 0;
         for (const auto& el : r.elements) {
+          std::printf("    R_alpha true: MSE share %.2e, mean error share %+.2e\n", el_mse[kk],
+                      el_mean[kk]);
+          ++kk;
           e << el.physical_lower(0) << "," << el.physical_upper(0) << "," << el.physical_lower(1)
             << "," << el.physical_upper(1) << "," << el.probability << "," << el.nodes << ","
-            << el.depth << "," << el.error << "\n";
-          std::printf("    element m [%.3f, %.3f] L [%.3f, %.3f]: %zu nodes, error %.2e\n",
+            << el.depth << "," << el.degree << "," << el.error << "\n";
+          std::printf("    element m [%.3f, %.3f] L [%.3f, %.3f]: %zu nodes, degree %u, error %.2e\n",
                       el.physical_lower(0), el.physical_upper(0), el.physical_lower(1),
-                      el.physical_upper(1), el.nodes, el.error);
+                      el.physical_upper(1), el.nodes, el.degree, el.error);
         }
         std::ofstream n(out_dir + "/nodes_" + c.name + ".csv");
         n << "mass,length\n";

@@ -382,15 +382,27 @@ std::string to_string(ErrorIndicator indicator) {
 
 PartitionDesign::PartitionDesign(std::vector<OrthonormalFamily> families,
                                  std::vector<GermBox> boxes, Eigen::MatrixXd nodes,
-                                 unsigned degree, ErrorIndicator indicator,
-                                 const LeastSquaresOptions& least_squares)
+                                 unsigned degree, const ElementFitOptions& fit)
+    : PartitionDesign(std::move(families), boxes, std::move(nodes),
+                      std::vector<unsigned>(boxes.size(), degree), fit) {}
+
+PartitionDesign::PartitionDesign(std::vector<OrthonormalFamily> families,
+                                 std::vector<GermBox> boxes, Eigen::MatrixXd nodes,
+                                 std::vector<unsigned> degrees, const ElementFitOptions& fit)
     : families_(std::move(families)),
       boxes_(std::move(boxes)),
       nodes_(std::move(nodes)),
-      degree_(degree),
-      indicator_(indicator),
-      basis_(families_, MultiIndexSet::total_degree(families_.empty() ? 1 : families_.size(),
-                                                    degree)) {
+      degrees_(std::move(degrees)),
+      options_(fit) {
+  if (degrees_.size() != boxes_.size()) {
+    throw std::invalid_argument("degrees = [" + std::to_string(degrees_.size()) +
+                                " values]: expected one per box (" +
+                                std::to_string(boxes_.size()) + ")");
+  }
+  if (families_.empty()) throw std::invalid_argument("families = []: expected at least one");
+  for (unsigned q : degrees_) {
+    bases_.emplace_back(families_, MultiIndexSet::total_degree(families_.size(), q));
+  }
   const auto d = static_cast<Eigen::Index>(families_.size());
   if (boxes_.empty()) throw std::invalid_argument("boxes = []: expected at least one");
   check_boxes(boxes_, families_);
@@ -399,11 +411,11 @@ PartitionDesign::PartitionDesign(std::vector<OrthonormalFamily> families,
                                 " columns of finite germ coordinates, got " +
                                 std::to_string(nodes_.cols()) + " columns");
   }
-  const auto P = static_cast<Eigen::Index>(basis_.size());
   element_nodes_.resize(boxes_.size());
   std::vector<bool> used(static_cast<std::size_t>(nodes_.rows()), false);
   mean_weights_ = Eigen::VectorXd::Zero(nodes_.rows());
   for (std::size_t k = 0; k < boxes_.size(); ++k) {
+    const auto P = static_cast<Eigen::Index>(bases_[k].size());
     probability_.push_back(box_probability(boxes_[k], families_));
     for (Eigen::Index r = 0; r < nodes_.rows(); ++r) {
       if (contains(boxes_[k], families_, nodes_.row(r).transpose(), kFaceTolerance)) {
@@ -416,7 +428,7 @@ PartitionDesign::PartitionDesign(std::vector<OrthonormalFamily> families,
       throw std::invalid_argument("runs = " + std::to_string(n) + " in element " +
                                   std::to_string(k) + ": expected more than the " +
                                   std::to_string(P) + " terms of degree " +
-                                  std::to_string(degree) + " (the LOO needs runs > terms)");
+                                  std::to_string(degrees_[k]) + " (the LOO needs runs > terms)");
     }
     Eigen::MatrixXd local(n, d);
     for (Eigen::Index r = 0; r < n; ++r) {
@@ -424,13 +436,21 @@ PartitionDesign::PartitionDesign(std::vector<OrthonormalFamily> families,
                               nodes_.row(element_nodes_[k][static_cast<std::size_t>(r)]).transpose())
                          .transpose();
     }
-    Eigen::MatrixXd psi = basis_.design_matrix(local);
-    const LeastSquaresFactorization ls(psi, least_squares);
+    Eigen::MatrixXd psi = bases_[k].design_matrix(local);
+    Eigen::VectorXd w = Eigen::VectorXd::Ones(n);
+    if (options_.christoffel_weighting) {
+      for (Eigen::Index r = 0; r < n; ++r) w(r) = static_cast<double>(P) / psi.row(r).squaredNorm();
+      w *= static_cast<double>(n) / w.sum();  // mean 1: the Chapelle factor keeps its scale
+    }
+    const Eigen::VectorXd sw = w.cwiseSqrt();
+    const LeastSquaresFactorization ls(sw.asDiagonal() * psi, options_.least_squares);
     if (!ls.ok()) {
       throw std::invalid_argument("runs: element " + std::to_string(k) + ": " +
                                   ls.report().message);
     }
-    pinv_.push_back(ls.solve(Eigen::MatrixXd::Identity(n, n)));
+    // c = (W^1/2 Psi)^+ W^1/2 y: one P x N matrix, linear in y.
+    pinv_.push_back(ls.solve(Eigen::MatrixXd(sw.asDiagonal())));
+    weights_.push_back(w);
     leverage_.push_back(ls.leverage());
     chapelle_.push_back(static_cast<double>(n) / static_cast<double>(n - P) *
                         (1.0 + ls.trace_inverse_gram()));
@@ -468,8 +488,9 @@ PartitionFit PartitionDesign::fit(const Eigen::Ref<const Eigen::MatrixXd>& value
   out.element_loo.resize(static_cast<Eigen::Index>(K), m);
   out.element_decay.resize(static_cast<Eigen::Index>(K), m);
   std::vector<std::vector<ChaosExpansion>> local(static_cast<std::size_t>(m));
-  const auto& idx = basis_.indices();
   for (std::size_t k = 0; k < K; ++k) {
+    const auto& idx = bases_[k].indices();
+    const unsigned degree = degrees_[k];
     const auto kk = static_cast<Eigen::Index>(k);
     const auto& rows = element_nodes_[k];
     const auto n = static_cast<Eigen::Index>(rows.size());
@@ -481,22 +502,23 @@ PartitionFit PartitionDesign::fit(const Eigen::Ref<const Eigen::MatrixXd>& value
     for (Eigen::Index j = 0; j < m; ++j) {
       double loo = 0.0;
       for (Eigen::Index r = 0; r < n; ++r) {
+        // Deletion residual of (weighted) least squares; weights have mean 1.
         const double e = res(r, j) / (1.0 - leverage_[k](r));
-        loo += e * e;
+        loo += weights_[k](r) * e * e;
       }
       loo = interpolates ? kInf : loo / static_cast<double>(n) * chapelle_[k];
       double decay = 0.0;
       for (std::size_t t = 0; t < idx.size(); ++t) {
-        if (total(idx[t]) == degree_ && degree_ > 0) {
+        if (total(idx[t]) == degree && degree > 0) {
           decay += c(static_cast<Eigen::Index>(t), j) * c(static_cast<Eigen::Index>(t), j);
         }
       }
       out.element_loo(kk, j) = loo;
       out.element_decay(kk, j) = decay;
-      out.element_error(kk, j) = indicator_ == ErrorIndicator::kLoo     ? loo
-                                 : indicator_ == ErrorIndicator::kDecay ? decay
+      out.element_error(kk, j) = options_.indicator == ErrorIndicator::kLoo     ? loo
+                                 : options_.indicator == ErrorIndicator::kDecay ? decay
                                                                         : std::max(loo, decay);
-      local[static_cast<std::size_t>(j)].emplace_back(basis_, c.col(j));
+      local[static_cast<std::size_t>(j)].emplace_back(bases_[k], c.col(j));
     }
   }
   for (Eigen::Index j = 0; j < m; ++j) {
@@ -553,12 +575,30 @@ void AdaptiveMultiElementOptions::validate(const std::vector<OrthonormalFamily>&
                                 std::to_string(degree + 1));
   }
   if (max_candidates == 0) throw std::invalid_argument("max_candidates = 0: expected >= 1");
+  if (max_degree != 0 && max_degree < degree) {
+    throw std::invalid_argument("max_degree = " + std::to_string(max_degree) +
+                                ": expected 0 (no p-refinement) or >= degree = " +
+                                std::to_string(degree));
+  }
+  if (!(p_gain > 0.0 && p_gain <= 1.0)) {
+    throw std::invalid_argument("p_gain = " + num(p_gain) + ": expected 0 < p_gain <= 1");
+  }
   for (const auto& f : families) {
-    if (degree > f.max_degree()) {
-      throw std::invalid_argument("degree = " + std::to_string(degree) + ": expected <= " +
+    if (std::max(degree, max_degree) > f.max_degree()) {
+      throw std::invalid_argument("degree = " + std::to_string(std::max(degree, max_degree)) + ": expected <= " +
                                   std::to_string(f.max_degree()) + " for " + f.describe());
     }
   }
+}
+
+CandidateRule candidate_rule_from_string(const std::string& name) {
+  if (name == "chebyshev_lobatto") return CandidateRule::kChebyshevLobatto;
+  if (name == "gauss") return CandidateRule::kGaussLegendre;
+  throw std::invalid_argument("candidates = \"" + name + "\": expected chebyshev_lobatto or gauss");
+}
+
+std::string to_string(CandidateRule rule) {
+  return rule == CandidateRule::kGaussLegendre ? "gauss" : "chebyshev_lobatto";
 }
 
 std::string to_string(AdaptiveStatus status) {
@@ -583,12 +623,19 @@ namespace {
 // Candidate nodes of a box: Chebyshev-Lobatto points on each Legendre extent (ends
 // included, so faces and corners are candidates), the family's Gauss nodes otherwise.
 Eigen::MatrixXd candidates(const GermBox& box, const std::vector<OrthonormalFamily>& families,
-                           unsigned per_input) {
+                           unsigned per_input, CandidateRule rule) {
   const std::size_t d = families.size();
   std::vector<Eigen::VectorXd> axes;
+  const Rule1D gauss = OrthonormalFamily::legendre().gauss(per_input);
   for (std::size_t i = 0; i < d; ++i) {
     const auto ii = static_cast<Eigen::Index>(i);
-    if (is_legendre(families[i])) {
+    if (is_legendre(families[i]) && rule == CandidateRule::kGaussLegendre) {
+      Eigen::VectorXd a(per_input);
+      for (unsigned j = 0; j < per_input; ++j) {
+        a(j) = from_local_germ(gauss.nodes(j), box.lower(ii), box.upper(ii));
+      }
+      axes.push_back(a);
+    } else if (is_legendre(families[i])) {
       Eigen::VectorXd a(per_input);
       for (unsigned j = 0; j < per_input; ++j) {
         const double t = per_input == 1 ? 0.0
@@ -615,14 +662,17 @@ Eigen::MatrixXd candidates(const GermBox& box, const std::vector<OrthonormalFami
   return c;
 }
 
-unsigned candidates_per_input(const AdaptiveMultiElementOptions& o, std::size_t d) {
-  unsigned n = o.candidates_per_input != 0 ? o.candidates_per_input : 2 * o.degree + 1;
+unsigned candidates_per_input(const AdaptiveMultiElementOptions& o, std::size_t d,
+                              unsigned degree) {
+  unsigned n = o.candidates_per_input != 0                         ? std::max(o.candidates_per_input, degree + 1)
+               : o.candidates == CandidateRule::kChebyshevLobatto ? 2 * degree + 1
+                                                                  : degree + 2;
   auto count = [d](unsigned m) {
     double c = 1.0;
     for (std::size_t i = 0; i < d; ++i) c *= m;
     return c;
   };
-  while (n > o.degree + 1 && count(n) > static_cast<double>(o.max_candidates)) --n;
+  while (n > degree + 1 && count(n) > static_cast<double>(o.max_candidates)) --n;
   return std::max(n, 1u);
 }
 
@@ -633,10 +683,10 @@ unsigned candidates_per_input(const AdaptiveMultiElementOptions& o, std::size_t 
 // largest leverage psi^T (Psi^T Psi)^-1 psi, which raises det(Psi^T Psi) most).
 Eigen::MatrixXd select_nodes(const GermBox& box, const std::vector<OrthonormalFamily>& families,
                              const PolynomialBasis& basis, const Eigen::MatrixXd& existing,
-                             std::size_t count, unsigned per_input) {
+                             std::size_t count, unsigned per_input, CandidateRule rule) {
   const auto d = static_cast<Eigen::Index>(families.size());
   if (count == 0) return Eigen::MatrixXd(0, d);
-  const Eigen::MatrixXd cand = candidates(box, families, per_input);
+  const Eigen::MatrixXd cand = candidates(box, families, per_input, rule);
   const auto P = static_cast<Eigen::Index>(basis.size());
   std::vector<bool> available(static_cast<std::size_t>(cand.rows()), true);
   for (Eigen::Index c = 0; c < cand.rows(); ++c) {
@@ -757,7 +807,42 @@ std::optional<Eigen::MatrixXd> run(const GermBatchModel& model, const Eigen::Mat
 struct Cell {
   GermBox box;
   unsigned depth = 0;
+  unsigned degree = 0;
 };
+
+// Corrected LOO of a degree-q least squares on the box's nodes, worst output relative to
+// `scale`; infinite when it cannot be fitted (too few nodes, rank, leverage 1).
+double loo_score(const std::vector<OrthonormalFamily>& families, const GermBox& box,
+                 const Eigen::MatrixXd& nodes, const Eigen::MatrixXd& values,
+                 const Eigen::VectorXd& scale, unsigned q, const LeastSquaresOptions& least_squares) {
+  std::vector<Eigen::Index> rows;
+  for (Eigen::Index r = 0; r < nodes.rows(); ++r) {
+    if (contains(box, families, nodes.row(r).transpose(), kFaceTolerance)) rows.push_back(r);
+  }
+  const auto n = static_cast<Eigen::Index>(rows.size());
+  const PolynomialBasis basis(families, MultiIndexSet::total_degree(families.size(), q));
+  const auto P = static_cast<Eigen::Index>(basis.size());
+  if (n <= P) return kInf;
+  Eigen::MatrixXd local(n, nodes.cols()), y(n, values.cols());
+  for (Eigen::Index r = 0; r < n; ++r) {
+    local.row(r) = to_local(box, families, nodes.row(rows[static_cast<std::size_t>(r)]).transpose())
+                       .transpose();
+    y.row(r) = values.row(rows[static_cast<std::size_t>(r)]);
+  }
+  const Eigen::MatrixXd psi = basis.design_matrix(local);
+  const LeastSquaresFactorization ls(psi, least_squares);
+  if (!ls.ok() || (ls.leverage().array() > kMaxLeverage).any()) return kInf;
+  const Eigen::MatrixXd res = y - psi * ls.solve(y);
+  const double chapelle =
+      static_cast<double>(n) / static_cast<double>(n - P) * (1.0 + ls.trace_inverse_gram());
+  double score = 0.0;
+  for (Eigen::Index j = 0; j < y.cols(); ++j) {
+    const double loo =
+        (res.col(j).array() / (1.0 - ls.leverage().array())).square().mean() * chapelle;
+    score = std::max(score, loo / scale(j));
+  }
+  return score;
+}
 
 }  // namespace
 
@@ -770,17 +855,25 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
   for (std::size_t i = 0; i < d; ++i) {
     split_ok[i] = options.splittable.empty() ? is_legendre(families[i]) : options.splittable[i];
   }
-  const PolynomialBasis basis(families, MultiIndexSet::total_degree(d, options.degree));
-  const auto target = static_cast<std::size_t>(
-      std::ceil(options.oversampling * static_cast<double>(basis.size())));
-  const std::size_t per_target = std::max(target, basis.size() + 1);
-  const unsigned per_input = candidates_per_input(options, d);
+  const unsigned max_degree = std::max(options.degree, options.max_degree);
+  std::vector<PolynomialBasis> bases;  // by degree
+  for (unsigned q = 0; q <= max_degree; ++q) {
+    bases.emplace_back(families, MultiIndexSet::total_degree(d, q));
+  }
+  auto nodes_for = [&](unsigned q) {
+    const auto t = static_cast<std::size_t>(
+        std::ceil(options.oversampling * static_cast<double>(bases[q].size())));
+    return std::max(t, bases[q].size() + 1);
+  };
+  const PolynomialBasis& basis = bases[options.degree];
+  const std::size_t per_target = nodes_for(options.degree);
+  const unsigned per_input = candidates_per_input(options, d, options.degree);
 
   AdaptiveMultiElementResult result;
-  std::vector<Cell> cells{{full_box(families), 0}};
+  std::vector<Cell> cells{{full_box(families), 0, options.degree}};
   Eigen::MatrixXd nodes(0, static_cast<Eigen::Index>(d));
   const Eigen::MatrixXd first =
-      select_nodes(cells[0].box, families, basis, nodes, per_target, per_input);
+      select_nodes(cells[0].box, families, basis, nodes, per_target, per_input, options.candidates);
   if (static_cast<std::size_t>(first.rows()) > options.max_flights) {
     throw std::invalid_argument("max_flights = " + std::to_string(options.max_flights) +
                                 ": expected at least " + std::to_string(first.rows()) +
@@ -803,9 +896,17 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
 
   for (;;) {
     std::vector<GermBox> boxes;
-    for (const auto& c : cells) boxes.push_back(c.box);
-    PartitionDesign design(families, boxes, nodes, options.degree, options.indicator,
-                           options.least_squares);
+    std::vector<unsigned> degrees;
+    Eigen::VectorXd scale(values.cols());
+    for (Eigen::Index j = 0; j < values.cols(); ++j) {
+      const double v = (values.col(j).array() - values.col(j).mean()).square().mean();
+      scale(j) = v > 0.0 ? v : 1.0;
+    }
+    for (const auto& c : cells) {
+      boxes.push_back(c.box);
+      degrees.push_back(c.degree);
+    }
+    PartitionDesign design(families, boxes, nodes, degrees, options.element);
     PartitionFit fit = design.fit(values);
     const std::size_t K = cells.size();
     const Eigen::Index m = values.cols();
@@ -841,8 +942,8 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
         e.germ = cells[k].box;
         e.probability = design.probability(k);
         e.nodes = design.element_nodes(k).size();
-        e.degree = options.degree;
-        e.terms = basis.size();
+        e.degree = design.degree(k);
+        e.terms = design.terms(k);
         e.depth = cells[k].depth;
         e.error = rel[k];
         result.elements.push_back(e);
@@ -870,11 +971,13 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
     std::stable_sort(order.begin(), order.end(),
                      [&](std::size_t a, std::size_t b) { return rel[a] > rel[b]; });
     std::size_t chosen = K, input = d;
+    bool raise = false;  // p-refinement of `chosen` instead of a split
     for (std::size_t k : order) {
-      const auto& coef = fit.expansions[static_cast<std::size_t>(worst_output[k])]
-                             .elements()[k]
-                             .coefficients();
-      const auto& idx = basis.indices();
+      const ChaosExpansion& local_fit =
+          fit.expansions[static_cast<std::size_t>(worst_output[k])].elements()[k];
+      const auto& coef = local_fit.coefficients();
+      const auto& idx = local_fit.basis().indices();
+      const unsigned top = design.degree(k);
       // Variance of degree >= from attributed to input i.
       auto carried = [&](std::size_t i, unsigned from) {
         double t = 0.0;
@@ -888,7 +991,7 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
         return t;
       };
       // The highest degree first; one degree lower when it is empty (e.g. by symmetry).
-      for (unsigned from : {std::max(options.degree, 1u), std::max(options.degree, 2u) - 1}) {
+      for (unsigned from : {std::max(top, 1u), std::max(top, 2u) - 1}) {
         double best = -1.0, best_width = 0.0;
         input = d;
         for (std::size_t i = 0; i < d; ++i) {
@@ -904,7 +1007,17 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
         }
         if (input == d || best > 0.0) break;
       }
-      if (input < d) {
+      // p or h: raise the degree when the last two degrees cut the LOO by the factor
+      // p_gain on the element's own nodes (smooth there; two, not one, so that a model
+      // even or odd in an input does not look unconverged), or when it cannot be split.
+      if (top < max_degree && top >= 1) {
+        const double now = loo_score(families, cells[k].box, nodes, values, scale, top,
+                                     options.element.least_squares);
+        const double before = loo_score(families, cells[k].box, nodes, values, scale,
+                                        top >= 2 ? top - 2 : 0, options.element.least_squares);
+        raise = input == d || now <= options.p_gain * before;
+      }
+      if (input < d || raise) {
         chosen = k;
         break;
       }
@@ -915,28 +1028,73 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
                  " in every split-able input");
       break;
     }
+    if (raise) {
+      const unsigned q = cells[chosen].degree + 1;
+      const Eigen::MatrixXd have = rows_in(cells[chosen].box, families, nodes);
+      const std::size_t want = nodes_for(q);
+      const Eigen::MatrixXd fresh = select_nodes(
+          cells[chosen].box, families, bases[q], have,
+          want > static_cast<std::size_t>(have.rows()) ? want - static_cast<std::size_t>(have.rows())
+                                                       : 0,
+          candidates_per_input(options, d, q), options.candidates);
+      if (result.flights + static_cast<std::size_t>(fresh.rows()) > options.max_flights) {
+        finish(AdaptiveStatus::kBudgetReached,
+               "the next refinement (element " + std::to_string(chosen) + ", degree " +
+                   std::to_string(q) + ") needs " + std::to_string(fresh.rows()) + " flights, " +
+                   std::to_string(options.max_flights - result.flights) +
+                   " remain of max_flights = " + std::to_string(options.max_flights));
+        break;
+      }
+      if (have.rows() + fresh.rows() <= static_cast<Eigen::Index>(bases[q].size())) {
+        finish(AdaptiveStatus::kNoSplittableElement,
+               "the candidate grid has too few points for degree " + std::to_string(q));
+        break;
+      }
+      if (fresh.rows() > 0) {
+        result.flights += static_cast<std::size_t>(fresh.rows());
+        std::string msg;
+        std::optional<Eigen::MatrixXd> yn = run(model, fresh, values.cols(), msg);
+        if (!yn) {
+          finish(AdaptiveStatus::kModelFailed,
+                 msg + " (the partition before this refinement is kept)");
+          break;
+        }
+        nodes = stack(nodes, fresh);
+        values = stack(values, *yn);
+      }
+      cells[chosen].degree = q;
+      pending = RefinementStep{};
+      pending.split_element = chosen;
+      pending.split_input = d;
+      pending.split_at = kNaN;
+      pending.degree_raised = true;
+      continue;
+    }
     const auto ii = static_cast<Eigen::Index>(input);
     const GermBox& parent = cells[chosen].box;
+    const unsigned q = cells[chosen].degree;
+    const std::size_t child_target = nodes_for(q);
+    const unsigned child_candidates = candidates_per_input(options, d, q);
     const double cut = (parent.lower(ii) + parent.upper(ii)) / 2.0;
-    Cell lower{parent, cells[chosen].depth + 1}, upper{parent, cells[chosen].depth + 1};
+    Cell lower{parent, cells[chosen].depth + 1, q}, upper{parent, cells[chosen].depth + 1, q};
     lower.box.upper(ii) = cut;
     upper.box.lower(ii) = cut;
     // Children in order: the lower one's new nodes on the cut face count for the upper one.
     const Eigen::MatrixXd have_lo = rows_in(lower.box, families, nodes);
     const Eigen::MatrixXd new_lo = select_nodes(
-        lower.box, families, basis, have_lo,
-        per_target > static_cast<std::size_t>(have_lo.rows())
-            ? per_target - static_cast<std::size_t>(have_lo.rows())
+        lower.box, families, bases[q], have_lo,
+        child_target > static_cast<std::size_t>(have_lo.rows())
+            ? child_target - static_cast<std::size_t>(have_lo.rows())
             : 0,
-        per_input);
+        child_candidates, options.candidates);
     const Eigen::MatrixXd have_up = stack(rows_in(upper.box, families, nodes),
                                           rows_in(upper.box, families, new_lo));
     const Eigen::MatrixXd new_up = select_nodes(
-        upper.box, families, basis, have_up,
-        per_target > static_cast<std::size_t>(have_up.rows())
-            ? per_target - static_cast<std::size_t>(have_up.rows())
+        upper.box, families, bases[q], have_up,
+        child_target > static_cast<std::size_t>(have_up.rows())
+            ? child_target - static_cast<std::size_t>(have_up.rows())
             : 0,
-        per_input);
+        child_candidates, options.candidates);
     const Eigen::MatrixXd fresh = stack(new_lo, new_up);
     if (result.flights + static_cast<std::size_t>(fresh.rows()) > options.max_flights) {
       finish(AdaptiveStatus::kBudgetReached,
@@ -946,8 +1104,8 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
                  " remain of max_flights = " + std::to_string(options.max_flights));
       break;
     }
-    if (have_lo.rows() + new_lo.rows() <= static_cast<Eigen::Index>(basis.size()) ||
-        have_up.rows() + new_up.rows() <= static_cast<Eigen::Index>(basis.size())) {
+    if (have_lo.rows() + new_lo.rows() <= static_cast<Eigen::Index>(bases[q].size()) ||
+        have_up.rows() + new_up.rows() <= static_cast<Eigen::Index>(bases[q].size())) {
       finish(AdaptiveStatus::kNoSplittableElement,
              "the candidate grid of a child has too few points for its nodes");
       break;

@@ -138,6 +138,18 @@ enum class ErrorIndicator {
 ErrorIndicator error_indicator_from_string(const std::string& name);
 std::string to_string(ErrorIndicator indicator);
 
+/// How every element is fitted from its nodes.
+struct ElementFitOptions {
+  ErrorIndicator indicator = ErrorIndicator::kMax;
+  /// Weighted least squares with w_i = P / sum_alpha psi_alpha(zeta_i)^2 (the inverse
+  /// Christoffel function of the element's basis, mean ~1): rows where the basis is
+  /// large, i.e. nodes crowded at faces and corners, count less, so the discrete
+  /// inner product is closer to the element's measure (Cohen and Migliorati, 2017).
+  /// The LOO is then the w-weighted mean of the deletion residuals.
+  bool christoffel_weighting = false;
+  LeastSquaresOptions least_squares;
+};
+
 /// The fit of all outputs on a fixed partition and node set.
 struct PartitionFit {
   std::vector<PiecewiseExpansion> expansions;  ///< per output
@@ -162,14 +174,18 @@ class PartitionDesign {
   /// element has fewer nodes than terms or its design is rank deficient / ill conditioned
   /// (the message names the element and the least-squares report).
   PartitionDesign(std::vector<OrthonormalFamily> families, std::vector<GermBox> boxes,
-                  Eigen::MatrixXd nodes, unsigned degree,
-                  ErrorIndicator indicator = ErrorIndicator::kMax,
-                  const LeastSquaresOptions& least_squares = {});
+                  Eigen::MatrixXd nodes, unsigned degree, const ElementFitOptions& fit = {});
+  /// The same with one total degree per element.
+  /// @throws std::invalid_argument naming "degrees" unless there is one per box.
+  PartitionDesign(std::vector<OrthonormalFamily> families, std::vector<GermBox> boxes,
+                  Eigen::MatrixXd nodes, std::vector<unsigned> degrees,
+                  const ElementFitOptions& fit = {});
 
   std::size_t dimension() const { return families_.size(); }
   std::size_t elements() const { return boxes_.size(); }
-  unsigned degree() const { return degree_; }
-  std::size_t terms() const { return basis_.size(); }
+  /// Total degree and number of terms of element k's expansion.
+  unsigned degree(std::size_t element) const { return degrees_.at(element); }
+  std::size_t terms(std::size_t element) const { return bases_.at(element).size(); }
   const std::vector<OrthonormalFamily>& families() const { return families_; }
   const std::vector<GermBox>& boxes() const { return boxes_; }
   /// The nodes, global germ coordinates, rows = runs (values are given in this order).
@@ -192,9 +208,10 @@ class PartitionDesign {
   std::vector<OrthonormalFamily> families_;
   std::vector<GermBox> boxes_;
   Eigen::MatrixXd nodes_;
-  unsigned degree_;
-  ErrorIndicator indicator_;
-  PolynomialBasis basis_;
+  std::vector<unsigned> degrees_;
+  ElementFitOptions options_;
+  std::vector<PolynomialBasis> bases_;
+  std::vector<Eigen::VectorXd> weights_;  // least-squares row weights (1 unweighted)
   std::vector<std::vector<Eigen::Index>> element_nodes_;
   std::vector<double> probability_;
   std::vector<Eigen::MatrixXd> pinv_;  // terms x element nodes: coefficients = pinv y
@@ -210,6 +227,19 @@ enum class SplitRule {
   kMidpoint  ///< bisection; faces stay dyadic, so neighbours share faces and face nodes
 };
 
+/// Candidate nodes of an element along a Legendre input.
+enum class CandidateRule {
+  /// Chebyshev-Lobatto points, ends included: faces and corners are candidates, so
+  /// nodes chosen there are shared with the neighbours across the face.
+  kChebyshevLobatto,
+  /// Gauss-Legendre points of the element (interior, never on a face): a design close
+  /// to the element's tensor Gauss grid, whose least squares is close to projection.
+  kGaussLegendre
+};
+/// "chebyshev_lobatto" or "gauss". @throws std::invalid_argument naming "candidates".
+CandidateRule candidate_rule_from_string(const std::string& name);
+std::string to_string(CandidateRule rule);
+
 struct AdaptiveMultiElementOptions {
   /// Flight budget: model runs, never exceeded. A split whose new nodes would
   /// exceed it is not made (status kBudgetReached).
@@ -218,13 +248,25 @@ struct AdaptiveMultiElementOptions {
   /// indicators over the variance, worst output) is at most this. 1e-4 relative
   /// MSE is an L2 error of 1% of sigma.
   double tolerance = 1e-4;
-  /// Total degree of every element's expansion. 5 with oversampling 1.5 gives
-  /// 32 runs per element in 2-D (21 terms).
-  unsigned degree = 5;
+  /// Total degree of the first element's expansion (children inherit their parent's).
+  /// The nodes per element are sized for it: 3 with oversampling 2 gives 20 runs per
+  /// element in 2-D (10 terms), so a split costs ~10-14 new runs and a 100-run budget
+  /// affords ~6 elements. (On the flight model, degree 3-5 with oversampling 1.25-2 all
+  /// met the target at 100 runs; 3 / 2 had the smallest own error estimate,
+  /// docs/surrogate-accuracy.md.)
+  unsigned degree = 3;
+  /// hp-refinement: the worst element's degree is raised by one (instead of a split)
+  /// when, on its own nodes, degree q cut the corrected LOO to at most p_gain times that
+  /// of degree q - 2 (the element is smooth, more degree pays; two degrees so that parity
+  /// does not hide convergence), up to max_degree; new
+  /// nodes top it up to ceil(oversampling * terms(q + 1)). 0 = degree: h only.
+  unsigned max_degree = 0;
+  double p_gain = 0.25;
   /// Nodes per element: ceil(oversampling * terms); > 1 so the LOO is defined,
   /// ~1.5-2 for a well-conditioned greedy design.
-  double oversampling = 1.5;
-  ErrorIndicator indicator = ErrorIndicator::kMax;
+  double oversampling = 2.0;
+  /// Indicator, weighting and solver of the element fits.
+  ElementFitOptions element;
   SplitRule split_rule = SplitRule::kMidpoint;
   std::size_t max_elements = 64;
   /// Smallest element width along a split input, in germ units (the germ range is 2):
@@ -233,12 +275,13 @@ struct AdaptiveMultiElementOptions {
   /// Per input, whether it may be split; empty = every Legendre input.
   /// @throws (validate) if a non-Legendre input is marked.
   std::vector<bool> splittable;
-  /// Chebyshev-Lobatto candidates per Legendre input (Gauss nodes of the family for
-  /// the others) from which new nodes are chosen; 0 = 2 degree + 1, reduced so the
-  /// candidate grid has at most max_candidates points (never below degree + 1).
+  /// The tensor grid new nodes are chosen from, per element.
+  CandidateRule candidates = CandidateRule::kChebyshevLobatto;
+  /// Candidates per input (the family's Gauss nodes for non-Legendre inputs); 0 =
+  /// 2 degree + 1 (Chebyshev-Lobatto) or degree + 2 (Gauss), reduced so the candidate
+  /// grid has at most max_candidates points (never below degree + 1).
   unsigned candidates_per_input = 0;
   std::size_t max_candidates = 20000;
-  LeastSquaresOptions least_squares;
   /// @throws std::invalid_argument naming the field, its value and the expectation
   /// (families are needed for `splittable`).
   void validate(const std::vector<OrthonormalFamily>& families) const;
@@ -261,7 +304,7 @@ struct ElementRecord {
   Eigen::VectorXd physical_lower, physical_upper;
   double probability = 0.0;
   std::size_t nodes = 0;       ///< nodes in its closed box (shared nodes count in each)
-  unsigned degree = 0;
+  unsigned degree = 0;          ///< its chosen total degree
   std::size_t terms = 0;
   unsigned depth = 0;          ///< number of splits from the root
   /// Indicator relative to the output's variance, P_k eta_k / V, worst output.
@@ -274,6 +317,7 @@ struct RefinementStep {
   double error_estimate = 0.0;  ///< worst output, after this step
   std::size_t split_element = 0, split_input = 0;  ///< the split made (not for step 0)
   double split_at = 0.0;                           ///< germ coordinate of the cut
+  bool degree_raised = false;  ///< p-refinement of split_element (split_input = d, split_at NaN)
 };
 
 struct AdaptiveMultiElementResult {

@@ -159,7 +159,7 @@ TEST_CASE("adaptation reproduces a piecewise polynomial with a kink on a dyadic 
   o.tolerance = 1e-20;
   // The LOO: the decay indicator would keep flagging the exact cubic second output,
   // whose degree-3 coefficients are not an error.
-  o.indicator = ErrorIndicator::kLoo;
+  o.element.indicator = ErrorIndicator::kLoo;
   const std::vector<OrthonormalFamily> fam(2, kLeg);
   std::atomic<long> calls{0};
   const auto r = adapt_multi_element(fam, batch_of(&kinked, &calls), o);
@@ -207,6 +207,7 @@ TEST_CASE("the flight budget is never exceeded and every run is counted") {
   for (std::size_t budget : {15u, 23u, 40u, 57u, 100u}) {
     AdaptiveMultiElementOptions o;
     o.degree = 3;
+    o.oversampling = 1.5;  // 15 nodes per element
     o.max_flights = budget;
     o.tolerance = 0.0;  // never met: only the budget stops
     std::atomic<long> calls{0};
@@ -224,6 +225,7 @@ TEST_CASE("the flight budget is never exceeded and every run is counted") {
   }
   AdaptiveMultiElementOptions o;
   o.degree = 3;
+  o.oversampling = 1.5;
   o.max_flights = 14;  // below the first element's ceil(1.5 * 10) = 15 nodes
   CHECK_THROWS_AS(adapt_multi_element(fam, batch_of(sharp), o), std::invalid_argument);
 }
@@ -232,6 +234,7 @@ TEST_CASE("splits reuse the parent's nodes: children fly only their top-up") {
   const std::vector<OrthonormalFamily> fam(2, kLeg);
   AdaptiveMultiElementOptions o;
   o.degree = 3;
+  o.oversampling = 1.5;  // 15 nodes per element
   o.max_flights = 1000;
   o.max_elements = 2;
   const auto r = adapt_multi_element(fam, batch_of(&kinked), o);
@@ -315,6 +318,37 @@ TEST_CASE("a failing model ends the adaptation with a status, keeping the last p
   CHECK_FALSE(r.ok());
 }
 
+TEST_CASE("hp-refinement raises the degree of a smooth model instead of splitting it") {
+  const std::vector<OrthonormalFamily> fam(2, kLeg);
+  const GermBatchModel model = [](const Eigen::MatrixXd& z) {
+    Eigen::MatrixXd y(z.rows(), 1);
+    for (Eigen::Index r = 0; r < z.rows(); ++r) {
+      y(r, 0) = std::exp(0.7 * z(r, 0)) * std::cos(z(r, 1));
+    }
+    return y;
+  };
+  AdaptiveMultiElementOptions o;
+  o.degree = 2;
+  o.max_degree = 10;
+  o.max_flights = 300;
+  // Analytic: the LOO falls by orders of magnitude per degree, so degree beats splits;
+  // 1e-12 relative MSE needs degree ~9-10 (Legendre coefficients of e^0.7x, cos y).
+  o.tolerance = 1e-12;
+  const auto h = adapt_multi_element(fam, model, o);
+  REQUIRE(h.ok());
+  CHECK(h.status == AdaptiveStatus::kToleranceMet);
+  // At degree 2 on 12 nodes the LOO is too coarse to call it smooth, so the root may be
+  // split once; after that only degrees rise (to 8 here, from 2).
+  CHECK(h.elements.size() <= 2);
+  for (const auto& el : h.elements) CHECK(el.degree >= o.degree + 4);
+  bool raised = false;
+  for (const auto& step : h.history) raised = raised || step.degree_raised;
+  CHECK(raised);
+  // The exact mean: E e^0.7x = sinh(0.7) / 0.7, E cos y = sin(1).
+  const double mean = std::sinh(0.7) / 0.7 * std::sin(1.0);
+  CHECK_NEAR(h.fit.outputs[0].statistics.mean, mean, 1e-6 * mean);
+}
+
 TEST_CASE("adaptive options are validated, naming the field") {
   const std::vector<OrthonormalFamily> fam(2, kLeg);
   auto throws_naming = [&](AdaptiveMultiElementOptions o, const std::string& field) {
@@ -351,6 +385,13 @@ TEST_CASE("adaptive options are validated, naming the field") {
   v = o;
   v.max_candidates = 0;
   throws_naming(v, "max_candidates");
+  v = o;
+  v.degree = 4;
+  v.max_degree = 3;
+  throws_naming(v, "max_degree");
+  v = o;
+  v.p_gain = 0.0;
+  throws_naming(v, "p_gain");
   CHECK_THROWS_AS(o.validate({}), std::invalid_argument);
   CHECK_THROWS_AS(error_indicator_from_string("l2"), std::invalid_argument);
   CHECK(error_indicator_from_string(to_string(ErrorIndicator::kDecay)) == ErrorIndicator::kDecay);
