@@ -287,7 +287,8 @@ int main(int argc, char** argv) {
              r.error_estimate, surrogate::to_string(r.status));
       if (b == budgets.back()) {
         std::ofstream e(out_dir + "/elements_" + c.name + ".csv");
-        e << "mass_lo,mass_hi,length_lo,length_hi,probability,nodes,depth,degree,error\n";
+        e << "mass_lo,mass_hi,length_lo,length_hi,probability,nodes,depth,degree,indicator,"
+             "true_mse_share_alpha,mean_error_share_alpha\n";
         // True error per element from the reference nodes inside it (worst output's share).
         std::vector<double> el_mse(r.elements.size(), 0.0), el_mean(r.elements.size(), 0.0);
         for (Eigen::Index q = 0; q < ref.germ_points.rows(); ++q) {
@@ -296,18 +297,22 @@ int main(int argc, char** argv) {
           el_mse[k] += ref.weights(q) * dy * dy / (ref.outputs[0].std * ref.outputs[0].std);
           el_mean[k] += ref.weights(q) * dy / std::abs(ref.outputs[0].mean);
         }
-        std::size_t kk = 0;
+        std::size_t kk = 0, used = 0;
         for (const auto& el : r.elements) {
-          std::printf("    R_alpha true: MSE share %.2e, mean error share %+.2e\n", el_mse[kk],
-                      el_mean[kk]);
-          ++kk;
           e << el.physical_lower(0) << "," << el.physical_upper(0) << "," << el.physical_lower(1)
             << "," << el.physical_upper(1) << "," << el.probability << "," << el.nodes << ","
-            << el.depth << "," << el.degree << "," << el.error << "\n";
-          std::printf("    element m [%.3f, %.3f] L [%.3f, %.3f]: %zu nodes, degree %u, error %.2e\n",
-                      el.physical_lower(0), el.physical_upper(0), el.physical_lower(1),
-                      el.physical_upper(1), el.nodes, el.degree, el.error);
+            << el.depth << "," << el.degree << "," << el.error << "," << el_mse[kk] << ","
+            << el_mean[kk] << "\n";
+          std::printf(
+              "    element m [%.3f, %.3f] L [%.3f, %.3f]: %2zu nodes, degree %u, indicator "
+              "%.2e; R_alpha true MSE share %.2e, mean error share %+.2e\n",
+              el.physical_lower(0), el.physical_upper(0), el.physical_lower(1),
+              el.physical_upper(1), el.nodes, el.degree, el.error, el_mse[kk], el_mean[kk]);
+          used += el.nodes;
+          ++kk;
         }
+        std::printf("    %zu flights serve %zu element nodes (face nodes shared by neighbours)\n",
+                    r.flights, used);
         std::ofstream n(out_dir + "/nodes_" + c.name + ".csv");
         n << "mass,length\n";
         for (Eigen::Index k = 0; k < r.design->nodes().rows(); ++k) {
