@@ -25,11 +25,12 @@
 // sum to one, and S_i <= Sh_i <= S_Ti, up to rounding.
 //
 // Adaptation (adapt_multi_element): start from one element; each element is
-// fitted by least squares at a fixed total degree from every node in its
-// closed box; the element with the largest error indicator (its share of the
+// fitted by least squares at its total degree from every node in its closed
+// box; the element with the largest error indicator (its share of the
 // estimated mean-square error, worst output) is bisected along the split-able
-// input that carries most of its highest-degree variance; refinement stops at
-// an error tolerance or when the next split would exceed the flight budget.
+// input that carries most of its highest-degree variance (or, optionally, its
+// degree is raised when it looks smooth: hp-refinement); refinement stops at
+// an error tolerance or when the next step would exceed the flight budget.
 //
 // Reuse of runs: every node ever evaluated is used by every element whose
 // CLOSED box contains it. So the children of a split inherit all of the
@@ -250,16 +251,16 @@ struct AdaptiveMultiElementOptions {
   double tolerance = 1e-4;
   /// Total degree of the first element's expansion (children inherit their parent's).
   /// The nodes per element are sized for it: 3 with oversampling 2 gives 20 runs per
-  /// element in 2-D (10 terms), so a split costs ~10-14 new runs and a 100-run budget
-  /// affords ~6 elements. (On the flight model, degree 3-5 with oversampling 1.25-2 all
-  /// met the target at 100 runs; 3 / 2 had the smallest own error estimate,
-  /// docs/surrogate-accuracy.md.)
+  /// element in 2-D (10 terms), so a split costs ~14-16 new runs and a 100-run budget
+  /// affords 6 elements. (On the flight model 3 / 2 met the target on all three
+  /// cases and had the smallest worst-case own error estimate of the degrees and
+  /// oversamplings swept, docs/surrogate-accuracy.md.)
   unsigned degree = 3;
   /// hp-refinement: the worst element's degree is raised by one (instead of a split)
   /// when, on its own nodes, degree q cut the corrected LOO to at most p_gain times that
   /// of degree q - 2 (the element is smooth, more degree pays; two degrees so that parity
-  /// does not hide convergence), up to max_degree; new
-  /// nodes top it up to ceil(oversampling * terms(q + 1)). 0 = degree: h only.
+  /// does not hide convergence), or when it cannot be split any more, up to max_degree;
+  /// new nodes top it up to ceil(oversampling * terms(q + 1)). 0 = degree: h only.
   unsigned max_degree = 0;
   double p_gain = 0.25;
   /// Nodes per element: ceil(oversampling * terms); > 1 so the LOO is defined,
@@ -289,7 +290,7 @@ struct AdaptiveMultiElementOptions {
 
 enum class AdaptiveStatus {
   kToleranceMet,         ///< error estimate <= tolerance
-  kBudgetReached,        ///< the next split would exceed max_flights
+  kBudgetReached,        ///< the next split (or degree raise) would exceed max_flights
   kMaxElements,          ///< max_elements reached
   kNoSplittableElement,  ///< every element is at min_width in every split-able input
   kModelFailed           ///< the model threw or returned non-finite values (see message)
