@@ -201,8 +201,9 @@ design::DesignSpec design_spec(const Context& ctx, const DesignRequest& request)
   if (c.impulses < 2) {
     throw UsageError("--impulses = " + std::to_string(c.impulses) + ": expected >= 2");
   }
-  if (c.estimator != "pce" && c.estimator != "mc") {
-    throw UsageError("--estimator = \"" + c.estimator + "\": expected pce or mc");
+  if (c.estimator != "multi-element" && c.estimator != "pce" && c.estimator != "mc") {
+    throw UsageError("--estimator = \"" + c.estimator +
+                     "\": expected multi-element, pce or mc");
   }
   if (c.nodes < 2) throw UsageError("--nodes = " + std::to_string(c.nodes) + ": expected >= 2");
   if (c.mc_samples < 2) {
@@ -309,9 +310,11 @@ nlohmann::json report_json(const design::DesignReport& rep, const DesignConfig& 
                                   "parameter (trust region); null without gradients"}}},
       {"trust_region_iterations", result.iterations},
       {"superposition_flights", rep.cheap_flights},
+      {"estimator_setup_flights", rep.setup_flights},
       {"start_spread", result.start_spread},
       {"feasible", result.feasible},
-      {"iterations", result.evaluations},
+      {"iterations", result.evaluations},  // kept for old readers: the estimates made
+      {"evaluations", result.evaluations},
       {"flights", rep.total_flights()},
       {"check_flights", rep.check_flights},
       {"comparison_flights", rep.comparison_flights},
@@ -467,8 +470,20 @@ DesignOutcome run_design(const Context& ctx, const DesignRequest& request) {
   outcome.check = rep.check;
   outcome.table = rep.table;
   outcome.consistent = rep.consistent;
-  outcome.exit_code =
-      rep.result.converged || rep.result.feasible ? kExitSuccess : kExitComputationFailed;
+  // A design is usable when its constraints hold by the check (or by the
+  // surrogate without one); whether it converged is in its status.
+  bool holds = rep.result.feasible;
+  if (rep.check) {
+    holds = true;
+    for (const auto& v : rep.constraints) holds = holds && v.satisfied;
+  }
+  if (!holds) {
+    ctx.err << "gsashape: design infeasible: a constraint is violated (see \"constraints\")\n";
+  }
+  if (!rep.result.converged) {
+    ctx.err << "gsashape: warning: the design did not converge: " << rep.result.status << "\n";
+  }
+  outcome.exit_code = holds ? kExitSuccess : kExitComputationFailed;
   return outcome;
 }
 

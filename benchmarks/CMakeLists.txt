@@ -20,6 +20,6 @@ gsashape_set_warnings(bench_pce)
 # Adaptive multi-element PCE (issue 19): flights and errors against the study's quadrature
 # reference and the hand-split multi-element PCE, on the flight model.
 add_executable(bench_adaptive_me bench_adaptive_me.cpp)
-target_link_libraries(bench_adaptive_me PRIVATE gsashape::surrogate gsashape::shaping
+target_link_libraries(bench_adaptive_me PRIVATE gsashape::surrogate gsashape::shaping gsashape::study
                                                 gsashape::dynamics gsashape::uq)
 gsashape_set_warnings(bench_adaptive_me)

@@ -5,7 +5,7 @@
 // Cases: unshaped and robust (ZVD cascade of the identified modes, as
 // `gsashape study`) on m ~ U[0.2, 1] kg, L ~ U[0.2, 1.8] m; robust on
 // m ~ U[0.5, 2] kg, L ~ U[0.5, 3] m. For each: the composite Gauss reference
-// (shaping::compute_reference, refined until the relative change < 1e-4, its
+// (study::compute_reference, refined until the relative change < 1e-4, its
 // level history states its accuracy), the adaptive PCE at several budgets, the
 // hand-split PCE with 2 n^2 flights (paper bounds) and the error of mu, sigma,
 // every Sobol index and Shapley effect against the reference (worse output).
@@ -34,7 +34,7 @@
 #include "shaping/classic.hpp"
 #include "shaping/identify.hpp"
 #include "shaping/shaper.hpp"
-#include "shaping/study.hpp"
+#include "surrogate/study/study.hpp"
 #include "surrogate/adaptive_multi_element.hpp"
 #include "surrogate/multi_element.hpp"
 #include "uq/batch.hpp"
@@ -117,7 +117,7 @@ struct Errors {
 
 // Worse output of the estimate against the reference.
 Errors errors_of(const std::vector<surrogate::SensitivitySummary>& est,
-                 const shaping::Reference& ref, const std::vector<Eigen::VectorXd>& at_nodes) {
+                 const study::Reference& ref, const std::vector<Eigen::VectorXd>& at_nodes) {
   Errors e;
   for (std::size_t j = 0; j < est.size(); ++j) {
     const auto& s = est[j];
@@ -221,12 +221,12 @@ int main(int argc, char** argv) {
     uq::BatchOptions batch;
     batch.threads = threads;
     batch.cache = cache.get();
-    shaping::StudyOptions so;
+    study::StudyOptions so;
     so.reference.breaks = {{}, c.reference_breaks};
     so.reference.max_level = quick ? 2 : 5;
     so.batch = batch;
     const auto t0 = std::chrono::steady_clock::now();
-    const shaping::Reference ref = shaping::compute_reference(model, c.inputs, so);
+    const study::Reference ref = study::compute_reference(model, c.inputs, so);
     const double secs =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!ref.ok()) {

@@ -237,6 +237,52 @@ Estimate QuadratureEstimator::from_outputs(const Eigen::Ref<const Eigen::MatrixX
   return e;
 }
 
+MultiElementEstimator::MultiElementEstimator(ShapedModel model, uq::JointDistribution inputs,
+                                             const dynamics::ImpulseSequence& reference,
+                                             surrogate::AdaptiveMultiElementOptions options,
+                                             uq::BatchOptions batch)
+    : NodeEstimator(std::move(model), std::move(inputs), batch) {
+  const uq::Model flat = [this, &reference](const Eigen::Ref<const Eigen::VectorXd>& x) {
+    return model_(reference, x);
+  };
+  uq::BatchOptions b = batch;
+  b.cache = nullptr;  // the shaper is not part of the cache key
+  auto result = surrogate::adapt_multi_element(flat, inputs_, options, b);
+  adaptation_flights_ = result.flights;
+  if (!result.ok()) {
+    throw std::runtime_error("multi-element adaptation: " + result.message);
+  }
+  status_ = result.message;
+  records_ = result.elements;
+  partition_ = std::make_shared<const surrogate::PartitionDesign>(std::move(*result.design));
+  physical_ = inputs_.from_germ_rows(partition_->nodes());
+}
+
+Estimate MultiElementEstimator::from_outputs(const Eigen::Ref<const Eigen::MatrixXd>& outputs) const {
+  Estimate e;
+  e.flights = static_cast<std::size_t>(outputs.rows());
+  const surrogate::PartitionFit fit = partition_->fit(outputs);
+  for (const auto& o : fit.outputs) {
+    const auto& st = o.statistics;
+    OutputStatistics s;
+    s.mean = st.mean;
+    s.std = std::sqrt(std::max(0.0, st.variance));
+    const double rel =
+        std::isfinite(o.error_estimate) ? std::sqrt(std::max(0.0, o.error_estimate)) : 0.0;
+    s.mean_ci = {s.mean - rel * s.std, s.mean + rel * s.std};
+    s.std_ci = {std::max(0.0, s.std * (1.0 - rel)), s.std * (1.0 + rel)};
+    s.sobol_first = to_std(st.first);
+    s.sobol_total = to_std(st.total);
+    s.shapley = to_std(st.shapley);
+    s.loo_error = o.error_estimate;
+    s.terms = 0;
+    for (std::size_t k = 0; k < partition_->elements(); ++k) s.terms += partition_->terms(k);
+    s.degree = partition_->degree(0);
+    e.outputs.push_back(std::move(s));
+  }
+  return e;
+}
+
 McEstimator::McEstimator(ShapedModel model, uq::JointDistribution inputs,
                          uq::SensitivityOptions options, std::vector<double> quantiles)
     : model_(std::move(model)), inputs_(std::move(inputs)), options_(std::move(options)),

@@ -19,6 +19,7 @@
 
 #include "dynamics/reference.hpp"
 #include "surrogate/fit.hpp"
+#include "surrogate/adaptive_multi_element.hpp"
 #include "surrogate/multi_element.hpp"
 #include "uq/batch.hpp"
 #include "uq/distribution.hpp"
@@ -180,6 +181,37 @@ class QuadratureEstimator : public NodeEstimator {
   QuadratureOptions options_;
   std::shared_ptr<const surrogate::TensorRule> rule_;
   Eigen::MatrixXd physical_;
+};
+
+/// Statistics from the adaptive multi-element PCE (surrogate/adaptive_multi_element.hpp):
+/// the partition and its nodes are adapted once, on the flights of one shaper
+/// (the design's start), then fixed, so every later shaper costs one batch of
+/// flights at the same nodes and a refit. Error band as PceEstimator, with the
+/// partition's own relative error estimate in place of the LOO error.
+class MultiElementEstimator : public NodeEstimator {
+ public:
+  /// Adapts the partition on `reference` (flights counted in adaptation_flights()).
+  /// @throws std::invalid_argument for invalid options; std::runtime_error if the
+  /// adaptation's flights fail.
+  MultiElementEstimator(ShapedModel model, uq::JointDistribution inputs,
+                        const dynamics::ImpulseSequence& reference,
+                        surrogate::AdaptiveMultiElementOptions options = {},
+                        uq::BatchOptions batch = {});
+  std::string name() const override { return "multi-element"; }
+  const Eigen::MatrixXd& design() const override { return physical_; }
+  Estimate from_outputs(const Eigen::Ref<const Eigen::MatrixXd>& outputs) const override;
+  std::size_t adaptation_flights() const { return adaptation_flights_; }
+  std::size_t elements() const { return partition_->elements(); }
+  /// The adaptation's element records (bounds, nodes, degree, error share).
+  const std::vector<surrogate::ElementRecord>& element_records() const { return records_; }
+  const std::string& adaptation_status() const { return status_; }
+
+ private:
+  std::shared_ptr<const surrogate::PartitionDesign> partition_;
+  Eigen::MatrixXd physical_;
+  std::vector<surrogate::ElementRecord> records_;
+  std::size_t adaptation_flights_ = 0;
+  std::string status_;
 };
 
 /// Statistics by Monte Carlo pick-freeze (uq::estimate_sensitivity): N 2^d

@@ -89,7 +89,8 @@ dynamics::ImpulseSequence ShaperParameterization::to_shaper(const std::vector<do
   const auto gaps = break_stick(x.data() + (n_ - 1), n_ - 2);
   s.times.resize(n_);
   s.times[0] = 0.0;
-  for (std::size_t i = 1; i < n_; ++i) s.times[i] = s.times[i - 1] + gaps[i - 1] * tf;
+  // A rounded partial sum may pass t_f by an ulp: clamp, so the times stay ordered.
+  for (std::size_t i = 1; i < n_; ++i) s.times[i] = std::min(tf, s.times[i - 1] + gaps[i - 1] * tf);
   s.times[n_ - 1] = tf;  // exact, not a rounded sum
   // Renormalise the rounding of the stick: the simplex holds to the last bit
   // the validator can see.

@@ -24,8 +24,18 @@ std::vector<double> quantiles_of(const DesignProblem& problem) {
 }
 
 std::unique_ptr<Estimator> make_estimator(const DesignSpec& spec, const ShapedModel& model,
-                                          const std::vector<double>& quantiles) {
+                                          const std::vector<double>& quantiles,
+                                          const dynamics::ImpulseSequence& start) {
   const auto& e = spec.estimator;
+  if (e.kind == "multi-element") {
+    if (!quantiles.empty()) {
+      throw std::invalid_argument("estimator = multi-element: quantile statistics need "
+                                  "--estimator pce or mc");
+    }
+    surrogate::AdaptiveMultiElementOptions mo;
+    mo.max_flights = e.max_flights;
+    return std::make_unique<MultiElementEstimator>(model, spec.inputs, start, mo);
+  }
   if (e.kind == "pce") {
     PceEstimatorOptions po;
     po.nodes = e.nodes;
@@ -47,8 +57,13 @@ void report_stage(const DesignSpec& spec, const std::string& stage, long done, l
 }  // namespace
 
 void EstimatorSettings::validate() const {
-  if (kind != "pce" && kind != "mc") {
-    throw std::invalid_argument("estimator = \"" + kind + "\": expected pce or mc");
+  if (kind != "multi-element" && kind != "pce" && kind != "mc") {
+    throw std::invalid_argument("estimator = \"" + kind +
+                                "\": expected multi-element, pce or mc");
+  }
+  if (kind == "multi-element" && max_flights < 8) {
+    throw std::invalid_argument("max_flights = " + std::to_string(max_flights) +
+                                ": expected >= 8 multi-element nodes");
   }
   if (nodes < 2) throw std::invalid_argument("nodes = " + std::to_string(nodes) + ": expected >= 2");
   if (mc_samples < 2) {
@@ -133,7 +148,13 @@ DesignRun run_design(const DesignSpec& spec) {
   // The estimator and the optimisation.
   const auto model = shaped_flight_model(spec.scenario, spec.inputs.names());
   const auto quantiles = quantiles_of(rep.problem);
-  const auto estimator = make_estimator(spec, model, quantiles);
+  report_stage(spec, "estimator set-up", 0, 1);
+  const auto estimator = make_estimator(spec, model, quantiles, oo.starts.front());
+  report_stage(spec, "estimator set-up", 1, 1);
+  if (const auto* me = dynamic_cast<const MultiElementEstimator*>(estimator.get())) {
+    rep.setup_flights = me->adaptation_flights();
+    rep.elements = me->element_records();
+  }
   rep.estimator = estimator->name();
   rep.flights_per_evaluation = estimator->flights_per_estimate();
   const long budget = oo.max_evaluations;

@@ -21,7 +21,10 @@ namespace gsashape::design {
 
 /// Which estimator the optimiser runs on.
 struct EstimatorSettings {
-  std::string kind = "pce";    ///< "pce" (tensor Gauss projection) or "mc" (pick-freeze)
+  /// "multi-element" (adaptive, adapted once on the start shaper), "pce" (tensor
+  /// Gauss projection) or "mc" (pick-freeze).
+  std::string kind = "pce";
+  std::size_t max_flights = 100;  ///< multi-element nodes (the adaptation's budget)
   unsigned nodes = 10;         ///< PCE Gauss points per input
   unsigned degree = 0;         ///< PCE total degree; 0 = nodes - 1
   std::size_t mc_samples = 2500;  ///< MC base size N (4N flights per evaluation for 2 inputs)
@@ -91,8 +94,10 @@ struct DesignReport {
   std::string check_kind;  ///< "quadrature" or "mc" when a check ran
   std::size_t check_flights = 0, comparison_flights = 0;
   std::size_t cheap_flights = 0;  ///< the superposition model's response flights
+  std::size_t setup_flights = 0;  ///< the multi-element adaptation's flights
+  std::vector<surrogate::ElementRecord> elements;  ///< multi-element partition
   std::size_t total_flights() const {
-    return result.flights + check_flights + comparison_flights + cheap_flights;
+    return result.flights + check_flights + comparison_flights + cheap_flights + setup_flights;
   }
 };
 

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <future>
 #include <stdexcept>
+#include <thread>
 
 #include "dynamics/format.hpp"
 
@@ -63,6 +65,9 @@ SuperpositionModel::SuperpositionModel(const dynamics::FlightScenario& scenario,
 
 namespace {
 
+// Below this many points per thread a thread costs more than it saves.
+constexpr Eigen::Index kPointsPerThread = 16;
+
 // One output at one point: s(t_k) = sum_i A_i y(t_k - T_i) with y linearly
 // interpolated (y = 0 before the step), the extremes over the grid, and the
 // model's derivatives at them.
@@ -74,7 +79,7 @@ struct Extremes {
 Extremes superpose(const Eigen::VectorXd& y, const dynamics::ImpulseSequence& s, double dt,
                    Eigen::VectorXd& work) {
   const Eigen::Index n = y.size();
-  work.setZero(n);
+  work.setZero();  // sized n by the caller: every response has the same grid
   for (std::size_t i = 0; i < s.times.size(); ++i) {
     const double u = s.times[i] / dt;
     const auto j = static_cast<Eigen::Index>(std::floor(u));
@@ -128,24 +133,35 @@ SuperpositionEvaluation SuperpositionModel::evaluate(const dynamics::ImpulseSequ
     ev.d_times.assign(2, Eigen::MatrixXd::Zero(np, ni));
     ev.d_amplitudes.assign(2, Eigen::MatrixXd::Zero(np, ni));
   }
-  Eigen::VectorXd work;
-  for (Eigen::Index p = 0; p < np; ++p) {
-    for (int o = 0; o < 2; ++o) {
-      const Eigen::VectorXd& y = o == 0 ? alpha_[static_cast<std::size_t>(p)]
-                                        : beta_[static_cast<std::size_t>(p)];
-      const Extremes e = superpose(y, s, dt, work);
-      ev.outputs(p, o) = e.range;
-      if (!derivatives) continue;
-      for (Eigen::Index i = 0; i < ni; ++i) {
-        const auto iu = static_cast<std::size_t>(i);
-        double v_hi, d_hi, v_lo, d_lo;
-        sample(y, dt, e.k_max, s.times[iu], v_hi, d_hi);
-        sample(y, dt, e.k_min, s.times[iu], v_lo, d_lo);
-        ev.d_amplitudes[static_cast<std::size_t>(o)](p, i) = v_hi - v_lo;
-        ev.d_times[static_cast<std::size_t>(o)](p, i) = -s.amplitudes[iu] * (d_hi - d_lo);
+  // Points are independent: split them over the cores (results do not depend on how).
+  auto run = [&](Eigen::Index begin, Eigen::Index end) {
+    Eigen::VectorXd work(alpha_.front().size());
+    for (Eigen::Index p = begin; p < end; ++p) {
+      for (int o = 0; o < 2; ++o) {
+        const Eigen::VectorXd& y = o == 0 ? alpha_[static_cast<std::size_t>(p)]
+                                          : beta_[static_cast<std::size_t>(p)];
+        const Extremes e = superpose(y, s, dt, work);
+        ev.outputs(p, o) = e.range;
+        if (!derivatives) continue;
+        for (Eigen::Index i = 0; i < ni; ++i) {
+          const auto iu = static_cast<std::size_t>(i);
+          double v_hi, d_hi, v_lo, d_lo;
+          sample(y, dt, e.k_max, s.times[iu], v_hi, d_hi);
+          sample(y, dt, e.k_min, s.times[iu], v_lo, d_lo);
+          ev.d_amplitudes[static_cast<std::size_t>(o)](p, i) = v_hi - v_lo;
+          ev.d_times[static_cast<std::size_t>(o)](p, i) = -s.amplitudes[iu] * (d_hi - d_lo);
+        }
       }
     }
+  };
+  const unsigned threads = std::max(1u, std::min(std::thread::hardware_concurrency(),
+                                                 static_cast<unsigned>(np / kPointsPerThread)));
+  std::vector<std::future<void>> jobs;
+  for (unsigned t = 1; t < threads; ++t) {
+    jobs.push_back(std::async(std::launch::async, run, np * t / threads, np * (t + 1) / threads));
   }
+  run(0, np / threads);
+  for (auto& j : jobs) j.get();
   return ev;
 }
 

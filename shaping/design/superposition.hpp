@@ -28,8 +28,9 @@ struct SuperpositionOptions {
   /// integrator's error (y ~ 1e-2 of the full swing, error ~ 1e-8 deg).
   double step_fraction = 0.01;
   /// Grid of the response and of the max/min search [s]. The swing (~0.5 Hz)
-  /// moves by (2 pi f dt)^2 / 8 ~ 5e-5 of its amplitude between samples at 5 ms.
-  double sample_interval = 0.005;
+  /// peak is missed by at most (2 pi f dt)^2 / 8 ~ 2e-4 of its amplitude at
+  /// 10 ms: far below the model's own error, which the full flights correct.
+  double sample_interval = 0.01;
   uq::BatchOptions batch;  ///< threads of the response flights
   /// @throws std::invalid_argument naming the field.
   void validate() const;

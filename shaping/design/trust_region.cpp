@@ -23,6 +23,10 @@ constexpr double kOnBound = 1e-9;
 // outputs by this fraction of their scale, far above rounding (1e-16 relative)
 // and small enough that O(h^2) terms of the ratios (Sobol, Shapley) stay ~1e-12.
 constexpr double kDirectionalStep = 1e-6;
+// Gradients sampled at centres within this distance (box units) form the
+// bundle of the stationarity measure: a point is called stationary when no
+// descent direction survives at this scale, a hundredth of the box.
+constexpr double kBundleRadius = 1e-2;
 
 // Objective, constraint values and merit of one set of node outputs.
 struct Values {
@@ -357,12 +361,14 @@ DesignResult optimize_trust_region(const DesignProblem& problem, const NodeEstim
   if (!cheap.failure().empty()) return fail(cheap.failure());
 
   // 1. Multi-start on the zeroth-order corrected cheap model.
-  const std::vector<NamedStart> starts = design_starts(problem, options);
-  const auto S = static_cast<int>(starts.size());
-  if (2 * S > options.max_evaluations) {
+  std::vector<NamedStart> starts = design_starts(problem, options);
+  if (options.max_evaluations < 2) {
     throw std::invalid_argument("max_evaluations = " + std::to_string(options.max_evaluations) +
-                                ": expected >= 2 per start (" + std::to_string(2 * S) + ")");
+                                ": expected >= 2 (a start and its cheap step)");
   }
+  // Two estimates per start: a small budget keeps the first starts (robust first).
+  starts.resize(std::min(starts.size(), static_cast<std::size_t>(options.max_evaluations / 2)));
+  const auto S = static_cast<int>(starts.size());
   std::vector<std::vector<double>> x0;
   for (const auto& s : starts) x0.push_back(s.x);
   const auto start_runs = fly(x0);
@@ -437,96 +443,125 @@ DesignResult optimize_trust_region(const DesignProblem& problem, const NodeEstim
     result.start_spread = hi->objective - lo->objective;
   }
 
-  // 2. The trust region from the best.
+  // 2. The trust region from the best. The Jacobian correction C of the cheap
+  // model is exact after a finite-difference Jacobian of full flights (n
+  // estimates) and is kept up to date by Broyden's rank-one update from every
+  // trial (one estimate each) in between; a fresh Jacobian is taken for the
+  // stationarity test, after kBroydenSteps updates, or when the updated model
+  // stops predicting progress.
+  constexpr int kBroydenSteps = 6;
   double radius = options.initial_radius;
   std::vector<std::pair<std::vector<double>, Eigen::VectorXd>> bundle;
   std::string status;
   bool converged = false;
   double chi = std::numeric_limits<double>::quiet_NaN();
   const double threshold_scale = options.kkt_tolerance;
+  Corrected model{&p, xc, {}, {}, mu};
+  bool exact_here = false;  // a finite-difference Jacobian was taken at this centre
+  int broyden = 0;
+  bool need_jacobian = true;
   while (true) {
-    if (used + static_cast<int>(n) > options.max_evaluations) {
-      budget_hit = true;
-      break;
-    }
-    // Full Jacobian of the node outputs by forward differences, one batch.
-    std::vector<std::vector<double>> probes;
-    std::vector<double> steps;
-    for (std::size_t i = 0; i < n; ++i) {
-      auto xi = xc;
-      const double h = xi[i] + options.fd_step <= 1.0 ? options.fd_step : -options.fd_step;
-      xi[i] += h;
-      probes.push_back(xi);
-      steps.push_back(h);
-    }
-    const auto runs = fly(probes);
-    std::vector<Eigen::MatrixXd> Dfull;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!runs.failures[i].empty()) return fail("gradient flights: " + runs.failures[i]);
-      Dfull.push_back((runs.outputs[i] - Yc) / steps[i]);
-    }
-    ++result.iterations;
-    std::vector<double> gf, lambda;
-    std::vector<std::vector<double>> gg;
-    p.gradients(Yc, Dfull, gf, gg);
-    const Eigen::VectorXd residual = kkt_residual(xc, gf, gg, vc, problem, 1e-3, lambda);
-    bundle.emplace_back(xc, residual);
-    // The bundle's reach: where the last steps went, at least the smallest step.
-    chi = std::min(residual.lpNorm<Eigen::Infinity>(),
-                   bundle_measure(bundle, xc, std::max(4.0 * radius, 1e-3)));
-    if (std::getenv("GSASHAPE_DEBUG_TR")) {
-      std::fprintf(stderr, "TR it %d f %.6f chi %.4g radius %.3g used %d\n x:", result.iterations, vc.f, chi, radius, used);
-      for (double v : xc) std::fprintf(stderr, " %.4g", v);
-      std::fprintf(stderr, "\n g:");
-      for (double v : gf) std::fprintf(stderr, " %.4g", v);
-      std::fprintf(stderr, "\n");
-    }
-    for (double l : lambda) mu = std::max(mu, 2.0 * l);
-    if (chi <= threshold_scale * (1.0 + std::abs(vc.f)) &&
-        vc.worst <= options.constraint_tolerance) {
-      converged = true;
-      status = "converged: KKT residual below tolerance";
-      break;
-    }
-    // First-order corrected cheap model at the centre.
-    const Linearised lc = p.cheap_at(xc, true);
-    Corrected model{&p, xc, Yc - lc.Y, {}, mu};
-    for (std::size_t i = 0; i < n; ++i) model.C.push_back(Dfull[i] - lc.D[i]);
-    bool accepted = false;
-    while (!accepted) {
-      const SubproblemResult sub = solve_subproblem(model, radius);
-      const double phi_c = merit(vc);
-      const double predicted = phi_c - sub.merit;
-      double step = 0.0;
-      for (std::size_t i = 0; i < n; ++i) step = std::max(step, std::abs(sub.x[i] - xc[i]));
-      if (!(predicted > 1e-12 * (1.0 + std::abs(phi_c))) || step == 0.0) {
-        radius *= 0.25;
-      } else {
-        if (used + 1 > options.max_evaluations) {
-          budget_hit = true;
-          break;
-        }
-        const auto trial = fly({sub.x});
-        if (!trial.failures[0].empty()) return fail("trial flights: " + trial.failures[0]);
-        const Values vt = p.values(trial.outputs[0]);
-        if (!vt.ok) return fail(vt.estimate.message);
-        note(vt);
-        const double rho = (phi_c - merit(vt)) / predicted;
-        if (rho >= 0.1) {
-          accepted = true;
-          xc = sub.x;
-          vc = vt;
-          Yc = trial.outputs[0];
-          chi = std::numeric_limits<double>::quiet_NaN();  // measured at the next centre
-          if (rho >= 0.75 && step >= 0.8 * radius) radius = std::min(1.0, 2.0 * radius);
-        } else {
-          radius = 0.25 * step;
-        }
+    if (need_jacobian) {
+      if (used + static_cast<int>(n) > options.max_evaluations) {
+        budget_hit = true;
+        break;
       }
-      if (radius < options.min_radius) break;
+      // Full Jacobian of the node outputs by forward differences, one batch.
+      std::vector<std::vector<double>> probes;
+      std::vector<double> steps;
+      for (std::size_t i = 0; i < n; ++i) {
+        auto xi = xc;
+        const double h = xi[i] + options.fd_step <= 1.0 ? options.fd_step : -options.fd_step;
+        xi[i] += h;
+        probes.push_back(xi);
+        steps.push_back(h);
+      }
+      const auto runs = fly(probes);
+      std::vector<Eigen::MatrixXd> Dfull;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (!runs.failures[i].empty()) return fail("gradient flights: " + runs.failures[i]);
+        Dfull.push_back((runs.outputs[i] - Yc) / steps[i]);
+      }
+      ++result.iterations;
+      std::vector<double> gf, lambda;
+      std::vector<std::vector<double>> gg;
+      p.gradients(Yc, Dfull, gf, gg);
+      const Eigen::VectorXd residual = kkt_residual(xc, gf, gg, vc, problem, 1e-3, lambda);
+      bundle.emplace_back(xc, residual);
+      chi = std::min(residual.lpNorm<Eigen::Infinity>(), bundle_measure(bundle, xc, kBundleRadius));
+      for (double l : lambda) mu = std::max(mu, 2.0 * l);
+      if (std::getenv("GSASHAPE_DEBUG_TR")) {
+        std::fprintf(stderr, "TR jacobian %d f %.6f chi %.4g radius %.3g used %d\n",
+                     result.iterations, vc.f, chi, radius, used);
+      }
+      if (chi <= threshold_scale * (1.0 + std::abs(vc.f)) &&
+          vc.worst <= options.constraint_tolerance) {
+        converged = true;
+        status = "converged: KKT residual below tolerance";
+        break;
+      }
+      const Linearised lc = p.cheap_at(xc, true);
+      model = Corrected{&p, xc, Yc - lc.Y, {}, mu};
+      for (std::size_t i = 0; i < n; ++i) model.C.push_back(Dfull[i] - lc.D[i]);
+      exact_here = true;
+      broyden = 0;
+      need_jacobian = false;
     }
-    if (budget_hit) break;
-    if (!accepted) {
+    model.mu = mu;
+    const SubproblemResult sub = solve_subproblem(model, radius);
+    const double phi_c = merit(vc);
+    const double predicted = phi_c - sub.merit;
+    double step = 0.0;
+    for (std::size_t i = 0; i < n; ++i) step = std::max(step, std::abs(sub.x[i] - xc[i]));
+    if (!(predicted > 1e-12 * (1.0 + std::abs(phi_c))) || step == 0.0) {
+      // No predicted progress: an updated model may be stale; an exact one is not.
+      if (!exact_here) {
+        need_jacobian = true;
+        continue;
+      }
+      radius *= 0.25;
+    } else {
+      if (used + 1 > options.max_evaluations) {
+        budget_hit = true;
+        break;
+      }
+      const auto trial = fly({sub.x});
+      if (!trial.failures[0].empty()) return fail("trial flights: " + trial.failures[0]);
+      const Values vt = p.values(trial.outputs[0]);
+      if (!vt.ok) return fail(vt.estimate.message);
+      note(vt);
+      // Broyden: the correction's Jacobian takes up the model's miss at the trial.
+      const Linearised predicted_at = model.at(sub.x, false);
+      const Eigen::MatrixXd miss = trial.outputs[0] - predicted_at.Y;
+      double ss = 0.0;
+      for (std::size_t i = 0; i < n; ++i) ss += std::pow(sub.x[i] - xc[i], 2);
+      const double rho = (phi_c - merit(vt)) / predicted;
+      if (ss > 0.0) {
+        for (std::size_t i = 0; i < n; ++i) model.C[i] += ((sub.x[i] - xc[i]) / ss) * miss;
+      }
+      if (rho >= 0.1) {
+        // Re-centre: the value correction is exact again at the new centre.
+        const Linearised lt = p.cheap_at(sub.x, false);
+        model.xc = sub.x;
+        model.B = trial.outputs[0] - lt.Y;
+        xc = sub.x;
+        vc = vt;
+        Yc = trial.outputs[0];
+        chi = std::numeric_limits<double>::quiet_NaN();  // measured at the next Jacobian
+        if (rho >= 0.75 && step >= 0.8 * radius) radius = std::min(1.0, 2.0 * radius);
+        exact_here = false;
+        if (++broyden >= kBroydenSteps) need_jacobian = true;
+      } else {
+        radius = 0.25 * step;
+      }
+    }
+    if (radius < options.min_radius) {
+      if (!exact_here) {
+        // Stalled on an updated model: one exact Jacobian decides.
+        need_jacobian = true;
+        radius = options.min_radius * 4.0;
+        continue;
+      }
       status = "stopped: trust radius below min_radius before the KKT test passed";
       break;
     }

@@ -51,7 +51,8 @@ std::vector<ConstraintVerdict> judge_constraints(const DesignProblem& problem,
       v.satisfied_check_within_ci =
           v.check_ci ? (k.upper ? v.check_ci->lo <= k.limit : v.check_ci->hi >= k.limit)
                      : v.satisfied_check;
-      v.satisfied = v.satisfied && v.satisfied_check_within_ci;
+      // The check is the independent judge: the verdict is its own.
+      v.satisfied = v.satisfied_check_within_ci;
     }
     out.push_back(v);
   }

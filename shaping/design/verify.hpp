@@ -22,7 +22,7 @@ struct ConstraintVerdict {
   std::optional<uq::Interval> check_ci;
   bool satisfied_check = false;            ///< the check's point value holds
   bool satisfied_check_within_ci = false;  ///< the limit is not excluded by the check's CI
-  /// satisfied_surrogate and, when a check ran, satisfied_check_within_ci.
+  /// The check's verdict (satisfied_check_within_ci) when a check ran, else the surrogate's.
   bool satisfied = false;
 };
 

@@ -9,7 +9,7 @@ namespace {
 // A design small enough for a test: 3x3 grid, 3 evaluations, 16 check
 // flights, 4-s flights. It exercises every stage, not the optimum.
 const std::string kTiny =
-    "design --nodes 3 --max-evaluations 3 --check-flights 16 --horizon 4 "
+    "design --nodes 3 --max-evaluations 3 --check mc --check-flights 16 --horizon 4 "
     "--modes 0.5615:0.0318,0.5619:0.0278 ";
 }  // namespace
 
@@ -29,7 +29,9 @@ TEST_CASE("design prints the result with every required key", "[apps][design]") 
   CHECK(j["shaper"]["times"].size() == 9);
   CHECK(j["shaper"]["amplitudes"].size() == 9);
   CHECK(j["status"].get<std::string>().find("max_evaluations") != std::string::npos);
-  CHECK(j["iterations"].get<int>() == 3);
+  // The budget is honoured exactly: one start (two estimates) and no room for a gradient.
+  CHECK(j["evaluations"].get<int>() <= 3);
+  CHECK(j["algorithm"].get<std::string>() == "trust-region");
   for (const char* shaper : {"none", "nonrobust", "robust", "minimax"}) {
     INFO(shaper);
     CHECK(j["comparison"][shaper]["range_alpha_deg"].contains("mean"));
@@ -42,6 +44,7 @@ TEST_CASE("design prints the result with every required key", "[apps][design]") 
   }
   CHECK(j["surrogate"]["outputs"]["range_alpha_deg"].contains("loo_error"));
   CHECK(j["check"]["flights"].get<int>() == 16);
+  CHECK(j["check"]["estimator"].get<std::string>() == "mc");
   // The written file holds the same result and feeds simulate directly.
   const auto s = run_cli("simulate --duration 4 --json --shaper-file " + dir + "/r.json");
   CHECK(s.exit_code == 0);
@@ -71,4 +74,24 @@ TEST_CASE("design rejects bad input with exit 2 naming the field", "[apps][desig
     CHECK(r.err.find(field) != std::string::npos);
     CHECK(r.err.find('\n') == r.err.size() - 1);  // one line
   }
+}
+
+TEST_CASE("design checks by quadrature by default and reports its optimality", "[apps][design]") {
+  const auto r = run_cli(
+      "design --nodes 3 --max-evaluations 30 --horizon 4 --impulses 3 --no-comparison "
+      "--modes 0.5615:0.0318 --json");
+  INFO(r.err);
+  REQUIRE((r.exit_code == 0 || r.exit_code == 1));
+  const auto j = r.json();
+  CHECK(j["check"]["estimator"].get<std::string>() == "quadrature");
+  CHECK(j["check"]["flights"].get<int>() == 256);  // 4 panels x 4 points per input
+  CHECK(j["evaluations"].get<int>() <= 30);
+  CHECK(j.contains("optimality"));
+  CHECK(j["optimality"].contains("kkt_residual"));
+  REQUIRE(j["starts"].size() >= 1);
+  CHECK(j["starts"][0]["name"].get<std::string>() == "robust");
+  // The design cannot be worse than its best start: the start is evaluated first.
+  double best_start = 1e300;
+  for (const auto& s : j["starts"]) best_start = std::min(best_start, s["start_objective"].get<double>());
+  CHECK(j["objective"]["value"].get<double>() <= best_start);
 }

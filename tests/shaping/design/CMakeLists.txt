@@ -2,4 +2,6 @@ gsashape_add_test(NAME test_design
   SOURCES
     estimator_test.cpp
     optimizer_test.cpp
+    superposition_test.cpp
+    trust_region_test.cpp
   LIBS gsashape::design)

@@ -166,3 +166,35 @@ TEST_CASE("PCE estimator options are validated", "[shaping][design_estimator]") 
   o.quantiles = {1.5};
   CHECK_THROWS_WITH(o.validate(), Catch::Contains("quantile"));
 }
+
+TEST_CASE("the quadrature estimator is exact for piecewise polynomials", "[shaping][design_estimator]") {
+  // y = m^3 + L^2 + m L on m, L ~ U(0, 1). Every statistic integrates a
+  // polynomial of degree <= 6 per input (y^2, E[y | m]^2), and composite
+  // Gauss-Legendre with 4 points per panel is exact to degree 7: the rule's
+  // statistics are the exact ones up to rounding.
+  const gs::ShapedModel model = [](const ImpulseSequence&, const Eigen::Ref<const Eigen::VectorXd>& x) {
+    return Eigen::VectorXd::Constant(1, x(0) * x(0) * x(0) + x(1) * x(1) + x(0) * x(1));
+  };
+  const uq::JointDistribution in({"mass", "length"},
+                                 {uq::Distribution::uniform(0.0, 1.0), uq::Distribution::uniform(0.0, 1.0)});
+  gs::QuadratureOptions qo;
+  qo.panels = 3;
+  qo.points = 4;
+  const gs::QuadratureEstimator q(model, in, qo);
+  CHECK(q.flights_per_estimate() == 144);
+  const auto e = q.estimate({});
+  REQUIRE(e.ok());
+  // Exact moments by hand: E[y] = 1/4 + 1/3 + 1/4; E[y | m] = m^3 + 1/3 + m/2.
+  const double mean = 0.25 + 1.0 / 3 + 0.25;
+  const double var_m = 1.0 / 7 + 1.0 / 5 + 1.0 / 12 - 0.25;  // Var(m^3 + m/2)
+  const double var_l = 1.0 / 5 + 1.0 / 4 + 1.0 / 12 - std::pow(7.0 / 12, 2);  // Var(L^2 + L/2)
+  // E[y^2] term by term: m^6, L^4, m^2 L^2, 2 m^3 L^2, 2 m^4 L, 2 m L^3.
+  const double ey2 = 1.0 / 7 + 1.0 / 5 + 1.0 / 9 + 1.0 / 6 + 1.0 / 5 + 1.0 / 4;
+  const double var = ey2 - mean * mean;
+  constexpr double kTol = 64 * gsashape::test::kEps;
+  CHECK_NEAR(e.outputs[0].mean, mean, kTol);
+  CHECK_NEAR(e.outputs[0].std * e.outputs[0].std, var, kTol);
+  CHECK_NEAR(e.outputs[0].sobol_first[0], var_m / var, 1e-12);
+  CHECK_NEAR(e.outputs[0].sobol_first[1], var_l / var, 1e-12);
+  CHECK_NEAR(e.outputs[0].shapley[0] + e.outputs[0].shapley[1], 1.0, 1e-12);
+}

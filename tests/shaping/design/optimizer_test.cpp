@@ -2,6 +2,7 @@
 #include "shaping/design/optimizer.hpp"
 
 #include <cmath>
+#include <mutex>
 #include <random>
 #include <stdexcept>
 
@@ -197,4 +198,102 @@ TEST_CASE("auto picks BOBYQA without constraints and COBYLA with them", "[shapin
   CHECK(gs::resolve_algorithm(gs::DesignAlgorithm::kSlsqp, p) == gs::DesignAlgorithm::kSlsqp);
   CHECK(gs::design_algorithm_from_string("auto") == gs::DesignAlgorithm::kAuto);
   CHECK(gs::to_string(gs::DesignAlgorithm::kAuto) == "auto");
+}
+
+TEST_CASE("the parameterisation's jacobian matches central differences", "[shaping][design_optimizer]") {
+  // Central differences of the closed-form map have error h^2 |d3 map| ~ 1e-10
+  // for h = 1e-5 on a map of products of O(1) factors; allow 1e-7.
+  constexpr double kH = 1e-5, kTol = 1e-7;
+  for (bool free : {false, true}) {
+    gs::DesignProblem p = problem(6, 2.5);
+    if (free) {
+      p.free_duration = true;
+      p.min_duration = 1.0;
+      p.max_duration = 4.0;
+    }
+    const gs::ShaperParameterization param(p);
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(0.05, 0.95);
+    std::vector<double> x(param.size());
+    for (auto& v : x) v = u(rng);
+    const Eigen::MatrixXd J = param.jacobian(x);
+    REQUIRE(J.rows() == 12);
+    REQUIRE(J.cols() == static_cast<Eigen::Index>(param.size()));
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      auto xp = x, xm = x;
+      xp[i] += kH;
+      xm[i] -= kH;
+      const auto sp = param.to_shaper(xp), sm = param.to_shaper(xm);
+      for (std::size_t k = 0; k < 6; ++k) {
+        INFO("free " << free << " parameter " << i << " impulse " << k);
+        CHECK_NEAR(J(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(i)),
+                   (sp.times[k] - sm.times[k]) / (2 * kH), kTol);
+        CHECK_NEAR(J(static_cast<Eigen::Index>(6 + k), static_cast<Eigen::Index>(i)),
+                   (sp.amplitudes[k] - sm.amplitudes[k]) / (2 * kH), kTol);
+      }
+    }
+  }
+}
+
+TEST_CASE("the first estimate is the start and the budget is never exceeded", "[shaping][design_optimizer]") {
+  // A start with two impulses 0.6 ms apart sits within BOBYQA's initial step of a
+  // bound; the first shaper estimated must still be that start, exactly.
+  const ImpulseSequence start{{0.0, 0.0006, 1.0}, {0.3, 0.3, 0.4}};
+  for (auto alg : {gs::DesignAlgorithm::kCobyla, gs::DesignAlgorithm::kAuglagBobyqa,
+                   gs::DesignAlgorithm::kSlsqp}) {
+    INFO(gs::to_string(alg));
+    std::vector<ImpulseSequence> seen;
+    std::mutex m;
+    const gs::ShapedModel model = [&](const ImpulseSequence& s, const Eigen::Ref<const Eigen::VectorXd>&) {
+      {
+        std::lock_guard<std::mutex> lock(m);
+        seen.push_back(s);
+      }
+      return Eigen::VectorXd::Constant(1, std::pow(s.amplitudes[0] - 0.2, 2) + s.times[1]);
+    };
+    gs::PceEstimatorOptions po;
+    po.nodes = 2;
+    po.batch.threads = 1;
+    const gs::PceEstimator estimator(model, unit_inputs(), po);
+    gs::OptimizerOptions oo;
+    oo.algorithm = alg;
+    oo.max_evaluations = 23;
+    oo.starts = {start};
+    int last_progress = 0;
+    oo.progress = [&](int k, double, double) { last_progress = std::max(last_progress, k); };
+    const auto r = gs::optimize_shaper(problem(3, 1.0), estimator, oo);
+    REQUIRE_FALSE(seen.empty());
+    for (std::size_t k = 0; k < 3; ++k) {
+      CHECK_NEAR(seen.front().times[k], start.times[k], 1e-15);
+      CHECK_NEAR(seen.front().amplitudes[k], start.amplitudes[k], simplex_tol(3));
+    }
+    CHECK(r.evaluations <= oo.max_evaluations);
+    CHECK(last_progress <= oo.max_evaluations);
+    CHECK(seen.size() <= static_cast<std::size_t>(oo.max_evaluations) * 4);  // 4 nodes each
+    REQUIRE(r.starts.size() == 1);
+    CHECK(r.objective <= r.starts[0].start_objective);
+  }
+}
+
+TEST_CASE("auto picks the trust region when a cheap model is given", "[shaping][design_optimizer]") {
+  const gs::DesignProblem p = problem(3, 1.0);
+  CHECK(gs::resolve_algorithm(gs::DesignAlgorithm::kAuto, p, true) ==
+        gs::DesignAlgorithm::kTrustRegion);
+  CHECK(gs::design_algorithm_from_string("trust-region") == gs::DesignAlgorithm::kTrustRegion);
+  CHECK(gs::to_string(gs::DesignAlgorithm::kTrustRegion) == "trust-region");
+}
+
+TEST_CASE("a zero last gap never orders the times backwards", "[shaping][design_optimizer]") {
+  // Regression: with the last gap 0 the rounded partial sum of the gaps passed
+  // t_f by one ulp and every flight of that shaper was rejected.
+  const gs::ShaperParameterization param(problem(9, 3.560610062838561));
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int trial = 0; trial < 2000; ++trial) {
+    std::vector<double> x(param.size());
+    for (auto& v : x) v = u(rng);
+    x.back() = 1.0;  // the last gap fraction takes the rest: the final gap is 0
+    const ImpulseSequence s = param.to_shaper(x);
+    REQUIRE_NOTHROW(s.validate());
+  }
 }

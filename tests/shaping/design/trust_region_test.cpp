@@ -1,0 +1,89 @@
+// The multi-fidelity trust region on a small real design problem: three
+// impulses, 3 x 3 nodes, an 8-s flight, so that it runs in about a second.
+#include "shaping/design/trust_region.hpp"
+
+#include <cmath>
+
+#include <catch2/catch.hpp>
+
+#include "shaping/classic.hpp"
+#include "shaping/design/flight_model.hpp"
+#include "test_support.hpp"
+
+namespace gs = gsashape::design;
+namespace dyn = gsashape::dynamics;
+namespace uq = gsashape::uq;
+using K = gs::StatisticRef::Kind;
+
+namespace {
+
+struct Fixture {
+  dyn::FlightScenario scenario;
+  uq::JointDistribution inputs{{"mass", "length"},
+                               {uq::Distribution::uniform(0.2, 1.0),
+                                uq::Distribution::uniform(0.5, 1.8)}};
+  gs::DesignProblem problem;
+  dyn::ImpulseSequence start;
+  Fixture() {
+    scenario.options.duration = 8.0;
+    problem.impulses = 3;
+    const auto zv = gsashape::shaping::zv({0.56294, 0.033});
+    start = gsashape::shaping::to_impulse_sequence(zv);
+    start.times.insert(start.times.begin() + 1, 0.5 * start.times[1]);
+    start.amplitudes.insert(start.amplitudes.begin() + 1, 0.0);
+    problem.duration = start.times.back();
+    problem.objective = {{{K::kMean, 0}, 1.0}, {{K::kMean, 1}, 1.0}};
+  }
+};
+
+}  // namespace
+
+TEST_CASE("the trust region improves on its start within the budget", "[shaping][trust_region]") {
+  Fixture f;
+  gs::PceEstimatorOptions po;
+  po.nodes = 3;
+  const gs::PceEstimator estimator(gs::shaped_flight_model(f.scenario, f.inputs.names()), f.inputs, po);
+  const gs::SuperpositionModel cheap(f.scenario, f.inputs.names(), estimator.design());
+  gs::OptimizerOptions oo;
+  oo.algorithm = gs::DesignAlgorithm::kTrustRegion;
+  oo.cheap_model = &cheap;
+  oo.starts = {f.start};
+  oo.start_names = {"zv"};
+  oo.max_evaluations = 40;
+  int last = 0;
+  oo.progress = [&](int k, double, double) {
+    CHECK(k > last);  // strictly increasing, never beyond the budget
+    CHECK(k <= oo.max_evaluations);
+    last = k;
+  };
+  const auto r = gs::optimize_shaper(f.problem, estimator, oo);
+  REQUIRE(r.estimate.ok());
+  CHECK(r.algorithm == gs::DesignAlgorithm::kTrustRegion);
+  CHECK(r.evaluations <= oo.max_evaluations);
+  CHECK(r.flights == static_cast<std::size_t>(r.evaluations) * 9);
+  REQUIRE(r.starts.size() == 1);
+  CHECK(r.starts[0].name == "zv");
+  // The first estimate is the start: its objective, by the same estimator.
+  const auto e0 = estimator.estimate(f.start);
+  REQUIRE(e0.ok());
+  CHECK_NEAR(r.starts[0].start_objective, gs::objective_value(f.problem, e0), 1e-12);
+  CHECK(r.objective < r.starts[0].start_objective);
+  CHECK(r.iterations >= 1);
+  CHECK_FALSE(r.status.empty());
+  if (r.converged) CHECK(r.optimality <= r.kkt_threshold);
+  if (!r.converged) CHECK(r.status.find("stopped") != std::string::npos);
+}
+
+TEST_CASE("the trust region refuses an estimator off the cheap model's points", "[shaping][trust_region]") {
+  Fixture f;
+  gs::PceEstimatorOptions po;
+  po.nodes = 3;
+  const gs::PceEstimator estimator(gs::shaped_flight_model(f.scenario, f.inputs.names()), f.inputs, po);
+  Eigen::MatrixXd other(2, 2);
+  other << 0.5, 1.0, 0.6, 1.2;
+  const gs::SuperpositionModel cheap(f.scenario, f.inputs.names(), other);
+  gs::OptimizerOptions oo;
+  oo.starts = {f.start};
+  CHECK_THROWS_WITH(gs::optimize_trust_region(f.problem, estimator, cheap, oo),
+                    Catch::Contains("cheap model"));
+}
