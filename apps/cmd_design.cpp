@@ -39,7 +39,10 @@ Runner setup(CLI::App& sub) {
                  "General constraint STATISTIC<=LIMIT or >=, repeatable, e.g. "
                  "'std:alpha<=1.0' or 'sobol_total:mass:beta>=0.05'");
   sub.add_option("--estimator", opt->estimator,
-                 "pce (polynomial chaos on a tensor Gauss grid, default) or mc (Monte Carlo "
+                 "auto (default: quadrature with an index constraint, else pce), pce "
+                 "(polynomial chaos on the 10x10 Gauss grid), quadrature (composite Gauss, 3 "
+                 "panels x 4 points per input, no surrogate: exact indices of the rule), "
+                 "multi-element (adaptive PCE, adapted on the start), or mc (Monte Carlo "
                  "pick-freeze, the paper's formulation)");
   sub.add_option("--nodes", opt->nodes, "PCE Gauss points per input (default 10: 100 flights)");
   sub.add_option("--degree", opt->degree, "PCE total degree (default nodes - 1)");

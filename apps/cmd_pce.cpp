@@ -13,6 +13,7 @@
 #include "apps/config_uq.hpp"
 #include "shaping/design/flight_model.hpp"
 #include "apps/config_flight.hpp"
+#include "apps/pce_multi_element.hpp"
 #include "apps/progress.hpp"
 #include "apps/stats_json.hpp"
 #include "surrogate/fit.hpp"
@@ -27,7 +28,8 @@ constexpr std::size_t kShownFailures = 5;
 struct Options {
   std::optional<long> nodes, samples, degree, seed;
   std::optional<std::string> design, method, solver;
-  std::optional<double> qnorm;
+  std::optional<double> qnorm, tolerance;
+  std::optional<long> max_flights;
   std::string mass, length;
   unsigned threads = 0;
   FlightFlags flight;
@@ -45,7 +47,13 @@ Runner setup(CLI::App& sub) {
                  "on a design)");
   sub.add_option(
       "--method", opt->method,
-      "projection | ols | lars | omp (default projection on the grid, lars on a design)");
+      "projection | ols | lars | omp (default projection on the grid, lars on a design) | "
+      "multi-element (adaptive: splits where the error is, --max-flights, --tolerance)");
+  sub.add_option("--max-flights", opt->max_flights,
+                 "multi-element: flight budget of the adaptation (default 100)");
+  sub.add_option("--tolerance", opt->tolerance,
+                 "multi-element: stop when the estimated relative mean-square error is below "
+                 "(default 1e-4)");
   sub.add_option("--qnorm", opt->qnorm, "Hyperbolic truncation q in (0, 1] (default 1)");
   sub.add_option("--solver", opt->solver, "Least-squares QR: auto | householder | colpiv | spqr");
   sub.add_option("--mass", opt->mass, "Payload mass bounds LO:HI [kg], uniform (default 0.2:1)");
@@ -68,11 +76,25 @@ Runner setup(CLI::App& sub) {
     }
     const std::string method_text =
         opt->method.value_or(!cfg.method.empty() ? cfg.method : (grid ? "projection" : "lars"));
+    if (method_text == "multi-element") {
+      MultiElementRequest me{uncertain_inputs(ctx, opt->mass, opt->length),
+                             flight_scenario(ctx, opt->flight)};
+      me.flight.plant.validate();
+      if (opt->max_flights) me.max_flights = *opt->max_flights;
+      if (opt->tolerance) me.tolerance = *opt->tolerance;
+      if (opt->degree) me.degree = static_cast<unsigned>(*opt->degree);
+      me.threads = opt->threads;
+      return run_multi_element_pce(ctx, me);
+    }
+    if (opt->max_flights || opt->tolerance) {
+      throw UsageError("--max-flights/--tolerance: expected --method multi-element with them");
+    }
     surrogate::FitMethod method;
     try {
       method = surrogate::fit_method_from_string(method_text);
     } catch (const std::invalid_argument&) {
-      throw UsageError("--method = " + method_text + ": expected projection, ols, lars or omp");
+      throw UsageError("--method = " + method_text +
+                       ": expected projection, ols, lars, omp or multi-element");
     }
     if (!grid && method == surrogate::FitMethod::kProjection) {
       throw UsageError("--method = projection: expected the tensor grid (--nodes), not --design");

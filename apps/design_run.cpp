@@ -201,9 +201,10 @@ design::DesignSpec design_spec(const Context& ctx, const DesignRequest& request)
   if (c.impulses < 2) {
     throw UsageError("--impulses = " + std::to_string(c.impulses) + ": expected >= 2");
   }
-  if (c.estimator != "multi-element" && c.estimator != "pce" && c.estimator != "mc") {
+  if (c.estimator != "auto" && c.estimator != "multi-element" && c.estimator != "quadrature" &&
+      c.estimator != "pce" && c.estimator != "mc") {
     throw UsageError("--estimator = \"" + c.estimator +
-                     "\": expected multi-element, pce or mc");
+                     "\": expected auto, pce, quadrature, multi-element or mc");
   }
   if (c.nodes < 2) throw UsageError("--nodes = " + std::to_string(c.nodes) + ": expected >= 2");
   if (c.mc_samples < 2) {
@@ -375,6 +376,13 @@ nlohmann::json report_json(const design::DesignReport& rep, const DesignConfig& 
                       {"history", s.history}});
   }
   j["starts"] = starts;
+  nlohmann::json bias = nlohmann::json::array();
+  for (const auto& b : rep.bias_corrections) {
+    nlohmann::json limits = nlohmann::json::array();
+    for (const auto& c : b.problem.constraints) limits.push_back({{"name", c.name}, {"limit", c.limit}});
+    bias.push_back({{"round", b.round}, {"moved_limits", limits}, {"objective", b.objective}});
+  }
+  j["constraint_bias_corrections"] = bias;
   return j;
 }
 

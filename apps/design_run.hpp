@@ -20,7 +20,7 @@ struct DesignConfig {
   double max_duration = 0.0;  ///< free t_f upper bound [s]; 0 = twice the robust duration
   std::string objective = "mean:alpha,mean:beta";
   std::vector<std::string> constraints;  ///< e.g. "shapley:length:alpha<=0.85"
-  std::string estimator = "pce";
+  std::string estimator = "auto";
   long nodes = 10;         ///< PCE tensor Gauss points per input
   long degree = 0;         ///< PCE total degree; 0 = nodes - 1
   long mc_samples = 2500;  ///< MC estimator base size N (4N flights per evaluation)

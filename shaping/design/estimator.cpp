@@ -256,6 +256,8 @@ MultiElementEstimator::MultiElementEstimator(ShapedModel model, uq::JointDistrib
   records_ = result.elements;
   partition_ = std::make_shared<const surrogate::PartitionDesign>(std::move(*result.design));
   physical_ = inputs_.from_germ_rows(partition_->nodes());
+  stop_ = result.status;
+  adapted_ = from_outputs(result.values);
 }
 
 Estimate MultiElementEstimator::from_outputs(const Eigen::Ref<const Eigen::MatrixXd>& outputs) const {

@@ -205,9 +205,15 @@ class MultiElementEstimator : public NodeEstimator {
   /// The adaptation's element records (bounds, nodes, degree, error share).
   const std::vector<surrogate::ElementRecord>& element_records() const { return records_; }
   const std::string& adaptation_status() const { return status_; }
+  /// The statistics of the reference shaper from the adaptation's own flights.
+  const Estimate& adapted_estimate() const { return adapted_; }
+  /// The adaptation's stop: tolerance met, budget reached, ...
+  surrogate::AdaptiveStatus adaptation_stop() const { return stop_; }
 
  private:
   std::shared_ptr<const surrogate::PartitionDesign> partition_;
+  Estimate adapted_;
+  surrogate::AdaptiveStatus stop_ = surrogate::AdaptiveStatus::kBudgetReached;
   Eigen::MatrixXd physical_;
   std::vector<surrogate::ElementRecord> records_;
   std::size_t adaptation_flights_ = 0;

@@ -130,6 +130,9 @@ struct OptimizerOptions {
   double initial_radius = 0.1;  ///< trust region, in the [0, 1] box (max norm)
   double min_radius = 1e-4;     ///< stop when the radius falls below
   int cheap_evaluations = 150;  ///< cheap-model evaluations per subproblem
+  /// Trust region: stop (not converged) when a cycle between two Jacobians
+  /// lowers the merit by less than this fraction of (1 + |merit|).
+  double stall_tolerance = 1e-3;
 
   /// @throws std::invalid_argument naming the field.
   void validate() const;

@@ -21,10 +21,15 @@ namespace gsashape::design {
 
 /// Which estimator the optimiser runs on.
 struct EstimatorSettings {
-  /// "multi-element" (adaptive, adapted once on the start shaper), "pce" (tensor
-  /// Gauss projection) or "mc" (pick-freeze).
-  std::string kind = "pce";
+  /// "auto" (quadrature when a constraint bounds a Sobol index or Shapley
+  /// effect, else pce), "pce" (tensor Gauss projection), "quadrature"
+  /// (composite Gauss, no surrogate), "multi-element" (adaptive, adapted once on
+  /// the start shaper) or "mc" (pick-freeze).
+  std::string kind = "auto";
   std::size_t max_flights = 100;  ///< multi-element nodes (the adaptation's budget)
+  /// The quadrature estimator's rule: 3 panels x 4 points per input (144
+  /// flights for two inputs), apart from the check's 4 x 4.
+  QuadratureOptions quadrature{3, 4, {}};
   unsigned nodes = 10;         ///< PCE Gauss points per input
   unsigned degree = 0;         ///< PCE total degree; 0 = nodes - 1
   std::size_t mc_samples = 2500;  ///< MC base size N (4N flights per evaluation for 2 inputs)
@@ -92,6 +97,14 @@ struct DesignReport {
   std::vector<std::pair<std::string, Estimate>> table;
   std::vector<dynamics::ImpulseSequence> table_shapers;  ///< in table order
   std::string check_kind;  ///< "quadrature" or "mc" when a check ran
+  /// Re-optimisations with constraint limits moved by the bias the check measured
+  /// (the surrogate met a constraint the check did not).
+  struct BiasCorrection {
+    int round = 0;
+    DesignProblem problem;  ///< with the moved limits
+    double objective = 0.0;
+  };
+  std::vector<BiasCorrection> bias_corrections;
   std::size_t check_flights = 0, comparison_flights = 0;
   std::size_t cheap_flights = 0;  ///< the superposition model's response flights
   std::size_t setup_flights = 0;  ///< the multi-element adaptation's flights

@@ -460,6 +460,7 @@ DesignResult optimize_trust_region(const DesignProblem& problem, const NodeEstim
   bool exact_here = false;  // a finite-difference Jacobian was taken at this centre
   int broyden = 0;
   bool need_jacobian = true;
+  double phi_last_jacobian = std::numeric_limits<double>::quiet_NaN();
   while (true) {
     if (need_jacobian) {
       if (used + static_cast<int>(n) > options.max_evaluations) {
@@ -500,6 +501,16 @@ DesignResult optimize_trust_region(const DesignProblem& problem, const NodeEstim
         status = "converged: KKT residual below tolerance";
         break;
       }
+      // A whole cycle (Jacobian, steps) that bought less than stall_tolerance
+      // of the merit: further cycles cost n estimates each for less.
+      const double phi_now = merit(vc);
+      if (std::isfinite(phi_last_jacobian) &&
+          phi_last_jacobian - phi_now < options.stall_tolerance * (1.0 + std::abs(phi_now))) {
+        status = "stopped: the last trust-region cycle improved the merit by less than "
+                 "stall_tolerance (KKT test not passed)";
+        break;
+      }
+      phi_last_jacobian = phi_now;
       const Linearised lc = p.cheap_at(xc, true);
       model = Corrected{&p, xc, Yc - lc.Y, {}, mu};
       for (std::size_t i = 0; i < n; ++i) model.C.push_back(Dfull[i] - lc.D[i]);

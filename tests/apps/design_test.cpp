@@ -9,7 +9,8 @@ namespace {
 // A design small enough for a test: 3x3 grid, 3 evaluations, 16 check
 // flights, 4-s flights. It exercises every stage, not the optimum.
 const std::string kTiny =
-    "design --nodes 3 --max-evaluations 3 --check mc --check-flights 16 --horizon 4 "
+    "design --estimator pce --nodes 3 --max-evaluations 3 --check mc --check-flights 16 "
+    "--horizon 4 "
     "--modes 0.5615:0.0318,0.5619:0.0278 ";
 }  // namespace
 

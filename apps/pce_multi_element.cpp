@@ -1,0 +1,112 @@
+#include "apps/pce_multi_element.hpp"
+
+#include <chrono>
+#include <iomanip>
+#include <ostream>
+
+#include <nlohmann/json.hpp>
+
+#include "apps/design_run.hpp"
+#include "shaping/design/estimator.hpp"
+#include "shaping/design/flight_model.hpp"
+
+namespace gsashape::app {
+
+int run_multi_element_pce(const Context& ctx, const MultiElementRequest& r) {
+  if (r.max_flights < 8) {
+    throw UsageError("--max-flights = " + std::to_string(r.max_flights) +
+                     ": expected >= 8 flights for the adaptive multi-element PCE");
+  }
+  if (!(r.tolerance > 0.0)) {
+    throw UsageError("--tolerance = " + std::to_string(r.tolerance) +
+                     ": expected a relative mean-square error > 0");
+  }
+  surrogate::AdaptiveMultiElementOptions mo;
+  mo.max_flights = static_cast<std::size_t>(r.max_flights);
+  mo.tolerance = r.tolerance;
+  mo.degree = r.degree;
+  try {
+    mo.validate(surrogate::families_of(r.inputs));
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  uq::BatchOptions batch;
+  batch.threads = r.threads;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::unique_ptr<design::MultiElementEstimator> me;
+  try {
+    me = std::make_unique<design::MultiElementEstimator>(
+        design::shaped_flight_model(r.flight, r.inputs.names()), r.inputs, r.flight.shaper, mo,
+        batch);
+  } catch (const std::runtime_error& e) {
+    throw ComputationError(e.what());
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const design::Estimate& e = me->adapted_estimate();
+  nlohmann::json elements = nlohmann::json::array();
+  for (const auto& rec : me->element_records()) {
+    nlohmann::json b = nlohmann::json::object();
+    for (std::size_t i = 0; i < r.inputs.dimension(); ++i) {
+      const auto k = static_cast<Eigen::Index>(i);
+      b[r.inputs.names()[i]] = {rec.physical_lower(k), rec.physical_upper(k)};
+    }
+    elements.push_back({{"bounds", b},
+                        {"probability", rec.probability},
+                        {"flights", rec.nodes},
+                        {"degree", rec.degree},
+                        {"terms", rec.terms},
+                        {"depth", rec.depth},
+                        {"error_indicator", rec.error}});
+  }
+  if (ctx.json) {
+    nlohmann::json j{{"flights", me->adaptation_flights()},
+                     {"estimator", "pce"},
+                     {"method", "multi-element"},
+                     {"adaptation", {{"status", surrogate::to_string(me->adaptation_stop())},
+                                     {"message", me->adaptation_status()},
+                                     {"max_flights", r.max_flights},
+                                     {"tolerance", r.tolerance}}},
+                     {"ci_method", "surrogate error band: +- sqrt(error_estimate * variance)"},
+                     {"wall_time_s", wall},
+                     {"inputs", nlohmann::json::object()},
+                     {"elements", elements},
+                     {"outputs", estimate_json(e)}};
+    for (std::size_t i = 0; i < r.inputs.dimension(); ++i) {
+      j["inputs"][r.inputs.names()[i]] = r.inputs.marginal(i).describe();
+    }
+    ctx.out << j.dump(2) << "\n";
+    return kExitSuccess;
+  }
+  auto& o = ctx.out;
+  o << "adaptive multi-element PCE: " << me->adaptation_flights() << " flights, "
+    << me->elements() << " elements, " << std::fixed << std::setprecision(1) << wall << " s\n"
+    << "stop: " << me->adaptation_status() << "\n\nelements:\n";
+  o << std::setprecision(4);
+  for (const auto& rec : me->element_records()) {
+    o << " ";
+    for (std::size_t i = 0; i < r.inputs.dimension(); ++i) {
+      const auto k = static_cast<Eigen::Index>(i);
+      o << " " << r.inputs.names()[i] << " [" << rec.physical_lower(k) << ", "
+        << rec.physical_upper(k) << "]";
+    }
+    o << "  flights " << rec.nodes << ", degree " << rec.degree << ", error "
+      << std::setprecision(2) << std::scientific << rec.error << std::fixed
+      << std::setprecision(4) << "\n";
+  }
+  o << "\n";
+  const auto& names = design::flight_outputs();
+  for (std::size_t k = 0; k < e.outputs.size(); ++k) {
+    const auto& s = e.outputs[k];
+    o << names[k] << ": mean " << s.mean << " +- " << 0.5 * s.mean_ci.width() << ", std "
+      << s.std << ", Shapley";
+    for (std::size_t i = 0; i < s.shapley.size(); ++i) {
+      o << " " << r.inputs.names()[i] << " " << s.shapley[i];
+    }
+    o << "\n";
+  }
+  o.unsetf(std::ios::fixed);
+  o << "\nbands: the surrogate's estimated error, not a sampling CI.\n";
+  return kExitSuccess;
+}
+
+}  // namespace gsashape::app
