@@ -86,8 +86,8 @@ const ConfigSection<dynamics::Mission> kReference{"reference", &read_reference};
 
 void add_flight_flags(CLI::App& sub, FlightFlags& flags) {
   sub.add_option("--duration", flags.duration, "Flight horizon T_f [s] (default 15)");
-  sub.add_option("--rtol", flags.rtol, "Integrator relative tolerance (default 1e-9: R within 1e-6 deg)");
-  sub.add_option("--atol", flags.atol, "Integrator absolute tolerance (default 1e-9)");
+  sub.add_option("--rtol", flags.rtol, "Integrator relative tolerance (default 2e-9: R within 1e-6 deg, 18x margin)");
+  sub.add_option("--atol", flags.atol, "Integrator absolute tolerance (default 2e-9)");
   sub.add_option("--shaper-file", flags.shaper_file,
                  "Shaper JSON {\"times\": [...], \"amplitudes\": [...]} (default: unshaped)");
 }

@@ -1,0 +1,52 @@
+// gsashape pce --method multi-element: the adaptive multi-element PCE finds
+// its own elements, honours its flight budget and lists the elements.
+#include <string>
+
+#include "cli_support.hpp"
+#include "test_support.hpp"
+
+namespace {
+using Catch::Matchers::Contains;
+using gsashape::test::run_cli;
+}  // namespace
+
+TEST_CASE("pce --method multi-element adapts within its budget and lists its elements",
+          "[apps][pce]") {
+  const auto r = run_cli("pce --method multi-element --max-flights 60 --duration 4 --json");
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto j = r.json();
+  CHECK(j["method"].get<std::string>() == "multi-element");
+  CHECK(j["flights"].get<int>() <= 60);
+  REQUIRE(j["elements"].size() >= 1);
+  double probability = 0.0;
+  int flights = 0;
+  for (const auto& e : j["elements"]) {
+    for (const char* k : {"bounds", "flights", "degree", "error_indicator", "probability"}) {
+      INFO(k);
+      CHECK(e.contains(k));
+    }
+    probability += e["probability"].get<double>();
+    flights += e["flights"].get<int>();
+    const auto& L = e["bounds"]["length"];
+    CHECK(L[0].get<double>() >= 0.2 - 1e-12);
+    CHECK(L[1].get<double>() <= 1.8 + 1e-12);
+  }
+  // The elements partition the box; shared face nodes count in every element.
+  CHECK_NEAR(probability, 1.0, 1e-12);
+  CHECK(flights >= j["flights"].get<int>());
+  for (const char* out : {"range_alpha_deg", "range_beta_deg"}) {
+    const auto& o = j["outputs"][out];
+    const double sum = o["shapley"]["mass"].get<double>() + o["shapley"]["length"].get<double>();
+    CHECK_NEAR(sum, 1.0, 1e-9);
+  }
+}
+
+TEST_CASE("pce multi-element flags are checked", "[apps][pce]") {
+  auto r = run_cli("pce --method multi-element --max-flights 3");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Contains("--max-flights"));
+  r = run_cli("pce --max-flights 50");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Contains("multi-element"));
+}
