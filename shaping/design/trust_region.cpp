@@ -400,7 +400,6 @@ DesignResult optimize_trust_region(const DesignProblem& problem, const NodeEstim
   }
   const auto cheap_runs = fly(x1);
   std::size_t best = 0;
-  bool best_is_start = true;
   std::vector<double> xc;
   Values vc;
   Eigen::MatrixXd Yc;
@@ -429,13 +428,11 @@ DesignResult optimize_trust_region(const DesignProblem& problem, const NodeEstim
                          merit(vs) < merit(vc));
     if (better) {
       best = s;
-      best_is_start = !improved;
       xc = improved ? x1[s] : starts[s].x;
       vc = vs;
       Yc = improved ? cheap_runs.outputs[s] : start_runs.outputs[s];
     }
   }
-  (void)best_is_start;
   {
     auto [lo, hi] = std::minmax_element(
         result.starts.begin(), result.starts.end(),

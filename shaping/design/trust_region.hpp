@@ -15,14 +15,19 @@
 // 2. Trust region from that centre: the node Jacobian dY/dx is taken by
 //    forward differences of full flights (n shapers in one batch), the cheap
 //    model is corrected to first order there (value and Jacobian), and its
-//    minimum within the radius is the trial point; the step is accepted on
-//    the ratio of actual to predicted decrease of the exact-penalty merit
-//    f + mu * max violation, and the radius grows or shrinks.
-// 3. It stops converged when the KKT residual at the centre (projected on
+//    minimum within the radius is the trial point (one estimate); the step is
+//    accepted on the ratio of actual to predicted decrease of the exact
+//    L1-penalty merit f + mu * sum of violations, and the radius grows or
+//    shrinks. Between Jacobians the correction's Jacobian follows Broyden's
+//    rank-one update from every trial, so most iterations cost one estimate;
+//    a fresh Jacobian comes every few steps, or when the updated model stalls.
+// 3. At every Jacobian it stops converged when the KKT residual (projected on
 //    the box and the active constraints, multipliers by non-negative least
-//    squares) is below kkt_tolerance (1 + |f|) and the constraints hold;
-//    otherwise when the radius falls below min_radius or the budget ends
-//    (both reported as not converged).
+//    squares; the least convex combination of the residuals at the centres
+//    within a hundredth of the box, since the objective has kinks) is below
+//    kkt_tolerance (1 + |f|) and the constraints hold; otherwise it stops,
+//    not converged, when a whole cycle gains less than stall_tolerance, the
+//    radius falls below min_radius at an exact Jacobian, or the budget ends.
 // Gradients of the statistics with respect to Y are exact for the cheap
 // steps up to rounding: from_outputs is differentiated along each column of
 // dY/dx by central differences, which are exact for the mean (linear in Y)
