@@ -7,10 +7,12 @@
 // R = max_t alpha - min_t alpha on a uniform grid, with exact derivatives of
 // this model: dR/dA_i = y(t+ - T_i) - y(t- - T_i) and dR/dT_i =
 // -A_i (y'(t+ - T_i) - y'(t- - T_i)) at the grid extremes t+ and t- (the
-// envelope theorem). Measured on the paper's problem it predicts R within
-// 5-10 % for cables of 1 m and more and up to 2x off for short cables with a
-// heavy payload (docs/benchmarks.md), so the optimiser only ever uses it
-// corrected by full flights (value and gradient at the trust-region centre).
+// envelope theorem). Measured against full flights of the ZV, ZVD and
+// minimax cascades at the corners of the paper's box (2026-12-15): within
+// 0.5-25 % for L >= 1 m, 10-15 % at L = 0.3 m with m = 0.2 kg, and up to 2x
+// off at L = 0.3 m with m = 1 kg (the short heavy pendulum is far from
+// linear), so the optimiser only ever uses it corrected by full flights
+// (value and Jacobian at the trust-region centre).
 #include <cstddef>
 #include <string>
 #include <vector>
