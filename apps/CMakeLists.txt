@@ -1,6 +1,7 @@
 # The gsashape program: main.cpp, the framework (cli, config, io, progress)
 # and one cmd_*.cpp per subcommand, each registering itself.
-file(GLOB app_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+file(GLOB app_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp"
+     "${CMAKE_CURRENT_SOURCE_DIR}/report/*.cpp")
 add_executable(gsashape ${app_sources})
 target_include_directories(gsashape PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(gsashape PRIVATE

@@ -14,6 +14,7 @@
 #include "apps/distribution_spec.hpp"
 #include "apps/io.hpp"
 #include "surrogate/fit.hpp"
+#include "surrogate/grid_match.hpp"
 
 namespace gsashape::app {
 namespace {
@@ -52,60 +53,68 @@ surrogate::QuadratureRule detect_tensor_grid(const Eigen::MatrixXd& z,
                                              const std::vector<std::string>& names,
                                              const std::string& source,
                                              std::vector<unsigned>& points) {
-  const Eigen::Index n = z.rows(), d = z.cols();
   // Germ values in a CSV carry ~1e-12 relative rounding from printing and the
   // germ map; nodes of a <= 100 point rule are >= 1e-4 apart: 1e-7 separates them.
   constexpr double kMatch = 1e-7;
-  Eigen::VectorXd w = Eigen::VectorXd::Ones(n);
-  points.assign(static_cast<std::size_t>(d), 0);
-  std::vector<std::vector<int>> node_of(static_cast<std::size_t>(d), std::vector<int>(n));
-  for (Eigen::Index i = 0; i < d; ++i) {
-    std::vector<double> v(z.col(i).data(), z.col(i).data() + n);
-    std::sort(v.begin(), v.end());
-    unsigned distinct = 0;
-    for (std::size_t k = 0; k < v.size(); ++k) distinct += (k == 0 || v[k] - v[k - 1] > kMatch);
-    const auto rule = f[static_cast<std::size_t>(i)].gauss(distinct);
-    for (Eigen::Index k = 0; k < n; ++k) {
-      Eigen::Index best = 0;
-      (rule.nodes.array() - z(k, i)).abs().minCoeff(&best);
-      if (std::abs(rule.nodes[best] - z(k, i)) > kMatch * std::max(1.0, std::abs(z(k, i)))) {
-        throw UsageError("--method = projection: " + source + " line " + std::to_string(k + 2) +
-                         ", column " + names[static_cast<std::size_t>(i)] +
-                         ": expected the runs on a tensor Gauss grid of the inputs (this value is "
-                         "not a node of the " +
-                         std::to_string(distinct) +
-                         "-point rule); use "
-                         "ols, lars or omp for other designs");
-      }
-      node_of[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)] = static_cast<int>(best);
-      w[k] *= rule.weights[best];
+  surrogate::GridMatch m = surrogate::match_tensor_gauss_grid(z, f, kMatch);
+  using Problem = surrogate::GridMatch::Problem;
+  const std::string at = "--method = projection: " + source;
+  const std::string line = " line " + std::to_string(m.run + 2);
+  switch (m.problem) {
+    case Problem::kNotANode:
+      throw UsageError(at + line + ", column " + names[static_cast<std::size_t>(m.input)] +
+                       ": expected the runs on a tensor Gauss grid of the inputs (this value is "
+                       "not a node of the " +
+                       std::to_string(m.points[static_cast<std::size_t>(m.input)]) +
+                       "-point rule); use ols, lars or omp for other designs");
+    case Problem::kRepeated:
+      throw UsageError(at + line + ": expected each tensor-grid node once (this one is repeated)");
+    case Problem::kIncomplete: {
+      double total = 1.0;
+      for (unsigned p : m.points) total *= p;
+      throw UsageError(at + ": " + std::to_string(z.rows()) +
+                       " runs: expected the full tensor Gauss grid of " +
+                       std::to_string(static_cast<long long>(total)) + " nodes");
     }
-    points[static_cast<std::size_t>(i)] = distinct;
+    case Problem::kNone:
+      break;
   }
-  std::set<std::vector<int>> seen;
-  for (Eigen::Index k = 0; k < n; ++k) {
-    std::vector<int> key(static_cast<std::size_t>(d));
-    for (Eigen::Index i = 0; i < d; ++i)
-      key[static_cast<std::size_t>(i)] =
-          node_of[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)];
-    if (!seen.insert(key).second) {
-      throw UsageError("--method = projection: " + source + " line " + std::to_string(k + 2) +
-                       ": expected each tensor-grid node once (this one is repeated)");
-    }
-  }
-  double total = 1.0;
-  for (unsigned p : points) total *= p;
-  if (static_cast<double>(n) != total) {
-    throw UsageError("--method = projection: " + source + ": " + std::to_string(n) +
-                     " runs: expected the full tensor Gauss grid of " +
-                     std::to_string(static_cast<long long>(total)) + " nodes");
-  }
-  return {z, w};
+  points = m.points;
+  return std::move(m.rule);
 }
 
 nlohmann::json indices_json(const Eigen::VectorXd& v, const std::vector<std::string>& names) {
   nlohmann::json j = nlohmann::json::object();
   for (std::size_t i = 0; i < names.size(); ++i) j[names[i]] = v[static_cast<Eigen::Index>(i)];
+  return j;
+}
+
+nlohmann::json fit_json(const Options& opt, const std::vector<std::string>& names,
+                        const std::vector<uq::Distribution>& dists, Eigen::Index runs,
+                        const std::string& method_text, double qnorm,
+                        const std::vector<surrogate::OutputFit>& fits,
+                        const std::vector<unsigned>& degrees) {
+  nlohmann::json j{{"runs", runs},
+                   {"method", method_text},
+                   {"qnorm", qnorm},
+                   {"inputs", nlohmann::json::object()},
+                   {"outputs", nlohmann::json::object()}};
+  for (std::size_t i = 0; i < names.size(); ++i) j["inputs"][names[i]] = dists[i].describe();
+  for (std::size_t k = 0; k < fits.size(); ++k) {
+    const auto& e = *fits[k].expansion;
+    j["outputs"][opt.outputs[k]] = {{"mean", e.mean()},
+                                    {"variance", e.variance()},
+                                    {"sobol_first", indices_json(e.sobol_first(), names)},
+                                    {"sobol_total", indices_json(e.sobol_total(), names)},
+                                    {"shapley", indices_json(e.shapley(), names)},
+                                    {"loo_error", fits[k].loo_error},
+                                    {"empirical_error", fits[k].empirical_error},
+                                    {"degree", degrees[k]},
+                                    {"terms", e.basis().size()},
+                                    {"condition", fits[k].report.condition},
+                                    {"solver", surrogate::to_string(fits[k].report.backend)}};
+  }
+  if (!opt.save.empty()) j["saved"] = opt.save;
   return j;
 }
 
@@ -210,28 +219,8 @@ Runner setup(CLI::App& sub) {
     }
 
     if (ctx.json) {
-      nlohmann::json j{{"runs", z.rows()},
-                       {"method", method_text},
-                       {"qnorm", qnorm},
-                       {"inputs", nlohmann::json::object()},
-                       {"outputs", nlohmann::json::object()}};
-      for (std::size_t i = 0; i < names.size(); ++i) j["inputs"][names[i]] = dists[i].describe();
-      for (std::size_t k = 0; k < fits.size(); ++k) {
-        const auto& e = *fits[k].expansion;
-        j["outputs"][opt->outputs[k]] = {{"mean", e.mean()},
-                                         {"variance", e.variance()},
-                                         {"sobol_first", indices_json(e.sobol_first(), names)},
-                                         {"sobol_total", indices_json(e.sobol_total(), names)},
-                                         {"shapley", indices_json(e.shapley(), names)},
-                                         {"loo_error", fits[k].loo_error},
-                                         {"empirical_error", fits[k].empirical_error},
-                                         {"degree", degrees[k]},
-                                         {"terms", e.basis().size()},
-                                         {"condition", fits[k].report.condition},
-                                         {"solver", surrogate::to_string(fits[k].report.backend)}};
-      }
-      if (!opt->save.empty()) j["saved"] = opt->save;
-      ctx.out << j.dump(2) << "\n";
+      ctx.out << fit_json(*opt, names, dists, z.rows(), method_text, qnorm, fits, degrees).dump(2)
+              << "\n";
       return kExitSuccess;
     }
     auto& o = ctx.out;

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <filesystem>
 #include <iomanip>
+#include <optional>
 #include <ostream>
 
 #include "apps/cli.hpp"
@@ -16,8 +17,8 @@
 #include "apps/io.hpp"
 #include "apps/modes.hpp"
 #include "apps/progress.hpp"
-#include "apps/report.hpp"
-#include "apps/report_plot.hpp"
+#include "apps/report/report.hpp"
+#include "apps/report/plot.hpp"
 #include "shaping/classic.hpp"
 
 namespace gsashape::app {
@@ -135,6 +136,273 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// The runs of the paper: identification, classic shapers, both designs and
+// the Monte Carlo statistics (in the order of Tables III and V: P-PID,
+// non-robust, robust, minimax, standard GSA, Shapley GSA).
+struct PaperRuns {
+  dynamics::FlightScenario flight;
+  uq::JointDistribution inputs;
+  IdentifiedModes modes;
+  std::vector<dynamics::ImpulseSequence> ours, from_paper;  ///< classic trio
+  std::vector<dynamics::ImpulseSequence> seqs;              ///< none + ours
+  unsigned nodes = 0;                                       ///< the designs' PCE grid
+  std::optional<DesignOutcome> standard, constrained;
+  std::vector<design::Estimate> mc, pce;
+  nlohmann::json timings = nlohmann::json::object();
+};
+
+const std::vector<std::string> kKeys{"none", "nonrobust", "robust", "minimax"};
+const std::vector<std::string> kLabels{"P-PID (unshaped)", "non-robust (ZV)", "robust (ZVD)",
+                                       "minimax"};
+
+std::vector<dynamics::ImpulseSequence> classic(const std::vector<shaping::Mode>& m) {
+  std::vector<dynamics::ImpulseSequence> out;
+  for (const auto& s : shaping::classic_set(m)) out.push_back(shaping::to_impulse_sequence(s.shaper));
+  return out;
+}
+
+PaperRuns run_paper(const Context& ctx, const Options& opt, long mc_samples, long seed) {
+  PaperRuns p{flight_scenario(ctx), uncertain_inputs(ctx, "", ""), {}, {}, {}, {}, 0, {}, {},
+              {}, {}, nlohmann::json::object()};
+  // 1. Identification.
+  auto t0 = std::chrono::steady_clock::now();
+  p.flight.plant.validate();
+  p.modes = identify_nominal_modes(ctx, p.flight);
+  p.timings["identification_s"] = seconds_since(t0);
+
+  // 2. Classic shapers from the identified modes, and from the paper's.
+  p.ours = classic(p.modes.modes);
+  p.from_paper = classic(parse_mode_list("paper modes", paper::kModes));
+
+  // 3. The standard and the Shapley GSA designs (each also estimates the
+  // classic shapers with its PCE, and checks its shaper by Monte Carlo).
+  DesignRequest base;
+  base.config = ctx.config.get<DesignConfig>();
+  base.config.modes.clear();  // identified, as above
+  base.config.check_flights = 4 * mc_samples;
+  if (opt.quick) {
+    base.config.nodes = 4;
+    base.config.max_evaluations = 8;
+  }
+  if (opt.max_evaluations) base.config.max_evaluations = *opt.max_evaluations;
+  base.print_text = false;
+  p.nodes = base.config.nodes;
+  DesignRequest shapley = base;
+  shapley.shapley_limits = {"L:alpha:0.85"};
+  shapley.comparison = false;
+  t0 = std::chrono::steady_clock::now();
+  if (ctx.progress) ctx.err << "gsashape paper: standard GSA design\n";
+  p.standard = run_design(ctx, base);
+  p.timings["standard_design_s"] = seconds_since(t0);
+  t0 = std::chrono::steady_clock::now();
+  if (ctx.progress) ctx.err << "gsashape paper: Shapley GSA design (Sh_L(R_α) <= 0.85)\n";
+  p.constrained = run_design(ctx, shapley);
+  p.timings["shapley_design_s"] = seconds_since(t0);
+
+  // 4. Monte Carlo statistics of the unshaped and classic flights (the GSA
+  // shapers' are their designs' independent checks, same N).
+  t0 = std::chrono::steady_clock::now();
+  const auto model = design::shaped_flight_model(p.flight, p.inputs.names());
+  p.seqs = {dynamics::ImpulseSequence{}};
+  p.seqs.insert(p.seqs.end(), p.ours.begin(), p.ours.end());
+  for (std::size_t i = 0; i < 4; ++i) {
+    p.mc.push_back(mc_statistics(ctx, model, p.inputs, p.seqs[i], kLabels[i], mc_samples, seed));
+    p.pce.push_back(p.standard->table.at(i).second);  // same order: none, nonrobust, robust, minimax
+  }
+  p.mc.push_back(*p.standard->check);
+  p.mc.push_back(*p.constrained->check);
+  p.pce.push_back(p.standard->design.estimate);
+  p.pce.push_back(p.constrained->design.estimate);
+  p.timings["monte_carlo_s"] = seconds_since(t0);
+  return p;
+}
+
+Table shapley_table(const PaperRuns& p) {
+  Table t{"table_VI",
+          "Table VI: Shapley effects of the GSA shapers",
+          "Sh_m: payload mass, Sh_L: cable length. MC: the designs' checks; PCE: analytic "
+          "from the surrogate. The Shapley design's constraint is Sh_L(R_α) <= 0.85.",
+          {"shaper", "effect", "paper", "MC (this project)", "± 95 % CI", "PCE (this project)"},
+          {}};
+  const char* names[4] = {"Sh_m(R_α)", "Sh_L(R_α)", "Sh_m(R_β)", "Sh_L(R_β)"};
+  for (int d = 0; d < 2; ++d) {
+    const auto& m = p.mc[4 + d];
+    const auto& e = p.pce[4 + d];
+    for (int q = 0; q < 4; ++q) {
+      const std::size_t o = q / 2, in = q % 2;
+      const double half = m.outputs[o].shapley_ci.size() > in
+                              ? 0.5 * m.outputs[o].shapley_ci[in].width()
+                              : std::numeric_limits<double>::quiet_NaN();
+      t.rows.push_back({Cell::str(d == 0 ? "standard GSA" : "Shapley GSA"), Cell::str(names[q]),
+                        Cell::num(paper::kShapley[d][q]), Cell::num(m.outputs[o].shapley[in]),
+                        opt_num(half), Cell::num(e.outputs[o].shapley[in])});
+    }
+  }
+  return t;
+}
+
+Table designs_table(const Context& ctx, const PaperRuns& p) {
+  Table t{"designs",
+          "The two design runs",
+          "Objective E[R_α] + E[R_β] by the PCE; "
+          "constraint values by the surrogate and by the Monte Carlo check.",
+          {"design", "status", "evaluations", "flights", "wall time [s]", "objective (PCE)",
+           "objective (MC check)", "constraint Sh_L(R_α) (PCE)", "(MC check)", "holds"},
+          {}};
+  for (const auto* d : {&*p.standard, &*p.constrained}) {
+    const bool standard = d == &*p.standard;
+    const auto& j = d->result;
+    const bool has_c = !j["constraints"].empty();
+    t.rows.push_back(
+        {Cell::str(standard ? "standard GSA" : "Shapley GSA"),
+         Cell::str(j["status"].get<std::string>()), Cell::num(j["iterations"].get<double>(), 0),
+         Cell::num(j["flights"].get<double>(), 0), Cell::num(j["wall_time_s"].get<double>(), 1),
+         Cell::num(j["objective"]["value"].get<double>()),
+         Cell::num(j["check"]["objective"].get<double>()),
+         has_c ? Cell::num(j["constraints"][0]["surrogate"].get<double>()) : Cell{},
+         has_c ? Cell::num(j["constraints"][0]["check"].get<double>()) : Cell{},
+         Cell::str(has_c ? (j["constraints"][0]["satisfied"].get<bool>() ? "yes" : "NO") : "-")});
+    if (!d->design.converged || !d->design.feasible) {
+      ctx.err << "gsashape paper: warning: the " << (standard ? "standard" : "Shapley")
+              << " design " << (d->design.feasible ? "" : "is infeasible and ")
+              << "stopped: " << d->design.status << "\n";
+    }
+  }
+  return t;
+}
+
+// The paper's Tables II to VI and the design runs, beside the paper's numbers.
+std::vector<Table> paper_tables(const Context& ctx, const PaperRuns& p, long mc_samples,
+                                long seed) {
+  const auto& mc = p.mc;
+  const auto& pce = p.pce;
+  const std::string mc_note = "MC: N = " + std::to_string(mc_samples) + " (" +
+                              std::to_string(4 * mc_samples) + " flights per shaper), pick-freeze";
+  std::vector<Table> tables;
+  tables.push_back(impulse_table(
+      "table_II", "Table II: classic shapers from the paper's modes",
+      std::string("This project's shapers built from the paper's modes ") + paper::kModes +
+          " (f [Hz]:ζ) beside the paper's printed values. The shapers flown below use this "
+          "model's identified modes instead (see Shapers).",
+      {"non-robust", "robust", "minimax"}, p.from_paper,
+      {&paper::kNonRobust, &paper::kRobust, &paper::kMinimax}));
+  tables.push_back(moments_table(
+      "table_III", "Table III: mean and standard deviation, P-PID and classic shapers",
+      mc_note + ", seed " + std::to_string(seed) + "; PCE: the design's " +
+          std::to_string(p.nodes) + "x" + std::to_string(p.nodes) +
+          " Gauss grid. Shapers from this model's identified modes.",
+      {"P-PID", "non-robust", "robust", "minimax"}, {0, 1, 2, 3}, {&mc[0], &mc[1], &mc[2], &mc[3]},
+      {&pce[0], &pce[1], &pce[2], &pce[3]}));
+  tables.push_back(impulse_table(
+      "table_IV", "Table IV: the GSA shapers",
+      "t_f = this model's robust duration (" + Cell::num(p.ours[1].duration()).format() +
+          " s; the paper's 3.7898 s comes from its modes).",
+      {"standard GSA", "Shapley GSA"}, {p.standard->design.shaper, p.constrained->design.shaper},
+      {&paper::kStandardGsa, &paper::kShapleyGsa}));
+  tables.push_back(moments_table(
+      "table_V", "Table V: mean and standard deviation, GSA shapers",
+      "MC: each design's independent check, N = " + std::to_string(mc_samples) +
+          " (seed 20251215); PCE: the design's own surrogate at its optimum.",
+      {"standard GSA", "Shapley GSA"}, {4, 5}, {&mc[4], &mc[5]}, {&pce[4], &pce[5]}));
+  tables.push_back(shapley_table(p));
+  tables.push_back(designs_table(ctx, p));
+  return tables;
+}
+
+// The report of the paper's run (its own MC for none/classic is not repeated: given).
+ReportInput report_input(const PaperRuns& p, const Options& opt, std::vector<Table> tables,
+                         long mc_samples, long seed) {
+  ReportInput in{p.flight, p.inputs, p.modes, {}, {}, std::move(tables), {},
+                 nlohmann::json::object()};
+  for (std::size_t i = 0; i < 4; ++i) in.shapers.push_back({kKeys[i], kLabels[i], p.seqs[i]});
+  in.shapers.push_back({"gsa", "standard GSA", p.standard->design.shaper});
+  in.shapers.push_back({"gsa_shapley", "Shapley GSA", p.constrained->design.shaper});
+  for (std::size_t i = 0; i < 6; ++i) {
+    in.given.push_back(
+        {p.mc[i], p.pce[i],
+         i < 4 ? "N = " + std::to_string(mc_samples) + ", seed " + std::to_string(seed)
+               : "design check, N = " + std::to_string(mc_samples) + ", seed 20251215",
+         i < 4 ? "standard design's PCE" : "the design's PCE"});
+  }
+  in.lead_html =
+      "<p>The paper's pipeline on its setup (this project's controller reading, spec §2): "
+      "modes identified from the nominal flight, classic shapers, Monte Carlo and PCE "
+      "statistics, the standard and the Shapley GSA designs. The summary tables put the "
+      "paper's printed numbers beside this project's. " +
+      std::string(opt.quick ? "<strong>Quick run: tiny samples, the numbers are not "
+                              "meaningful.</strong>"
+                            : "") +
+      "</p>\n";
+  nlohmann::json paper_numbers{
+      {"modes", paper::kModes},
+      {"moments_order", {"P-PID", "nonrobust", "robust", "minimax", "standard_gsa", "shapley_gsa"}},
+      {"moments", paper::kMoments},
+      {"shapley", paper::kShapley}};
+  in.extra["paper_reported"] = paper_numbers;
+  in.extra["designs"] = {{"standard", p.standard->result}, {"shapley", p.constrained->result}};
+  return in;
+}
+
+void print_text(std::ostream& o, const Options& opt, const PaperRuns& p,
+                const ReportResult& report, const nlohmann::json& j) {
+  o << "gsashape paper" << (opt.quick ? " (--quick: tiny samples, not meaningful)" : "")
+    << "\n\nModes " << p.modes.source << ":\n";
+  for (const auto& m : p.modes.modes) {
+    o << "  f = " << Cell::num(m.frequency_hz).format()
+      << " Hz, zeta = " << Cell::num(m.damping_ratio).format() << "\n";
+  }
+  o << "\n";
+  for (const auto& t : report.tables) o << t.text() << "\n";
+  o << "timings [s]:";
+  for (auto it = p.timings.begin(); it != p.timings.end(); ++it) {
+    o << " " << it.key() << " " << Cell::num(it.value().get<double>(), 1).format();
+  }
+  o << "\nwritten: " << opt.out << "/results.json, " << opt.out << "/data/*.csv, "
+    << j["index"].get<std::string>() << "\n";
+}
+
+int run(const Context& ctx, const Options& opt) {
+  const auto t_start = std::chrono::steady_clock::now();
+  require_gnuplot();  // the report needs it: fail before the long run
+  const long mc_samples = opt.mc_samples.value_or(opt.quick ? 16 : kDefaultMcSamples);
+  if (mc_samples < 2) {
+    throw UsageError("--mc-samples = " + std::to_string(mc_samples) + ": expected >= 2");
+  }
+  const long seed = static_cast<long>(ctx.config.get<McConfig>().seed);
+  PaperRuns p = run_paper(ctx, opt, mc_samples, seed);
+  std::vector<Table> tables = paper_tables(ctx, p, mc_samples, seed);
+
+  // 6. The report.
+  const auto t0 = std::chrono::steady_clock::now();
+  ReportOptions ro;
+  ro.title = "gsashape paper: uncertainty-aware input shaping, the paper's study";
+  ro.mc_samples = mc_samples;
+  ro.mc_seed = seed;
+  ro.pce_nodes = p.nodes;
+  ro.grid = opt.grid.value_or(opt.quick ? 4 : 15);
+  ReportResult report =
+      write_report(ctx, report_input(p, opt, tables, mc_samples, seed), ro, opt.out);
+  p.timings["report_s"] = seconds_since(t0);
+  p.timings["total_s"] = seconds_since(t_start);
+
+  nlohmann::json j = report.json;
+  j["quick"] = opt.quick;
+  j["mc_samples"] = mc_samples;
+  j["timings"] = p.timings;
+  j["out"] = opt.out;
+  j["index"] = (std::filesystem::path(opt.out) / "index.html").string();
+  nlohmann::json jt = nlohmann::json::object();
+  for (const auto& t : tables) jt[t.id] = t.json();
+  j["paper_tables"] = jt;
+  write_file_atomic((std::filesystem::path(opt.out) / "results.json").string(), j.dump(2) + "\n");
+  if (ctx.json) {
+    ctx.out << j.dump(2) << "\n";
+  } else {
+    print_text(ctx.out, opt, p, report, j);
+  }
+  return kExitSuccess;
+}
+
 Runner setup(CLI::App& sub) {
   auto opt = std::make_shared<Options>();
   sub.add_option("--out", opt->out,
@@ -149,233 +417,7 @@ Runner setup(CLI::App& sub) {
   sub.add_flag("--quick", opt->quick,
                "A much smaller run for smoke tests: 4x4 PCE grid, 8 design evaluations, "
                "N = 16, 4x4 heat maps; the numbers are not meaningful");
-
-  return [opt](const Context& ctx) {
-    const auto t_start = std::chrono::steady_clock::now();
-    require_gnuplot();  // the report needs it: fail before the long run
-    const long mc_samples = opt->mc_samples.value_or(opt->quick ? 16 : kDefaultMcSamples);
-    if (mc_samples < 2) {
-      throw UsageError("--mc-samples = " + std::to_string(mc_samples) + ": expected >= 2");
-    }
-    const long seed = static_cast<long>(ctx.config.get<McConfig>().seed);
-    nlohmann::json timings = nlohmann::json::object();
-
-    // 1. Identification.
-    auto t0 = std::chrono::steady_clock::now();
-    dynamics::FlightScenario flight = flight_scenario(ctx);
-    flight.plant.validate();
-    const uq::JointDistribution inputs = uncertain_inputs(ctx, "", "");
-    const IdentifiedModes modes = identify_nominal_modes(ctx, flight);
-    timings["identification_s"] = seconds_since(t0);
-
-    // 2. Classic shapers from the identified modes, and from the paper's.
-    auto classic = [](const std::vector<shaping::Mode>& m) {
-      std::vector<dynamics::ImpulseSequence> out;
-      for (const auto& s : shaping::classic_set(m)) out.push_back(shaping::to_impulse_sequence(s.shaper));
-      return out;
-    };
-    const auto ours = classic(modes.modes);
-    const auto from_paper = classic(parse_mode_list("paper modes", paper::kModes));
-
-    // 3. The standard and the Shapley GSA designs (each also estimates the
-    // classic shapers with its PCE, and checks its shaper by Monte Carlo).
-    DesignRequest base;
-    base.config = ctx.config.get<DesignConfig>();
-    base.config.modes.clear();  // identified, as above
-    base.config.check_flights = 4 * mc_samples;
-    if (opt->quick) {
-      base.config.nodes = 4;
-      base.config.max_evaluations = 8;
-    }
-    if (opt->max_evaluations) base.config.max_evaluations = *opt->max_evaluations;
-    base.print_text = false;
-    DesignRequest shapley = base;
-    shapley.shapley_limits = {"L:alpha:0.85"};
-    shapley.comparison = false;
-    t0 = std::chrono::steady_clock::now();
-    if (ctx.progress) ctx.err << "gsashape paper: standard GSA design\n";
-    const DesignOutcome standard = run_design(ctx, base);
-    timings["standard_design_s"] = seconds_since(t0);
-    t0 = std::chrono::steady_clock::now();
-    if (ctx.progress) ctx.err << "gsashape paper: Shapley GSA design (Sh_L(R_α) <= 0.85)\n";
-    const DesignOutcome constrained = run_design(ctx, shapley);
-    timings["shapley_design_s"] = seconds_since(t0);
-
-    // 4. Monte Carlo statistics of the unshaped and classic flights (the GSA
-    // shapers' are their designs' independent checks, same N).
-    t0 = std::chrono::steady_clock::now();
-    const auto model = design::shaped_flight_model(flight, inputs.names());
-    const std::vector<std::string> keys{"none", "nonrobust", "robust", "minimax"};
-    const std::vector<std::string> labels{"P-PID (unshaped)", "non-robust (ZV)", "robust (ZVD)",
-                                          "minimax"};
-    std::vector<dynamics::ImpulseSequence> seqs{dynamics::ImpulseSequence{}};
-    seqs.insert(seqs.end(), ours.begin(), ours.end());
-    std::vector<design::Estimate> mc, pce;
-    for (std::size_t i = 0; i < 4; ++i) {
-      mc.push_back(mc_statistics(ctx, model, inputs, seqs[i], labels[i], mc_samples, seed));
-      pce.push_back(standard.table.at(i).second);  // same order: none, nonrobust, robust, minimax
-    }
-    mc.push_back(*standard.check);
-    mc.push_back(*constrained.check);
-    pce.push_back(standard.design.estimate);
-    pce.push_back(constrained.design.estimate);
-    timings["monte_carlo_s"] = seconds_since(t0);
-
-    // 5. The paper's tables.
-    const std::string mc_note = "MC: N = " + std::to_string(mc_samples) + " (" +
-                                std::to_string(4 * mc_samples) +
-                                " flights per shaper), pick-freeze";
-    std::vector<Table> tables;
-    tables.push_back(impulse_table(
-        "table_II", "Table II: classic shapers from the paper's modes",
-        std::string("This project's shapers built from the paper's modes ") + paper::kModes +
-            " (f [Hz]:ζ) beside the paper's printed values. The shapers flown below use this "
-            "model's identified modes instead (see Shapers).",
-        {"non-robust", "robust", "minimax"}, from_paper,
-        {&paper::kNonRobust, &paper::kRobust, &paper::kMinimax}));
-    tables.push_back(moments_table(
-        "table_III", "Table III: mean and standard deviation, P-PID and classic shapers",
-        mc_note + ", seed " + std::to_string(seed) + "; PCE: the design's " +
-            std::to_string(base.config.nodes) + "x" + std::to_string(base.config.nodes) +
-            " Gauss grid. Shapers from this model's identified modes.",
-        {"P-PID", "non-robust", "robust", "minimax"}, {0, 1, 2, 3},
-        {&mc[0], &mc[1], &mc[2], &mc[3]}, {&pce[0], &pce[1], &pce[2], &pce[3]}));
-    tables.push_back(impulse_table(
-        "table_IV", "Table IV: the GSA shapers",
-        "t_f = this model's robust duration (" + Cell::num(ours[1].duration()).format() +
-            " s; the paper's 3.7898 s comes from its modes).",
-        {"standard GSA", "Shapley GSA"}, {standard.design.shaper, constrained.design.shaper},
-        {&paper::kStandardGsa, &paper::kShapleyGsa}));
-    tables.push_back(moments_table(
-        "table_V", "Table V: mean and standard deviation, GSA shapers",
-        "MC: each design's independent check, N = " + std::to_string(mc_samples) +
-            " (seed 20251215); PCE: the design's own surrogate at its optimum.",
-        {"standard GSA", "Shapley GSA"}, {4, 5}, {&mc[4], &mc[5]}, {&pce[4], &pce[5]}));
-    {
-      Table t{"table_VI",
-              "Table VI: Shapley effects of the GSA shapers",
-              "Sh_m: payload mass, Sh_L: cable length. MC: the designs' checks; PCE: analytic "
-              "from the surrogate. The Shapley design's constraint is Sh_L(R_α) <= 0.85.",
-              {"shaper", "effect", "paper", "MC (this project)", "± 95 % CI", "PCE (this project)"},
-              {}};
-      const char* names[4] = {"Sh_m(R_α)", "Sh_L(R_α)", "Sh_m(R_β)", "Sh_L(R_β)"};
-      for (int d = 0; d < 2; ++d) {
-        const auto& m = mc[4 + d];
-        const auto& p = pce[4 + d];
-        for (int q = 0; q < 4; ++q) {
-          const std::size_t o = q / 2, in = q % 2;
-          const double half = m.outputs[o].shapley_ci.size() > in
-                                  ? 0.5 * m.outputs[o].shapley_ci[in].width()
-                                  : std::numeric_limits<double>::quiet_NaN();
-          t.rows.push_back({Cell::str(d == 0 ? "standard GSA" : "Shapley GSA"), Cell::str(names[q]),
-                            Cell::num(paper::kShapley[d][q]), Cell::num(m.outputs[o].shapley[in]),
-                            opt_num(half), Cell::num(p.outputs[o].shapley[in])});
-        }
-      }
-      tables.push_back(t);
-    }
-    {
-      Table t{"designs",
-              "The two design runs",
-              "Objective E[R_α] + E[R_β] by the PCE; "
-              "constraint values by the surrogate and by the Monte Carlo check.",
-              {"design", "status", "evaluations", "flights", "wall time [s]", "objective (PCE)",
-               "objective (MC check)", "constraint Sh_L(R_α) (PCE)", "(MC check)", "holds"},
-              {}};
-      for (const auto* d : {&standard, &constrained}) {
-        const auto& j = d->result;
-        const bool has_c = !j["constraints"].empty();
-        t.rows.push_back(
-            {Cell::str(d == &standard ? "standard GSA" : "Shapley GSA"),
-             Cell::str(j["status"].get<std::string>()), Cell::num(j["iterations"].get<double>(), 0),
-             Cell::num(j["flights"].get<double>(), 0), Cell::num(j["wall_time_s"].get<double>(), 1),
-             Cell::num(j["objective"]["value"].get<double>()),
-             Cell::num(j["check"]["objective"].get<double>()),
-             has_c ? Cell::num(j["constraints"][0]["surrogate"].get<double>()) : Cell{},
-             has_c ? Cell::num(j["constraints"][0]["check"].get<double>()) : Cell{},
-             Cell::str(has_c ? (j["constraints"][0]["satisfied"].get<bool>() ? "yes" : "NO")
-                             : "-")});
-        if (!d->design.converged || !d->design.feasible) {
-          ctx.err << "gsashape paper: warning: the " << (d == &standard ? "standard" : "Shapley")
-                  << " design " << (d->design.feasible ? "" : "is infeasible and ")
-                  << "stopped: " << d->design.status << "\n";
-        }
-      }
-      tables.push_back(t);
-    }
-
-    // 6. The report (its own MC for none/classic is not repeated: given).
-    t0 = std::chrono::steady_clock::now();
-    ReportInput in{flight, inputs, modes, {}, {}, tables, {}, nlohmann::json::object()};
-    for (std::size_t i = 0; i < 4; ++i) in.shapers.push_back({keys[i], labels[i], seqs[i]});
-    in.shapers.push_back({"gsa", "standard GSA", standard.design.shaper});
-    in.shapers.push_back({"gsa_shapley", "Shapley GSA", constrained.design.shaper});
-    for (std::size_t i = 0; i < 6; ++i) {
-      in.given.push_back(
-          {mc[i], pce[i],
-           i < 4 ? "N = " + std::to_string(mc_samples) + ", seed " + std::to_string(seed)
-                 : "design check, N = " + std::to_string(mc_samples) + ", seed 20251215",
-           i < 4 ? "standard design's PCE" : "the design's PCE"});
-    }
-    in.lead_html =
-        "<p>The paper's pipeline on its setup (this project's controller reading, spec §2): "
-        "modes identified from the nominal flight, classic shapers, Monte Carlo and PCE "
-        "statistics, the standard and the Shapley GSA designs. The summary tables put the "
-        "paper's printed numbers beside this project's. " +
-        std::string(opt->quick ? "<strong>Quick run: tiny samples, the numbers are not "
-                                 "meaningful.</strong>"
-                               : "") +
-        "</p>\n";
-    nlohmann::json paper_numbers{
-        {"modes", paper::kModes},
-        {"moments_order",
-         {"P-PID", "nonrobust", "robust", "minimax", "standard_gsa", "shapley_gsa"}},
-        {"moments", paper::kMoments},
-        {"shapley", paper::kShapley}};
-    in.extra["paper_reported"] = paper_numbers;
-    in.extra["designs"] = {{"standard", standard.result}, {"shapley", constrained.result}};
-    ReportOptions ro;
-    ro.title = "gsashape paper: uncertainty-aware input shaping, the paper's study";
-    ro.mc_samples = mc_samples;
-    ro.mc_seed = seed;
-    ro.pce_nodes = base.config.nodes;
-    ro.grid = opt->grid.value_or(opt->quick ? 4 : 15);
-    ReportResult report = write_report(ctx, in, ro, opt->out);
-    timings["report_s"] = seconds_since(t0);
-    timings["total_s"] = seconds_since(t_start);
-
-    nlohmann::json j = report.json;
-    j["quick"] = opt->quick;
-    j["mc_samples"] = mc_samples;
-    j["timings"] = timings;
-    j["out"] = opt->out;
-    j["index"] = (std::filesystem::path(opt->out) / "index.html").string();
-    nlohmann::json jt = nlohmann::json::object();
-    for (const auto& t : tables) jt[t.id] = t.json();
-    j["paper_tables"] = jt;
-    write_file_atomic((std::filesystem::path(opt->out) / "results.json").string(),
-                      j.dump(2) + "\n");
-    if (ctx.json) {
-      ctx.out << j.dump(2) << "\n";
-    } else {
-      auto& o = ctx.out;
-      o << "gsashape paper" << (opt->quick ? " (--quick: tiny samples, not meaningful)" : "")
-        << "\n\nModes " << modes.source << ":\n";
-      for (const auto& m : modes.modes) {
-        o << "  f = " << Cell::num(m.frequency_hz).format()
-          << " Hz, zeta = " << Cell::num(m.damping_ratio).format() << "\n";
-      }
-      o << "\n";
-      for (const auto& t : report.tables) o << t.text() << "\n";
-      o << "timings [s]:";
-      for (auto it = timings.begin(); it != timings.end(); ++it) {
-        o << " " << it.key() << " " << Cell::num(it.value().get<double>(), 1).format();
-      }
-      o << "\nwritten: " << opt->out << "/results.json, " << opt->out << "/data/*.csv, "
-        << j["index"].get<std::string>() << "\n";
-    }
-    return kExitSuccess;
-  };
+  return [opt](const Context& ctx) { return run(ctx, *opt); };
 }
 
 const CommandRegistrar kReg{

@@ -33,6 +33,261 @@ struct Options {
   FlightFlags flight;
 };
 
+// The flags as a fit: grid or design, method, degree. @throws UsageError.
+struct PcePlan {
+  bool grid = true;
+  std::string method_text, design_name = "tensor-gauss";
+  surrogate::FitMethod method = surrogate::FitMethod::kProjection;
+  surrogate::FitOptions fit;
+  double qnorm = 1.0;
+  long seed = 0, nodes = 0, samples = 0, degree = -1;
+  uq::DesignKind kind = uq::DesignKind::kSobol;
+};
+
+PcePlan plan_of(const Options& opt, const PceConfig& cfg) {
+  PcePlan p;
+  p.grid = !opt.design.has_value();
+  if (p.grid && opt.samples) {
+    throw UsageError("--samples = " + std::to_string(*opt.samples) +
+                     ": expected --design sobol|lhs|mc with it (the grid size is --nodes)");
+  }
+  if (!p.grid && opt.nodes) {
+    throw UsageError("--nodes = " + std::to_string(*opt.nodes) +
+                     ": expected either --nodes (grid) or --design with --samples");
+  }
+  p.method_text =
+      opt.method.value_or(!cfg.method.empty() ? cfg.method : (p.grid ? "projection" : "lars"));
+  try {
+    p.method = surrogate::fit_method_from_string(p.method_text);
+  } catch (const std::invalid_argument&) {
+    throw UsageError("--method = " + p.method_text + ": expected projection, ols, lars or omp");
+  }
+  if (!p.grid && p.method == surrogate::FitMethod::kProjection) {
+    throw UsageError("--method = projection: expected the tensor grid (--nodes), not --design");
+  }
+  p.qnorm = opt.qnorm.value_or(cfg.qnorm);
+  if (!(p.qnorm > 0.0 && p.qnorm <= 1.0)) {
+    throw UsageError("--qnorm = " + std::to_string(p.qnorm) + ": expected 0 < q <= 1");
+  }
+  p.seed = opt.seed.value_or(static_cast<long>(kDefaultMcSeed));
+  if (p.seed < 0) throw UsageError("--seed = " + std::to_string(p.seed) + ": expected >= 0");
+  p.fit.method = p.method;
+  p.fit.least_squares.backend = parse_solver(opt.solver.value_or(cfg.solver));
+  return p;
+}
+
+// The design's germ points z and physical points x (and the grid's rule).
+struct PcePoints {
+  Eigen::MatrixXd z, x;
+  surrogate::QuadratureRule rule;
+};
+
+PcePoints points_of(const Options& opt, const PceConfig& cfg, PcePlan& p,
+                    const uq::JointDistribution& inputs,
+                    const std::vector<surrogate::OrthonormalFamily>& families) {
+  PcePoints pts;
+  if (p.grid) {
+    p.nodes = opt.nodes.value_or(cfg.nodes);
+    if (p.nodes < 2 || p.nodes > 64) {
+      throw UsageError("--nodes = " + std::to_string(p.nodes) + ": expected 2 .. 64");
+    }
+    pts.rule = surrogate::tensor_gauss_grid(
+        families, std::vector<unsigned>(inputs.dimension(), static_cast<unsigned>(p.nodes)));
+    pts.z = pts.rule.nodes;
+    pts.x = inputs.from_germ_rows(pts.z);
+  } else {
+    try {
+      p.kind = uq::parse_design_kind(*opt.design);
+    } catch (const std::invalid_argument&) {
+      throw UsageError("--design = \"" + *opt.design + "\": expected one of mc, lhs, sobol");
+    }
+    p.design_name = uq::to_string(p.kind);
+    if (!opt.samples || *opt.samples < 4) {
+      throw UsageError("--samples = " +
+                       (opt.samples ? std::to_string(*opt.samples) : std::string("(none)")) +
+                       ": expected at least 4 flights with --design");
+    }
+    p.samples = *opt.samples;
+    const Eigen::MatrixXd u =
+        uq::make_design(p.kind, static_cast<std::size_t>(p.samples), inputs.dimension(),
+                        static_cast<std::uint64_t>(p.seed));
+    pts.x = inputs.from_unit_design(u);
+    pts.z = inputs.to_germ_rows(pts.x);
+  }
+  p.degree = opt.degree.value_or(cfg.degree);
+  if (opt.degree && (p.degree < 0 || p.degree > 60)) {
+    throw UsageError("--degree = " + std::to_string(p.degree) + ": expected 0 .. 60");
+  }
+  if (p.grid && p.method == surrogate::FitMethod::kProjection) {
+    if (p.degree < 0) p.degree = p.nodes - 1;
+    if (p.degree > p.nodes - 1) {
+      throw UsageError("--degree = " + std::to_string(p.degree) + ": expected <= nodes - 1 = " +
+                       std::to_string(p.nodes - 1) + " for projection on the grid");
+    }
+  }
+  return pts;
+}
+
+// The surrogate's L2 error is sqrt(loo Var); it bounds both |mean error| and
+// (reverse triangle inequality on centred L2 norms) |std error|.
+std::vector<OutputReport> pce_reports(const std::vector<surrogate::OutputFit>& fits,
+                                      const uq::JointDistribution& inputs) {
+  const auto& names = design::flight_outputs();
+  std::vector<OutputReport> reports;
+  for (std::size_t j = 0; j < fits.size(); ++j) {
+    const auto& e = *fits[j].expansion;
+    OutputReport r;
+    r.name = names[j];
+    r.mean = e.mean();
+    r.std = std::sqrt(e.variance());
+    const double band = std::sqrt(fits[j].loo_error * e.variance());
+    if (std::isfinite(band)) {
+      r.mean_ci = uq::Interval{r.mean - band, r.mean + band};
+      r.std_ci = uq::Interval{std::max(0.0, r.std - band), r.std + band};
+    }
+    r.inputs = inputs.names();
+    for (std::size_t i = 0; i < inputs.dimension(); ++i) {
+      r.sobol_first.push_back(e.sobol_first(i));
+      r.sobol_total.push_back(e.sobol_total(i));
+      r.shapley.push_back(e.shapley(i));
+    }
+    reports.push_back(std::move(r));
+  }
+  return reports;
+}
+
+struct PceRun {
+  uq::BatchResult batch;
+  double wall = 0.0;
+  std::vector<surrogate::OutputFit> fits;
+  std::vector<unsigned> degrees;
+};
+
+// Flies the design and fits every output (regression leaves failed flights out).
+PceRun fly_and_fit(const Context& ctx, const Options& opt, const PcePlan& p, const PcePoints& pts,
+                   const dynamics::FlightScenario& flight, const uq::JointDistribution& inputs,
+                   const std::vector<surrogate::OrthonormalFamily>& families) {
+  PceRun out;
+  Progress progress(ctx.err, ctx.progress, "flights", static_cast<long>(pts.x.rows()));
+  uq::BatchOptions bo;
+  bo.threads = opt.threads;
+  bo.progress = [&progress](std::size_t done, std::size_t) {
+    progress.update(static_cast<long>(done));
+  };
+  const auto start = std::chrono::steady_clock::now();
+  out.batch = uq::evaluate_batch(design::flight_model(flight, inputs.names()), pts.x, bo);
+  progress.finish();
+  out.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const bool projection = p.method == surrogate::FitMethod::kProjection;
+  const auto& batch = out.batch;
+  if (batch.outputs.cols() == 0 || (projection && !batch.ok())) {
+    throw ComputationError(std::to_string(batch.failures.size()) + " of " +
+                           std::to_string(pts.x.rows()) + " flights failed" +
+                           (projection ? " (projection needs every grid node)" : "") +
+                           (batch.failures.empty() ? "" : ": " + batch.failures.front().message));
+  }
+  std::vector<Eigen::Index> keep;
+  for (Eigen::Index k = 0; k < pts.x.rows(); ++k)
+    if (batch.outputs.row(k).allFinite()) keep.push_back(k);
+  Eigen::MatrixXd zk(static_cast<Eigen::Index>(keep.size()), pts.z.cols());
+  Eigen::MatrixXd yk(static_cast<Eigen::Index>(keep.size()), batch.outputs.cols());
+  for (std::size_t k = 0; k < keep.size(); ++k) {
+    zk.row(static_cast<Eigen::Index>(k)) = pts.z.row(keep[k]);
+    yk.row(static_cast<Eigen::Index>(k)) = batch.outputs.row(keep[k]);
+  }
+  auto m = surrogate::fit_outputs(
+      families, zk, yk,
+      {projection ? &pts.rule : nullptr, static_cast<int>(p.degree), p.qnorm, p.fit});
+  out.fits = std::move(m.outputs);
+  out.degrees = std::move(m.degree);
+  const auto& names = design::flight_outputs();
+  for (std::size_t j = 0; j < out.fits.size(); ++j) {
+    if (!out.fits[j].ok()) throw ComputationError(names[j] + ": " + out.fits[j].report.message);
+  }
+  return out;
+}
+
+nlohmann::json pce_json(const PcePlan& p, const PceRun& run, Eigen::Index flights,
+                        const uq::JointDistribution& inputs,
+                        const std::vector<OutputReport>& reports) {
+  const auto& batch = run.batch;
+  nlohmann::json j{{"flights", flights},
+                   {"estimator", "pce"},
+                   {"seed", p.seed},
+                   {"design", p.design_name},
+                   {"method", p.method_text},
+                   {"qnorm", p.qnorm},
+                   {"ci_method", "surrogate error band: +- sqrt(loo_error * variance)"},
+                   {"evaluated", batch.evaluated},
+                   {"failed", batch.failures.size()},
+                   {"wall_time_s", run.wall},
+                   {"inputs", nlohmann::json::object()},
+                   {"outputs", outputs_json(reports)}};
+  if (p.grid) j["nodes"] = p.nodes;
+  for (std::size_t i = 0; i < inputs.dimension(); ++i) {
+    j["inputs"][inputs.names()[i]] = inputs.marginal(i).describe();
+  }
+  const auto& names = design::flight_outputs();
+  for (std::size_t k = 0; k < run.fits.size(); ++k) {
+    auto& o = j["outputs"][names[k]];
+    o["loo_error"] = run.fits[k].loo_error;
+    o["degree"] = run.degrees[k];
+    o["terms"] = run.fits[k].expansion->basis().size();
+  }
+  if (!batch.failures.empty()) {
+    j["failures"] = nlohmann::json::array();
+    for (std::size_t i = 0; i < std::min(kShownFailures, batch.failures.size()); ++i) {
+      j["failures"].push_back(
+          {{"index", batch.failures[i].index}, {"message", batch.failures[i].message}});
+    }
+  }
+  return j;
+}
+
+void print_pce(std::ostream& o, const PcePlan& p, const PceRun& run, Eigen::Index flights,
+               const std::vector<OutputReport>& reports) {
+  o << "PCE: " << flights << " flights ("
+    << (p.grid ? std::to_string(p.nodes) + "x" + std::to_string(p.nodes) + " tensor Gauss grid"
+               : p.design_name + " design, seed " + std::to_string(p.seed))
+    << "), method " << p.method_text << ", " << std::fixed << std::setprecision(1) << run.wall
+    << " s\n";
+  o.unsetf(std::ios::fixed);
+  const auto& names = design::flight_outputs();
+  for (std::size_t k = 0; k < run.fits.size(); ++k) {
+    o << names[k] << ": degree " << run.degrees[k] << ", " << run.fits[k].expansion->basis().size()
+      << " terms, LOO error " << std::setprecision(3) << run.fits[k].loo_error << "\n";
+  }
+  o << "\n";
+  print_outputs(o, reports, 0.0);
+  o << "\nbands: the surrogate's error, +- sqrt(loo_error * variance), not a sampling CI.\n";
+}
+
+int run(const Context& ctx, const Options& opt) {
+  const auto& cfg = ctx.config.get<PceConfig>();
+  PcePlan p = plan_of(opt, cfg);
+  const uq::JointDistribution inputs = uncertain_inputs(ctx, opt.mass, opt.length);
+  const dynamics::FlightScenario flight = flight_scenario(ctx, opt.flight);
+  const std::vector<surrogate::OrthonormalFamily> families = surrogate::families_of(inputs);
+  const PcePoints pts = points_of(opt, cfg, p, inputs, families);
+  const PceRun fitted = fly_and_fit(ctx, opt, p, pts, flight, inputs, families);
+  const std::vector<OutputReport> reports = pce_reports(fitted.fits, inputs);
+  if (ctx.json) {
+    ctx.out << pce_json(p, fitted, pts.x.rows(), inputs, reports).dump(2) << "\n";
+  } else {
+    print_pce(ctx.out, p, fitted, pts.x.rows(), reports);
+  }
+  const auto& failures = fitted.batch.failures;
+  if (!failures.empty()) {
+    ctx.err << "gsashape: " << failures.size() << " of " << pts.x.rows()
+            << " flights failed and were left out of the fit:\n";
+    for (std::size_t i = 0; i < std::min(kShownFailures, failures.size()); ++i) {
+      ctx.err << "  flight " << failures[i].index << ": " << failures[i].message << "\n";
+    }
+    return kExitComputationFailed;
+  }
+  return kExitSuccess;
+}
+
 Runner setup(CLI::App& sub) {
   auto opt = std::make_shared<Options>();
   sub.add_option("--nodes", opt->nodes,
@@ -55,222 +310,7 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--threads", opt->threads, "Worker threads (default 0 = all cores)");
   add_flight_flags(sub, opt->flight);
 
-  return [opt](const Context& ctx) {
-    const auto& cfg = ctx.config.get<PceConfig>();
-    const bool grid = !opt->design.has_value();
-    if (grid && opt->samples) {
-      throw UsageError("--samples = " + std::to_string(*opt->samples) +
-                       ": expected --design sobol|lhs|mc with it (the grid size is --nodes)");
-    }
-    if (!grid && opt->nodes) {
-      throw UsageError("--nodes = " + std::to_string(*opt->nodes) +
-                       ": expected either --nodes (grid) or --design with --samples");
-    }
-    const std::string method_text =
-        opt->method.value_or(!cfg.method.empty() ? cfg.method : (grid ? "projection" : "lars"));
-    surrogate::FitMethod method;
-    try {
-      method = surrogate::fit_method_from_string(method_text);
-    } catch (const std::invalid_argument&) {
-      throw UsageError("--method = " + method_text + ": expected projection, ols, lars or omp");
-    }
-    if (!grid && method == surrogate::FitMethod::kProjection) {
-      throw UsageError("--method = projection: expected the tensor grid (--nodes), not --design");
-    }
-    const double qnorm = opt->qnorm.value_or(cfg.qnorm);
-    if (!(qnorm > 0.0 && qnorm <= 1.0)) {
-      throw UsageError("--qnorm = " + std::to_string(qnorm) + ": expected 0 < q <= 1");
-    }
-    const long seed = opt->seed.value_or(static_cast<long>(kDefaultMcSeed));
-    if (seed < 0) throw UsageError("--seed = " + std::to_string(seed) + ": expected >= 0");
-    surrogate::FitOptions fo;
-    fo.method = method;
-    const std::string solver = opt->solver.value_or(cfg.solver);
-    fo.least_squares.backend = parse_solver(solver);
-
-    const uq::JointDistribution inputs = uncertain_inputs(ctx, opt->mass, opt->length);
-    const dynamics::FlightScenario flight = flight_scenario(ctx, opt->flight);
-    const std::vector<surrogate::OrthonormalFamily> families = surrogate::families_of(inputs);
-
-    // Germ points z and physical points x of the design.
-    Eigen::MatrixXd z, x;
-    surrogate::QuadratureRule rule;
-    long nodes = 0, samples = 0;
-    std::string design_name = "tensor-gauss";
-    if (grid) {
-      nodes = opt->nodes.value_or(cfg.nodes);
-      if (nodes < 2 || nodes > 64) {
-        throw UsageError("--nodes = " + std::to_string(nodes) + ": expected 2 .. 64");
-      }
-      rule = surrogate::tensor_gauss_grid(
-          families, std::vector<unsigned>(inputs.dimension(), static_cast<unsigned>(nodes)));
-      z = rule.nodes;
-    } else {
-      uq::DesignKind kind;
-      try {
-        kind = uq::parse_design_kind(*opt->design);
-      } catch (const std::invalid_argument&) {
-        throw UsageError("--design = \"" + *opt->design + "\": expected one of mc, lhs, sobol");
-      }
-      design_name = uq::to_string(kind);
-      if (!opt->samples || *opt->samples < 4) {
-        throw UsageError("--samples = " +
-                         (opt->samples ? std::to_string(*opt->samples) : std::string("(none)")) +
-                         ": expected at least 4 flights with --design");
-      }
-      samples = *opt->samples;
-      const Eigen::MatrixXd u =
-          uq::make_design(kind, static_cast<std::size_t>(samples), inputs.dimension(),
-                          static_cast<std::uint64_t>(seed));
-      x = inputs.from_unit_design(u);
-      z.resize(x.rows(), x.cols());
-      for (Eigen::Index k = 0; k < x.rows(); ++k)
-        for (Eigen::Index i = 0; i < x.cols(); ++i)
-          z(k, i) = inputs.marginal(static_cast<std::size_t>(i)).to_germ(x(k, i));
-    }
-    if (grid) {
-      x.resize(z.rows(), z.cols());
-      for (Eigen::Index k = 0; k < z.rows(); ++k)
-        for (Eigen::Index i = 0; i < z.cols(); ++i)
-          x(k, i) = inputs.marginal(static_cast<std::size_t>(i)).from_germ(z(k, i));
-    }
-    long degree = opt->degree.value_or(cfg.degree);
-    if (opt->degree && (degree < 0 || degree > 60)) {
-      throw UsageError("--degree = " + std::to_string(degree) + ": expected 0 .. 60");
-    }
-    if (grid && method == surrogate::FitMethod::kProjection) {
-      if (degree < 0) degree = nodes - 1;
-      if (degree > nodes - 1) {
-        throw UsageError("--degree = " + std::to_string(degree) + ": expected <= nodes - 1 = " +
-                         std::to_string(nodes - 1) + " for projection on the grid");
-      }
-    }
-
-    Progress progress(ctx.err, ctx.progress, "flights", static_cast<long>(x.rows()));
-    uq::BatchOptions bo;
-    bo.threads = opt->threads;
-    bo.progress = [&progress](std::size_t done, std::size_t) {
-      progress.update(static_cast<long>(done));
-    };
-    const auto start = std::chrono::steady_clock::now();
-    const uq::BatchResult batch = uq::evaluate_batch(design::flight_model(flight, inputs.names()), x, bo);
-    progress.finish();
-    const double wall =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (batch.outputs.cols() == 0 || (method == surrogate::FitMethod::kProjection && !batch.ok())) {
-      throw ComputationError(std::to_string(batch.failures.size()) + " of " +
-                             std::to_string(x.rows()) + " flights failed" +
-                             (method == surrogate::FitMethod::kProjection
-                                  ? " (projection needs every grid node)"
-                                  : "") +
-                             (batch.failures.empty() ? "" : ": " + batch.failures.front().message));
-    }
-    // Regression: leave the failed runs out.
-    std::vector<Eigen::Index> keep;
-    for (Eigen::Index k = 0; k < x.rows(); ++k)
-      if (batch.outputs.row(k).allFinite()) keep.push_back(k);
-    Eigen::MatrixXd zk(static_cast<Eigen::Index>(keep.size()), z.cols());
-    Eigen::MatrixXd yk(static_cast<Eigen::Index>(keep.size()), batch.outputs.cols());
-    for (std::size_t k = 0; k < keep.size(); ++k) {
-      zk.row(static_cast<Eigen::Index>(k)) = z.row(keep[k]);
-      yk.row(static_cast<Eigen::Index>(k)) = batch.outputs.row(keep[k]);
-    }
-
-    std::vector<surrogate::OutputFit> fits;
-    std::vector<unsigned> degrees(static_cast<std::size_t>(yk.cols()));
-    {
-      const bool projection = method == surrogate::FitMethod::kProjection;
-      auto m = surrogate::fit_outputs(
-          families, zk, yk, {projection ? &rule : nullptr, static_cast<int>(degree), qnorm, fo});
-      fits = std::move(m.outputs);
-      degrees = std::move(m.degree);
-    }
-    const auto& names = design::flight_outputs();
-    for (std::size_t j = 0; j < fits.size(); ++j) {
-      if (!fits[j].ok()) throw ComputationError(names[j] + ": " + fits[j].report.message);
-    }
-
-    // The surrogate's L2 error is sqrt(loo Var); it bounds both |mean error| and
-    // (reverse triangle inequality on centred L2 norms) |std error|.
-    std::vector<OutputReport> reports;
-    for (std::size_t j = 0; j < fits.size(); ++j) {
-      const auto& e = *fits[j].expansion;
-      OutputReport r;
-      r.name = names[j];
-      r.mean = e.mean();
-      r.std = std::sqrt(e.variance());
-      const double band = std::sqrt(fits[j].loo_error * e.variance());
-      if (std::isfinite(band)) {
-        r.mean_ci = Ci{r.mean - band, r.mean + band};
-        r.std_ci = Ci{std::max(0.0, r.std - band), r.std + band};
-      }
-      r.inputs = inputs.names();
-      for (std::size_t i = 0; i < inputs.dimension(); ++i) {
-        r.sobol_first.push_back(e.sobol_first(i));
-        r.sobol_total.push_back(e.sobol_total(i));
-        r.shapley.push_back(e.shapley(i));
-      }
-      reports.push_back(std::move(r));
-    }
-
-    if (ctx.json) {
-      nlohmann::json j{{"flights", x.rows()},
-                       {"estimator", "pce"},
-                       {"seed", seed},
-                       {"design", design_name},
-                       {"method", method_text},
-                       {"qnorm", qnorm},
-                       {"ci_method", "surrogate error band: +- sqrt(loo_error * variance)"},
-                       {"evaluated", batch.evaluated},
-                       {"failed", batch.failures.size()},
-                       {"wall_time_s", wall},
-                       {"inputs", nlohmann::json::object()},
-                       {"outputs", outputs_json(reports)}};
-      if (grid) j["nodes"] = nodes;
-      for (std::size_t i = 0; i < inputs.dimension(); ++i) {
-        j["inputs"][inputs.names()[i]] = inputs.marginal(i).describe();
-      }
-      for (std::size_t k = 0; k < fits.size(); ++k) {
-        auto& o = j["outputs"][names[k]];
-        o["loo_error"] = fits[k].loo_error;
-        o["degree"] = degrees[k];
-        o["terms"] = fits[k].expansion->basis().size();
-      }
-      if (!batch.failures.empty()) {
-        j["failures"] = nlohmann::json::array();
-        for (std::size_t i = 0; i < std::min(kShownFailures, batch.failures.size()); ++i) {
-          j["failures"].push_back(
-              {{"index", batch.failures[i].index}, {"message", batch.failures[i].message}});
-        }
-      }
-      ctx.out << j.dump(2) << "\n";
-    } else {
-      auto& o = ctx.out;
-      o << "PCE: " << x.rows() << " flights ("
-        << (grid ? std::to_string(nodes) + "x" + std::to_string(nodes) + " tensor Gauss grid"
-                 : design_name + " design, seed " + std::to_string(seed))
-        << "), method " << method_text << ", " << std::fixed << std::setprecision(1) << wall
-        << " s\n";
-      o.unsetf(std::ios::fixed);
-      for (std::size_t k = 0; k < fits.size(); ++k) {
-        o << names[k] << ": degree " << degrees[k] << ", " << fits[k].expansion->basis().size()
-          << " terms, LOO error " << std::setprecision(3) << fits[k].loo_error << "\n";
-      }
-      o << "\n";
-      print_outputs(o, reports, 0.0);
-      o << "\nbands: the surrogate's error, +- sqrt(loo_error * variance), not a sampling CI.\n";
-    }
-    if (!batch.failures.empty()) {
-      ctx.err << "gsashape: " << batch.failures.size() << " of " << x.rows()
-              << " flights failed and were left out of the fit:\n";
-      for (std::size_t i = 0; i < std::min(kShownFailures, batch.failures.size()); ++i) {
-        ctx.err << "  flight " << batch.failures[i].index << ": " << batch.failures[i].message
-                << "\n";
-      }
-      return kExitComputationFailed;
-    }
-    return kExitSuccess;
-  };
+  return [opt](const Context& ctx) { return run(ctx, *opt); };
 }
 
 const CommandRegistrar kReg{

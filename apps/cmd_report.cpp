@@ -12,7 +12,7 @@
 #include "apps/config_flight.hpp"
 #include "apps/io.hpp"
 #include "apps/modes.hpp"
-#include "apps/report.hpp"
+#include "apps/report/report.hpp"
 #include "shaping/classic.hpp"
 
 namespace gsashape::app {

@@ -19,6 +19,7 @@
 #include "apps/cli.hpp"
 #include "apps/config_uq.hpp"
 #include "apps/flight_cache.hpp"
+#include "apps/format.hpp"
 #include "shaping/design/flight_model.hpp"
 #include "apps/config_flight.hpp"
 #include "apps/io.hpp"
@@ -64,25 +65,6 @@ struct NamedShaper {
   dynamics::ImpulseSequence sequence;
 };
 
-std::string csv_escape(const std::string& s) { return s; }  // names have no commas
-
-std::string fmt(double x) {
-  if (!std::isfinite(x)) return "nan";
-  std::ostringstream o;
-  o << std::setprecision(17) << x;
-  return o.str();
-}
-
-nlohmann::json number(double x) {
-  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
-}
-
-nlohmann::json per_input(const std::vector<std::string>& names, const std::vector<double>& v) {
-  nlohmann::json j = nlohmann::json::object();
-  for (std::size_t i = 0; i < names.size() && i < v.size(); ++i) j[names[i]] = number(v[i]);
-  return j;
-}
-
 nlohmann::json record_json(const study::StatisticsRecord& r,
                            const std::vector<std::string>& inputs) {
   nlohmann::json j{{"mean", number(r.mean)},
@@ -100,49 +82,31 @@ nlohmann::json record_json(const study::StatisticsRecord& r,
   return j;
 }
 
-struct Sweep {
-  std::string input;  ///< the swept input
-  double fixed = 0;   ///< value of the other input
-  Eigen::VectorXd values;
-  Eigen::MatrixXd outputs;                 ///< rows = points, 6 columns (sweep_model)
-  std::vector<std::vector<double>> kinks;  ///< per output (alpha, beta)
-};
+// The two sweeps of the kink check: cable length (the kinks' input) with
+// `points`, payload mass with half as many.
+std::vector<study::Sweep> kink_sweeps(const dynamics::FlightScenario& setup,
+                                      const uq::JointDistribution& inputs, unsigned points,
+                                      unsigned threads) {
+  const uq::Model model = design::extremes_flight_model(setup, inputs.names(), kTraceInterval);
+  study::SweepOptions so;
+  so.time_columns = {{2, 3}, {4, 5}};  // t_max, t_min of R_alpha; of R_beta
+  so.jump = kKinkJumpSeconds;
+  so.batch.threads = threads;
+  std::vector<study::Sweep> sweeps;
+  using Sweep = std::pair<std::size_t, unsigned>;  // (input, points)
+  for (const auto& [input, n] : {Sweep{1, points}, Sweep{0, (points + 1) / 2}}) {
+    so.input = input;
+    so.points = n;
+    study::Sweep s = study::kink_sweep(model, inputs, so);
+    if (!s.ok()) throw ComputationError("kink " + s.message);
+    sweeps.push_back(std::move(s));
+  }
+  return sweeps;
+}
 
-Sweep run_sweep(const uq::Model& model, const uq::JointDistribution& inputs, std::size_t swept,
-                unsigned points, unsigned threads) {
-  const std::size_t other = 1 - swept;
-  Sweep s;
-  s.input = inputs.names()[swept];
-  s.fixed = (inputs.marginal(other).lower() + inputs.marginal(other).upper()) / 2.0;
-  const double lo = inputs.marginal(swept).lower(), hi = inputs.marginal(swept).upper();
-  Eigen::MatrixXd x(points, 2);
-  s.values.resize(points);
-  for (unsigned k = 0; k < points; ++k) {
-    s.values(k) = lo + (hi - lo) * k / (points - 1.0);
-    x(k, static_cast<Eigen::Index>(swept)) = s.values(k);
-    x(k, static_cast<Eigen::Index>(other)) = s.fixed;
-  }
-  uq::BatchOptions b;
-  b.threads = threads;
-  const auto r = uq::evaluate_batch(model, x, b);
-  if (!r.ok()) {
-    throw ComputationError("kink sweep over " + s.input + ": " + r.failures.front().message);
-  }
-  s.outputs = r.outputs;
-  std::vector<double> p(s.values.data(), s.values.data() + points);
-  for (int out = 0; out < 2; ++out) {
-    std::vector<double> k;
-    for (int col : {2 + 2 * out, 3 + 2 * out}) {
-      std::vector<double> t(points);
-      for (unsigned i = 0; i < points; ++i) t[i] = s.outputs(i, col);
-      for (double at : study::detect_jumps(p, t, kKinkJumpSeconds)) k.push_back(at);
-    }
-    // The max and the min may jump in the same sweep interval: one kink.
-    std::sort(k.begin(), k.end());
-    k.erase(std::unique(k.begin(), k.end()), k.end());
-    s.kinks.push_back(k);
-  }
-  return s;
+// The value of the other input of a two-input sweep.
+double other_input(const study::Sweep& s) {
+  return s.centre(static_cast<Eigen::Index>(1 - s.index));
 }
 
 std::string errors_csv(const std::vector<study::ErrorRow>& rows) {
@@ -151,7 +115,7 @@ std::string errors_csv(const std::vector<study::ErrorRow>& rows) {
        "sobol_total_error,shapley_error,loo_error,true_error,shapley_min,shapley_sum,degree,"
        "terms,mean,std\n";
   for (const auto& r : rows) {
-    o << csv_escape(r.method) << "," << csv_escape(r.design) << "," << r.runs << ","
+    o << r.method << "," << r.design << "," << r.runs << ","
       << design::flight_outputs()[r.output] << "," << r.replications << "," << fmt(r.mean_error) << ","
       << fmt(r.std_error) << "," << fmt(r.first_error) << "," << fmt(r.total_error) << ","
       << fmt(r.shapley_error) << "," << fmt(r.loo_error) << "," << fmt(r.true_error) << ","
@@ -165,7 +129,7 @@ std::string errors_csv(const std::vector<study::ErrorRow>& rows) {
 // curve per (method, design); data files per curve under DIR/plot/.
 void write_figures(const std::string& out_dir, const std::string& fig_dir,
                    const std::string& shaper, const std::vector<study::ErrorRow>& rows,
-                   const std::vector<Sweep>& sweeps) {
+                   const std::vector<study::Sweep>& sweeps) {
   const fs::path data = fs::path(out_dir) / "plot";
   std::error_code ec;
   fs::create_directories(data, ec);
@@ -263,7 +227,7 @@ void write_figures(const std::string& out_dir, const std::string& fig_dir,
         o << "\n";
       }
       write_file_atomic(f, o.str());
-      g << "set title 'sweep in " << s.input << " at the other input = " << s.fixed
+      g << "set title 'sweep in " << s.input << " at the other input = " << other_input(s)
         << "'\nset xlabel '" << s.input << (s.input == "mass" ? " [kg]" : " [m]")
         << "'\nset ylabel 'R [deg]'\nunset arrow\n";
       for (std::size_t out = 0; out < 2; ++out) {
@@ -290,6 +254,389 @@ std::vector<unsigned> range_from(unsigned lo, unsigned hi) {
   std::vector<unsigned> v;
   for (unsigned n = lo; n <= hi; ++n) v.push_back(n);
   return v;
+}
+
+// The study option behind each flag, for library messages in flag terms.
+const std::pair<const char*, const char*> kFlagOfField[] = {
+    {"reference.breaks", "--reference-breaks"},
+    {"reference.tolerance", "--reference-tolerance"},
+    {"reference.mc_runs", "--reference-flights"},
+    {"reference.max_level", "--reference-level"},
+    {"tensor_points", "--max-points"},
+    {"smolyak_max_level", "--smolyak-level"},
+    {"design_sizes", "--sizes"},
+    {"max_degree", "--max-degree"},
+    {"replications", "--replications"},
+    {"split_at", "--split"},
+    {"element_points", "--element-points"},
+};
+
+// The flag ranges that shape the option lists (grids 2..N) or have no
+// library field (the seed's sign, the sweeps, where the figures go).
+void check_flags(const Options& o) {
+  if (o.max_points < 2 || o.max_points > 40) {
+    throw UsageError("--max-points = " + std::to_string(o.max_points) + ": expected 2 .. 40");
+  }
+  if (o.element_points < 2 || o.element_points > 40) {
+    throw UsageError("--element-points = " + std::to_string(o.element_points) +
+                     ": expected 2 .. 40");
+  }
+  if (o.reference_level < 1 || o.reference_level > 8) {
+    throw UsageError("--reference-level = " + std::to_string(o.reference_level) +
+                     ": expected 1 .. 8");
+  }
+  if (o.seed < 0) throw UsageError("--seed = " + std::to_string(o.seed) + ": expected >= 0");
+  if (o.sweep_points == 1) throw UsageError("--sweep-points = 1: expected 0 or >= 2");
+  if (o.reference_flights && *o.reference_flights < 8) {
+    throw UsageError("--reference-flights = " + std::to_string(*o.reference_flights) +
+                     ": expected >= 8");
+  }
+  if (!o.figures.empty() && o.out.empty()) {
+    throw UsageError("--figures = " + o.figures + ": expected --out DIR as well");
+  }
+}
+
+// The study as the flags ask for it, validated by the library (its message
+// under the flag's name). @throws UsageError.
+study::StudyOptions study_options(const Options& o, const uq::JointDistribution& inputs) {
+  check_flags(o);
+  study::StudyOptions so;
+  try {
+    so.reference.kind = study::parse_reference_kind(o.reference);
+  } catch (const std::invalid_argument&) {
+    throw UsageError("--reference = " + o.reference + ": expected quadrature or mc");
+  }
+  so.tensor_points = range_from(2, o.max_points);
+  so.smolyak_max_level = o.smolyak_level;
+  so.design_sizes.clear();
+  for (long long n : o.sizes) {
+    if (n < 0) throw UsageError("--sizes = " + std::to_string(n) + ": expected flights >= 4");
+    so.design_sizes.push_back(static_cast<std::size_t>(n));
+  }
+  so.max_degree = o.max_degree;
+  so.replications = o.replications;
+  so.seed = static_cast<std::uint64_t>(o.seed);
+  so.split_input = 1;
+  so.split_at = o.split;
+  so.element_points = range_from(2, o.element_points);
+  so.reference.breaks = {{}, o.reference_breaks};
+  so.reference.max_level = o.reference_level;
+  so.reference.tolerance = o.reference_tolerance;
+  so.reference.mc_runs = static_cast<std::size_t>(o.reference_flights.value_or(100000));
+  so.batch.threads = o.threads;
+  try {
+    so.validate(inputs);
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    for (const auto& [field, flag] : kFlagOfField) {
+      if (what.rfind(field, 0) == 0) throw UsageError(std::string(flag) + ": " + what);
+    }
+    throw UsageError(what);
+  }
+  if (o.quick) {  // a tiny study: the flags' values are checked, then shrunk
+    so.tensor_points = range_from(2, 4);
+    so.smolyak_max_level = 2;
+    so.design_sizes = {16, 32};
+    so.max_degree = 4;
+    so.replications = 1;
+    so.element_points = range_from(2, 3);
+    so.reference.min_level = 0;
+    so.reference.max_level = 1;
+    so.reference.points_per_panel = 2;
+    so.reference.mc_runs = static_cast<std::size_t>(o.reference_flights.value_or(64));
+  }
+  return so;
+}
+
+// The shapers of the study: from --shaper-file, or unshaped and the robust
+// ZVD shaper of the modes (--modes, or identified on the nominal flight).
+std::vector<NamedShaper> study_shapers(const Context& ctx, const Options& o,
+                                       const dynamics::FlightScenario& base,
+                                       std::string* modes_source) {
+  std::vector<NamedShaper> shapers;
+  if (!o.shaper_files.empty()) {
+    for (const auto& f : o.shaper_files) {
+      const ShaperFile sf = read_shaper_file(f);
+      dynamics::ImpulseSequence seq{sf.times, sf.amplitudes};
+      try {
+        seq.validate();
+      } catch (const std::invalid_argument& e) {
+        throw UsageError("--shaper-file " + f + ": " + e.what());
+      }
+      shapers.push_back({fs::path(f).stem().string(), seq});
+    }
+    return shapers;
+  }
+  shapers.push_back({"unshaped", {}});
+  std::vector<shaping::Mode> modes;
+  if (!o.modes.empty()) {
+    modes = parse_mode_list("--modes", o.modes);
+    *modes_source = "--modes";
+  } else {
+    // --quick shortens the flights, not the identification flight (it needs the window).
+    dynamics::FlightScenario id_setup = base;
+    if (o.quick && !o.duration) id_setup.options.duration = flight_scenario(ctx).options.duration;
+    IdentifiedModes id = identify_nominal_modes(ctx, id_setup);
+    modes = id.modes;
+    *modes_source = id.source;
+  }
+  shapers.push_back(
+      {"robust", shaping::to_impulse_sequence(shaping::cascade_modes(modes, shaping::zvd))});
+  return shapers;
+}
+
+// One progress line per stage of the study's batches.
+class StageProgress {
+ public:
+  explicit StageProgress(const Context& ctx) : ctx_(ctx) {}
+  void update(const std::string& stage, std::size_t done, std::size_t total) {
+    if (stage != stage_ || !line_) {
+      if (line_) line_->finish();
+      stage_ = stage;
+      line_ = std::make_unique<Progress>(ctx_.err, ctx_.progress, stage, static_cast<long>(total));
+    }
+    line_->update(static_cast<long>(done));
+  }
+  void finish() {
+    if (line_) line_->finish();
+    line_.reset();
+  }
+
+ private:
+  const Context& ctx_;
+  std::string stage_;
+  std::unique_ptr<Progress> line_;
+};
+
+nlohmann::json reference_json(const study::Reference& ref, const study::StudyOptions& so,
+                              const std::vector<std::string>& inputs) {
+  nlohmann::json j{{"method", study::to_string(ref.kind)}, {"flights", ref.runs},
+                   {"total_flights", ref.total_runs},      {"converged", ref.converged},
+                   {"change", number(ref.change)},         {"tolerance", so.reference.tolerance},
+                   {"outputs", nlohmann::json::object()}};
+  if (ref.kind == study::ReferenceKind::kQuadrature) {
+    j["level"] = ref.level;
+    j["points_per_panel"] = so.reference.points_per_panel;
+    j["length_breaks"] = so.reference.breaks.at(1);
+    nlohmann::json h = nlohmann::json::array();
+    for (const auto& lv : ref.history) {
+      nlohmann::json jl{{"level", lv.level}, {"flights", lv.runs}, {"change", number(lv.change)}};
+      for (std::size_t k = 0; k < lv.outputs.size(); ++k) {
+        jl[design::flight_outputs()[k]] = record_json(lv.outputs[k], inputs);
+      }
+      h.push_back(jl);
+    }
+    j["history"] = h;
+  } else {
+    j["seed"] = so.reference.mc_seed;
+  }
+  for (std::size_t k = 0; k < ref.outputs.size(); ++k) {
+    j["outputs"][design::flight_outputs()[k]] = record_json(ref.outputs[k], inputs);
+  }
+  return j;
+}
+
+nlohmann::json errors_json(const std::vector<study::ErrorRow>& rows, bool* any_failed) {
+  nlohmann::json jerr = nlohmann::json::array();
+  for (const auto& r : rows) {
+    nlohmann::json e{{"method", r.method},
+                     {"design", r.design},
+                     {"flights", r.runs},
+                     {"output", design::flight_outputs()[r.output]},
+                     {"replications", r.replications},
+                     {"mean_error", number(r.mean_error)},
+                     {"std_error", number(r.std_error)},
+                     {"sobol_first_error", number(r.first_error)},
+                     {"sobol_total_error", number(r.total_error)},
+                     {"shapley_error", number(r.shapley_error)},
+                     {"loo_error", number(r.loo_error)},
+                     {"true_error", number(r.true_error)},
+                     {"shapley_min", number(r.shapley_min)},
+                     {"shapley_sum", number(r.shapley_sum)},
+                     {"degree", r.degree},
+                     {"terms", r.terms}};
+    if (!r.message.empty()) {
+      e["message"] = r.message;
+      *any_failed = true;
+    }
+    jerr.push_back(e);
+  }
+  return jerr;
+}
+
+nlohmann::json target_json(const std::vector<study::TargetCheck>& checks, bool* met) {
+  nlohmann::json jt = nlohmann::json::array();
+  for (const auto& c : checks) {
+    jt.push_back({{"method", c.method},
+                  {"design", c.design},
+                  {"flights", c.runs},
+                  {"mean_error", number(c.mean_error)},
+                  {"std_error", number(c.std_error)},
+                  {"shapley_error", number(c.shapley_error)},
+                  {"shapley_min", number(c.shapley_min)},
+                  {"shapley_sum_deviation", number(c.shapley_sum_deviation)},
+                  {"met", c.met}});
+    *met = *met || (c.met && c.method != "mc");
+  }
+  return jt;
+}
+
+nlohmann::json kinks_json(const std::vector<study::Sweep>& sweeps) {
+  nlohmann::json jk = nlohmann::json::array();
+  for (const auto& s : sweeps) {
+    jk.push_back({{"input", s.input},
+                  {"fixed", other_input(s)},
+                  {"points", s.values.size()},
+                  {"range_alpha_deg", s.kinks[0]},
+                  {"range_beta_deg", s.kinks[1]}});
+  }
+  return jk;
+}
+
+void print_shaper(std::ostream& out, const std::string& name, const study::StudyResult& res,
+                  const std::vector<study::Sweep>& sweeps,
+                  const std::vector<study::TargetCheck>& checks) {
+  const auto& ref = res.reference;
+  out << "== " << name << " ==\nreference: " << study::to_string(ref.kind) << ", " << ref.runs
+      << " flights (" << ref.total_runs << " in all)";
+  if (ref.kind == study::ReferenceKind::kQuadrature) {
+    out << ", level " << ref.level << ", last change " << std::setprecision(2)
+        << std::scientific << ref.change << (ref.converged ? " (converged)" : " (NOT converged)");
+  }
+  out << std::defaultfloat << "\n";
+  for (std::size_t j = 0; j < ref.outputs.size(); ++j) {
+    const auto& r = ref.outputs[j];
+    out << "  " << std::left << std::setw(16) << design::flight_outputs()[j] << std::right
+        << std::setprecision(6) << " mean " << r.mean << "  std " << r.std << "  Sh(mass) "
+        << r.shapley[0] << "  Sh(length) " << r.shapley[1] << "\n";
+  }
+  for (const auto& s : sweeps) {
+    out << "kinks along " << s.input << " (other input at " << other_input(s) << "):";
+    for (std::size_t j = 0; j < 2; ++j) {
+      out << " " << design::flight_outputs()[j] << " [";
+      for (std::size_t k = 0; k < s.kinks[j].size(); ++k) {
+        out << (k ? " " : "") << std::setprecision(3) << s.kinks[j][k];
+      }
+      out << "]";
+    }
+    out << "\n";
+  }
+  out << "target (<= 100 flights: 1% mean, 1% std, 0.02 Shapley), worst output:\n";
+  out << "  " << std::left << std::setw(15) << "method" << std::setw(9) << "design" << std::right
+      << std::setw(8) << "flights" << std::setw(11) << "mean err" << std::setw(11) << "std err"
+      << std::setw(11) << "Sh err"
+      << "  met\n";
+  for (const auto& c : checks) {
+    out << "  " << std::left << std::setw(15) << c.method << std::setw(9) << c.design
+        << std::right << std::setw(8) << c.runs << std::scientific << std::setprecision(2)
+        << std::setw(11) << c.mean_error << std::setw(11) << c.std_error << std::setw(11)
+        << c.shapley_error << std::defaultfloat << "  " << (c.met ? "yes" : "no") << "\n";
+  }
+  out << "\n";
+}
+
+struct Totals {
+  std::size_t flights = 0, evaluated = 0, cached = 0;
+  bool any_failed = false;
+};
+
+// One shaper: reference, estimators, sweeps, target; written and printed.
+nlohmann::json study_shaper(const Context& ctx, const Options& o, study::StudyOptions so,
+                            const uq::JointDistribution& inputs,
+                            const dynamics::FlightScenario& base, const NamedShaper& sh,
+                            Totals& totals) {
+  dynamics::FlightScenario setup = base;
+  setup.shaper = sh.sequence;
+  std::unique_ptr<FileBatchCache> cache;
+  if (!o.cache.empty()) {
+    std::string key = flight_setup_key(setup);
+    for (std::size_t i = 0; i < inputs.dimension(); ++i) {
+      key += inputs.names()[i] + "=" + inputs.marginal(i).describe() + ";";
+    }
+    cache = std::make_unique<FileBatchCache>(o.cache + "." + sh.name, fnv1a_hex(key),
+                                             inputs.dimension(), design::flight_outputs().size());
+  }
+  so.batch.cache = cache.get();
+  StageProgress progress(ctx);
+  so.progress = [&progress](const std::string& s, std::size_t done, std::size_t total) {
+    progress.update(s, done, total);
+  };
+  const uq::Model model = design::flight_model(setup, inputs.names());
+  study::Reference ref = study::compute_reference(model, inputs, so);
+  progress.finish();
+  if (!ref.ok()) throw ComputationError(sh.name + " reference: " + ref.message);
+  const study::StudyResult res = study::run_study(model, inputs, so, ref);
+  progress.finish();
+  totals.flights += res.runs + res.reference.total_runs;
+  const unsigned sweep_points = o.quick ? std::min(o.sweep_points, 9u) : o.sweep_points;
+  std::vector<study::Sweep> sweeps;
+  if (sweep_points >= 2) {
+    sweeps = kink_sweeps(setup, inputs, sweep_points, o.threads);
+    totals.flights += sweep_points + (sweep_points + 1) / 2;
+  }
+  totals.evaluated += res.evaluated;
+  totals.cached += res.cached;
+  const auto checks = study::check_target(res.rows, design::flight_outputs().size());
+  bool met = false;
+  nlohmann::json j{{"name", sh.name},
+                   {"shaper", shaper_json(sh.sequence.times, sh.sequence.amplitudes)},
+                   {"reference", reference_json(res.reference, so, inputs.names())},
+                   {"errors", errors_json(res.rows, &totals.any_failed)},
+                   {"target", target_json(checks, &met)},
+                   {"kinks", kinks_json(sweeps)}};
+  j["target_met"] = met;
+  if (!o.out.empty()) {
+    write_file_atomic((fs::path(o.out) / ("study_" + sh.name + "_errors.csv")).string(),
+                      errors_csv(res.rows));
+    write_figures(o.out, o.figures.empty() ? o.out : o.figures, sh.name, res.rows, sweeps);
+  }
+  if (!ctx.json) print_shaper(ctx.out, sh.name, res, sweeps, checks);
+  return j;
+}
+
+int run(const Context& ctx, const Options& o) {
+  const uq::JointDistribution inputs = uncertain_inputs(ctx, o.mass, o.length);
+  const study::StudyOptions so = study_options(o, inputs);
+  FlightFlags ff;
+  ff.duration = o.duration;
+  ff.rtol = o.rtol;
+  ff.atol = o.atol;
+  if (o.quick && !o.duration) ff.duration = 2.0;
+  dynamics::FlightScenario base = flight_scenario(ctx, ff);
+  base.plant.validate();
+  std::string modes_source;
+  const std::vector<NamedShaper> shapers = study_shapers(ctx, o, base, &modes_source);
+  if (!o.out.empty()) {
+    std::error_code ec;
+    fs::create_directories(o.out, ec);
+    if (ec) throw UsageError("--out = " + o.out + ": expected a writable directory");
+  }
+  Totals totals;
+  nlohmann::json jshapers = nlohmann::json::array();
+  for (const auto& sh : shapers) {
+    jshapers.push_back(study_shaper(ctx, o, so, inputs, base, sh, totals));
+  }
+  if (ctx.json) {
+    nlohmann::json j{{"flights", totals.flights},
+                     {"evaluated", totals.evaluated},
+                     {"cached", totals.cached},
+                     {"reference", study::to_string(so.reference.kind)},
+                     {"quick", o.quick},
+                     {"seed", o.seed},
+                     {"replications", so.replications},
+                     {"inputs", nlohmann::json::object()},
+                     {"shapers", jshapers}};
+    if (!modes_source.empty()) j["modes_source"] = modes_source;
+    for (std::size_t i = 0; i < inputs.dimension(); ++i) {
+      j["inputs"][inputs.names()[i]] = inputs.marginal(i).describe();
+    }
+    ctx.out << j.dump(2) << "\n";
+  }
+  if (totals.any_failed) {
+    ctx.err << "gsashape: some estimates failed (see their \"message\")\n";
+    return kExitComputationFailed;
+  }
+  return kExitSuccess;
 }
 
 Runner setup(CLI::App& sub) {
@@ -340,329 +687,7 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--rtol", opt->rtol, "Integrator relative tolerance");
   sub.add_option("--atol", opt->atol, "Integrator absolute tolerance");
 
-  return [opt](const Context& ctx) {
-    const Options& o = *opt;
-    study::StudyOptions so;
-    try {
-      so.reference.kind = study::parse_reference_kind(o.reference);
-    } catch (const std::invalid_argument&) {
-      throw UsageError("--reference = " + o.reference + ": expected quadrature or mc");
-    }
-    if (o.max_points < 2 || o.max_points > 40) {
-      throw UsageError("--max-points = " + std::to_string(o.max_points) + ": expected 2 .. 40");
-    }
-    if (o.element_points < 2 || o.element_points > 40) {
-      throw UsageError("--element-points = " + std::to_string(o.element_points) +
-                       ": expected 2 .. 40");
-    }
-    if (o.reference_level < 1 || o.reference_level > 8) {
-      throw UsageError("--reference-level = " + std::to_string(o.reference_level) +
-                       ": expected 1 .. 8");
-    }
-    if (!(o.reference_tolerance > 0.0)) {
-      throw UsageError("--reference-tolerance = " + std::to_string(o.reference_tolerance) +
-                       ": expected > 0");
-    }
-    if (o.replications < 1) throw UsageError("--replications = 0: expected >= 1");
-    if (o.seed < 0) throw UsageError("--seed = " + std::to_string(o.seed) + ": expected >= 0");
-    if (o.sweep_points == 1) throw UsageError("--sweep-points = 1: expected 0 or >= 2");
-    if (o.smolyak_level > 8) {
-      throw UsageError("--smolyak-level = " + std::to_string(o.smolyak_level) + ": expected <= 8");
-    }
-    if (o.max_degree < 1) throw UsageError("--max-degree = 0: expected >= 1");
-    for (long long n : o.sizes) {
-      if (n < 4) throw UsageError("--sizes = " + std::to_string(n) + ": expected flights >= 4");
-    }
-    so.design_sizes.clear();
-    for (long long n : o.sizes) so.design_sizes.push_back(static_cast<std::size_t>(n));
-    if (o.reference_flights && *o.reference_flights < 8) {
-      throw UsageError("--reference-flights = " + std::to_string(*o.reference_flights) +
-                       ": expected >= 8");
-    }
-    if (!o.figures.empty() && o.out.empty()) {
-      throw UsageError("--figures = " + o.figures + ": expected --out DIR as well");
-    }
-    const uq::JointDistribution inputs = uncertain_inputs(ctx, o.mass, o.length);
-    const double lmin = inputs.marginal(1).lower(), lmax = inputs.marginal(1).upper();
-    auto length_breaks = [&](const std::string& flag, const std::vector<double>& in) {
-      std::vector<double> out;
-      for (double b : in) {
-        if (!(b > lmin && b < lmax)) {
-          throw UsageError(flag + " = " + fmt(b) + ": expected a cable length inside (" +
-                           fmt(lmin) + ", " + fmt(lmax) + ") m");
-        }
-        if (!out.empty() && !(b > out.back())) {
-          throw UsageError(flag + " = " + fmt(b) + ": expected increasing breaks");
-        }
-        out.push_back(b);
-      }
-      return out;
-    };
-    const std::vector<double> split = length_breaks("--split", o.split);
-    const std::vector<double> ref_breaks = length_breaks("--reference-breaks", o.reference_breaks);
-
-    FlightFlags ff;
-    ff.duration = o.duration;
-    ff.rtol = o.rtol;
-    ff.atol = o.atol;
-    if (o.quick && !o.duration) ff.duration = 2.0;
-    dynamics::FlightScenario base = flight_scenario(ctx, ff);
-    base.plant.validate();
-
-    so.tensor_points = range_from(2, o.quick ? 4 : o.max_points);
-    so.smolyak_max_level = o.quick ? 2 : o.smolyak_level;
-    if (o.quick) so.design_sizes = {16, 32};
-    so.max_degree = o.quick ? 4 : o.max_degree;
-    so.replications = o.quick ? 1 : o.replications;
-    so.seed = static_cast<std::uint64_t>(o.seed);
-    so.split_input = 1;
-    so.split_at = split;
-    so.element_points = range_from(2, o.quick ? 3 : o.element_points);
-    so.reference.breaks = {{}, ref_breaks};
-    so.reference.min_level = o.quick ? 0 : 1;
-    so.reference.max_level = o.quick ? 1 : o.reference_level;
-    so.reference.points_per_panel = o.quick ? 2 : 4;
-    so.reference.tolerance = o.reference_tolerance;
-    so.reference.mc_runs =
-        static_cast<std::size_t>(o.reference_flights.value_or(o.quick ? 64 : 100000));
-    so.batch.threads = o.threads;
-    const unsigned sweep_points = o.quick ? std::min(o.sweep_points, 9u) : o.sweep_points;
-
-    std::vector<NamedShaper> shapers;
-    std::string modes_source;
-    if (o.shaper_files.empty()) {
-      shapers.push_back({"unshaped", {}});
-      std::vector<shaping::Mode> modes;
-      if (!o.modes.empty()) {
-        modes = parse_mode_list("--modes", o.modes);
-        modes_source = "--modes";
-      } else {
-        // --quick shortens the flights, not the identification flight (it needs the window).
-        dynamics::FlightScenario id_setup = base;
-        if (o.quick && !o.duration) id_setup.options.duration = flight_scenario(ctx).options.duration;
-        IdentifiedModes id = identify_nominal_modes(ctx, id_setup);
-        modes = id.modes;
-        modes_source = id.source;
-      }
-      shapers.push_back(
-          {"robust", shaping::to_impulse_sequence(shaping::cascade_modes(modes, shaping::zvd))});
-    } else {
-      for (const auto& f : o.shaper_files) {
-        const ShaperFile sf = read_shaper_file(f);
-        dynamics::ImpulseSequence seq{sf.times, sf.amplitudes};
-        try {
-          seq.validate();
-        } catch (const std::invalid_argument& e) {
-          throw UsageError("--shaper-file " + f + ": " + e.what());
-        }
-        shapers.push_back({fs::path(f).stem().string(), seq});
-      }
-    }
-    if (!o.out.empty()) {
-      std::error_code ec;
-      fs::create_directories(o.out, ec);
-      if (ec) throw UsageError("--out = " + o.out + ": expected a writable directory");
-    }
-
-    std::unique_ptr<Progress> progress;
-    std::string stage;
-    so.progress = [&](const std::string& s, std::size_t done, std::size_t total) {
-      if (s != stage || !progress) {
-        if (progress) progress->finish();
-        stage = s;
-        progress = std::make_unique<Progress>(ctx.err, ctx.progress, s, static_cast<long>(total));
-      }
-      progress->update(static_cast<long>(done));
-    };
-
-    nlohmann::json jshapers = nlohmann::json::array();
-    std::size_t flights = 0, evaluated = 0, cached = 0;
-    bool any_failed = false;
-    for (const auto& sh : shapers) {
-      dynamics::FlightScenario setup = base;
-      setup.shaper = sh.sequence;
-      std::unique_ptr<FileBatchCache> cache;
-      if (!o.cache.empty()) {
-        std::string key = flight_setup_key(setup);
-        for (std::size_t i = 0; i < inputs.dimension(); ++i) {
-          key += inputs.names()[i] + "=" + inputs.marginal(i).describe() + ";";
-        }
-        cache = std::make_unique<FileBatchCache>(o.cache + "." + sh.name, fnv1a_hex(key),
-                                                 inputs.dimension(), design::flight_outputs().size());
-        so.batch.cache = cache.get();
-      } else {
-        so.batch.cache = nullptr;
-      }
-      const uq::Model model = design::flight_model(setup, inputs.names());
-      study::Reference ref = study::compute_reference(model, inputs, so);
-      if (progress) progress->finish();
-      progress.reset();
-      if (!ref.ok()) throw ComputationError(sh.name + " reference: " + ref.message);
-      const study::StudyResult res = study::run_study(model, inputs, so, ref);
-      if (progress) progress->finish();
-      progress.reset();
-      flights += res.runs + res.reference.total_runs;
-      std::vector<Sweep> sweeps;
-      if (sweep_points >= 2) {
-        const uq::Model sm = design::extremes_flight_model(setup, inputs.names(), kTraceInterval);
-        sweeps.push_back(run_sweep(sm, inputs, 1, sweep_points, o.threads));
-        sweeps.push_back(run_sweep(sm, inputs, 0, (sweep_points + 1) / 2, o.threads));
-        flights += sweep_points + (sweep_points + 1) / 2;
-      }
-      evaluated += res.evaluated;
-      cached += res.cached;
-      const auto checks = study::check_target(res.rows, design::flight_outputs().size());
-
-      nlohmann::json jref{
-          {"method", study::to_string(ref.kind)},    {"flights", res.reference.runs},
-          {"total_flights", res.reference.total_runs}, {"converged", res.reference.converged},
-          {"change", number(res.reference.change)},    {"tolerance", so.reference.tolerance},
-          {"outputs", nlohmann::json::object()}};
-      if (ref.kind == study::ReferenceKind::kQuadrature) {
-        jref["level"] = res.reference.level;
-        jref["points_per_panel"] = so.reference.points_per_panel;
-        jref["length_breaks"] = ref_breaks;
-        nlohmann::json h = nlohmann::json::array();
-        for (const auto& lv : res.reference.history) {
-          nlohmann::json jl{
-              {"level", lv.level}, {"flights", lv.runs}, {"change", number(lv.change)}};
-          for (std::size_t j = 0; j < lv.outputs.size(); ++j) {
-            jl[design::flight_outputs()[j]] = record_json(lv.outputs[j], inputs.names());
-          }
-          h.push_back(jl);
-        }
-        jref["history"] = h;
-      } else {
-        jref["seed"] = so.reference.mc_seed;
-      }
-      for (std::size_t j = 0; j < res.reference.outputs.size(); ++j) {
-        jref["outputs"][design::flight_outputs()[j]] =
-            record_json(res.reference.outputs[j], inputs.names());
-      }
-      nlohmann::json jerr = nlohmann::json::array();
-      for (const auto& r : res.rows) {
-        nlohmann::json e{{"method", r.method},
-                         {"design", r.design},
-                         {"flights", r.runs},
-                         {"output", design::flight_outputs()[r.output]},
-                         {"replications", r.replications},
-                         {"mean_error", number(r.mean_error)},
-                         {"std_error", number(r.std_error)},
-                         {"sobol_first_error", number(r.first_error)},
-                         {"sobol_total_error", number(r.total_error)},
-                         {"shapley_error", number(r.shapley_error)},
-                         {"loo_error", number(r.loo_error)},
-                         {"true_error", number(r.true_error)},
-                         {"shapley_min", number(r.shapley_min)},
-                         {"shapley_sum", number(r.shapley_sum)},
-                         {"degree", r.degree},
-                         {"terms", r.terms}};
-        if (!r.message.empty()) {
-          e["message"] = r.message;
-          any_failed = true;
-        }
-        jerr.push_back(e);
-      }
-      nlohmann::json jt = nlohmann::json::array();
-      bool met = false;
-      for (const auto& c : checks) {
-        jt.push_back({{"method", c.method},
-                      {"design", c.design},
-                      {"flights", c.runs},
-                      {"mean_error", number(c.mean_error)},
-                      {"std_error", number(c.std_error)},
-                      {"shapley_error", number(c.shapley_error)},
-                      {"shapley_min", number(c.shapley_min)},
-                      {"shapley_sum_deviation", number(c.shapley_sum_deviation)},
-                      {"met", c.met}});
-        met = met || (c.met && c.method != "mc");
-      }
-      nlohmann::json jk = nlohmann::json::array();
-      for (const auto& s : sweeps) {
-        jk.push_back({{"input", s.input},
-                      {"fixed", s.fixed},
-                      {"points", s.values.size()},
-                      {"range_alpha_deg", s.kinks[0]},
-                      {"range_beta_deg", s.kinks[1]}});
-      }
-      jshapers.push_back({{"name", sh.name},
-                          {"shaper", shaper_json(sh.sequence.times, sh.sequence.amplitudes)},
-                          {"reference", jref},
-                          {"errors", jerr},
-                          {"target", jt},
-                          {"target_met", met},
-                          {"kinks", jk}});
-
-      if (!o.out.empty()) {
-        write_file_atomic((fs::path(o.out) / ("study_" + sh.name + "_errors.csv")).string(),
-                          errors_csv(res.rows));
-        write_figures(o.out, o.figures.empty() ? o.out : o.figures, sh.name, res.rows, sweeps);
-      }
-
-      if (!ctx.json) {
-        auto& out = ctx.out;
-        out << "== " << sh.name << " ==\nreference: " << study::to_string(ref.kind) << ", "
-            << res.reference.runs << " flights (" << res.reference.total_runs << " in all)";
-        if (ref.kind == study::ReferenceKind::kQuadrature) {
-          out << ", level " << res.reference.level << ", last change " << std::setprecision(2)
-              << std::scientific << res.reference.change
-              << (res.reference.converged ? " (converged)" : " (NOT converged)");
-        }
-        out << std::defaultfloat << "\n";
-        for (std::size_t j = 0; j < res.reference.outputs.size(); ++j) {
-          const auto& r = res.reference.outputs[j];
-          out << "  " << std::left << std::setw(16) << design::flight_outputs()[j] << std::right
-              << std::setprecision(6) << " mean " << r.mean << "  std " << r.std << "  Sh(mass) "
-              << r.shapley[0] << "  Sh(length) " << r.shapley[1] << "\n";
-        }
-        for (const auto& s : sweeps) {
-          out << "kinks along " << s.input << " (other input at " << s.fixed << "):";
-          for (std::size_t j = 0; j < 2; ++j) {
-            out << " " << design::flight_outputs()[j] << " [";
-            for (std::size_t k = 0; k < s.kinks[j].size(); ++k) {
-              out << (k ? " " : "") << std::setprecision(3) << s.kinks[j][k];
-            }
-            out << "]";
-          }
-          out << "\n";
-        }
-        out << "target (<= 100 flights: 1% mean, 1% std, 0.02 Shapley), worst output:\n";
-        out << "  " << std::left << std::setw(15) << "method" << std::setw(9) << "design"
-            << std::right << std::setw(8) << "flights" << std::setw(11) << "mean err"
-            << std::setw(11) << "std err" << std::setw(11) << "Sh err"
-            << "  met\n";
-        for (const auto& c : checks) {
-          out << "  " << std::left << std::setw(15) << c.method << std::setw(9) << c.design
-              << std::right << std::setw(8) << c.runs << std::scientific << std::setprecision(2)
-              << std::setw(11) << c.mean_error << std::setw(11) << c.std_error << std::setw(11)
-              << c.shapley_error << std::defaultfloat << "  " << (c.met ? "yes" : "no") << "\n";
-        }
-        out << "\n";
-      }
-    }
-
-    if (ctx.json) {
-      nlohmann::json j{{"flights", flights},
-                       {"evaluated", evaluated},
-                       {"cached", cached},
-                       {"reference", study::to_string(so.reference.kind)},
-                       {"quick", o.quick},
-                       {"seed", o.seed},
-                       {"replications", so.replications},
-                       {"inputs", nlohmann::json::object()},
-                       {"shapers", jshapers}};
-      if (!modes_source.empty()) j["modes_source"] = modes_source;
-      for (std::size_t i = 0; i < inputs.dimension(); ++i) {
-        j["inputs"][inputs.names()[i]] = inputs.marginal(i).describe();
-      }
-      ctx.out << j.dump(2) << "\n";
-    }
-    if (any_failed) {
-      ctx.err << "gsashape: some estimates failed (see their \"message\")\n";
-      return kExitComputationFailed;
-    }
-    return kExitSuccess;
-  };
+  return [opt](const Context& ctx) { return run(ctx, *opt); };
 }
 
 const CommandRegistrar kReg{

@@ -6,22 +6,9 @@
 #include <vector>
 
 #include "apps/cli.hpp"
+#include "apps/format.hpp"
 
 namespace gsashape::app {
-namespace {
-
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> parts;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t pos = s.find(sep, start);
-    parts.push_back(s.substr(start, pos - start));
-    if (pos == std::string::npos) return parts;
-    start = pos + 1;
-  }
-}
-
-}  // namespace
 
 uq::Distribution parse_distribution(const std::string& field, const std::string& text) {
   const std::string prefix = field + " = \"" + text + "\": ";

@@ -1,5 +1,7 @@
 #include "apps/stats_json.hpp"
 
+#include "apps/format.hpp"
+
 #include <cmath>
 #include <iomanip>
 #include <ostream>
@@ -7,24 +9,6 @@
 #include <stdexcept>
 
 namespace gsashape::app {
-namespace {
-
-Ci ci(const uq::Interval& i) { return {i.lo, i.hi}; }
-
-nlohmann::json per_input(const std::vector<std::string>& names, const std::vector<double>& v) {
-  nlohmann::json j = nlohmann::json::object();
-  for (std::size_t i = 0; i < v.size(); ++i) j[names.at(i)] = v[i];
-  return j;
-}
-
-nlohmann::json per_input(const std::vector<std::string>& names, const std::vector<Ci>& v) {
-  nlohmann::json j = nlohmann::json::object();
-  for (std::size_t i = 0; i < v.size(); ++i) j[names.at(i)] = {v[i][0], v[i][1]};
-  return j;
-}
-
-}  // namespace
-
 std::vector<OutputReport> output_reports(const uq::SensitivityResult& result,
                                          const std::vector<std::string>& input_names,
                                          const std::vector<std::string>& output_names) {
@@ -43,22 +27,22 @@ std::vector<OutputReport> output_reports(const uq::SensitivityResult& result,
     r.name = output_names[k];
     r.mean = o.moments.mean;
     r.std = o.moments.std;
-    r.mean_ci = ci(o.moments.mean_ci);
-    r.std_ci = ci(o.moments.std_ci);
+    r.mean_ci = o.moments.mean_ci;
+    r.std_ci = o.moments.std_ci;
     r.inputs = input_names;
     for (const auto& e : o.first) {
       r.sobol_first.push_back(e.value);
-      r.sobol_first_ci.push_back(ci(e.ci));
+      r.sobol_first_ci.push_back(e.ci);
     }
     for (const auto& e : o.total) {
       r.sobol_total.push_back(e.value);
-      r.sobol_total_ci.push_back(ci(e.ci));
+      r.sobol_total_ci.push_back(e.ci);
     }
     for (const auto& e : o.shapley) {
       r.shapley.push_back(e.value);
-      r.shapley_ci.push_back(ci(e.ci));
+      r.shapley_ci.push_back(e.ci);
     }
-    for (const auto& q : o.quantiles) r.quantiles.push_back({q.p, q.value, ci(q.ci)});
+    for (const auto& q : o.quantiles) r.quantiles.push_back({q.p, q.value, q.ci});
     reports.push_back(std::move(r));
   }
   return reports;
@@ -68,8 +52,8 @@ nlohmann::json outputs_json(const std::vector<OutputReport>& reports) {
   nlohmann::json outputs = nlohmann::json::object();
   for (const auto& r : reports) {
     nlohmann::json j{{"mean", r.mean}, {"std", r.std}};
-    if (r.mean_ci) j["mean_ci"] = {(*r.mean_ci)[0], (*r.mean_ci)[1]};
-    if (r.std_ci) j["std_ci"] = {(*r.std_ci)[0], (*r.std_ci)[1]};
+    if (r.mean_ci) j["mean_ci"] = {r.mean_ci->lo, r.mean_ci->hi};
+    if (r.std_ci) j["std_ci"] = {r.std_ci->lo, r.std_ci->hi};
     if (!r.sobol_first.empty()) j["sobol_first"] = per_input(r.inputs, r.sobol_first);
     if (!r.sobol_total.empty()) j["sobol_total"] = per_input(r.inputs, r.sobol_total);
     if (!r.shapley.empty()) j["shapley"] = per_input(r.inputs, r.shapley);
@@ -82,7 +66,7 @@ nlohmann::json outputs_json(const std::vector<OutputReport>& reports) {
         std::ostringstream level;
         level << e.level;  // "0.05", "0.5", "0.95"
         q[level.str()] = {{"value", e.value}};
-        if (e.ci) q[level.str()]["ci"] = {(*e.ci)[0], (*e.ci)[1]};
+        if (e.ci) q[level.str()]["ci"] = {e.ci->lo, e.ci->hi};
       }
       j["quantiles"] = std::move(q);
     }
@@ -94,10 +78,10 @@ nlohmann::json outputs_json(const std::vector<OutputReport>& reports) {
 void print_outputs(std::ostream& out, const std::vector<OutputReport>& reports, double confidence) {
   std::ostringstream label;
   label << std::lround(confidence * 100) << "% CI";
-  auto with_ci = [](double v, const std::optional<Ci>& c) {
+  auto with_ci = [](double v, const std::optional<uq::Interval>& c) {
     std::ostringstream s;
     s << std::fixed << std::setprecision(4) << v;
-    if (c) s << " [" << (*c)[0] << ", " << (*c)[1] << "]";
+    if (c) s << " [" << c->lo << ", " << c->hi << "]";
     return s.str();
   };
   out << std::left << std::setw(18) << "output" << std::setw(32) << ("mean [" + label.str() + "]")
@@ -120,9 +104,9 @@ void print_outputs(std::ostream& out, const std::vector<OutputReport>& reports, 
       << std::setw(18) << "output" << std::setw(8) << "input" << std::setw(28) << "Sobol first"
       << std::setw(28) << "Sobol total"
       << "Shapley\n";
-  auto cell = [&](const std::vector<double>& v, const std::vector<Ci>& c, std::size_t i) {
+  auto cell = [&](const std::vector<double>& v, const std::vector<uq::Interval>& c, std::size_t i) {
     if (v.empty()) return std::string("-");
-    return with_ci(v[i], c.empty() ? std::nullopt : std::optional<Ci>(c[i]));
+    return with_ci(v[i], c.empty() ? std::nullopt : std::optional<uq::Interval>(c[i]));
   };
   for (const auto& r : reports) {
     for (std::size_t i = 0; i < r.inputs.size(); ++i) {

@@ -8,7 +8,6 @@
 //                                   "sobol_first_ci": {"mass": [lo, hi], ...}, ...},
 //               "range_beta_deg": {...}}
 // Absent estimates (no CI from a surrogate, no Shapley) are omitted, never faked.
-#include <array>
 #include <iosfwd>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -19,21 +18,22 @@
 
 namespace gsashape::app {
 
-using Ci = std::array<double, 2>;
+/// Kept only for apps/design_run.cpp (being changed elsewhere): use uq::Interval.
+using Ci = uq::Interval;
 
 /// One output's statistics; index vectors are per input (same order as `inputs`).
 struct OutputReport {
   std::string name;  ///< e.g. "range_alpha_deg"
   double mean = 0.0, std = 0.0;
-  std::optional<Ci> mean_ci, std_ci;
+  std::optional<uq::Interval> mean_ci, std_ci;
   std::vector<std::string> inputs;                             ///< e.g. {"mass", "length"}
   std::vector<double> sobol_first, sobol_total, shapley;       ///< empty = not estimated
-  std::vector<Ci> sobol_first_ci, sobol_total_ci, shapley_ci;  ///< empty = no intervals
+  std::vector<uq::Interval> sobol_first_ci, sobol_total_ci, shapley_ci;  ///< empty = no intervals
   /// Quantiles (level, value, interval); empty = not estimated. JSON:
   /// "quantiles": {"0.05": {"value": .., "ci": [lo, hi]}, ...}.
   struct Quantile {
     double level, value;
-    std::optional<Ci> ci;
+    std::optional<uq::Interval> ci;
   };
   std::vector<Quantile> quantiles;
 };

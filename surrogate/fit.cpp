@@ -63,9 +63,30 @@ FitMethod fit_method_from_string(const std::string& name) {
   throw std::invalid_argument("method = " + name + ": expected projection, ols, lars or omp");
 }
 
+void FitOptions::validate() const {
+  least_squares.validate();
+  sparse.validate();
+}
+
+void AdaptiveOptions::validate() const {
+  if (min_degree > max_degree) {
+    throw std::invalid_argument("degree: min " + std::to_string(min_degree) + " > max " +
+                                std::to_string(max_degree) + ": expected min <= max");
+  }
+  if (qnorms.empty()) throw std::invalid_argument("qnorms: empty: expected at least one q");
+  for (double q : qnorms) {
+    if (!(q > 0.0 && q <= 1.0)) {
+      throw std::invalid_argument("qnorms = " + std::to_string(q) + ": expected 0 < q <= 1");
+    }
+  }
+  if (patience == 0) throw std::invalid_argument("patience = 0: expected at least 1");
+  fit.validate();
+}
+
 Fitter::Fitter(PolynomialBasis basis, const Eigen::Ref<const Eigen::MatrixXd>& points,
                FitOptions options)
     : basis_(std::move(basis)), options_(std::move(options)) {
+  options_.validate();
   if (options_.method == FitMethod::kProjection) {
     throw std::invalid_argument(
         "method = projection: expected a quadrature rule (use the Fitter(basis, rule) "
@@ -184,10 +205,7 @@ AdaptiveFit fit_adaptive(const std::vector<OrthonormalFamily>& families,
                          const Eigen::Ref<const Eigen::MatrixXd>& points,
                          const Eigen::Ref<const Eigen::MatrixXd>& values,
                          const AdaptiveOptions& options) {
-  if (options.min_degree > options.max_degree) {
-    throw std::invalid_argument("degree: min " + std::to_string(options.min_degree) + " > max " +
-                                std::to_string(options.max_degree) + ": expected min <= max");
-  }
+  options.validate();
   const auto m = static_cast<std::size_t>(values.cols());
   AdaptiveFit best;
   best.outputs.resize(m);

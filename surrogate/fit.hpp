@@ -28,6 +28,8 @@ struct FitOptions {
   FitMethod method = FitMethod::kOls;
   LeastSquaresOptions least_squares;  ///< OLS, and the final refit of LARS/OMP
   SparseOptions sparse;               ///< LARS/OMP only
+  /// @throws std::invalid_argument as LeastSquaresOptions::validate and SparseOptions::validate.
+  void validate() const;
 };
 
 /// One fitted output.
@@ -96,6 +98,9 @@ struct AdaptiveOptions {
   unsigned max_degree = 10;
   std::vector<double> qnorms = {1.0};
   unsigned patience = 2;
+  /// @throws std::invalid_argument naming "degree" (min_degree > max_degree), "qnorms"
+  /// (empty, or a q outside (0, 1]), "patience" (0), or as FitOptions::validate.
+  void validate() const;
 };
 struct AdaptiveFit {
   std::vector<OutputFit> outputs;

@@ -73,8 +73,24 @@ QrBackend choose_backend(const LeastSquaresOptions& options, Eigen::Index rows, 
   return QrBackend::kHouseholder;
 }
 
+void LeastSquaresOptions::validate() const {
+  if (!(max_condition >= 1.0)) {
+    throw std::invalid_argument("max_condition = " + std::to_string(max_condition) +
+                                ": expected a condition number >= 1");
+  }
+  if (!(sparse_density >= 0.0 && sparse_density <= 1.0)) {
+    throw std::invalid_argument("sparse_density = " + std::to_string(sparse_density) +
+                                ": expected a fraction in [0, 1]");
+  }
+  if (!(sparse_min_entries >= 0.0)) {
+    throw std::invalid_argument("sparse_min_entries = " + std::to_string(sparse_min_entries) +
+                                ": expected a number of entries >= 0");
+  }
+}
+
 LeastSquaresFactorization::LeastSquaresFactorization(const Eigen::Ref<const Eigen::MatrixXd>& a,
                                                      const LeastSquaresOptions& options) {
+  options.validate();
   const Eigen::Index n = a.rows(), p = a.cols();
   if (n < p || p == 0) {
     throw std::invalid_argument("runs = " + std::to_string(n) + ": expected at least " +

@@ -35,6 +35,9 @@ struct LeastSquaresOptions {
   /// large, very sparse matrices, where a dense copy (8 bytes per entry) is the problem.
   double sparse_density = 0.01;
   double sparse_min_entries = 1e8;
+  /// @throws std::invalid_argument naming "max_condition" (unless >= 1: every matrix has
+  /// cond >= 1), "sparse_density" (outside [0, 1]) or "sparse_min_entries" (negative or NaN).
+  void validate() const;
 };
 
 struct LeastSquaresReport {

@@ -30,9 +30,16 @@ SparseDesign::SparseDesign(const Eigen::Ref<const Eigen::MatrixXd>& psi, Eigen::
   }
 }
 
+void SparseOptions::validate() const {
+  if (stall_steps == 0) {
+    throw std::invalid_argument("stall_steps = 0: expected at least 1 step without improvement");
+  }
+}
+
 SparseDesign::Selection SparseDesign::select(const Eigen::Ref<const Eigen::VectorXd>& y,
                                              SparseMethod method,
                                              const SparseOptions& options) const {
+  options.validate();
   const Eigen::Index n = x_.rows(), p = x_.cols();
   const double dn = static_cast<double>(n);
   if (y.size() != n || !y.allFinite()) {

@@ -18,6 +18,8 @@ struct SparseOptions {
   /// Stop the path after this many steps without a smaller corrected LOO
   /// (Blatman & Sudret run the whole path; the LOO rarely recovers after a long rise).
   std::size_t stall_steps = 20;
+  /// @throws std::invalid_argument naming "stall_steps" if 0 (the path would stop at once).
+  void validate() const;
 };
 
 /// Columns of a design standardised once (centred, scaled to ||x||^2 = N), reusable

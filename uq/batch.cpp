@@ -12,6 +12,7 @@ namespace gsashape::uq {
 
 BatchResult evaluate_batch(const Model& model, const Eigen::Ref<const Eigen::MatrixXd>& inputs,
                            const BatchOptions& options) {
+  options.validate();
   const auto n = static_cast<std::size_t>(inputs.rows());
   if (n == 0 || inputs.cols() == 0) {
     throw std::invalid_argument("inputs: expected at least one row and one column, got " +

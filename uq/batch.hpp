@@ -43,6 +43,9 @@ struct BatchOptions {
   std::function<void(std::size_t done, std::size_t total)> progress;
   /// Not owned; may be null.
   BatchCache* cache = nullptr;
+  /// Every value of these fields is valid (0 threads = all cores, no progress, no cache);
+  /// validate() exists so that every Options of the library is checked the same way.
+  void validate() const {}
 };
 
 struct BatchResult {

@@ -10,20 +10,6 @@ namespace {
 
 constexpr std::size_t kMaxShapleyDimension = 20;  // 2^20 blocks is already far beyond any budget
 
-void check_options(std::size_t dimension, const SensitivityOptions& o) {
-  if (o.samples < 2) {
-    throw std::invalid_argument("samples = " + std::to_string(o.samples) +
-                                ": expected a base sample size of at least 2");
-  }
-  if (dimension == 0) throw std::invalid_argument("dimension = 0: expected at least one input");
-  if (o.shapley && dimension > kMaxShapleyDimension) {
-    throw std::invalid_argument("shapley = true: expected at most " +
-                                std::to_string(kMaxShapleyDimension) + " inputs, got " +
-                                std::to_string(dimension));
-  }
-  normal_critical_value(o.confidence);  // validates "confidence"
-}
-
 double factorial(std::size_t k) {
   double f = 1.0;
   for (std::size_t i = 2; i <= k; ++i) f *= static_cast<double>(i);
@@ -49,6 +35,27 @@ IndexEstimate ratio_estimate(const Eigen::VectorXd& p, const Eigen::VectorXd& q,
 
 }  // namespace
 
+void SensitivityOptions::validate(std::size_t dimension) const {
+  if (samples < 2) {
+    throw std::invalid_argument("samples = " + std::to_string(samples) +
+                                ": expected a base sample size of at least 2");
+  }
+  if (dimension == 0) throw std::invalid_argument("dimension = 0: expected at least one input");
+  if (shapley && dimension > kMaxShapleyDimension) {
+    throw std::invalid_argument("shapley = true: expected at most " +
+                                std::to_string(kMaxShapleyDimension) + " inputs, got " +
+                                std::to_string(dimension));
+  }
+  normal_critical_value(confidence);  // validates "confidence"
+  for (double p : quantile_levels) {
+    if (!(p >= 0.0 && p <= 1.0)) {
+      throw std::invalid_argument("quantile_levels = " + std::to_string(p) +
+                                  ": expected a probability in [0, 1]");
+    }
+  }
+  batch.validate();
+}
+
 std::vector<std::uint32_t> pick_freeze_subsets(std::size_t dimension, bool shapley) {
   std::vector<std::uint32_t> subsets;
   const std::uint32_t full = (std::uint32_t{1} << dimension) - 1;
@@ -72,7 +79,7 @@ std::size_t model_runs(std::size_t n, std::size_t dimension, bool shapley) {
 Eigen::MatrixXd pick_freeze_inputs(const JointDistribution& inputs,
                                    const SensitivityOptions& options) {
   const std::size_t d = inputs.dimension(), n = options.samples;
-  check_options(d, options);
+  options.validate(d);
   const Eigen::MatrixXd unit = make_design(options.design, n, 2 * d, options.seed);
   const Eigen::MatrixXd a = inputs.from_unit_design(unit.leftCols(d));
   const Eigen::MatrixXd b = inputs.from_unit_design(unit.rightCols(d));
@@ -95,7 +102,7 @@ SensitivityResult sensitivity_from_outputs(const Eigen::Ref<const Eigen::MatrixX
                                            std::size_t dimension,
                                            const SensitivityOptions& options) {
   const std::size_t d = dimension, n = options.samples;
-  check_options(d, options);
+  options.validate(d);
   const auto subsets = pick_freeze_subsets(d, options.shapley);
   const std::size_t blocks = 2 + subsets.size();
   if (static_cast<std::size_t>(outputs.rows()) != n * blocks) {

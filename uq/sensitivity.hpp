@@ -61,6 +61,10 @@ struct SensitivityOptions {
   bool shapley = true;       ///< also estimate Shapley effects (N 2^d runs instead of N (d+2))
   std::vector<double> quantile_levels{0.05, 0.5, 0.95};  ///< quantiles of each output to report
   BatchOptions batch;                                    ///< threads, progress, cache
+  /// @throws std::invalid_argument naming "samples" (< 2), "dimension" (0), "shapley"
+  /// (more than 20 inputs), "confidence" (outside (0, 1)) or "quantile_levels"
+  /// (outside [0, 1]), with the value and what was expected.
+  void validate(std::size_t dimension) const;
 };
 
 struct SensitivityResult {

@@ -1,14 +1,13 @@
 #include "surrogate/study/study.hpp"
 
-#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <set>
 #include <stdexcept>
 #include <utility>
 
 #include "surrogate/chaos.hpp"
+#include "surrogate/combination.hpp"
 #include "surrogate/index_set.hpp"
 #include "surrogate/quadrature.hpp"
 
@@ -16,14 +15,10 @@ namespace gsashape::study {
 namespace {
 
 using surrogate::ChaosExpansion;
-using surrogate::MultiIndex;
 using surrogate::MultiIndexSet;
-using surrogate::OrthonormalFamily;
 using surrogate::PolynomialBasis;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-// Nodes of different Smolyak component grids closer than this (germ units) are one run.
-constexpr double kNodeMergeTolerance = 1e-12;
 
 std::vector<double> to_vector(const Eigen::VectorXd& v) {
   return std::vector<double>(v.data(), v.data() + v.size());
@@ -170,31 +165,6 @@ std::vector<double> panel_edges(const uq::Distribution& d, const std::vector<dou
   return e;
 }
 
-double binomial(unsigned n, unsigned k) {
-  double b = 1.0;
-  for (unsigned j = 1; j <= k; ++j) b = b * (n - k + j) / j;
-  return b;
-}
-
-// All multi-levels l (l_i >= 0) with lo <= |l| <= hi.
-void levels_between(std::size_t d, unsigned lo, unsigned hi, std::vector<unsigned>& cur,
-                    std::vector<std::vector<unsigned>>& out) {
-  const unsigned used = [&] {
-    unsigned s = 0;
-    for (unsigned c : cur) s += c;
-    return s;
-  }();
-  if (cur.size() == d) {
-    if (used >= lo && used <= hi) out.push_back(cur);
-    return;
-  }
-  for (unsigned l = 0; used + l <= hi; ++l) {
-    cur.push_back(l);
-    levels_between(d, lo, hi, cur, out);
-    cur.pop_back();
-  }
-}
-
 }  // namespace
 
 ReferenceKind parse_reference_kind(const std::string& text) {
@@ -234,6 +204,7 @@ void ReferenceOptions::validate(std::size_t dimension) const {
 
 void StudyOptions::validate(std::size_t dimension) const {
   reference.validate(dimension);
+  batch.validate();
   for (unsigned n : tensor_points) {
     if (n < 1 || n > 64) {
       throw std::invalid_argument("tensor_points = " + std::to_string(n) + ": expected 1 .. 64");
@@ -263,10 +234,47 @@ void StudyOptions::validate(std::size_t dimension) const {
   }
 }
 
+void StudyOptions::validate(const uq::JointDistribution& inputs) const {
+  const std::size_t d = inputs.dimension();
+  validate(d);
+  auto check_breaks = [&](const std::string& field, std::size_t input,
+                          const std::vector<double>& at) {
+    const double lo = inputs.marginal(input).lower(), hi = inputs.marginal(input).upper();
+    for (std::size_t k = 0; k < at.size(); ++k) {
+      if (!(at[k] > lo && at[k] < hi)) {
+        throw std::invalid_argument(field + " = " + std::to_string(at[k]) + ": expected a break of " +
+                                    inputs.names()[input] + " inside (" + std::to_string(lo) +
+                                    ", " + std::to_string(hi) + ")");
+      }
+      if (k > 0 && !(at[k] > at[k - 1])) {
+        throw std::invalid_argument(field + " = " + std::to_string(at[k]) +
+                                    ": expected increasing breaks");
+      }
+    }
+  };
+  if (!split_at.empty()) check_breaks("split_at", split_input, split_at);
+  for (std::size_t i = 0; i < reference.breaks.size(); ++i) {
+    check_breaks("reference.breaks", i, reference.breaks[i]);
+  }
+}
+
+void TargetOptions::validate() const {
+  if (max_runs == 0) throw std::invalid_argument("max_runs = 0: expected at least 1 run");
+  const std::pair<const char*, double> tolerances[] = {{"mean_tolerance", mean_tolerance},
+                                                       {"std_tolerance", std_tolerance},
+                                                       {"shapley_tolerance", shapley_tolerance}};
+  for (const auto& [name, value] : tolerances) {
+    if (!(value > 0.0)) {
+      throw std::invalid_argument(std::string(name) + " = " + std::to_string(value) +
+                                  ": expected a tolerance > 0");
+    }
+  }
+}
+
 Reference compute_reference(const uq::Model& model, const uq::JointDistribution& inputs,
                             const StudyOptions& options) {
   const std::size_t d = inputs.dimension();
-  options.validate(d);
+  options.validate(inputs);
   const ReferenceOptions& ro = options.reference;
   Runner runner(model, options);
   Reference ref;
@@ -357,7 +365,7 @@ Reference compute_reference(const uq::Model& model, const uq::JointDistribution&
 StudyResult run_study(const uq::Model& model, const uq::JointDistribution& inputs,
                       const StudyOptions& options, Reference reference) {
   const std::size_t d = inputs.dimension();
-  options.validate(d);
+  options.validate(inputs);
   if (!reference.ok()) {
     throw std::invalid_argument("reference: expected a usable reference (" + reference.message +
                                 ")");
@@ -427,86 +435,20 @@ StudyResult run_study(const uq::Model& model, const uq::JointDistribution& input
   }
 
   // Smolyak sparse interpolation by the combination technique.
-  const bool all_legendre = std::all_of(
-      families.begin(), families.end(),
-      [](const OrthonormalFamily& f) { return f.kind() == OrthonormalFamily::Kind::kLegendre; });
-  const auto sparse_rule =
-      all_legendre ? surrogate::SparseRule::kClenshawCurtis : surrogate::SparseRule::kGauss;
-  const std::string sparse_name = all_legendre ? "cc" : "gauss";
+  const auto sparse_rule = surrogate::CombinationInterpolator::default_rule(families);
+  const std::string sparse_name = sparse_rule == surrogate::SparseRule::kClenshawCurtis ? "cc" : "gauss";
   for (unsigned level = 1; level <= options.smolyak_max_level; ++level) {
-    const unsigned lo = level + 1 >= d ? level + 1 - static_cast<unsigned>(d) : 0;
-    std::vector<std::vector<unsigned>> levels;
-    std::vector<unsigned> cur;
-    levels_between(d, lo, level, cur, levels);
-    struct Component {
-      double coefficient;
-      std::vector<unsigned> degrees;
-      Eigen::MatrixXd nodes;
-    };
-    std::vector<Component> comps;
-    std::map<std::vector<long long>, Eigen::Index> node_index;
-    std::vector<Eigen::VectorXd> unique;
-    auto key_of = [](const Eigen::VectorXd& z) {
-      std::vector<long long> k;
-      for (Eigen::Index i = 0; i < z.size(); ++i) {
-        k.push_back(std::llround(z(i) / kNodeMergeTolerance));
-      }
-      return k;
-    };
-    for (const auto& l : levels) {
-      unsigned norm = 0;
-      for (unsigned li : l) norm += li;
-      const unsigned gap = level - norm;
-      const double c = (gap % 2 ? -1.0 : 1.0) * binomial(static_cast<unsigned>(d) - 1, gap);
-      std::vector<surrogate::Rule1D> axes;
-      std::vector<unsigned> deg;
-      for (std::size_t i = 0; i < d; ++i) {
-        axes.push_back(surrogate::sparse_rule(sparse_rule, families[i], l[i]));
-        deg.push_back(static_cast<unsigned>(axes.back().nodes.size()) - 1);
-      }
-      Component comp{c, deg, surrogate::TensorRule(axes).nodes()};
-      for (Eigen::Index r = 0; r < comp.nodes.rows(); ++r) {
-        const Eigen::VectorXd z = comp.nodes.row(r).transpose();
-        if (node_index.emplace(key_of(z), static_cast<Eigen::Index>(unique.size())).second) {
-          unique.push_back(z);
-        }
-      }
-      comps.push_back(std::move(comp));
-    }
-    Eigen::MatrixXd nodes(static_cast<Eigen::Index>(unique.size()), static_cast<Eigen::Index>(d));
-    for (std::size_t r = 0; r < unique.size(); ++r) {
-      nodes.row(static_cast<Eigen::Index>(r)) = unique[r].transpose();
-    }
-    const std::size_t runs = unique.size();
+    const surrogate::CombinationInterpolator interpolator(families, level, sparse_rule);
+    const std::size_t runs = static_cast<std::size_t>(interpolator.nodes().rows());
     std::string msg;
-    auto y = runner.run("smolyak " + std::to_string(level), inputs.from_germ_rows(nodes), &msg);
+    auto y = runner.run("smolyak " + std::to_string(level),
+                        inputs.from_germ_rows(interpolator.nodes()), &msg);
     if (!y) {
       failed_rows("smolyak", sparse_name, runs, msg);
       continue;
     }
     for (std::size_t j = 0; j < m; ++j) {
-      std::map<MultiIndex, double> coef;
-      for (const auto& comp : comps) {
-        const PolynomialBasis basis(families, MultiIndexSet::tensor(comp.degrees));
-        Eigen::VectorXd yy(comp.nodes.rows());
-        for (Eigen::Index r = 0; r < comp.nodes.rows(); ++r) {
-          yy(r) = (*y)(node_index.at(key_of(comp.nodes.row(r).transpose())),
-                       static_cast<Eigen::Index>(j));
-        }
-        // The tensor interpolant: a square, well-conditioned Legendre-Vandermonde system.
-        const Eigen::VectorXd c = basis.design_matrix(comp.nodes).partialPivLu().solve(yy);
-        for (std::size_t t = 0; t < basis.size(); ++t) {
-          coef[basis.indices()[t]] += comp.coefficient * c(static_cast<Eigen::Index>(t));
-        }
-      }
-      std::vector<MultiIndex> idx;
-      Eigen::VectorXd c(static_cast<Eigen::Index>(coef.size()));
-      for (const auto& [alpha, v] : coef) idx.push_back(alpha);
-      const MultiIndexSet set = MultiIndexSet::from_list(d, idx);
-      for (std::size_t t = 0; t < set.size(); ++t) {
-        c(static_cast<Eigen::Index>(t)) = coef.at(set[t]);
-      }
-      const ChaosExpansion e(PolynomialBasis(families, set), c);
+      const ChaosExpansion e = interpolator.expansion(y->col(static_cast<Eigen::Index>(j)));
       result.rows.push_back(expansion_row("smolyak", sparse_name, runs, j, e));
     }
   }
@@ -666,6 +608,7 @@ StudyResult run_study(const uq::Model& model, const uq::JointDistribution& input
 
 std::vector<TargetCheck> check_target(const std::vector<ErrorRow>& rows, std::size_t outputs,
                                       const TargetOptions& options) {
+  options.validate();
   std::vector<std::pair<std::string, std::string>> groups;
   for (const auto& r : rows) {
     const auto g = std::make_pair(r.method, r.design);
@@ -723,6 +666,83 @@ std::vector<double> detect_jumps(const std::vector<double>& parameter,
       at.push_back((parameter[k] + parameter[k - 1]) / 2);
   }
   return at;
+}
+
+void SweepOptions::validate(std::size_t dimension) const {
+  if (input >= dimension) {
+    throw std::invalid_argument("input = " + std::to_string(input) + ": expected < " +
+                                std::to_string(dimension));
+  }
+  if (points < 2) {
+    throw std::invalid_argument("points = " + std::to_string(points) + ": expected >= 2");
+  }
+  if (time_columns.empty()) {
+    throw std::invalid_argument("time_columns: none: expected the extremum-time columns of at "
+                                "least one output");
+  }
+  for (const auto& cols : time_columns) {
+    for (Eigen::Index c : cols) {
+      if (c < 0) {
+        throw std::invalid_argument("time_columns = " + std::to_string(c) + ": expected >= 0");
+      }
+    }
+  }
+  if (!(jump > 0.0)) {
+    throw std::invalid_argument("jump = " + std::to_string(jump) + ": expected > 0");
+  }
+  batch.validate();
+}
+
+Sweep kink_sweep(const uq::Model& model, const uq::JointDistribution& inputs,
+                 const SweepOptions& options) {
+  const std::size_t d = inputs.dimension();
+  options.validate(d);
+  const auto swept = static_cast<Eigen::Index>(options.input);
+  Sweep s;
+  s.input = inputs.names()[options.input];
+  s.index = options.input;
+  s.centre.resize(static_cast<Eigen::Index>(d));
+  for (std::size_t i = 0; i < d; ++i) {
+    const double lo = inputs.marginal(i).lower(), hi = inputs.marginal(i).upper();
+    if (!std::isfinite(lo) || !std::isfinite(hi)) {
+      throw std::invalid_argument("inputs " + inputs.names()[i] + " = " +
+                                  inputs.marginal(i).describe() + ": expected a bounded input");
+    }
+    s.centre(static_cast<Eigen::Index>(i)) = (lo + hi) / 2.0;
+  }
+  const double lo = inputs.marginal(options.input).lower();
+  const double hi = inputs.marginal(options.input).upper();
+  const unsigned n = options.points;
+  Eigen::MatrixXd x = s.centre.transpose().replicate(n, 1);
+  s.values.resize(n);
+  for (unsigned k = 0; k < n; ++k) {
+    s.values(k) = lo + (hi - lo) * k / (n - 1.0);
+    x(k, swept) = s.values(k);
+  }
+  const auto r = uq::evaluate_batch(model, x, options.batch);
+  if (!r.ok()) {
+    s.message = "sweep over " + s.input + ": " + r.failures.front().message;
+    return s;
+  }
+  s.outputs = r.outputs;
+  const std::vector<double> p(s.values.data(), s.values.data() + n);
+  for (const auto& cols : options.time_columns) {
+    std::vector<double> k;
+    for (Eigen::Index col : cols) {
+      if (col >= s.outputs.cols()) {
+        throw std::invalid_argument("time_columns = " + std::to_string(col) + ": expected < " +
+                                    std::to_string(s.outputs.cols()) + " (the model's outputs)");
+      }
+      std::vector<double> t(n);
+      for (unsigned i = 0; i < n; ++i) t[i] = s.outputs(i, col);
+      for (double at : detect_jumps(p, t, options.jump)) k.push_back(at);
+    }
+    // The max and the min may jump in the same sweep interval: one kink.
+    std::sort(k.begin(), k.end());
+    k.erase(std::unique(k.begin(), k.end()), k.end());
+    s.kinks.push_back(k);
+  }
+  return s;
 }
 
 }  // namespace gsashape::study

@@ -128,8 +128,12 @@ struct StudyOptions {
   uq::BatchOptions batch;  ///< threads, cache; its progress is replaced per stage
   /// Progress: (stage, done, total) runs of the current batch; may be empty.
   std::function<void(const std::string& stage, std::size_t done, std::size_t total)> progress;
-  /// @throws std::invalid_argument naming the field.
+  /// @throws std::invalid_argument naming the field, its value and what was expected.
   void validate(std::size_t dimension) const;
+  /// validate(dimension), and the breaks (split_at of split_input, reference.breaks of
+  /// each input) increasing and strictly inside the support of their input.
+  /// @throws std::invalid_argument naming the field, its value and what was expected.
+  void validate(const uq::JointDistribution& inputs) const;
 };
 
 /// One estimator at one run count, for one output.
@@ -188,6 +192,8 @@ struct TargetOptions {
   double mean_tolerance = 0.01;     ///< relative
   double std_tolerance = 0.01;      ///< relative
   double shapley_tolerance = 0.02;  ///< absolute
+  /// @throws std::invalid_argument naming "max_runs" (0) or a tolerance unless > 0.
+  void validate() const;
 };
 /// One check per (method, design), in the order of first appearance in `rows`.
 std::vector<TargetCheck> check_target(const std::vector<ErrorRow>& rows, std::size_t outputs,
@@ -199,5 +205,37 @@ std::vector<TargetCheck> check_target(const std::vector<ErrorRow>& rows, std::si
 /// @throws std::invalid_argument naming "times" on a size mismatch or "jump" unless > 0.
 std::vector<double> detect_jumps(const std::vector<double>& parameter,
                                  const std::vector<double>& times, double jump);
+
+/// A one-dimensional sweep of a model that also returns the times of the
+/// extrema behind each output, to locate the kinks of the outputs.
+struct SweepOptions {
+  std::size_t input = 0;  ///< the swept input (the others stay at their midpoints)
+  unsigned points = 161;  ///< sweep points from the lower to the upper bound
+  /// Per output: the model's output columns holding the times of its extrema
+  /// (e.g. of the max and of the min); a jump of any of them is a kink of the output.
+  std::vector<std::vector<Eigen::Index>> time_columns;
+  double jump = 0.2;       ///< [time units] a larger change between points is a kink
+  uq::BatchOptions batch;  ///< threads (cache, progress as the caller likes)
+  /// @throws std::invalid_argument naming "input", "points" (< 2), "time_columns"
+  /// (none, or a negative column) or "jump" (unless > 0).
+  void validate(std::size_t dimension) const;
+};
+struct Sweep {
+  std::string input;       ///< name of the swept input
+  std::size_t index = 0;   ///< its position among the inputs
+  Eigen::VectorXd centre;  ///< the point swept through (midpoints of the bounds)
+  Eigen::VectorXd values;  ///< the swept input's values
+  Eigen::MatrixXd outputs;  ///< model outputs, rows = sweep points
+  /// Per output (as time_columns): sorted midpoints of the sweep intervals where
+  /// an extremum time jumps (the max and the min jumping together count once).
+  std::vector<std::vector<double>> kinks;
+  std::string message;  ///< why the sweep failed (a run failed); empty if ok
+  bool ok() const { return message.empty(); }
+};
+/// Runs the sweep and detects its kinks (detect_jumps on each time column).
+/// @throws std::invalid_argument as SweepOptions::validate, for an unbounded
+/// input, or when a time column is beyond the model's outputs.
+Sweep kink_sweep(const uq::Model& model, const uq::JointDistribution& inputs,
+                 const SweepOptions& options);
 
 }  // namespace gsashape::study

@@ -262,3 +262,26 @@ TEST_CASE("bad input: NaN values, wrong sizes, unknown method") {
   CHECK_FALSE(fit.ok());
   CHECK(fit.report.status == LeastSquaresStatus::kRankDeficient);
 }
+
+TEST_CASE("FitOptions and AdaptiveOptions validate, naming the field") {
+  FitOptions f;
+  CHECK_NOTHROW(f.validate());
+  f.sparse.stall_steps = 0;
+  CHECK_THROWS_WITH(f.validate(), Catch::Contains("stall_steps"));
+  f = {};
+  f.least_squares.sparse_density = -1.0;
+  CHECK_THROWS_WITH(f.validate(), Catch::Contains("sparse_density"));
+  AdaptiveOptions a;
+  CHECK_NOTHROW(a.validate());
+  a.min_degree = 3;
+  a.max_degree = 2;
+  CHECK_THROWS_WITH(a.validate(), Catch::Contains("degree"));
+  a = {};
+  a.qnorms = {};
+  CHECK_THROWS_WITH(a.validate(), Catch::Contains("qnorms"));
+  a.qnorms = {0.0};
+  CHECK_THROWS_WITH(a.validate(), Catch::Contains("qnorms = 0"));
+  a = {};
+  a.patience = 0;
+  CHECK_THROWS_WITH(a.validate(), Catch::Contains("patience"));
+}

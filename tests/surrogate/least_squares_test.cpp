@@ -2,6 +2,7 @@
 
 #include <Eigen/LU>
 #include <Eigen/SVD>
+#include <limits>
 #include <random>
 
 #include "test_support.hpp"
@@ -81,4 +82,22 @@ TEST_CASE("auto picks SPQR only for huge sparse matrices (the measured crossover
   CHECK(choose_backend(o, 100, 10, 1.0) == QrBackend::kHouseholder);
   o.backend = QrBackend::kColPivHouseholder;
   CHECK(choose_backend(o, 1000, 100, 0.01) == QrBackend::kColPivHouseholder);
+}
+
+TEST_CASE("LeastSquaresOptions::validate names the field at fault") {
+  LeastSquaresOptions o;
+  CHECK_NOTHROW(o.validate());
+  o.max_condition = 0.5;
+  CHECK_THROWS_WITH(o.validate(), Catch::Contains("max_condition"));
+  o = {};
+  o.sparse_density = 1.5;
+  CHECK_THROWS_WITH(o.validate(), Catch::Contains("sparse_density"));
+  o = {};
+  o.sparse_min_entries = std::numeric_limits<double>::quiet_NaN();
+  CHECK_THROWS_WITH(o.validate(), Catch::Contains("sparse_min_entries"));
+  // The factorisation validates its options.
+  o = {};
+  o.max_condition = -1.0;
+  CHECK_THROWS_WITH(LeastSquaresFactorization(Eigen::MatrixXd::Identity(4, 2), o),
+                    Catch::Contains("max_condition"));
 }

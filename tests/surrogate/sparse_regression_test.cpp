@@ -39,3 +39,10 @@ TEST_CASE("LARS and OMP select exactly the support of a sparse polynomial") {
   CHECK_THROWS_AS(design.select(Eigen::VectorXd::Ones(10), SparseMethod::kLars),
                   std::invalid_argument);
 }
+
+TEST_CASE("SparseOptions::validate rejects a path that could never continue") {
+  SparseOptions o;
+  CHECK_NOTHROW(o.validate());
+  o.stall_steps = 0;
+  CHECK_THROWS_WITH(o.validate(), Catch::Contains("stall_steps = 0"));
+}

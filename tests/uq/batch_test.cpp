@@ -139,3 +139,10 @@ TEST_CASE("an empty design throws naming the inputs", "[batch]") {
 }
 
 }  // namespace
+
+TEST_CASE("BatchOptions::validate accepts every setting (0 threads = all cores, no cache)") {
+  BatchOptions o;
+  CHECK_NOTHROW(o.validate());
+  o.threads = 3;
+  CHECK_NOTHROW(o.validate());
+}

@@ -1,6 +1,7 @@
 #include "uq/sensitivity.hpp"
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 
@@ -223,3 +224,20 @@ TEST_CASE("bad sensitivity options throw naming the field", "[sensitivity]") {
 }
 
 }  // namespace
+
+TEST_CASE("SensitivityOptions::validate names the field, its value and the expectation") {
+  SensitivityOptions o;
+  CHECK_NOTHROW(o.validate(2));
+  CHECK_THROWS_WITH(o.validate(0), Contains("dimension"));
+  CHECK_THROWS_WITH(o.validate(21), Contains("shapley"));
+  o.samples = 1;
+  CHECK_THROWS_WITH(o.validate(2), Contains("samples = 1"));
+  o = {};
+  o.confidence = 1.5;
+  CHECK_THROWS_WITH(o.validate(2), Contains("confidence"));
+  o = {};
+  o.quantile_levels = {0.5, 1.2};
+  CHECK_THROWS_WITH(o.validate(2), Contains("quantile_levels"));
+  o.quantile_levels = {std::numeric_limits<double>::quiet_NaN()};
+  CHECK_THROWS_WITH(o.validate(2), Contains("quantile_levels"));
+}

@@ -1,6 +1,8 @@
 #include "surrogate/study/study.hpp"
 
 #include <cmath>
+#include <limits>
+#include <stdexcept>
 #include <string>
 
 #include "test_support.hpp"
@@ -172,4 +174,83 @@ TEST_CASE("study options are validated, naming the field") {
       {"x", "y"}, {uq::Distribution::normal(0, 1), uq::Distribution::uniform(-1, 1)});
   CHECK_THROWS_WITH(study::compute_reference(kinked_model(), normal, small_options()),
                     Catch::Contains("uniform"));
+}
+
+TEST_CASE("study options reject breaks outside their input or out of order") {
+  auto o = small_options();
+  o.split_at = {1.5};
+  CHECK_THROWS_WITH(o.validate(unit_square()), Catch::Contains("split_at = 1.5"));
+  o = small_options();
+  o.reference.breaks = {{0.5, 0.2}, {}};
+  CHECK_THROWS_WITH(o.validate(unit_square()), Catch::Contains("reference.breaks"));
+  CHECK_NOTHROW(small_options().validate(unit_square()));
+}
+
+TEST_CASE("target options are validated, naming the field") {
+  study::TargetOptions t;
+  CHECK_NOTHROW(t.validate());
+  t.max_runs = 0;
+  CHECK_THROWS_WITH(t.validate(), Catch::Contains("max_runs"));
+  t = {};
+  t.shapley_tolerance = std::numeric_limits<double>::quiet_NaN();
+  CHECK_THROWS_WITH(t.validate(), Catch::Contains("shapley_tolerance"));
+  CHECK_THROWS_WITH(study::check_target({}, 1, t), Catch::Contains("shapley_tolerance"));
+}
+
+namespace {
+
+// Outputs (x, the time of a "maximum" that jumps from 1 to 3 at x = kKink): a kink of
+// output 0 there, seen through its extremum time in column 1.
+uq::Model jumping_extremum() {
+  return [](const Eigen::Ref<const Eigen::VectorXd>& x) {
+    Eigen::VectorXd y(2);
+    y(0) = x(0);
+    y(1) = x(0) < kKink ? 1.0 : 3.0;
+    return y;
+  };
+}
+
+}  // namespace
+
+TEST_CASE("kink_sweep locates the jump of an extremum time between two sweep points") {
+  study::SweepOptions o;
+  o.input = 0;
+  o.points = 21;  // step 0.1 over [-1, 1]: the jump lies in (0.2, 0.3]
+  o.time_columns = {{1}};
+  o.jump = 1.0;
+  const study::Sweep s = study::kink_sweep(jumping_extremum(), unit_square(), o);
+  REQUIRE(s.ok());
+  CHECK(s.input == "x");
+  CHECK(s.index == 0);
+  CHECK_NEAR(s.centre(1), 0.0, kEps);
+  REQUIRE(s.values.size() == 21);
+  CHECK_NEAR(s.values(0), -1.0, kEps);
+  CHECK_NEAR(s.values(20), 1.0, kEps);
+  REQUIRE(s.kinks.size() == 1);
+  REQUIRE(s.kinks[0].size() == 1);
+  // The midpoint of the sweep interval holding the jump (0.2, 0.3), to the grid's rounding.
+  CHECK_NEAR(s.kinks[0][0], 0.25, 8 * kEps);
+}
+
+TEST_CASE("kink_sweep reports a failed run and rejects bad options naming the field") {
+  study::SweepOptions o;
+  o.time_columns = {{1}};
+  o.points = 5;
+  const uq::Model failing = [](const Eigen::Ref<const Eigen::VectorXd>&) -> Eigen::VectorXd {
+    throw std::runtime_error("no flight");
+  };
+  const study::Sweep s = study::kink_sweep(failing, unit_square(), o);
+  CHECK_FALSE(s.ok());
+  CHECK_THAT(s.message, Catch::Contains("no flight"));
+  o.points = 1;
+  CHECK_THROWS_WITH(study::kink_sweep(jumping_extremum(), unit_square(), o),
+                    Catch::Contains("points"));
+  o.points = 5;
+  o.input = 2;
+  CHECK_THROWS_WITH(study::kink_sweep(jumping_extremum(), unit_square(), o),
+                    Catch::Contains("input"));
+  o.input = 0;
+  o.time_columns = {{7}};
+  CHECK_THROWS_WITH(study::kink_sweep(jumping_extremum(), unit_square(), o),
+                    Catch::Contains("time_columns"));
 }

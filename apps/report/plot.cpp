@@ -1,4 +1,4 @@
-#include "apps/report_plot.hpp"
+#include "apps/report/plot.hpp"
 
 #include <cstdlib>
 #include <filesystem>

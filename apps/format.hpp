@@ -1,0 +1,28 @@
+#pragma once
+// The small text and JSON helpers every subcommand shares (one copy each):
+// numbers at full precision for CSV and messages, JSON numbers that are null
+// when not finite, per-input JSON objects, and splitting a flag's text.
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "uq/statistics.hpp"
+
+namespace gsashape::app {
+
+/// A number at full precision (17 significant digits, round-trips); "nan" when not finite.
+std::string fmt(double x);
+
+/// A JSON number, or null when not finite (never a fake value).
+nlohmann::json number(double x);
+
+/// {"mass": v[0], "length": v[1], ...}: one entry per name that has a value.
+nlohmann::json per_input(const std::vector<std::string>& names, const std::vector<double>& v);
+/// {"mass": [lo, hi], ...}.
+nlohmann::json per_input(const std::vector<std::string>& names,
+                         const std::vector<uq::Interval>& v);
+
+/// The pieces of `s` between the separators (empty pieces kept; "" gives {""}).
+std::vector<std::string> split(const std::string& s, char sep);
+
+}  // namespace gsashape::app

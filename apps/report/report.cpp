@@ -1,0 +1,162 @@
+// write_report: the report's numbers from design::build_report_data, then
+// one section after another into DIR (see report.hpp).
+#include "apps/report/report.hpp"
+
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+
+#include "apps/io.hpp"
+#include "apps/progress.hpp"
+#include "apps/report/plot.hpp"
+#include "apps/report/sections.hpp"
+#include "uq/sensitivity.hpp"
+
+namespace gsashape::app {
+namespace report {
+
+namespace fs = std::filesystem;
+
+std::string ReportDir::path(const std::string& rel) const { return (fs::path(dir) / rel).string(); }
+
+void ReportDir::write_csv(const std::string& rel, const std::vector<std::string>& columns,
+                          const std::vector<std::vector<double>>& rows) const {
+  write_file_atomic(path(rel), csv_text(columns, rows));
+}
+
+void ReportDir::draw(const std::string& name, const std::string& script, Figure figure) {
+  run_gnuplot(dir, name, script, figure.file);
+  figures.push_back(std::move(figure));
+}
+
+const Table& ReportDir::table(const std::string& id) const {
+  for (const auto& t : tables)
+    if (t.id == id) return t;
+  throw std::logic_error("report table " + id);
+}
+
+const Figure& ReportDir::figure(const std::string& file) const {
+  for (const auto& f : figures)
+    if (f.file == file) return f;
+  throw std::logic_error("report figure " + file);
+}
+
+std::string colour(std::size_t i) {
+  static const std::vector<std::string> kColours = {"#000000", "#E69F00", "#56B4E9", "#009E73",
+                                                    "#D55E00", "#CC79A7", "#0072B2", "#F0E442"};
+  return kColours[i % kColours.size()];
+}
+
+std::string fixed(double v, int p) { return Cell::num(v, p).format(); }
+
+}  // namespace report
+
+namespace {
+
+// One progress line per stage of the report's flights.
+class StageLines {
+ public:
+  explicit StageLines(const Context& ctx) : ctx_(ctx) {}
+  void update(const std::string& stage, std::size_t done, std::size_t total) {
+    if (stage != stage_ || !line_) {
+      finish();
+      stage_ = stage;
+      line_ = std::make_unique<Progress>(ctx_.err, ctx_.progress, stage, static_cast<long>(total));
+    }
+    line_->update(static_cast<long>(done));
+  }
+  void finish() {
+    if (line_) line_->finish();
+    line_.reset();
+  }
+
+ private:
+  const Context& ctx_;
+  std::string stage_;
+  std::unique_ptr<Progress> line_;
+};
+
+// The library's option names as the flags that set them.
+const std::pair<const char*, const char*> kFlagOfField[] = {
+    {"grid", "--grid"}, {"mc_samples", "--mc-samples"}, {"pce_nodes", "--pce-nodes"},
+    {"mc_seed", "--seed"}};
+
+}  // namespace
+
+design::Estimate mc_statistics(const Context& ctx, const design::ShapedModel& model,
+                               const uq::JointDistribution& inputs,
+                               const dynamics::ImpulseSequence& shaper, const std::string& label,
+                               long samples, long seed) {
+  if (samples < 2) {
+    throw UsageError("--mc-samples = " + std::to_string(samples) + ": expected >= 2");
+  }
+  Progress pm(ctx.err, ctx.progress, "Monte Carlo " + label,
+              static_cast<long>(uq::model_runs(static_cast<std::size_t>(samples),
+                                               inputs.dimension(), true)));
+  uq::BatchOptions batch;
+  batch.progress = [&pm](std::size_t done, std::size_t) { pm.update(static_cast<long>(done)); };
+  design::Estimate e = design::mc_statistics(model, inputs, shaper,
+                                             static_cast<std::size_t>(samples),
+                                             static_cast<std::uint64_t>(seed), batch);
+  pm.finish();
+  if (!e.ok()) {
+    throw ComputationError("Monte Carlo (" + label +
+                           "): " + (!e.failures.empty() ? e.failures.front().message : e.message));
+  }
+  return e;
+}
+
+ReportResult write_report(const Context& ctx, const ReportInput& in, const ReportOptions& opt,
+                          const std::string& dir) {
+  try {
+    opt.validate();
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    for (const auto& [field, flag] : kFlagOfField) {
+      if (what.rfind(std::string(field) + " =", 0) == 0) {
+        throw UsageError(flag + what.substr(std::string(field).size()));
+      }
+    }
+    throw UsageError("report: " + what);
+  }
+  if (in.shapers.empty()) throw UsageError("report: no shapers to show");
+  if (!in.given.empty() && in.given.size() != in.shapers.size()) {
+    throw UsageError("report: given statistics do not match the shapers");
+  }
+  if (in.inputs.dimension() != 2) {
+    throw UsageError("report inputs: expected two (mass, length)");
+  }
+  require_gnuplot();  // before any flight: fail fast
+  std::error_code ec;
+  fs::create_directories(fs::path(dir) / "data", ec);
+  fs::create_directories(fs::path(dir) / "figures", ec);
+  if (ec) throw UsageError("--out = \"" + dir + "\": cannot create the directory: " + ec.message());
+
+  StageLines lines(ctx);
+  const design::ReportData data = design::build_report_data(
+      in.flight, in.inputs, in.modes.modes, in.shapers, in.given, opt,
+      [&lines](const std::string& stage, std::size_t done, std::size_t total) {
+        lines.update(stage, done, total);
+      });
+  lines.finish();
+  if (!data.ok()) throw ComputationError(data.message);
+
+  report::ReportDir out{dir, in.lead_tables, {}};
+  report::modes_section(out, in, data);
+  report::shapers_section(out, in, data);
+  report::nominal_section(out, in, data);
+  const report::HeatMaps heat = report::heatmap_section(out, in, data);
+  const nlohmann::json statistics = report::statistics_section(out, in, data);
+  out.tables.push_back(heat.table);
+
+  ReportResult result;
+  result.json = report::write_page(out, in, opt, statistics, heat);
+  result.tables = std::move(out.tables);
+  for (const auto& s : data.statistics) {
+    result.mc.push_back(s.mc);
+    result.pce.push_back(s.pce);
+  }
+  return result;
+}
+
+}  // namespace gsashape::app

@@ -1,0 +1,70 @@
+#pragma once
+// The HTML report behind `gsashape report` and `gsashape paper`. Its numbers
+// come from design::build_report_data (shaping/design/report_data.hpp); this
+// turns them into one self-contained directory:
+//
+//   DIR/index.html      inline CSS, relative links only, no network
+//   DIR/report.json     every number in the report
+//   DIR/data/*.csv      every table and every figure's data
+//   DIR/figures/*.png   gnuplot (pngcairo)
+//   DIR/gnuplot/*.gp    the scripts that drew them (rerun from DIR)
+//
+// One file per section under apps/report/ (modes, shapers, nominal,
+// heatmaps, statistics, page), the tables in table.hpp, gnuplot in plot.hpp.
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "apps/cli.hpp"
+#include "apps/config_uq.hpp"
+#include "apps/modes.hpp"
+#include "apps/report/table.hpp"
+#include "shaping/design/estimator.hpp"
+#include "shaping/design/report_data.hpp"
+#include "uq/distribution.hpp"
+
+namespace gsashape::app {
+
+using design::GivenStatistics;
+using design::ReportShaper;
+
+struct ReportOptions : design::ReportDataOptions {
+  std::string title = "gsashape report";
+};
+
+/// What the report shows.
+struct ReportInput {
+  dynamics::FlightScenario flight;  ///< the nominal flight (mission, plant, controller, options)
+  uq::JointDistribution inputs;
+  IdentifiedModes modes;  ///< the modes the classic shapers were built from
+  std::vector<ReportShaper> shapers;
+  std::vector<GivenStatistics> given;  ///< empty, or one per shaper
+  /// Shown first (e.g. the paper's tables, a design's summary), and as CSV.
+  std::vector<Table> lead_tables;
+  std::string lead_html;  ///< an extra HTML paragraph under the title (already escaped)
+  nlohmann::json extra = nlohmann::json::object();  ///< merged into report.json
+};
+
+/// What write_report computed, for the caller's own tables.
+struct ReportResult {
+  nlohmann::json json;        ///< report.json
+  std::vector<Table> tables;  ///< every table written (lead tables first)
+  /// Per shaper, in input order.
+  std::vector<design::Estimate> mc, pce;
+};
+
+/// Flies everything the report needs, draws the figures and writes DIR.
+/// Progress on ctx.err when ctx.progress.
+/// @throws UsageError for bad options or an unwritable DIR, ComputationError
+/// when gnuplot is missing or a flight or an estimate fails.
+ReportResult write_report(const Context& ctx, const ReportInput& input,
+                          const ReportOptions& options, const std::string& dir);
+
+/// design::mc_statistics with a progress line on ctx.err.
+/// @throws UsageError for samples < 2, ComputationError if flights fail.
+design::Estimate mc_statistics(const Context& ctx, const design::ShapedModel& model,
+                               const uq::JointDistribution& inputs,
+                               const dynamics::ImpulseSequence& shaper, const std::string& label,
+                               long samples, long seed);
+
+}  // namespace gsashape::app

@@ -1,0 +1,196 @@
+// Report section "Statistics over (m, L)": mean, standard deviation, Sobol
+// indices and Shapley effects of every shaper by Monte Carlo and by PCE.
+#include <sstream>
+
+#include "apps/design_run.hpp"
+#include "apps/report/plot.hpp"
+#include "apps/report/sections.hpp"
+
+namespace gsashape::app::report {
+namespace {
+
+using design::ShaperStatistics;
+
+Table statistics_table(const std::vector<ReportShaper>& shapers,
+                       const std::vector<ShaperStatistics>& stats) {
+  Table t{"statistics",
+          "Mean and standard deviation of the swing ranges [deg]",
+          "Monte Carlo: pick-freeze design, ± = half width of the 95 % confidence "
+          "interval of the mean. PCE: ± = the surrogate's own error band (from its "
+          "leave-one-out error).",
+          {"shaper", "estimator", "flights", "μ(R_α)", "± μ(R_α)", "σ(R_α)", "μ(R_β)", "± μ(R_β)",
+           "σ(R_β)", "source"},
+          {}};
+  for (std::size_t i = 0; i < shapers.size(); ++i) {
+    const std::pair<const char*, const design::Estimate*> both[] = {{"MC", &stats[i].mc},
+                                                                     {"PCE", &stats[i].pce}};
+    for (const auto& [name, e] : both) {
+      const auto& a = e->outputs.at(0);
+      const auto& b = e->outputs.at(1);
+      t.rows.push_back({Cell::str(shapers[i].label), Cell::str(name),
+                        Cell::num(static_cast<double>(e->flights), 0), Cell::num(a.mean),
+                        Cell::num(0.5 * a.mean_ci.width()), Cell::num(a.std), Cell::num(b.mean),
+                        Cell::num(0.5 * b.mean_ci.width()), Cell::num(b.std),
+                        Cell::str(std::string(name) == "MC" ? stats[i].mc_note
+                                                            : stats[i].pce_note)});
+    }
+  }
+  return t;
+}
+
+Table index_table(const std::vector<ReportShaper>& shapers,
+                  const std::vector<ShaperStatistics>& stats) {
+  Table t{"indices",
+          "Sobol indices and Shapley effects of the swing ranges",
+          "S: first-order Sobol index, ST: total Sobol index, Sh: Shapley effect; m: "
+          "payload mass, L: cable length.",
+          {"shaper", "estimator", "output", "S_m", "S_L", "ST_m", "ST_L", "Sh_m", "Sh_L"},
+          {}};
+  for (std::size_t i = 0; i < shapers.size(); ++i) {
+    const std::pair<const char*, const design::Estimate*> both[] = {{"MC", &stats[i].mc},
+                                                                     {"PCE", &stats[i].pce}};
+    for (const auto& [name, e] : both) {
+      for (std::size_t o = 0; o < 2; ++o) {
+        const auto& s = e->outputs[o];
+        t.rows.push_back({Cell::str(shapers[i].label), Cell::str(name),
+                          Cell::str(output_label(o)), Cell::num(s.sobol_first[0]),
+                          Cell::num(s.sobol_first[1]), Cell::num(s.sobol_total[0]),
+                          Cell::num(s.sobol_total[1]), Cell::num(s.shapley[0]),
+                          Cell::num(s.shapley[1])});
+      }
+    }
+  }
+  return t;
+}
+
+// data/moments.csv: per shaper, for R_α then R_β: mean and std (value, lo, hi) by MC and PCE.
+void write_moments(const ReportDir& out, const std::vector<ShaperStatistics>& stats) {
+  std::vector<std::string> cols{"shaper_index"};
+  std::vector<std::vector<double>> rows;
+  for (const char* o : {"alpha", "beta"}) {
+    for (const char* m : {"mean", "std"}) {
+      for (const char* e : {"mc", "pce"}) {
+        const std::string c = std::string(e) + "_" + m + "_" + o;
+        cols.insert(cols.end(), {c, c + "_lo", c + "_hi"});
+      }
+    }
+  }
+  for (std::size_t i = 0; i < stats.size(); ++i) {
+    std::vector<double> r{static_cast<double>(i)};
+    for (std::size_t o = 0; o < 2; ++o) {
+      const auto& mc = stats[i].mc.outputs[o];
+      const auto& pce = stats[i].pce.outputs[o];
+      r.insert(r.end(), {mc.mean, mc.mean_ci.lo, mc.mean_ci.hi, pce.mean, pce.mean_ci.lo,
+                         pce.mean_ci.hi, mc.std, mc.std_ci.lo, mc.std_ci.hi, pce.std,
+                         pce.std_ci.lo, pce.std_ci.hi});
+    }
+    rows.push_back(std::move(r));
+  }
+  out.write_csv("data/moments.csv", cols, rows);
+}
+
+void write_indices(const ReportDir& out, const std::vector<ShaperStatistics>& stats) {
+  const std::vector<std::string> cols{"shaper_index", "S_m",  "ST_m", "Sh_m",    "Sh_m_pce",
+                                      "S_L",          "ST_L", "Sh_L", "Sh_L_pce"};
+  for (std::size_t o = 0; o < 2; ++o) {
+    std::vector<std::vector<double>> rows;
+    for (std::size_t i = 0; i < stats.size(); ++i) {
+      const auto& s = stats[i].mc.outputs[o];
+      const auto& p = stats[i].pce.outputs[o];
+      rows.push_back({static_cast<double>(i), s.sobol_first[0], s.sobol_total[0], s.shapley[0],
+                      p.shapley[0], s.sobol_first[1], s.sobol_total[1], s.shapley[1],
+                      p.shapley[1]});
+    }
+    out.write_csv(o == 0 ? "data/indices_alpha.csv" : "data/indices_beta.csv", cols, rows);
+  }
+}
+
+std::string xtics(const std::vector<ReportShaper>& shapers) {
+  std::string x = "set xtics (";
+  for (std::size_t i = 0; i < shapers.size(); ++i) {
+    x += (i ? ", " : "") + gp_quote(shapers[i].label) + " " + std::to_string(i);
+  }
+  return x + ") noenhanced rotate by -20\n";
+}
+
+void moments_figure(ReportDir& out, const std::vector<ReportShaper>& shapers) {
+  std::ostringstream gp;
+  gp << gp_preamble("figures/pce_vs_mc.png", 1100, 760)
+     << "set multiplot layout 2,2 title 'PCE against Monte Carlo: mean and standard deviation "
+        "of the swing ranges (error bars: 95 % CI for MC, the surrogate error band for PCE)'\n"
+     << xtics(shapers) << "set xrange [-0.6:" << shapers.size() - 0.4 << "]\nset yrange [0:*]\n"
+     << "set boxwidth 0.36\nset style fill solid 0.75 noborder\nset key top right\n";
+  const char* names[4] = {"μ(R_α) [deg]", "σ(R_α) [deg]", "μ(R_β) [deg]", "σ(R_β) [deg]"};
+  for (int q = 0; q < 4; ++q) {
+    const int c = 2 + 6 * q;  // mc value column (1-based)
+    gp << "set title '" << names[q] << "'\nset ylabel '" << names[q] << "'\n"
+       << "plot 'data/moments.csv' using ($1-0.19):" << c
+       << " with boxes lc rgb '#56B4E9' title 'Monte Carlo', '' using ($1-0.19):" << c << ":"
+       << c + 1 << ":" << c + 2 << " with yerrorbars lc rgb '#000000' pt 0 notitle, "
+       << "'' using ($1+0.19):" << c + 3 << " with boxes lc rgb '#E69F00' title 'PCE', "
+       << "'' using ($1+0.19):" << c + 3 << ":" << c + 4 << ":" << c + 5
+       << " with yerrorbars lc rgb '#000000' pt 0 notitle\n";
+  }
+  gp << "unset multiplot\n";
+  out.draw("pce_vs_mc", gp.str(),
+           {"figures/pce_vs_mc.png",
+            "Mean and standard deviation of R_α and R_β by Monte Carlo and by the "
+            "PCE surrogate, for every shaper.",
+            {"data/moments.csv"}});
+}
+
+void indices_figure(ReportDir& out, const std::vector<ReportShaper>& shapers) {
+  std::ostringstream gp;
+  gp << gp_preamble("figures/indices.png", 1200, 780)
+     << "set multiplot layout 2,1 title 'Sensitivity indices of the swing ranges (bars: Monte "
+        "Carlo; hatched: Shapley effect by the PCE)'\n"
+     << xtics(shapers) << "set xrange [-0.6:" << shapers.size() - 0.4 << "]\nset yrange [-0.1:1.1]\n"
+     << "set ylabel 'index'\nset boxwidth 0.1\nset key outside right\n";
+  const char* names[8] = {"S_m", "ST_m", "Sh_m", "Sh_m (PCE)", "S_L", "ST_L", "Sh_L", "Sh_L (PCE)"};
+  const char* cols[8] = {"#F0E442", "#E69F00", "#D55E00", "#D55E00",
+                         "#56B4E9", "#0072B2", "#009E73", "#009E73"};
+  for (int o = 0; o < 2; ++o) {
+    gp << "set title '" << output_label(o) << "'\nplot ";
+    for (int k = 0; k < 8; ++k) {
+      const double off = -0.35 + 0.1 * k;
+      gp << (k ? ", " : "") << "'data/indices_" << (o == 0 ? "alpha" : "beta")
+         << ".csv' using ($1" << (off < 0 ? "" : "+") << off << "):" << k + 2 << " with boxes "
+         << ((k == 3 || k == 7) ? "fs pattern 4 border" : "fs solid 0.85 noborder") << " lc rgb '"
+         << cols[k] << "' title '" << names[k] << "'";
+    }
+    gp << "\n";
+  }
+  gp << "unset multiplot\n";
+  out.draw("indices", gp.str(),
+           {"figures/indices.png",
+            "First-order (S) and total (ST) Sobol indices and Shapley effects (Sh) of "
+            "payload mass m and cable length L, per shaper.",
+            {"data/indices_alpha.csv", "data/indices_beta.csv"}});
+}
+
+}  // namespace
+
+nlohmann::json statistics_section(ReportDir& out, const ReportInput& in,
+                                  const design::ReportData& data) {
+  const auto& stats = data.statistics;
+  out.tables.push_back(statistics_table(in.shapers, stats));
+  out.tables.push_back(index_table(in.shapers, stats));
+  write_moments(out, stats);
+  write_indices(out, stats);
+  moments_figure(out, in.shapers);
+  indices_figure(out, in.shapers);
+  nlohmann::json j = nlohmann::json::object();
+  for (std::size_t i = 0; i < in.shapers.size(); ++i) {
+    const auto& s = stats[i];
+    nlohmann::json js{
+        {"label", in.shapers[i].label}, {"mc", estimate_json(s.mc)}, {"pce", estimate_json(s.pce)}};
+    js["mc"]["flights"] = s.mc.flights;
+    js["mc"]["source"] = s.mc_note;
+    js["pce"]["flights"] = s.pce.flights;
+    js["pce"]["source"] = s.pce_note;
+    j[in.shapers[i].key] = js;
+  }
+  return j;
+}
+
+}  // namespace gsashape::app::report

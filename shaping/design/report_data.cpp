@@ -1,0 +1,274 @@
+#include "shaping/design/report_data.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "shaping/analysis.hpp"
+#include "shaping/design/flight_model.hpp"
+#include "shaping/shaper.hpp"
+#include "uq/batch.hpp"
+#include "uq/sensitivity.hpp"
+
+namespace gsashape::design {
+namespace {
+
+// The sensitivity curves' band: the swing modes and twice the notches.
+constexpr int kCurvePoints = 500;
+constexpr double kCurveFmin = 0.05, kCurveFmax = 2.0;  // [Hz]
+constexpr double kSpectrumFmax = 3.0;                  // [Hz] shown of the spectrum
+constexpr double kIdentificationTrace = 0.01;          // [s] sampling of the identification flight
+
+// Binds a stage name to the report's progress (or to nothing).
+uq::BatchOptions batch_for(const ReportProgress& progress, const std::string& stage) {
+  uq::BatchOptions b;
+  if (progress) {
+    b.progress = [&progress, stage](std::size_t done, std::size_t total) {
+      progress(stage, done, total);
+    };
+  }
+  return b;
+}
+
+void identify(const dynamics::FlightScenario& flight, ReportData& data) {
+  dynamics::FlightScenario nominal = flight;
+  nominal.shaper = {};
+  nominal.options.trace_interval = kIdentificationTrace;
+  const auto id = shaping::identify_flight(nominal.plant, nominal.controller, nominal.reference(),
+                                           nominal.options);
+  if (id.flight.status != dynamics::IntegrationStatus::kSuccess) {
+    data.message = "identification flight: " + id.flight.message;
+    return;
+  }
+  auto& out = data.identification;
+  const auto segment = shaping::trace_segment(id.flight.trace, id.used);
+  out.t_start = segment.t_start;
+  out.t_end = segment.t_end;
+  out.modes = id.modes;
+  const auto spec_a = shaping::amplitude_spectrum(segment.alpha_deg, segment.dt);
+  const auto spec_b = shaping::amplitude_spectrum(segment.beta_deg, segment.dt);
+  for (std::size_t i = 0; i < spec_a.frequency_hz.size() && spec_a.frequency_hz[i] <= kSpectrumFmax;
+       ++i) {
+    out.spectrum.push_back({spec_a.frequency_hz[i], spec_a.amplitude[i], spec_b.amplitude[i]});
+  }
+}
+
+SensitivityCurves sensitivity(const std::vector<ReportShaper>& shapers,
+                              const std::vector<shaping::Mode>& modes, const Bounds& length,
+                              double gravity) {
+  SensitivityCurves c;
+  c.damping_ratio = modes.empty() ? 0.0 : modes.front().damping_ratio;
+  c.pendulum_lo_hz = std::sqrt(gravity / length.hi) / (2.0 * std::numbers::pi);
+  c.pendulum_hi_hz = std::sqrt(gravity / length.lo) / (2.0 * std::numbers::pi);
+  for (int p = 0; p < kCurvePoints; ++p) {
+    c.frequency_hz.push_back(kCurveFmin + (kCurveFmax - kCurveFmin) * p / (kCurvePoints - 1));
+  }
+  for (const auto& s : shapers) {
+    const auto curve = shaping::sensitivity_curve(shaping::from_impulse_sequence(s.shaper),
+                                                  kCurveFmin, kCurveFmax, kCurvePoints,
+                                                  c.damping_ratio);
+    std::vector<double> v;
+    for (const auto& point : curve) v.push_back(point.vibration);
+    c.vibration.push_back(std::move(v));
+  }
+  return c;
+}
+
+void fly_nominal(const dynamics::FlightScenario& flight, const std::vector<ReportShaper>& shapers,
+                 double trace_interval, const ReportProgress& progress, ReportData& data) {
+  for (std::size_t i = 0; i < shapers.size(); ++i) {
+    dynamics::FlightScenario f = flight;
+    f.shaper = shapers[i].shaper;
+    f.options.trace_interval = trace_interval;
+    auto r = dynamics::simulate_flight(f.plant, f.controller, f.reference(), f.options);
+    if (r.status != dynamics::IntegrationStatus::kSuccess) {
+      data.message = "nominal flight (" + shapers[i].label + "): " + r.message;
+      return;
+    }
+    data.nominal.push_back(std::move(r));
+    if (progress) progress("nominal flights", i + 1, shapers.size());
+  }
+}
+
+void fly_grid(const ShapedModel& model, const std::vector<ReportShaper>& shapers, long n,
+              const ReportProgress& progress, ReportData& data) {
+  GridFlights& g = data.grid;
+  g.n = n;
+  const std::size_t ns = shapers.size(), per = static_cast<std::size_t>(n * n);
+  Eigen::MatrixXd points(static_cast<Eigen::Index>(ns * per), 3);
+  for (std::size_t i = 0; i < ns; ++i) {
+    for (long a = 0; a < n; ++a) {    // length, outer (one scan line per L)
+      for (long b = 0; b < n; ++b) {  // mass, inner
+        const auto row = static_cast<Eigen::Index>(i * per + a * n + b);
+        points(row, 0) = static_cast<double>(i);
+        points(row, 1) = g.mass.lo + (g.mass.hi - g.mass.lo) * b / (n - 1);
+        points(row, 2) = g.length.lo + (g.length.hi - g.length.lo) * a / (n - 1);
+      }
+    }
+  }
+  const uq::Model grid_model = [&](const Eigen::Ref<const Eigen::VectorXd>& x) {
+    const Eigen::VectorXd ml = x.tail(2);
+    return model(shapers[static_cast<std::size_t>(x[0])].shaper, ml);
+  };
+  const uq::BatchResult r =
+      uq::evaluate_batch(grid_model, points, batch_for(progress, "heat-map flights"));
+  if (!r.ok()) {
+    data.message = "heat-map flight " + std::to_string(r.failures.front().index) + ": " +
+                   r.failures.front().message;
+    return;
+  }
+  g.overall_max = {0.0, 0.0};
+  g.overall_min = {1e300, 1e300};
+  for (Eigen::Index k = 0; k < r.outputs.rows(); ++k) {
+    for (int o = 0; o < 2; ++o) {
+      g.overall_max[o] = std::max(g.overall_max[o], r.outputs(k, o));
+      g.overall_min[o] = std::min(g.overall_min[o], r.outputs(k, o));
+    }
+  }
+  for (std::size_t i = 0; i < ns; ++i) {
+    Eigen::MatrixXd rows(static_cast<Eigen::Index>(per), 4);
+    std::array<double, 2> lo{1e300, 1e300}, hi{0, 0}, sum{0, 0};
+    for (std::size_t k = 0; k < per; ++k) {
+      const auto at = static_cast<Eigen::Index>(i * per + k);
+      const auto row = static_cast<Eigen::Index>(k);
+      rows.row(row) << points(at, 1), points(at, 2), r.outputs(at, 0), r.outputs(at, 1);
+      for (int o = 0; o < 2; ++o) {
+        lo[o] = std::min(lo[o], r.outputs(at, o));
+        hi[o] = std::max(hi[o], r.outputs(at, o));
+        sum[o] += r.outputs(at, o);
+      }
+    }
+    g.rows.push_back(std::move(rows));
+    g.min.push_back(lo);
+    g.max.push_back(hi);
+    g.mean.push_back({sum[0] / per, sum[1] / per});
+  }
+}
+
+void estimate_all(const ShapedModel& model, const uq::JointDistribution& inputs,
+                  const std::vector<ReportShaper>& shapers,
+                  const std::vector<GivenStatistics>& given, const ReportDataOptions& opt,
+                  const ReportProgress& progress, ReportData& data) {
+  const std::size_t ns = shapers.size();
+  data.statistics.resize(ns);
+  std::vector<std::size_t> need_pce;
+  for (std::size_t i = 0; i < ns; ++i) {
+    ShaperStatistics& s = data.statistics[i];
+    const GivenStatistics* g = given.empty() ? nullptr : &given[i];
+    if (g && g->pce) {
+      s.pce = *g->pce;
+      s.pce_note = g->pce_note;
+    } else {
+      need_pce.push_back(i);
+    }
+    if (g && g->mc) {
+      s.mc = *g->mc;
+      s.mc_note = g->mc_note;
+      continue;
+    }
+    s.mc = mc_statistics(model, inputs, shapers[i].shaper,
+                         static_cast<std::size_t>(opt.mc_samples),
+                         static_cast<std::uint64_t>(opt.mc_seed),
+                         batch_for(progress, "Monte Carlo " + shapers[i].label));
+    if (!s.mc.ok()) {
+      data.message = "Monte Carlo (" + shapers[i].label + "): " +
+                     (!s.mc.failures.empty() ? s.mc.failures.front().message : s.mc.message);
+      return;
+    }
+    s.mc_note = "N = " + std::to_string(opt.mc_samples) + ", seed " + std::to_string(opt.mc_seed);
+  }
+  if (need_pce.empty()) return;
+  PceEstimatorOptions po;
+  po.nodes = static_cast<unsigned>(opt.pce_nodes);
+  po.batch = batch_for(progress, "PCE flights");
+  const PceEstimator est(model, inputs, po);
+  std::vector<dynamics::ImpulseSequence> list;
+  for (std::size_t i : need_pce) list.push_back(shapers[i].shaper);
+  const auto estimates = est.estimate_many(list);
+  for (std::size_t k = 0; k < need_pce.size(); ++k) {
+    ShaperStatistics& s = data.statistics[need_pce[k]];
+    s.pce = estimates[k];
+    if (!s.pce.ok()) {
+      data.message = "PCE (" + shapers[need_pce[k]].label + "): " + s.pce.message;
+      return;
+    }
+    s.pce_note =
+        std::to_string(opt.pce_nodes) + "x" + std::to_string(opt.pce_nodes) + " Gauss grid";
+  }
+}
+
+}  // namespace
+
+void ReportDataOptions::validate() const {
+  const std::pair<const char*, long> counts[] = {
+      {"grid", grid}, {"mc_samples", mc_samples}, {"pce_nodes", pce_nodes}};
+  for (const auto& [name, value] : counts) {
+    if (value < 2) {
+      throw std::invalid_argument(std::string(name) + " = " + std::to_string(value) +
+                                  ": expected >= 2");
+    }
+  }
+  if (mc_seed < 0) {
+    throw std::invalid_argument("mc_seed = " + std::to_string(mc_seed) + ": expected >= 0");
+  }
+  if (!(trace_interval > 0.0)) {
+    throw std::invalid_argument("trace_interval = " + std::to_string(trace_interval) +
+                                ": expected > 0 [s]");
+  }
+}
+
+Bounds plot_bounds(const uq::Distribution& d) {
+  const double lo = std::isfinite(d.lower()) ? d.lower() : d.quantile(0.005);
+  const double hi = std::isfinite(d.upper()) ? d.upper() : d.quantile(0.995);
+  return {lo, hi};
+}
+
+Estimate mc_statistics(const ShapedModel& model, const uq::JointDistribution& inputs,
+                       const dynamics::ImpulseSequence& shaper, std::size_t samples,
+                       std::uint64_t seed, uq::BatchOptions batch) {
+  if (samples < 2) {
+    throw std::invalid_argument("samples = " + std::to_string(samples) + ": expected >= 2");
+  }
+  uq::SensitivityOptions so;
+  so.samples = samples;
+  so.seed = seed;
+  so.shapley = true;
+  so.batch = std::move(batch);
+  const McEstimator est(model, inputs, so);
+  return est.estimate(shaper);
+}
+
+ReportData build_report_data(const dynamics::FlightScenario& flight,
+                             const uq::JointDistribution& inputs,
+                             const std::vector<shaping::Mode>& modes,
+                             const std::vector<ReportShaper>& shapers,
+                             const std::vector<GivenStatistics>& given,
+                             const ReportDataOptions& options, const ReportProgress& progress) {
+  options.validate();
+  if (shapers.empty()) throw std::invalid_argument("shapers: none: expected at least one");
+  if (!given.empty() && given.size() != shapers.size()) {
+    throw std::invalid_argument("given = [" + std::to_string(given.size()) +
+                                " statistics]: expected none or one per shaper (" +
+                                std::to_string(shapers.size()) + ")");
+  }
+  if (inputs.dimension() != 2) {
+    throw std::invalid_argument("inputs: " + std::to_string(inputs.dimension()) +
+                                ": expected two (mass, length)");
+  }
+  ReportData data;
+  data.grid.mass = plot_bounds(inputs.marginal(0));
+  data.grid.length = plot_bounds(inputs.marginal(1));
+  identify(flight, data);
+  if (!data.ok()) return data;
+  data.sensitivity = sensitivity(shapers, modes, data.grid.length, flight.plant.gravity);
+  fly_nominal(flight, shapers, options.trace_interval, progress, data);
+  if (!data.ok()) return data;
+  const ShapedModel model = shaped_flight_model(flight, inputs.names());
+  fly_grid(model, shapers, options.grid, progress, data);
+  if (!data.ok()) return data;
+  estimate_all(model, inputs, shapers, given, options, progress, data);
+  return data;
+}
+
+}  // namespace gsashape::design
