@@ -55,7 +55,7 @@ Runner setup(CLI::App& sub) {
   return [opt](const Context& ctx) {
     const auto& mc = ctx.config.get<McConfig>();
     const long long samples = opt->samples.value_or(mc.samples);
-    if (samples < 2) {
+    if (samples < 0) {  // not representable in the library's count; the rest it checks
       throw UsageError("--samples = " + std::to_string(samples) +
                        ": expected a base sample size of at least 2");
     }
@@ -70,13 +70,7 @@ Runner setup(CLI::App& sub) {
     } catch (const std::invalid_argument&) {
       throw UsageError("--design = \"" + design_text + "\": expected one of mc, lhs, sobol");
     }
-    if (!(opt->confidence > 0.0 && opt->confidence < 1.0)) {
-      throw UsageError("--confidence = " + std::to_string(opt->confidence) +
-                       ": expected a number in (0, 1)");
-    }
     const uq::JointDistribution inputs = uncertain_inputs(ctx, opt->mass, opt->length);
-    const dynamics::FlightScenario flight = flight_scenario(ctx, opt->flight);
-
     uq::SensitivityOptions so;
     so.samples = static_cast<std::size_t>(samples);
     so.seed = static_cast<std::uint64_t>(seed);
@@ -84,6 +78,12 @@ Runner setup(CLI::App& sub) {
     so.confidence = opt->confidence;
     so.shapley = true;
     so.batch.threads = opt->threads;
+    try {  // the library's field names are the flags' ("samples = 1: expected ...")
+      so.validate(inputs.dimension());
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--") + e.what());
+    }
+    const dynamics::FlightScenario flight = flight_scenario(ctx, opt->flight);
     const std::size_t flights = uq::model_runs(so.samples, inputs.dimension(), so.shapley);
 
     std::unique_ptr<FileBatchCache> cache;

@@ -13,9 +13,10 @@
 #include "uq/sensitivity.hpp"
 
 namespace gsashape::app {
-namespace report {
 
 namespace fs = std::filesystem;
+
+namespace report {
 
 std::string ReportDir::path(const std::string& rel) const { return (fs::path(dir) / rel).string(); }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <stdexcept>
 #include <utility>
@@ -19,6 +20,13 @@ using surrogate::MultiIndexSet;
 using surrogate::PolynomialBasis;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// A number in a message with the digits a user typed (%.16g round-trips a decimal).
+std::string text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.16g", v);
+  return buf;
+}
 
 std::vector<double> to_vector(const Eigen::VectorXd& v) {
   return std::vector<double>(v.data(), v.data() + v.size());
@@ -242,12 +250,12 @@ void StudyOptions::validate(const uq::JointDistribution& inputs) const {
     const double lo = inputs.marginal(input).lower(), hi = inputs.marginal(input).upper();
     for (std::size_t k = 0; k < at.size(); ++k) {
       if (!(at[k] > lo && at[k] < hi)) {
-        throw std::invalid_argument(field + " = " + std::to_string(at[k]) + ": expected a break of " +
-                                    inputs.names()[input] + " inside (" + std::to_string(lo) +
-                                    ", " + std::to_string(hi) + ")");
+        throw std::invalid_argument(field + " = " + text(at[k]) + ": expected a break of " +
+                                    inputs.names()[input] + " inside (" + text(lo) + ", " +
+                                    text(hi) + ")");
       }
       if (k > 0 && !(at[k] > at[k - 1])) {
-        throw std::invalid_argument(field + " = " + std::to_string(at[k]) +
+        throw std::invalid_argument(field + " = " + text(at[k]) +
                                     ": expected increasing breaks");
       }
     }
@@ -265,7 +273,7 @@ void TargetOptions::validate() const {
                                                        {"shapley_tolerance", shapley_tolerance}};
   for (const auto& [name, value] : tolerances) {
     if (!(value > 0.0)) {
-      throw std::invalid_argument(std::string(name) + " = " + std::to_string(value) +
+      throw std::invalid_argument(std::string(name) + " = " + text(value) +
                                   ": expected a tolerance > 0");
     }
   }
