@@ -1,5 +1,7 @@
 #include "apps/modes.hpp"
 
+#include <stdexcept>
+
 #include "shaping/identify.hpp"
 
 namespace gsashape::app {
@@ -17,13 +19,10 @@ std::vector<shaping::Mode> parse_mode_list(const std::string& flag, const std::s
     }
     shaping::Mode m{parse_double(field + " frequency_hz", item.substr(0, colon)),
                     parse_double(field + " damping_ratio", item.substr(colon + 1))};
-    if (!(m.frequency_hz > 0.0)) {
-      throw UsageError(field + " frequency_hz = " + item.substr(0, colon) +
-                       ": expected a frequency > 0 Hz");
-    }
-    if (!(m.damping_ratio >= 0.0 && m.damping_ratio < 1.0)) {
-      throw UsageError(field + " damping_ratio = " + item.substr(colon + 1) +
-                       ": expected a damping ratio in [0, 1)");
+    try {
+      m.validate();
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(field + ": " + e.what());
     }
     modes.push_back(m);
     if (comma == std::string::npos) break;
