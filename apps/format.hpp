@@ -1,7 +1,7 @@
 #pragma once
 // The small text and JSON helpers every subcommand shares (one copy each):
 // numbers at full precision for CSV and messages, JSON numbers that are null
-// when not finite, per-input JSON objects, and splitting a flag's text.
+// when not finite, and per-input JSON objects.
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -21,8 +21,5 @@ nlohmann::json per_input(const std::vector<std::string>& names, const std::vecto
 /// {"mass": [lo, hi], ...}.
 nlohmann::json per_input(const std::vector<std::string>& names,
                          const std::vector<uq::Interval>& v);
-
-/// The pieces of `s` between the separators (empty pieces kept; "" gives {""}).
-std::vector<std::string> split(const std::string& s, char sep);
 
 }  // namespace gsashape::app
