@@ -385,29 +385,6 @@ std::vector<NamedShaper> study_shapers(const Context& ctx, const Options& o,
   return shapers;
 }
 
-// One progress line per stage of the study's batches.
-class StageProgress {
- public:
-  explicit StageProgress(const Context& ctx) : ctx_(ctx) {}
-  void update(const std::string& stage, std::size_t done, std::size_t total) {
-    if (stage != stage_ || !line_) {
-      if (line_) line_->finish();
-      stage_ = stage;
-      line_ = std::make_unique<Progress>(ctx_.err, ctx_.progress, stage, static_cast<long>(total));
-    }
-    line_->update(static_cast<long>(done));
-  }
-  void finish() {
-    if (line_) line_->finish();
-    line_.reset();
-  }
-
- private:
-  const Context& ctx_;
-  std::string stage_;
-  std::unique_ptr<Progress> line_;
-};
-
 nlohmann::json reference_json(const study::Reference& ref, const study::StudyOptions& so,
                               const std::vector<std::string>& inputs) {
   nlohmann::json j{{"method", study::to_string(ref.kind)}, {"flights", ref.runs},
@@ -557,7 +534,7 @@ nlohmann::json study_shaper(const Context& ctx, const Options& o, study::StudyOp
                                              inputs.dimension(), design::flight_outputs().size());
   }
   so.batch.cache = cache.get();
-  StageProgress progress(ctx);
+  StageProgress progress(ctx.err, ctx.progress);
   so.progress = [&progress](const std::string& s, std::size_t done, std::size_t total) {
     progress.update(s, done, total);
   };

@@ -40,4 +40,18 @@ void Progress::finish() {
        << std::flush;
 }
 
+void StageProgress::update(const std::string& stage, std::size_t done, std::size_t total) {
+  if (stage != stage_ || !line_) {
+    finish();
+    stage_ = stage;
+    line_ = std::make_unique<Progress>(err_, enabled_, stage, static_cast<long>(total));
+  }
+  line_->update(static_cast<long>(done));
+}
+
+void StageProgress::finish() {
+  if (line_) line_->finish();
+  line_.reset();
+}
+
 }  // namespace gsashape::app

@@ -3,7 +3,9 @@
 // enabled (stderr is a terminal or --progress), at most ~10 times a second.
 #include <atomic>
 #include <chrono>
+#include <cstddef>
 #include <iosfwd>
+#include <memory>
 #include <mutex>
 #include <string>
 
@@ -27,6 +29,23 @@ class Progress {
   std::mutex mutex_;
   std::chrono::steady_clock::time_point start_, last_;
   bool finished_ = false;
+};
+
+/// One Progress line per stage of a library's staged progress callback
+/// (stage, done, total): a new stage finishes the previous line. Calls must be
+/// serialised, as uq::evaluate_batch serialises its progress calls.
+class StageProgress {
+ public:
+  StageProgress(std::ostream& err, bool enabled) : err_(err), enabled_(enabled) {}
+  void update(const std::string& stage, std::size_t done, std::size_t total);
+  /// Finishes the current line, if any.
+  void finish();
+
+ private:
+  std::ostream& err_;
+  bool enabled_;
+  std::string stage_;
+  std::unique_ptr<Progress> line_;
 };
 
 }  // namespace gsashape::app

@@ -3,7 +3,6 @@
 #include "apps/report/report.hpp"
 
 #include <filesystem>
-#include <memory>
 #include <stdexcept>
 
 #include "apps/io.hpp"
@@ -53,29 +52,6 @@ std::string fixed(double v, int p) { return Cell::num(v, p).format(); }
 }  // namespace report
 
 namespace {
-
-// One progress line per stage of the report's flights.
-class StageLines {
- public:
-  explicit StageLines(const Context& ctx) : ctx_(ctx) {}
-  void update(const std::string& stage, std::size_t done, std::size_t total) {
-    if (stage != stage_ || !line_) {
-      finish();
-      stage_ = stage;
-      line_ = std::make_unique<Progress>(ctx_.err, ctx_.progress, stage, static_cast<long>(total));
-    }
-    line_->update(static_cast<long>(done));
-  }
-  void finish() {
-    if (line_) line_->finish();
-    line_.reset();
-  }
-
- private:
-  const Context& ctx_;
-  std::string stage_;
-  std::unique_ptr<Progress> line_;
-};
 
 // The library's option names as the flags that set them.
 const std::pair<const char*, const char*> kFlagOfField[] = {
@@ -133,7 +109,7 @@ ReportResult write_report(const Context& ctx, const ReportInput& in, const Repor
   fs::create_directories(fs::path(dir) / "figures", ec);
   if (ec) throw UsageError("--out = \"" + dir + "\": cannot create the directory: " + ec.message());
 
-  StageLines lines(ctx);
+  StageProgress lines(ctx.err, ctx.progress);
   const design::ReportData data = design::build_report_data(
       in.flight, in.inputs, in.modes.modes, in.shapers, in.given, opt,
       [&lines](const std::string& stage, std::size_t done, std::size_t total) {
