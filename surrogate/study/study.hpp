@@ -9,9 +9,7 @@
 //   - "tensor":   PCE by pseudo-spectral projection on n x ... x n Gauss grids
 //                 (total degree n - 1);
 //   - "smolyak":  sparse interpolation on nested Clenshaw-Curtis Smolyak grids
-//                 by the combination technique (each tensor grid interpolated
-//                 exactly in its tensor Legendre basis, the interpolants combined
-//                 with the Smolyak coefficients into one expansion);
+//                 by the combination technique (surrogate::CombinationInterpolator);
 //   - "ols", "lars", "omp": regression PCE on LHS and Sobol' designs, with
 //                 degree adaptivity by the corrected LOO (surrogate::fit_adaptive);
 //   - "mc":       pick-freeze Monte Carlo with the same total runs (N = runs / 2^d);
