@@ -4,4 +4,5 @@ gsashape_add_test(NAME test_design
     optimizer_test.cpp
     superposition_test.cpp
     trust_region_test.cpp
+    report_data_test.cpp
   LIBS gsashape::design)
