@@ -7,6 +7,7 @@
 #include <ostream>
 
 #include "apps/config_uq.hpp"
+#include "apps/format.hpp"
 #include "shaping/design/flight_model.hpp"
 #include "apps/config_flight.hpp"
 #include "apps/io.hpp"
@@ -55,18 +56,6 @@ std::size_t input_index(const std::string& field, const std::string& s) {
   if (s == "m" || s == "mass") return 0;
   if (s == "L" || s == "l" || s == "length") return 1;
   throw UsageError(field + " input = \"" + s + "\": expected mass (m) or length (L)");
-}
-
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> parts;
-  std::size_t b = 0;
-  while (true) {
-    const auto e = s.find(sep, b);
-    parts.push_back(s.substr(b, e == std::string::npos ? e : e - b));
-    if (e == std::string::npos) break;
-    b = e + 1;
-  }
-  return parts;
 }
 
 // "mean:alpha", "std:beta", "q0.9:alpha", "shapley:length:alpha", ...
@@ -159,24 +148,18 @@ std::vector<OutputReport> reports_of(const design::Estimate& e) {
     r.name = kOutputs.at(k);
     r.mean = s.mean;
     r.std = s.std;
-    r.mean_ci = Ci{s.mean_ci.lo, s.mean_ci.hi};
-    r.std_ci = Ci{s.std_ci.lo, s.std_ci.hi};
+    r.mean_ci = s.mean_ci;
+    r.std_ci = s.std_ci;
     r.inputs = kInputs;
     r.sobol_first = s.sobol_first;
     r.sobol_total = s.sobol_total;
     r.shapley = s.shapley;
-    for (const auto& c : s.sobol_first_ci) r.sobol_first_ci.push_back({c.lo, c.hi});
-    for (const auto& c : s.sobol_total_ci) r.sobol_total_ci.push_back({c.lo, c.hi});
-    for (const auto& c : s.shapley_ci) r.shapley_ci.push_back({c.lo, c.hi});
+    r.sobol_first_ci = s.sobol_first_ci;
+    r.sobol_total_ci = s.sobol_total_ci;
+    r.shapley_ci = s.shapley_ci;
     out.push_back(std::move(r));
   }
   return out;
-}
-
-std::string fmt(double v, int precision = 4) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(precision) << v;
-  return s.str();
 }
 
 }  // namespace
@@ -395,22 +378,22 @@ void print_report(std::ostream& o, const design::DesignReport& rep, const Design
     << inputs.marginal(1).describe() << "\n";
   o << "status: " << result.status << (result.feasible ? "" : " (INFEASIBLE)") << "\n";
   o << "evaluations " << result.evaluations << ", flights " << result.flights << " (+"
-    << rep.check_flights << " check), wall time " << fmt(result.wall_time_s, 1) << " s\n";
+    << rep.check_flights << " check), wall time " << fixed(result.wall_time_s, 1) << " s\n";
   if (std::isfinite(result.optimality)) {
-    o << "first-order optimality: KKT residual " << fmt(result.optimality, 6) << " (threshold "
-      << fmt(result.kkt_threshold, 6) << ")\n";
+    o << "first-order optimality: KKT residual " << fixed(result.optimality, 6) << " (threshold "
+      << fixed(result.kkt_threshold, 6) << ")\n";
   }
   if (result.starts.size() > 1) {
     o << "starts:";
     for (const auto& s : result.starts) {
-      o << " " << s.name << " " << fmt(s.start_objective, 3) << " -> " << fmt(s.objective, 3) << ";";
+      o << " " << s.name << " " << fixed(s.start_objective, 3) << " -> " << fixed(s.objective, 3) << ";";
     }
-    o << " spread " << fmt(result.start_spread, 3) << "\n";
+    o << " spread " << fixed(result.start_spread, 3) << "\n";
   }
-  o << "objective " << c.objective << " = " << fmt(result.objective) << "\n\nshaper:\n  T [s]:";
-  for (double t : result.shaper.times) o << " " << fmt(t);
+  o << "objective " << c.objective << " = " << fixed(result.objective) << "\n\nshaper:\n  T [s]:";
+  for (double t : result.shaper.times) o << " " << fixed(t);
   o << "\n  A    :";
-  for (double a : result.shaper.amplitudes) o << " " << fmt(a);
+  for (double a : result.shaper.amplitudes) o << " " << fixed(a);
   o << "\n\n" << std::left << std::setw(18) << "shaper";
   for (const auto& name : kOutputs) {
     o << std::setw(10) << ("mu " + name.substr(6, name.find("_deg") - 6)) << std::setw(10)
@@ -420,8 +403,8 @@ void print_report(std::ostream& o, const design::DesignReport& rep, const Design
   auto row = [&](const std::string& name, const design::Estimate& e) {
     o << std::setw(18) << name;
     for (const auto& s : e.outputs) {
-      o << std::setw(10) << fmt(s.mean) << std::setw(10) << fmt(s.std) << std::setw(10)
-        << fmt(s.shapley[0]) << std::setw(10) << fmt(s.shapley[1]);
+      o << std::setw(10) << fixed(s.mean) << std::setw(10) << fixed(s.std) << std::setw(10)
+        << fixed(s.shapley[0]) << std::setw(10) << fixed(s.shapley[1]);
     }
     o << "\n";
   };
@@ -431,8 +414,8 @@ void print_report(std::ostream& o, const design::DesignReport& rep, const Design
   if (!rep.problem.constraints.empty()) o << "\nconstraints:\n";
   for (const auto& jc : constraints) {
     o << "  " << jc["name"].get<std::string>() << ": surrogate "
-      << fmt(jc["surrogate"].get<double>());
-    if (jc.contains("check")) o << ", check " << fmt(jc["check"].get<double>());
+      << fixed(jc["surrogate"].get<double>());
+    if (jc.contains("check")) o << ", check " << fixed(jc["check"].get<double>());
     o << (jc["satisfied"].get<bool>() ? "  holds" : "  VIOLATED") << "\n";
   }
   if (rep.check) {

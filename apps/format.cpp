@@ -30,4 +30,22 @@ nlohmann::json per_input(const std::vector<std::string>& names,
   return j;
 }
 
+std::string fixed(double x, int decimals) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(decimals) << x;
+  return o.str();
+}
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> parts;
+  std::size_t b = 0;
+  while (true) {
+    const auto e = s.find(sep, b);
+    parts.push_back(s.substr(b, e == std::string::npos ? e : e - b));
+    if (e == std::string::npos) break;
+    b = e + 1;
+  }
+  return parts;
+}
+
 }  // namespace gsashape::app

@@ -13,6 +13,12 @@ namespace gsashape::app {
 /// A number at full precision (17 significant digits, round-trips); "nan" when not finite.
 std::string fmt(double x);
 
+/// A number with `decimals` digits after the point, for tables a person reads.
+std::string fixed(double x, int decimals = 4);
+
+/// The parts of `s` between `sep`s (empty parts kept: "a::b" -> a, "", b).
+std::vector<std::string> split(const std::string& s, char sep);
+
 /// A JSON number, or null when not finite (never a fake value).
 nlohmann::json number(double x);
 

@@ -18,9 +18,6 @@
 
 namespace gsashape::app {
 
-/// Kept only for apps/design_run.cpp (being changed elsewhere): use uq::Interval.
-using Ci = uq::Interval;
-
 /// One output's statistics; index vectors are per input (same order as `inputs`).
 struct OutputReport {
   std::string name;  ///< e.g. "range_alpha_deg"
