@@ -77,6 +77,85 @@ void report_stage(const DesignSpec& spec, const std::string& stage, long done, l
   if (spec.progress) spec.progress(stage, done, total);
 }
 
+// The independent check of rep.result, and the constraint bias correction it
+// may call for (see below). Returns why the check failed, or "" on success.
+std::string check_design(const DesignSpec& spec, const ShapedModel& model,
+                         const std::vector<double>& quantiles, const Estimator& estimator_ref,
+                         const OptimizerOptions& oo, DesignReport& rep) {
+  const Estimator* estimator = &estimator_ref;
+  // The independent check: a composite Gauss rule whose nodes are not the
+  // design's, or a fresh pick-freeze design with its own seed (2^d flights
+  // per base sample). A quadrature rule has no quantiles: a check of
+  // quantile statistics is by MC.
+  const std::string check_kind =
+      spec.check == "quadrature" && !quantiles.empty() ? std::string("mc") : spec.check;
+  auto run_check = [&](const dynamics::ImpulseSequence& shaper) {
+    report_stage(spec, check_kind + " check", 0, 1);
+    Estimate e;
+    if (check_kind == "quadrature") {
+      const QuadratureEstimator q(model, spec.inputs, spec.check_quadrature);
+      e = q.estimate(shaper);
+    } else {
+      uq::SensitivityOptions so;
+      so.samples = spec.check_flights / (std::size_t{1} << spec.inputs.dimension());
+      so.seed = kCheckSeed;
+      const McEstimator mc(model, spec.inputs, so, quantiles);
+      e = mc.estimate(shaper);
+    }
+    report_stage(spec, check_kind + " check", 1, 1);
+    rep.check_flights += e.flights;
+    return e;
+  };
+  if (check_kind != "none") {
+    rep.check_kind = check_kind;
+    rep.check = run_check(rep.result.shaper);
+    if (!rep.check->ok()) return check_kind + " check: " + rep.check->message;
+    // A constraint the surrogate meets but the check does not is the
+    // surrogate's bias at that shaper (its Shapley effects are off by ~0.02
+    // where the cable is short): move the limit by the bias the check
+    // measured, and optimise again from the design, up to kBiasRounds times.
+    constexpr int kBiasRounds = 2;
+    for (int round = 0; round < kBiasRounds; ++round) {
+      DesignProblem corrected = rep.problem;
+      bool moved = false;
+      for (std::size_t k = 0; k < corrected.constraints.size(); ++k) {
+        auto& c = corrected.constraints[k];
+        const double vc = statistic_value(*rep.check, c.statistic);
+        const double vs = rep.result.constraint_values.at(k);
+        const bool violated = c.upper ? vc > c.limit : vc < c.limit;
+        if (!violated) continue;
+        // The bias plus a tenth of it again, so that the next check lands inside.
+        const double shift = 1.1 * (vc - vs);
+        c.limit -= shift;
+        moved = true;
+      }
+      // The budget covers the whole design: a round runs on what is left.
+      const int left = oo.max_evaluations - rep.result.evaluations;
+      if (!moved || left < 2) break;
+      OptimizerOptions again = oo;
+      again.max_evaluations = left;
+      again.starts = {rep.result.shaper};
+      again.start_names = {"bias-corrected " + std::to_string(round + 1)};
+      again.random_starts = 0;
+      DesignResult next = optimize_shaper(corrected, *estimator, again);
+      if (!next.estimate.ok()) break;
+      Estimate next_check = run_check(next.shaper);
+      if (!next_check.ok()) break;
+      rep.bias_corrections.push_back({round + 1, corrected, next.objective});
+      // Keep the round only if the check now holds better (or as well, for less).
+      next.flights += rep.result.flights;
+      next.evaluations += rep.result.evaluations;
+      next.wall_time_s += rep.result.wall_time_s;
+      next.starts.insert(next.starts.begin(), rep.result.starts.begin(), rep.result.starts.end());
+      // Report the constraint values against the true limits.
+      next.constraint_values = constraint_values(rep.problem, next.estimate);
+      rep.result = std::move(next);
+      rep.check = std::move(next_check);
+    }
+  }
+  return {};
+}
+
 }  // namespace
 
 void EstimatorSettings::validate() const {
@@ -208,78 +287,9 @@ DesignRun run_design(const DesignSpec& spec) {
     return run;
   }
 
-  // The independent check: a composite Gauss rule whose nodes are not the
-  // design's, or a fresh pick-freeze design with its own seed (2^d flights
-  // per base sample). A quadrature rule has no quantiles: a check of
-  // quantile statistics is by MC.
-  const std::string check_kind =
-      spec.check == "quadrature" && !quantiles.empty() ? std::string("mc") : spec.check;
-  auto run_check = [&](const dynamics::ImpulseSequence& shaper) {
-    report_stage(spec, check_kind + " check", 0, 1);
-    Estimate e;
-    if (check_kind == "quadrature") {
-      const QuadratureEstimator q(model, spec.inputs, spec.check_quadrature);
-      e = q.estimate(shaper);
-    } else {
-      uq::SensitivityOptions so;
-      so.samples = spec.check_flights / (std::size_t{1} << spec.inputs.dimension());
-      so.seed = kCheckSeed;
-      const McEstimator mc(model, spec.inputs, so, quantiles);
-      e = mc.estimate(shaper);
-    }
-    report_stage(spec, check_kind + " check", 1, 1);
-    rep.check_flights += e.flights;
-    return e;
-  };
-  if (check_kind != "none") {
-    rep.check_kind = check_kind;
-    rep.check = run_check(rep.result.shaper);
-    if (!rep.check->ok()) {
-      run.failure = check_kind + " check: " + rep.check->message;
-      return run;
-    }
-    // A constraint the surrogate meets but the check does not is the
-    // surrogate's bias at that shaper (its Shapley effects are off by ~0.02
-    // where the cable is short): move the limit by the bias the check
-    // measured, and optimise again from the design, up to kBiasRounds times.
-    constexpr int kBiasRounds = 2;
-    for (int round = 0; round < kBiasRounds; ++round) {
-      DesignProblem corrected = rep.problem;
-      bool moved = false;
-      for (std::size_t k = 0; k < corrected.constraints.size(); ++k) {
-        auto& c = corrected.constraints[k];
-        const double vc = statistic_value(*rep.check, c.statistic);
-        const double vs = rep.result.constraint_values.at(k);
-        const bool violated = c.upper ? vc > c.limit : vc < c.limit;
-        if (!violated) continue;
-        // The bias plus a tenth of it again, so that the next check lands inside.
-        const double shift = 1.1 * (vc - vs);
-        c.limit -= shift;
-        moved = true;
-      }
-      // The budget covers the whole design: a round runs on what is left.
-      const int left = oo.max_evaluations - rep.result.evaluations;
-      if (!moved || left < 2) break;
-      OptimizerOptions again = oo;
-      again.max_evaluations = left;
-      again.starts = {rep.result.shaper};
-      again.start_names = {"bias-corrected " + std::to_string(round + 1)};
-      again.random_starts = 0;
-      DesignResult next = optimize_shaper(corrected, *estimator, again);
-      if (!next.estimate.ok()) break;
-      Estimate next_check = run_check(next.shaper);
-      if (!next_check.ok()) break;
-      rep.bias_corrections.push_back({round + 1, corrected, next.objective});
-      // Keep the round only if the check now holds better (or as well, for less).
-      next.flights += rep.result.flights;
-      next.evaluations += rep.result.evaluations;
-      next.wall_time_s += rep.result.wall_time_s;
-      next.starts.insert(next.starts.begin(), rep.result.starts.begin(), rep.result.starts.end());
-      // Report the constraint values against the true limits.
-      next.constraint_values = constraint_values(rep.problem, next.estimate);
-      rep.result = std::move(next);
-      rep.check = std::move(next_check);
-    }
+  if (std::string why = check_design(spec, model, quantiles, *estimator, oo, rep); !why.empty()) {
+    run.failure = why;
+    return run;
   }
   rep.constraints =
       judge_constraints(rep.problem, rep.result, rep.check, oo.constraint_tolerance);

@@ -318,6 +318,328 @@ double bundle_measure(const std::vector<std::pair<std::vector<double>, Eigen::Ve
 
 }  // namespace
 
+namespace {
+
+// One trust-region design: the state the phases share (see the header).
+class TrustRegionRun {
+ public:
+  TrustRegionRun(const DesignProblem& problem, const NodeEstimator& estimator,
+                 const SuperpositionModel& cheap, const OptimizerOptions& options)
+      : problem(problem),
+        options(options),
+        p(problem, estimator, cheap, options),
+        n(p.param.size()),
+        per(estimator.flights_per_estimate()),
+        t_start(std::chrono::steady_clock::now()) {
+    result.algorithm = DesignAlgorithm::kTrustRegion;
+  }
+
+  DesignResult run() {
+    if (!p.cheap.failure().empty()) return fail(p.cheap.failure());
+    if (!multi_start()) return result;
+    if (!iterate()) return result;
+    return finish();
+  }
+
+ private:
+  const DesignProblem& problem;
+  const OptimizerOptions& options;
+  const Problem p;
+  const std::size_t n;
+  const std::size_t per;
+  const std::chrono::steady_clock::time_point t_start;
+  DesignResult result;
+  int used = 0;
+  bool budget_hit = false;
+  std::vector<std::pair<double, double>> history;
+  double mu = 0.0;
+  std::size_t best = 0;
+  int S = 0;
+  std::vector<double> xc;
+  Values vc;
+  Eigen::MatrixXd Yc;
+  std::string status;
+  bool converged = false;
+  double chi = std::numeric_limits<double>::quiet_NaN();
+
+  double merit(const Values& v) const { return v.f + mu * v.violation; }
+
+  // Full flights of several points in one batch.
+  NodeEstimator::Runs fly(const std::vector<std::vector<double>>& xs) {
+    std::vector<dynamics::ImpulseSequence> shapers;
+    for (const auto& x : xs) shapers.push_back(p.param.to_shaper(x));
+    auto runs = p.estimator.fly(shapers);
+    used += static_cast<int>(xs.size());
+    result.flights += per * xs.size();
+    return runs;
+  }
+  void note(const Values& v) {
+    history.emplace_back(v.f, std::max(0.0, v.worst));
+    if (options.progress) options.progress(used, v.f, std::max(0.0, v.worst));
+  }
+  DesignResult fail(const std::string& why) {
+    result.status = "stopped: " + why;
+    result.evaluations = used;
+    result.wall_time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    failed = true;
+    return result;
+  }
+  bool failed = false;
+
+  // 1. Multi-start on the zeroth-order corrected cheap model. False: failed.
+  bool multi_start() {
+    // 1. Multi-start on the zeroth-order corrected cheap model.
+    std::vector<NamedStart> starts = design_starts(problem, options);
+    if (options.max_evaluations < 2) {
+      throw std::invalid_argument("max_evaluations = " + std::to_string(options.max_evaluations) +
+                                  ": expected >= 2 (a start and its cheap step)");
+    }
+    // Two estimates per start: a small budget keeps the first starts (robust first).
+    starts.resize(std::min(starts.size(), static_cast<std::size_t>(options.max_evaluations / 2)));
+    S = static_cast<int>(starts.size());
+    std::vector<std::vector<double>> x0;
+    for (const auto& s : starts) x0.push_back(s.x);
+    const auto start_runs = fly(x0);
+    std::vector<Values> start_values(starts.size());
+    for (std::size_t s = 0; s < starts.size(); ++s) {
+      if (!start_runs.failures[s].empty()) {
+        fail(starts[s].name + ": " + start_runs.failures[s]);
+        return false;
+      }
+      start_values[s] = p.values(start_runs.outputs[s]);
+      if (!start_values[s].ok) {
+        fail(starts[s].name + ": " + start_values[s].estimate.message);
+        return false;
+      }
+      note(start_values[s]);
+    }
+    mu = 10.0 * (1.0 + std::abs(start_values[0].f));
+    std::vector<std::vector<double>> x1(starts.size());
+    {
+      // Independent subproblems: one thread each, as many at once as there are cores.
+      std::vector<std::future<std::vector<double>>> jobs;
+      const unsigned width = std::max(1u, std::thread::hardware_concurrency());
+      for (std::size_t s = 0; s < starts.size(); ++s) {
+        if (jobs.size() >= width) {
+          for (std::size_t k = s - jobs.size(), j = 0; j < jobs.size(); ++j, ++k) x1[k] = jobs[j].get();
+          jobs.clear();
+        }
+        jobs.push_back(std::async(std::launch::async, [&, s] {
+          Corrected model{&p, starts[s].x, start_runs.outputs[s] - p.cheap_at(starts[s].x, false).Y,
+                          {}, mu};
+          return solve_subproblem(model, 1.0).x;
+        }));
+      }
+      for (std::size_t k = starts.size() - jobs.size(), j = 0; j < jobs.size(); ++j, ++k) x1[k] = jobs[j].get();
+    }
+    const auto cheap_runs = fly(x1);
+    for (std::size_t s = 0; s < starts.size(); ++s) {
+      StartSummary sum;
+      sum.name = starts[s].name;
+      sum.start_objective = start_values[s].f;
+      sum.evaluations = 2;
+      Values v1;
+      if (cheap_runs.failures[s].empty()) v1 = p.values(cheap_runs.outputs[s]);
+      const bool improved = v1.ok && merit(v1) < merit(start_values[s]);
+      const Values& vs = improved ? v1 : start_values[s];
+      if (v1.ok) note(v1);
+      sum.status = improved ? "multi-start: improved by the corrected cheap model"
+                            : "multi-start: the cheap model's step did not improve the start";
+      sum.objective = vs.f;
+      sum.max_violation = std::max(0.0, vs.worst);
+      sum.history = {{start_values[s].f, std::max(0.0, start_values[s].worst)}};
+      if (v1.ok) sum.history.emplace_back(v1.f, std::max(0.0, v1.worst));
+      result.starts.push_back(sum);
+      const bool better = xc.empty() || (vs.worst <= options.constraint_tolerance &&
+                                         vc.worst > options.constraint_tolerance) ||
+                          ((vs.worst <= options.constraint_tolerance) ==
+                               (vc.worst <= options.constraint_tolerance) &&
+                           merit(vs) < merit(vc));
+      if (better) {
+        best = s;
+        xc = improved ? x1[s] : starts[s].x;
+        vc = vs;
+        Yc = improved ? cheap_runs.outputs[s] : start_runs.outputs[s];
+      }
+    }
+    {
+      auto [lo, hi] = std::minmax_element(
+          result.starts.begin(), result.starts.end(),
+          [](const StartSummary& a, const StartSummary& b) { return a.objective < b.objective; });
+      result.start_spread = hi->objective - lo->objective;
+    }
+    return true;
+  }
+
+  // 2. and 3. The trust region from the best start, to its stopping test. False: failed.
+  bool iterate() {
+    // 2. The trust region from the best. The Jacobian correction C of the cheap
+    // model is exact after a finite-difference Jacobian of full flights (n
+    // estimates) and is kept up to date by Broyden's rank-one update from every
+    // trial (one estimate each) in between; a fresh Jacobian is taken for the
+    // stationarity test, after kBroydenSteps updates, or when the updated model
+    // stops predicting progress.
+    constexpr int kBroydenSteps = 6;
+    double radius = options.initial_radius;
+    std::vector<std::pair<std::vector<double>, Eigen::VectorXd>> bundle;
+    const double threshold_scale = options.kkt_tolerance;
+    Corrected model{&p, xc, {}, {}, mu};
+    bool exact_here = false;  // a finite-difference Jacobian was taken at this centre
+    int broyden = 0;
+    bool need_jacobian = true;
+    double phi_last_jacobian = std::numeric_limits<double>::quiet_NaN();
+    while (true) {
+      if (need_jacobian) {
+        if (used + static_cast<int>(n) > options.max_evaluations) {
+          budget_hit = true;
+          break;
+        }
+        // Full Jacobian of the node outputs by forward differences, one batch.
+        std::vector<std::vector<double>> probes;
+        std::vector<double> steps;
+        for (std::size_t i = 0; i < n; ++i) {
+          auto xi = xc;
+          const double h = xi[i] + options.fd_step <= 1.0 ? options.fd_step : -options.fd_step;
+          xi[i] += h;
+          probes.push_back(xi);
+          steps.push_back(h);
+        }
+        const auto runs = fly(probes);
+        std::vector<Eigen::MatrixXd> Dfull;
+        for (std::size_t i = 0; i < n; ++i) {
+          if (!runs.failures[i].empty()) {
+        fail("gradient flights: " + runs.failures[i]);
+        return false;
+      }
+          Dfull.push_back((runs.outputs[i] - Yc) / steps[i]);
+        }
+        ++result.iterations;
+        std::vector<double> gf, lambda;
+        std::vector<std::vector<double>> gg;
+        p.gradients(Yc, Dfull, gf, gg);
+        const Eigen::VectorXd residual = kkt_residual(xc, gf, gg, vc, problem, 1e-3, lambda);
+        bundle.emplace_back(xc, residual);
+        chi = std::min(residual.lpNorm<Eigen::Infinity>(), bundle_measure(bundle, xc, kBundleRadius));
+        for (double l : lambda) mu = std::max(mu, 2.0 * l);
+        if (std::getenv("GSASHAPE_DEBUG_TR")) {
+          std::fprintf(stderr, "TR jacobian %d f %.6f chi %.4g radius %.3g used %d\n",
+                       result.iterations, vc.f, chi, radius, used);
+        }
+        if (chi <= threshold_scale * (1.0 + std::abs(vc.f)) &&
+            vc.worst <= options.constraint_tolerance) {
+          converged = true;
+          status = "converged: KKT residual below tolerance";
+          break;
+        }
+        // A whole cycle (Jacobian, steps) that bought less than stall_tolerance
+        // of the merit: further cycles cost n estimates each for less.
+        const double phi_now = merit(vc);
+        if (std::isfinite(phi_last_jacobian) &&
+            phi_last_jacobian - phi_now < options.stall_tolerance * (1.0 + std::abs(phi_now))) {
+          status = "stopped: the last trust-region cycle improved the merit by less than "
+                   "stall_tolerance (KKT test not passed)";
+          break;
+        }
+        phi_last_jacobian = phi_now;
+        const Linearised lc = p.cheap_at(xc, true);
+        model = Corrected{&p, xc, Yc - lc.Y, {}, mu};
+        for (std::size_t i = 0; i < n; ++i) model.C.push_back(Dfull[i] - lc.D[i]);
+        exact_here = true;
+        broyden = 0;
+        need_jacobian = false;
+      }
+      model.mu = mu;
+      const SubproblemResult sub = solve_subproblem(model, radius);
+      const double phi_c = merit(vc);
+      const double predicted = phi_c - sub.merit;
+      double step = 0.0;
+      for (std::size_t i = 0; i < n; ++i) step = std::max(step, std::abs(sub.x[i] - xc[i]));
+      if (!(predicted > 1e-12 * (1.0 + std::abs(phi_c))) || step == 0.0) {
+        // No predicted progress: an updated model may be stale; an exact one is not.
+        if (!exact_here) {
+          need_jacobian = true;
+          continue;
+        }
+        radius *= 0.25;
+      } else {
+        if (used + 1 > options.max_evaluations) {
+          budget_hit = true;
+          break;
+        }
+        const auto trial = fly({sub.x});
+        if (!trial.failures[0].empty()) {
+        fail("trial flights: " + trial.failures[0]);
+        return false;
+      }
+        const Values vt = p.values(trial.outputs[0]);
+        if (!vt.ok) {
+        fail(vt.estimate.message);
+        return false;
+      }
+        note(vt);
+        // Broyden: the correction's Jacobian takes up the model's miss at the trial.
+        const Linearised predicted_at = model.at(sub.x, false);
+        const Eigen::MatrixXd miss = trial.outputs[0] - predicted_at.Y;
+        double ss = 0.0;
+        for (std::size_t i = 0; i < n; ++i) ss += std::pow(sub.x[i] - xc[i], 2);
+        const double rho = (phi_c - merit(vt)) / predicted;
+        if (ss > 0.0) {
+          for (std::size_t i = 0; i < n; ++i) model.C[i] += ((sub.x[i] - xc[i]) / ss) * miss;
+        }
+        if (rho >= 0.1) {
+          // Re-centre: the value correction is exact again at the new centre.
+          const Linearised lt = p.cheap_at(sub.x, false);
+          model.xc = sub.x;
+          model.B = trial.outputs[0] - lt.Y;
+          xc = sub.x;
+          vc = vt;
+          Yc = trial.outputs[0];
+          chi = std::numeric_limits<double>::quiet_NaN();  // measured at the next Jacobian
+          if (rho >= 0.75 && step >= 0.8 * radius) radius = std::min(1.0, 2.0 * radius);
+          exact_here = false;
+          if (++broyden >= kBroydenSteps) need_jacobian = true;
+        } else {
+          radius = 0.25 * step;
+        }
+      }
+      if (radius < options.min_radius) {
+        if (!exact_here) {
+          // Stalled on an updated model: one exact Jacobian decides.
+          need_jacobian = true;
+          radius = options.min_radius * 4.0;
+          continue;
+        }
+        status = "stopped: trust radius below min_radius before the KKT test passed";
+        break;
+      }
+    }
+    return true;
+  }
+
+  DesignResult finish() {
+    if (budget_hit) status = "stopped early: max_evaluations reached";
+    result.starts[best].history.insert(result.starts[best].history.end(), history.begin(),
+                                       history.end());
+    result.starts[best].evaluations = used - 2 * (S - 1);
+    result.shaper = p.param.to_shaper(xc);
+    result.estimate = vc.estimate;
+    result.objective = vc.f;
+    result.constraint_values = vc.c;
+    result.feasible = vc.worst <= options.constraint_tolerance;
+    result.status = status;
+    result.converged = converged;
+    result.optimality = chi;
+    result.kkt_threshold = options.kkt_tolerance * (1.0 + std::abs(vc.f));
+    result.evaluations = used;
+    result.wall_time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    return result;
+  }
+};
+
+}  // namespace
+
 DesignResult optimize_trust_region(const DesignProblem& problem, const NodeEstimator& estimator,
                                    const SuperpositionModel& cheap,
                                    const OptimizerOptions& options) {
@@ -328,269 +650,7 @@ DesignResult optimize_trust_region(const DesignProblem& problem, const NodeEstim
                                 " points, expected the estimator's " +
                                 std::to_string(estimator.design().rows()));
   }
-  const auto t_start = std::chrono::steady_clock::now();
-  const Problem p(problem, estimator, cheap, options);
-  const std::size_t n = p.param.size();
-  DesignResult result;
-  result.algorithm = DesignAlgorithm::kTrustRegion;
-  const std::size_t per = estimator.flights_per_estimate();
-  int used = 0;
-  bool budget_hit = false;
-  std::vector<std::pair<double, double>> history;
-
-  // Full flights of several points in one batch; nullopt entries failed.
-  auto fly = [&](const std::vector<std::vector<double>>& xs) {
-    std::vector<dynamics::ImpulseSequence> shapers;
-    for (const auto& x : xs) shapers.push_back(p.param.to_shaper(x));
-    auto runs = estimator.fly(shapers);
-    used += static_cast<int>(xs.size());
-    result.flights += per * xs.size();
-    return runs;
-  };
-  auto note = [&](const Values& v) {
-    history.emplace_back(v.f, std::max(0.0, v.worst));
-    if (options.progress) options.progress(used, v.f, std::max(0.0, v.worst));
-  };
-  auto fail = [&](const std::string& why) {
-    result.status = "stopped: " + why;
-    result.evaluations = used;
-    result.wall_time_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-    return result;
-  };
-  if (!cheap.failure().empty()) return fail(cheap.failure());
-
-  // 1. Multi-start on the zeroth-order corrected cheap model.
-  std::vector<NamedStart> starts = design_starts(problem, options);
-  if (options.max_evaluations < 2) {
-    throw std::invalid_argument("max_evaluations = " + std::to_string(options.max_evaluations) +
-                                ": expected >= 2 (a start and its cheap step)");
-  }
-  // Two estimates per start: a small budget keeps the first starts (robust first).
-  starts.resize(std::min(starts.size(), static_cast<std::size_t>(options.max_evaluations / 2)));
-  const auto S = static_cast<int>(starts.size());
-  std::vector<std::vector<double>> x0;
-  for (const auto& s : starts) x0.push_back(s.x);
-  const auto start_runs = fly(x0);
-  std::vector<Values> start_values(starts.size());
-  for (std::size_t s = 0; s < starts.size(); ++s) {
-    if (!start_runs.failures[s].empty()) return fail(starts[s].name + ": " + start_runs.failures[s]);
-    start_values[s] = p.values(start_runs.outputs[s]);
-    if (!start_values[s].ok) return fail(starts[s].name + ": " + start_values[s].estimate.message);
-    note(start_values[s]);
-  }
-  double mu = 10.0 * (1.0 + std::abs(start_values[0].f));
-  std::vector<std::vector<double>> x1(starts.size());
-  {
-    // Independent subproblems: one thread each, as many at once as there are cores.
-    std::vector<std::future<std::vector<double>>> jobs;
-    const unsigned width = std::max(1u, std::thread::hardware_concurrency());
-    for (std::size_t s = 0; s < starts.size(); ++s) {
-      if (jobs.size() >= width) {
-        for (std::size_t k = s - jobs.size(), j = 0; j < jobs.size(); ++j, ++k) x1[k] = jobs[j].get();
-        jobs.clear();
-      }
-      jobs.push_back(std::async(std::launch::async, [&, s] {
-        Corrected model{&p, starts[s].x, start_runs.outputs[s] - p.cheap_at(starts[s].x, false).Y,
-                        {}, mu};
-        return solve_subproblem(model, 1.0).x;
-      }));
-    }
-    for (std::size_t k = starts.size() - jobs.size(), j = 0; j < jobs.size(); ++j, ++k) x1[k] = jobs[j].get();
-  }
-  const auto cheap_runs = fly(x1);
-  std::size_t best = 0;
-  std::vector<double> xc;
-  Values vc;
-  Eigen::MatrixXd Yc;
-  auto merit = [&](const Values& v) { return v.f + mu * v.violation; };
-  for (std::size_t s = 0; s < starts.size(); ++s) {
-    StartSummary sum;
-    sum.name = starts[s].name;
-    sum.start_objective = start_values[s].f;
-    sum.evaluations = 2;
-    Values v1;
-    if (cheap_runs.failures[s].empty()) v1 = p.values(cheap_runs.outputs[s]);
-    const bool improved = v1.ok && merit(v1) < merit(start_values[s]);
-    const Values& vs = improved ? v1 : start_values[s];
-    if (v1.ok) note(v1);
-    sum.status = improved ? "multi-start: improved by the corrected cheap model"
-                          : "multi-start: the cheap model's step did not improve the start";
-    sum.objective = vs.f;
-    sum.max_violation = std::max(0.0, vs.worst);
-    sum.history = {{start_values[s].f, std::max(0.0, start_values[s].worst)}};
-    if (v1.ok) sum.history.emplace_back(v1.f, std::max(0.0, v1.worst));
-    result.starts.push_back(sum);
-    const bool better = xc.empty() || (vs.worst <= options.constraint_tolerance &&
-                                       vc.worst > options.constraint_tolerance) ||
-                        ((vs.worst <= options.constraint_tolerance) ==
-                             (vc.worst <= options.constraint_tolerance) &&
-                         merit(vs) < merit(vc));
-    if (better) {
-      best = s;
-      xc = improved ? x1[s] : starts[s].x;
-      vc = vs;
-      Yc = improved ? cheap_runs.outputs[s] : start_runs.outputs[s];
-    }
-  }
-  {
-    auto [lo, hi] = std::minmax_element(
-        result.starts.begin(), result.starts.end(),
-        [](const StartSummary& a, const StartSummary& b) { return a.objective < b.objective; });
-    result.start_spread = hi->objective - lo->objective;
-  }
-
-  // 2. The trust region from the best. The Jacobian correction C of the cheap
-  // model is exact after a finite-difference Jacobian of full flights (n
-  // estimates) and is kept up to date by Broyden's rank-one update from every
-  // trial (one estimate each) in between; a fresh Jacobian is taken for the
-  // stationarity test, after kBroydenSteps updates, or when the updated model
-  // stops predicting progress.
-  constexpr int kBroydenSteps = 6;
-  double radius = options.initial_radius;
-  std::vector<std::pair<std::vector<double>, Eigen::VectorXd>> bundle;
-  std::string status;
-  bool converged = false;
-  double chi = std::numeric_limits<double>::quiet_NaN();
-  const double threshold_scale = options.kkt_tolerance;
-  Corrected model{&p, xc, {}, {}, mu};
-  bool exact_here = false;  // a finite-difference Jacobian was taken at this centre
-  int broyden = 0;
-  bool need_jacobian = true;
-  double phi_last_jacobian = std::numeric_limits<double>::quiet_NaN();
-  while (true) {
-    if (need_jacobian) {
-      if (used + static_cast<int>(n) > options.max_evaluations) {
-        budget_hit = true;
-        break;
-      }
-      // Full Jacobian of the node outputs by forward differences, one batch.
-      std::vector<std::vector<double>> probes;
-      std::vector<double> steps;
-      for (std::size_t i = 0; i < n; ++i) {
-        auto xi = xc;
-        const double h = xi[i] + options.fd_step <= 1.0 ? options.fd_step : -options.fd_step;
-        xi[i] += h;
-        probes.push_back(xi);
-        steps.push_back(h);
-      }
-      const auto runs = fly(probes);
-      std::vector<Eigen::MatrixXd> Dfull;
-      for (std::size_t i = 0; i < n; ++i) {
-        if (!runs.failures[i].empty()) return fail("gradient flights: " + runs.failures[i]);
-        Dfull.push_back((runs.outputs[i] - Yc) / steps[i]);
-      }
-      ++result.iterations;
-      std::vector<double> gf, lambda;
-      std::vector<std::vector<double>> gg;
-      p.gradients(Yc, Dfull, gf, gg);
-      const Eigen::VectorXd residual = kkt_residual(xc, gf, gg, vc, problem, 1e-3, lambda);
-      bundle.emplace_back(xc, residual);
-      chi = std::min(residual.lpNorm<Eigen::Infinity>(), bundle_measure(bundle, xc, kBundleRadius));
-      for (double l : lambda) mu = std::max(mu, 2.0 * l);
-      if (std::getenv("GSASHAPE_DEBUG_TR")) {
-        std::fprintf(stderr, "TR jacobian %d f %.6f chi %.4g radius %.3g used %d\n",
-                     result.iterations, vc.f, chi, radius, used);
-      }
-      if (chi <= threshold_scale * (1.0 + std::abs(vc.f)) &&
-          vc.worst <= options.constraint_tolerance) {
-        converged = true;
-        status = "converged: KKT residual below tolerance";
-        break;
-      }
-      // A whole cycle (Jacobian, steps) that bought less than stall_tolerance
-      // of the merit: further cycles cost n estimates each for less.
-      const double phi_now = merit(vc);
-      if (std::isfinite(phi_last_jacobian) &&
-          phi_last_jacobian - phi_now < options.stall_tolerance * (1.0 + std::abs(phi_now))) {
-        status = "stopped: the last trust-region cycle improved the merit by less than "
-                 "stall_tolerance (KKT test not passed)";
-        break;
-      }
-      phi_last_jacobian = phi_now;
-      const Linearised lc = p.cheap_at(xc, true);
-      model = Corrected{&p, xc, Yc - lc.Y, {}, mu};
-      for (std::size_t i = 0; i < n; ++i) model.C.push_back(Dfull[i] - lc.D[i]);
-      exact_here = true;
-      broyden = 0;
-      need_jacobian = false;
-    }
-    model.mu = mu;
-    const SubproblemResult sub = solve_subproblem(model, radius);
-    const double phi_c = merit(vc);
-    const double predicted = phi_c - sub.merit;
-    double step = 0.0;
-    for (std::size_t i = 0; i < n; ++i) step = std::max(step, std::abs(sub.x[i] - xc[i]));
-    if (!(predicted > 1e-12 * (1.0 + std::abs(phi_c))) || step == 0.0) {
-      // No predicted progress: an updated model may be stale; an exact one is not.
-      if (!exact_here) {
-        need_jacobian = true;
-        continue;
-      }
-      radius *= 0.25;
-    } else {
-      if (used + 1 > options.max_evaluations) {
-        budget_hit = true;
-        break;
-      }
-      const auto trial = fly({sub.x});
-      if (!trial.failures[0].empty()) return fail("trial flights: " + trial.failures[0]);
-      const Values vt = p.values(trial.outputs[0]);
-      if (!vt.ok) return fail(vt.estimate.message);
-      note(vt);
-      // Broyden: the correction's Jacobian takes up the model's miss at the trial.
-      const Linearised predicted_at = model.at(sub.x, false);
-      const Eigen::MatrixXd miss = trial.outputs[0] - predicted_at.Y;
-      double ss = 0.0;
-      for (std::size_t i = 0; i < n; ++i) ss += std::pow(sub.x[i] - xc[i], 2);
-      const double rho = (phi_c - merit(vt)) / predicted;
-      if (ss > 0.0) {
-        for (std::size_t i = 0; i < n; ++i) model.C[i] += ((sub.x[i] - xc[i]) / ss) * miss;
-      }
-      if (rho >= 0.1) {
-        // Re-centre: the value correction is exact again at the new centre.
-        const Linearised lt = p.cheap_at(sub.x, false);
-        model.xc = sub.x;
-        model.B = trial.outputs[0] - lt.Y;
-        xc = sub.x;
-        vc = vt;
-        Yc = trial.outputs[0];
-        chi = std::numeric_limits<double>::quiet_NaN();  // measured at the next Jacobian
-        if (rho >= 0.75 && step >= 0.8 * radius) radius = std::min(1.0, 2.0 * radius);
-        exact_here = false;
-        if (++broyden >= kBroydenSteps) need_jacobian = true;
-      } else {
-        radius = 0.25 * step;
-      }
-    }
-    if (radius < options.min_radius) {
-      if (!exact_here) {
-        // Stalled on an updated model: one exact Jacobian decides.
-        need_jacobian = true;
-        radius = options.min_radius * 4.0;
-        continue;
-      }
-      status = "stopped: trust radius below min_radius before the KKT test passed";
-      break;
-    }
-  }
-  if (budget_hit) status = "stopped early: max_evaluations reached";
-  result.starts[best].history.insert(result.starts[best].history.end(), history.begin(),
-                                     history.end());
-  result.starts[best].evaluations = used - 2 * (S - 1);
-  result.shaper = p.param.to_shaper(xc);
-  result.estimate = vc.estimate;
-  result.objective = vc.f;
-  result.constraint_values = vc.c;
-  result.feasible = vc.worst <= options.constraint_tolerance;
-  result.status = status;
-  result.converged = converged;
-  result.optimality = chi;
-  result.kkt_threshold = threshold_scale * (1.0 + std::abs(vc.f));
-  result.evaluations = used;
-  result.wall_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  return result;
+  return TrustRegionRun(problem, estimator, cheap, options).run();
 }
 
 }  // namespace gsashape::design
