@@ -155,14 +155,63 @@ struct Case {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress lines as they come, also into a file
+// The final partition of a case: its elements (with the true error in each, from the
+// reference nodes inside it), its nodes and its refinement history.
+void write_partition(const std::string& out_dir, const Case& c,
+                     const surrogate::AdaptiveMultiElementResult& r, const study::Reference& ref,
+                     const std::vector<Eigen::VectorXd>& at) {
+  std::ofstream e(out_dir + "/elements_" + c.name + ".csv");
+  e << "mass_lo,mass_hi,length_lo,length_hi,probability,nodes,depth,degree,indicator,"
+       "true_mse_share_alpha,mean_error_share_alpha\n";
+  // True error per element from the reference nodes inside it (worst output's share).
+  std::vector<double> el_mse(r.elements.size(), 0.0), el_mean(r.elements.size(), 0.0);
+  for (Eigen::Index q = 0; q < ref.germ_points.rows(); ++q) {
+    const std::size_t k = r.fit.expansions[0].element_of(ref.germ_points.row(q).transpose());
+    const double dy = at[0](q) - ref.values(q, 0);
+    el_mse[k] += ref.weights(q) * dy * dy / (ref.outputs[0].std * ref.outputs[0].std);
+    el_mean[k] += ref.weights(q) * dy / std::abs(ref.outputs[0].mean);
+  }
+  std::size_t kk = 0, used = 0;
+  for (const auto& el : r.elements) {
+    e << el.physical_lower(0) << "," << el.physical_upper(0) << "," << el.physical_lower(1)
+      << "," << el.physical_upper(1) << "," << el.probability << "," << el.nodes << ","
+      << el.depth << "," << el.degree << "," << el.error << "," << el_mse[kk] << ","
+      << el_mean[kk] << "\n";
+    std::printf(
+        "    element m [%.3f, %.3f] L [%.3f, %.3f]: %2zu nodes, degree %u, indicator "
+        "%.2e; R_alpha true MSE share %.2e, mean error share %+.2e\n",
+        el.physical_lower(0), el.physical_upper(0), el.physical_lower(1),
+        el.physical_upper(1), el.nodes, el.degree, el.error, el_mse[kk], el_mean[kk]);
+    used += el.nodes;
+    ++kk;
+  }
+  std::printf("    %zu flights serve %zu element nodes (face nodes shared by neighbours)\n",
+              r.flights, used);
+  std::ofstream n(out_dir + "/nodes_" + c.name + ".csv");
+  n << "mass,length\n";
+  for (Eigen::Index k = 0; k < r.design->nodes().rows(); ++k) {
+    const Eigen::VectorXd x = c.inputs.from_germ(r.design->nodes().row(k).transpose());
+    n << x(0) << "," << x(1) << "\n";
+  }
+  std::printf("    history:");
+  for (const auto& h : r.history) {
+    std::printf(" [%zu el, %zu fl, est %.1e]", h.elements, h.flights, h.error_estimate);
+  }
+  std::printf("\n");
+}
+
+struct Args {
   std::string out_dir = "bench-adaptive-me", cache_path;
   unsigned threads = 0;
   bool quick = false;
   std::string only;  // ",name,name," or empty = every case
   std::vector<double> budgets = {40, 60, 80, 100};
   surrogate::AdaptiveMultiElementOptions ao;
+};
+
+// The command line; false (after a message) for an unknown argument.
+bool parse_args(int argc, char** argv, Args& args) {
+  auto& [out_dir, cache_path, threads, quick, only, budgets, ao] = args;
   for (int a = 1; a < argc; ++a) {
     const std::string k = argv[a];
     auto next = [&]() -> std::string {
@@ -184,9 +233,17 @@ int main(int argc, char** argv) {
     else if (k == "--weighted") ao.element.christoffel_weighting = true;
     else {
       std::fprintf(stderr, "unknown argument %s\n", k.c_str());
-      return 2;
+      return false;
     }
   }
+  return true;
+}
+
+int main(int argc, char** argv) {
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress lines as they come, also into a file
+  Args args;
+  if (!parse_args(argc, argv, args)) return 2;
+  auto& [out_dir, cache_path, threads, quick, only, budgets, ao] = args;
   std::filesystem::create_directories(out_dir);
 
   const dynamics::ImpulseSequence robust = robust_shaper();
@@ -285,46 +342,7 @@ int main(int argc, char** argv) {
       }
       report("adaptive", o.max_flights, r.flights, r.elements.size(), errors_of(s, ref, at),
              r.error_estimate, surrogate::to_string(r.status));
-      if (b == budgets.back()) {
-        std::ofstream e(out_dir + "/elements_" + c.name + ".csv");
-        e << "mass_lo,mass_hi,length_lo,length_hi,probability,nodes,depth,degree,indicator,"
-             "true_mse_share_alpha,mean_error_share_alpha\n";
-        // True error per element from the reference nodes inside it (worst output's share).
-        std::vector<double> el_mse(r.elements.size(), 0.0), el_mean(r.elements.size(), 0.0);
-        for (Eigen::Index q = 0; q < ref.germ_points.rows(); ++q) {
-          const std::size_t k = r.fit.expansions[0].element_of(ref.germ_points.row(q).transpose());
-          const double dy = at[0](q) - ref.values(q, 0);
-          el_mse[k] += ref.weights(q) * dy * dy / (ref.outputs[0].std * ref.outputs[0].std);
-          el_mean[k] += ref.weights(q) * dy / std::abs(ref.outputs[0].mean);
-        }
-        std::size_t kk = 0, used = 0;
-        for (const auto& el : r.elements) {
-          e << el.physical_lower(0) << "," << el.physical_upper(0) << "," << el.physical_lower(1)
-            << "," << el.physical_upper(1) << "," << el.probability << "," << el.nodes << ","
-            << el.depth << "," << el.degree << "," << el.error << "," << el_mse[kk] << ","
-            << el_mean[kk] << "\n";
-          std::printf(
-              "    element m [%.3f, %.3f] L [%.3f, %.3f]: %2zu nodes, degree %u, indicator "
-              "%.2e; R_alpha true MSE share %.2e, mean error share %+.2e\n",
-              el.physical_lower(0), el.physical_upper(0), el.physical_lower(1),
-              el.physical_upper(1), el.nodes, el.degree, el.error, el_mse[kk], el_mean[kk]);
-          used += el.nodes;
-          ++kk;
-        }
-        std::printf("    %zu flights serve %zu element nodes (face nodes shared by neighbours)\n",
-                    r.flights, used);
-        std::ofstream n(out_dir + "/nodes_" + c.name + ".csv");
-        n << "mass,length\n";
-        for (Eigen::Index k = 0; k < r.design->nodes().rows(); ++k) {
-          const Eigen::VectorXd x = c.inputs.from_germ(r.design->nodes().row(k).transpose());
-          n << x(0) << "," << x(1) << "\n";
-        }
-        std::printf("    history:");
-        for (const auto& h : r.history) {
-          std::printf(" [%zu el, %zu fl, est %.1e]", h.elements, h.flights, h.error_estimate);
-        }
-        std::printf("\n");
-      }
+      if (b == budgets.back()) write_partition(out_dir, c, r, ref, at);
     }
 
     if (c.hand_split) {
