@@ -17,8 +17,9 @@ void require(bool ok, const char* field, double value, const char* expected) {
   }
 }
 
-dop853::Tableau make_tableau() {
-  dop853::Tableau t{};
+// The DOP853 tableau (Hairer, Norsett and Wanner's coefficients), in parts:
+// nodes and the stages of the 8th-order step.
+void fill_stages(dop853::Tableau& t) {
   t.c = {0.0,
          0.526001519587677318785587544488e-01,
          0.789002279381515978178381316732e-01,
@@ -86,6 +87,11 @@ dop853::Tableau make_tableau() {
   a[11][8] = -8.87285693353062954433549289258;
   a[11][9] = 1.23605671757943030647266201528e1;
   a[11][10] = 6.43392746015763530355970484046e-1;
+}
+
+// The 8th-order weights (the FSAL stage) and the continuous extension's stages.
+void fill_weights(dop853::Tableau& t) {
+  auto& a = t.a;
   // Row 12: the 8th-order weights b_j (the FSAL stage).
   a[12][0] = 5.42937341165687622380535766363e-2;
   a[12][5] = 4.45031289275240888144113950566;
@@ -120,7 +126,11 @@ dop853::Tableau make_tableau() {
   a[15][12] = -1.39902416515901462129418009734e-3;
   a[15][13] = 2.9475147891527723389556272149;
   a[15][14] = -9.15095847217987001081870187138;
+}
 
+// The embedded error estimators.
+void fill_error_estimators(dop853::Tableau& t) {
+  const auto& a = t.a;
   // 3rd-order error estimator: b minus Hairer's bhh at stages 1, 9, 12.
   for (int j = 0; j < 12; ++j) t.e3[j] = a[12][j];
   t.e3[0] -= 0.244094488188976377952755905512;
@@ -134,7 +144,10 @@ dop853::Tableau make_tableau() {
   t.e5[9] = 0.3341791187130174790297318841;
   t.e5[10] = 0.8192320648511571246570742613e-1;
   t.e5[11] = -0.2235530786388629525884427845e-1;
+}
 
+// The dense-output coefficients.
+void fill_dense_output(dop853::Tableau& t) {
   auto& d = t.d;
   d[0] = {-0.84289382761090128651353491142e1,
           0,
@@ -200,6 +213,14 @@ dop853::Tableau make_tableau() {
           0.96324553959188282948394950600e2,
           -0.39177261675615439165231486172e2,
           -0.14972683625798562581422125276e3};
+}
+
+dop853::Tableau make_tableau() {
+  dop853::Tableau t{};
+  fill_stages(t);
+  fill_weights(t);
+  fill_error_estimators(t);
+  fill_dense_output(t);
   return t;
 }
 
