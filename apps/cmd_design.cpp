@@ -1,5 +1,5 @@
 // gsashape design: the surrogate-driven GSA shaper optimiser (spec §6, the
-// paper's eq. 9), its independent Monte Carlo check, and the classic shapers
+// paper's eq. 9), its independent check (quadrature or Monte Carlo), and the classic shapers
 // under the same bounds for comparison. The pipeline is apps/design_run.cpp.
 #include <ostream>
 
@@ -69,7 +69,7 @@ Runner setup(CLI::App& sub) {
                  "panels x 4 points per input, 256 flights, nodes apart from the design's), mc "
                  "(pick-freeze with its own seed, --check-flights), or none");
   sub.add_option("--check-flights", opt->check_flights,
-                 "Flights of the independent Monte Carlo check (default 10000; 0 skips it)");
+                 "Flights of the --check mc Monte Carlo check (default 10000); 0 skips any check");
   sub.add_option("--modes", opt->modes,
                  "Modes f:zeta,... for the classic shapers and t_f (default: identified from "
                  "the nominal flight)");

@@ -244,10 +244,10 @@ Table shapley_table(const PaperRuns& p) {
 Table designs_table(const Context& ctx, const PaperRuns& p) {
   Table t{"designs",
           "The two design runs",
-          "Objective E[R_α] + E[R_β] by the PCE; "
-          "constraint values by the surrogate and by the Monte Carlo check.",
-          {"design", "status", "evaluations", "flights", "wall time [s]", "objective (PCE)",
-           "objective (MC check)", "constraint Sh_L(R_α) (PCE)", "(MC check)", "holds"},
+          "Objective E[R_α] + E[R_β] by the design's estimator; "
+          "constraint values by it and by the independent check (quadrature by default).",
+          {"design", "status", "evaluations", "flights", "wall time [s]", "objective (estimator)",
+           "objective (check)", "constraint Sh_L(R_α) (estimator)", "(check)", "holds"},
           {}};
   for (const auto* d : {&*p.standard, &*p.constrained}) {
     const bool standard = d == &*p.standard;

@@ -110,7 +110,7 @@ std::vector<Table> design_tables(const DesignFile& f) {
   Table stats{"design_statistics",
               "The design's own statistics [deg]",
               "As computed by gsashape design: its estimator for every shaper, and the "
-              "independent Monte Carlo check of the designed shaper.",
+              "independent check (quadrature or Monte Carlo) of the designed shaper.",
               {"shaper", "estimator", "μ(R_α)", "σ(R_α)", "Sh_m(R_α)", "Sh_L(R_α)", "μ(R_β)",
                "σ(R_β)", "Sh_m(R_β)", "Sh_L(R_β)"},
               {}};
@@ -156,7 +156,7 @@ std::vector<Table> design_tables(const DesignFile& f) {
     Table c{"design_constraints",
             "The design's constraints",
             "Surrogate value and the "
-            "independent Monte Carlo check (holds: the limit is within the check's CI).",
+            "independent check (holds: by the check's value, or within its CI for Monte Carlo).",
             {"constraint", "limit", "surrogate", "check", "holds"},
             {}};
     for (const auto& k : j["constraints"]) {

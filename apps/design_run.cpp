@@ -449,7 +449,7 @@ DesignOutcome run_design(const Context& ctx, const DesignRequest& request) {
   const design::DesignReport& rep = *run.report;
   nlohmann::json j = report_json(rep, request.config, spec.inputs);
   if (!rep.consistent) {
-    ctx.err << "gsashape: warning: the surrogate's mean disagrees with the Monte Carlo check "
+    ctx.err << "gsashape: warning: the surrogate's mean disagrees with the independent check "
                "beyond their stated errors (see \"agreement\")\n";
   }
   if (!ctx.json && request.print_text) {

@@ -1,7 +1,7 @@
 #pragma once
 // The GSA design pipeline behind `gsashape design` and `gsashape paper`:
 // modes -> classic shapers -> start and t_f -> estimator -> NLopt ->
-// independent Monte Carlo check -> classic shapers under the same bounds.
+// independent check (quadrature or Monte Carlo) -> classic shapers under the same bounds.
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
