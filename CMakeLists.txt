@@ -36,6 +36,12 @@ find_package(Boost 1.74 REQUIRED)               # header-only parts: Math, Odein
 find_package(SuiteSparse REQUIRED COMPONENTS SPQR CHOLMOD)
 find_package(NLopt REQUIRED)
 find_package(Threads REQUIRED)
+# MPI (OpenMPI from Debian) spreads flights over ranks; optional, ON when found.
+find_package(MPI COMPONENTS CXX QUIET)
+option(GSASHAPE_MPI "Build the MPI executor (flights over ranks under mpirun)" ${MPI_CXX_FOUND})
+if(GSASHAPE_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "GSASHAPE_MPI is ON but no MPI was found (scripts/setup installs OpenMPI)")
+endif()
 if(GSASHAPE_BUILD_APPS)
   find_package(CLI11 REQUIRED)
   find_package(nlohmann_json 3 REQUIRED)

@@ -8,5 +8,9 @@ target_link_libraries(gsashape PRIVATE
   gsashape::uq gsashape::dynamics gsashape::surrogate gsashape::shaping gsashape::design gsashape::study
   CLI11::CLI11 nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus Threads::Threads)
 target_compile_definitions(gsashape PRIVATE GSASHAPE_VERSION="${PROJECT_VERSION}")
+if(GSASHAPE_MPI)
+  target_link_libraries(gsashape PRIVATE gsashape::mpi)
+  target_compile_definitions(gsashape PRIVATE GSASHAPE_WITH_MPI=1)
+endif()
 gsashape_set_warnings(gsashape)
 install(TARGETS gsashape RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -12,6 +12,7 @@
 
 #include "apps/cli.hpp"
 #include "apps/io.hpp"
+#include "apps/parallel.hpp"
 
 namespace gsashape::app {
 namespace {
@@ -124,6 +125,9 @@ FileBatchCache::FileBatchCache(std::string path, const std::string& key, std::si
     if (torn_tail) dropped_ = true;
   }
 
+  // Under MPI the other ranks read the same samples (so they take the same
+  // decisions) but never write: rank 0 stores every flight.
+  if (!is_output_rank()) return;
   fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (fd_ < 0) cache_error(path_, std::string("cannot open for writing: ") + std::strerror(errno));
   if (dropped_ && ::ftruncate(fd_, static_cast<off_t>(good_end)) != 0) {
@@ -149,7 +153,7 @@ void FileBatchCache::store(const Eigen::VectorXd& x, const Eigen::VectorXd& y) {
   for (Eigen::Index i = 0; i < y.size(); ++i) body += " " + hexfloat(y(i));
   const std::string line = body + " #" + hex64(fnv1a(body.data(), body.size())) + "\n";
   std::lock_guard lock(mutex_);
-  write_all(fd_, line, path_);
+  if (fd_ >= 0) write_all(fd_, line, path_);
   map_[bytes_key(x)] = y;
 }
 

@@ -9,10 +9,12 @@
 #include <sstream>
 
 #include "apps/cli.hpp"
+#include "apps/parallel.hpp"
 
 namespace gsashape::app {
 
 void write_file_atomic(const std::string& path, const std::string& content) {
+  if (!is_output_rank()) return;  // under MPI, rank 0 writes every file
   namespace fs = std::filesystem;
   const fs::path target(path);
   // Same directory as the target, so the rename cannot cross file systems;

@@ -10,23 +10,51 @@
 
 namespace gsashape::uq {
 
-BatchResult evaluate_batch(const Model& model, const Eigen::Ref<const Eigen::MatrixXd>& inputs,
-                           const BatchOptions& options) {
-  options.validate();
-  const auto n = static_cast<std::size_t>(inputs.rows());
-  if (n == 0 || inputs.cols() == 0) {
-    throw std::invalid_argument("inputs: expected at least one row and one column, got " +
-                                std::to_string(inputs.rows()) + " x " +
-                                std::to_string(inputs.cols()));
+namespace {
+std::atomic<BatchExecutor*> g_default_executor{nullptr};
+
+// One sample: the cache first, then the model. Model failures are the
+// sample's; cache failures propagate (they stop the batch).
+SampleOutcome run_one(const Model& model, const Eigen::VectorXd& x, BatchCache* cache) {
+  SampleOutcome o;
+  if (cache != nullptr) {
+    if (auto hit = cache->lookup(x)) {
+      o.outputs = std::move(*hit);
+      o.cached = true;
+      return o;
+    }
   }
-  unsigned threads = options.threads != 0 ? options.threads : std::thread::hardware_concurrency();
+  try {
+    o.outputs = model(x);
+    if (!o.outputs.allFinite()) o.error = "model returned a non-finite output";
+  } catch (const std::exception& e) {
+    o.error = e.what();
+    if (o.error.empty()) o.error = "model threw an exception without a message";
+  } catch (...) {
+    o.error = "model threw a non-standard exception";
+  }
+  if (!o.error.empty()) {
+    o.outputs.resize(0);
+  } else if (cache != nullptr) {
+    cache->store(x, o.outputs);
+  }
+  return o;
+}
+}  // namespace
+
+void set_default_executor(BatchExecutor* executor) { g_default_executor.store(executor); }
+BatchExecutor* default_executor() { return g_default_executor.load(); }
+
+std::vector<SampleOutcome> run_samples(
+    const Model& model, const Eigen::Ref<const Eigen::MatrixXd>& inputs,
+    const std::vector<std::size_t>& indices, unsigned threads, BatchCache* cache,
+    const std::function<void(std::size_t, std::size_t)>& progress) {
+  const std::size_t n = indices.size();
+  std::vector<SampleOutcome> results(n);
+  if (n == 0) return results;
+  if (threads == 0) threads = std::thread::hardware_concurrency();
   threads = std::max(1u, threads);
   if (threads > n) threads = static_cast<unsigned>(n);
-
-  // Per-sample slots: each written by exactly one worker, read after join.
-  std::vector<Eigen::VectorXd> results(n);
-  std::vector<std::string> errors(n);
-  std::vector<char> from_cache(n, 0);
 
   std::atomic<std::size_t> next{0};
   std::atomic<bool> abort{false};
@@ -34,43 +62,25 @@ BatchResult evaluate_batch(const Model& model, const Eigen::Ref<const Eigen::Mat
   std::size_t done = 0;
   std::exception_ptr fatal;
 
+  // Each slot is written by exactly one worker and read after the join.
   auto worker = [&] {
     Eigen::VectorXd x(inputs.cols());
     for (;;) {
       if (abort.load(std::memory_order_relaxed)) return;
-      const std::size_t i = next.fetch_add(1, std::memory_order_relaxed);
-      if (i >= n) return;
-      x = inputs.row(static_cast<Eigen::Index>(i)).transpose();
+      const std::size_t k = next.fetch_add(1, std::memory_order_relaxed);
+      if (k >= n) return;
+      x = inputs.row(static_cast<Eigen::Index>(indices[k])).transpose();
       try {
-        std::optional<Eigen::VectorXd> hit;
-        if (options.cache != nullptr) hit = options.cache->lookup(x);
-        if (hit) {
-          results[i] = std::move(*hit);
-          from_cache[i] = 1;
-        } else {
-          try {
-            results[i] = model(x);
-            if (!results[i].allFinite()) {
-              errors[i] = "model returned a non-finite output";
-              results[i].resize(0);
-            }
-          } catch (const std::exception& e) {
-            errors[i] = e.what();
-            if (errors[i].empty()) errors[i] = "model threw an exception without a message";
-          } catch (...) {
-            errors[i] = "model threw a non-standard exception";
-          }
-          if (errors[i].empty() && options.cache != nullptr) options.cache->store(x, results[i]);
-        }
+        results[k] = run_one(model, x, cache);
       } catch (...) {  // from the cache: stop everything and rethrow after join
         std::lock_guard lock(error_mutex);
         if (!fatal) fatal = std::current_exception();
         abort.store(true);
         return;
       }
-      if (options.progress) {
+      if (progress) {
         std::lock_guard lock(progress_mutex);
-        options.progress(++done, n);
+        progress(++done, n);
       }
     }
   };
@@ -84,34 +94,60 @@ BatchResult evaluate_batch(const Model& model, const Eigen::Ref<const Eigen::Mat
     for (auto& t : pool) t.join();
   }
   if (fatal) std::rethrow_exception(fatal);
+  return results;
+}
+
+BatchResult evaluate_batch(const Model& model, const Eigen::Ref<const Eigen::MatrixXd>& inputs,
+                           const BatchOptions& options) {
+  options.validate();
+  const auto n = static_cast<std::size_t>(inputs.rows());
+  if (n == 0 || inputs.cols() == 0) {
+    throw std::invalid_argument("inputs: expected at least one row and one column, got " +
+                                std::to_string(inputs.rows()) + " x " +
+                                std::to_string(inputs.cols()));
+  }
+  BatchExecutor* executor = options.executor != nullptr ? options.executor : default_executor();
+  std::vector<SampleOutcome> results;
+  if (executor != nullptr) {
+    results = executor->execute(model, inputs, options);
+    if (results.size() != n) {
+      throw std::logic_error("batch executor returned " + std::to_string(results.size()) +
+                             " outcomes for " + std::to_string(n) + " samples");
+    }
+  } else {
+    std::vector<std::size_t> all(n);
+    for (std::size_t i = 0; i < n; ++i) all[i] = i;
+    results = run_samples(model, inputs, all, options.threads, options.cache, options.progress);
+  }
 
   // Sequential assembly in sample order: the output width is that of the
   // first successful sample.
   BatchResult out;
   Eigen::Index width = -1;
   for (std::size_t i = 0; i < n; ++i) {
-    if (errors[i].empty()) {
-      width = results[i].size();
+    if (results[i].error.empty()) {
+      width = results[i].outputs.size();
       break;
     }
   }
   out.outputs.setConstant(static_cast<Eigen::Index>(n), std::max<Eigen::Index>(width, 0),
                           std::numeric_limits<double>::quiet_NaN());
   for (std::size_t i = 0; i < n; ++i) {
-    if (from_cache[i]) {
+    SampleOutcome& r = results[i];
+    if (r.cached) {
       ++out.cached;
     } else {
       ++out.evaluated;
     }
-    if (errors[i].empty() && results[i].size() != width) {
-      errors[i] = "model returned " + std::to_string(results[i].size()) + " outputs, expected " +
-                  std::to_string(width);
+    if (r.error.empty() && r.outputs.size() != width) {
+      r.error = "model returned " + std::to_string(r.outputs.size()) + " outputs, expected " +
+                std::to_string(width);
     }
-    if (!errors[i].empty()) {
-      out.failures.push_back({i, std::move(errors[i])});
+    if (!r.error.empty()) {
+      out.failures.push_back({i, std::move(r.error)});
       continue;
     }
-    out.outputs.row(static_cast<Eigen::Index>(i)) = results[i].transpose();
+    out.outputs.row(static_cast<Eigen::Index>(i)) = r.outputs.transpose();
   }
   return out;
 }

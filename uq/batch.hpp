@@ -35,6 +35,40 @@ class BatchCache {
   virtual void store(const Eigen::VectorXd& x, const Eigen::VectorXd& y) = 0;
 };
 
+struct BatchOptions;
+
+/// One sample's outcome as an executor hands it back: the outputs, or why the
+/// sample failed (then `outputs` is empty), and whether the cache answered it.
+struct SampleOutcome {
+  Eigen::VectorXd outputs;
+  std::string error;  ///< empty = success
+  bool cached = false;
+};
+
+/// Where a batch's samples run. The default runs them on this process's
+/// threads; an MPI executor (uq/mpi) spreads them over ranks. Whatever the
+/// executor, every sample is evaluated by run_samples() below, so its result
+/// depends only on its input row, and every process that calls execute()
+/// gets back all n outcomes, in sample order.
+class BatchExecutor {
+ public:
+  virtual ~BatchExecutor() = default;
+  /// Evaluates every row of `inputs` and returns one outcome per row, in order.
+  /// Progress and cache are the options' (an executor may call them on one
+  /// process only). @throws whatever the cache throws.
+  virtual std::vector<SampleOutcome> execute(const Model& model,
+                                             const Eigen::Ref<const Eigen::MatrixXd>& inputs,
+                                             const BatchOptions& options) = 0;
+};
+
+/// Installs the executor evaluate_batch() uses when BatchOptions::executor is
+/// null (process-wide, so the library code that builds its own BatchOptions
+/// follows it too). Not owned; null restores the threads of this process.
+/// Set it once at start-up, before any batch runs.
+void set_default_executor(BatchExecutor* executor);
+/// The executor installed by set_default_executor(), or null.
+BatchExecutor* default_executor();
+
 struct BatchOptions {
   /// Worker threads; 0 = std::thread::hardware_concurrency(). Never more than the samples.
   unsigned threads = 0;
@@ -43,6 +77,9 @@ struct BatchOptions {
   std::function<void(std::size_t done, std::size_t total)> progress;
   /// Not owned; may be null.
   BatchCache* cache = nullptr;
+  /// Not owned; null = default_executor(), and if that is null too, the
+  /// threads of this process.
+  BatchExecutor* executor = nullptr;
   /// Every value of these fields is valid (0 threads = all cores, no progress, no cache);
   /// validate() exists so that every Options of the library is checked the same way.
   void validate() const {}
@@ -58,6 +95,16 @@ struct BatchResult {
   std::size_t cached = 0;     ///< samples answered by the cache
   bool ok() const { return failures.empty(); }
 };
+
+/// Evaluates rows `indices` of `inputs` on `threads` threads of this process
+/// (0 = all cores) and returns their outcomes in the order of `indices`.
+/// Cache and progress as in BatchOptions (progress counts up to indices.size()).
+/// The building block of every executor. @throws whatever the cache throws.
+std::vector<SampleOutcome> run_samples(const Model& model,
+                                       const Eigen::Ref<const Eigen::MatrixXd>& inputs,
+                                       const std::vector<std::size_t>& indices, unsigned threads,
+                                       BatchCache* cache,
+                                       const std::function<void(std::size_t, std::size_t)>& progress);
 
 /// Runs `model` on every row of `inputs` (rows = samples).
 /// A sample fails if the model throws, returns non-finite values, or returns

@@ -7,6 +7,7 @@
 
 #include "apps/cli.hpp"
 #include "apps/io.hpp"
+#include "apps/parallel.hpp"
 
 namespace gsashape::app {
 namespace {
@@ -57,6 +58,7 @@ void require_gnuplot() {
 
 void run_gnuplot(const std::string& dir, const std::string& name, const std::string& script,
                  const std::string& output) {
+  if (!is_output_rank()) return;  // under MPI, rank 0 draws the figures
   namespace fs = std::filesystem;
   const fs::path gp_dir = fs::path(dir) / "gnuplot";
   fs::create_directories(gp_dir);

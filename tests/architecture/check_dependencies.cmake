@@ -1,10 +1,12 @@
 # cmake -P script: fails if a module includes a header of a module it may not
 # depend on (docs/architecture.md), or if a library reads files or flags.
 cmake_minimum_required(VERSION 3.25)
-# A module is a folder; shaping/design and surrogate/study are libraries of
-# their own inside the module they extend.
-set(modules uq dynamics surrogate surrogate/study shaping shaping/design)
+# A module is a folder; uq/mpi, shaping/design and surrogate/study are
+# libraries of their own inside the module they extend.
+set(modules uq uq/mpi dynamics surrogate surrogate/study shaping shaping/design)
 set(allowed_uq "uq")
+# The MPI executor extends the batch evaluator and nothing else.
+set(allowed_uq/mpi "uq/mpi;uq")
 set(allowed_dynamics "dynamics")
 set(allowed_surrogate "surrogate;uq")
 set(allowed_surrogate/study "surrogate/study;surrogate;uq")

@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Kills MPI rank 1 in the middle of a cached `mc` run and checks what the user
+# is promised: a failed exit, a message naming the samples in flight, and a
+# cache that keeps every flight that finished, which a plain rerun then reuses.
+# Usage: kill_rank.sh BIN WORK_DIR MPIRUN...
+set -u
+bin=$1 work=$2
+shift 2
+rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
+args=(mc --samples 1000 --seed 11 --threads 1 --cache run.cache --json)
+
+"$@" -np 2 "$bin" "${args[@]}" > out.json 2> err.txt &
+launcher=$!
+# Rank 1 is the gsashape process whose environment says so.
+victim=""
+for _ in $(seq 1 600); do
+  for p in $(pgrep -f "$bin mc --samples 1000" || true); do
+    if tr '\0' '\n' < /proc/"$p"/environ 2>/dev/null | grep -qx 'OMPI_COMM_WORLD_RANK=1'; then
+      victim=$p
+    fi
+  done
+  # Wait until some flights are in the cache, so the kill is mid-run.
+  if [ -n "$victim" ] && [ -f run.cache ] && [ "$(wc -l < run.cache)" -gt 200 ]; then break; fi
+  sleep 0.05
+done
+[ -n "$victim" ] || { echo "FAIL: no rank 1 found"; kill "$launcher"; exit 1; }
+kill -9 "$victim"
+wait "$launcher"
+rc=$?
+echo "launcher exit: $rc"
+cat err.txt
+fail=0
+[ "$rc" -ne 0 ] || { echo "FAIL: the run did not fail"; fail=1; }
+grep -q "was flying samples" err.txt || { echo "FAIL: no message naming the samples in flight"; fail=1; }
+kept=$(( $(wc -l < run.cache) - 1 ))
+echo "flights kept in the cache: $kept"
+[ "$kept" -gt 200 ] || { echo "FAIL: the cache lost the finished flights"; fail=1; }
+[ "$kept" -lt 4000 ] || { echo "FAIL: the kill was not mid-run"; fail=1; }
+# A threaded rerun resumes from the cache and completes.
+"$bin" "${args[@]}" > resumed.json 2> resumed.err || { echo "FAIL: resume failed"; cat resumed.err; fail=1; }
+grep -q "\"cached\": *$kept" resumed.json || { echo "FAIL: the rerun did not reuse $kept flights"; fail=1; }
+exit $fail
