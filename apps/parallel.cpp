@@ -25,7 +25,9 @@ std::atomic<bool> g_output_rank{true};
 extern "C" void on_launcher_stop(int) {
   const std::string_view text = uq::mpi::in_flight_report();
   if (!text.empty()) {
-    const ssize_t ignored = write(STDERR_FILENO, text.data(), text.size());
+    constexpr std::string_view kPrefix = "gsashape: ";
+    ssize_t ignored = write(STDERR_FILENO, kPrefix.data(), kPrefix.size());
+    ignored = write(STDERR_FILENO, text.data(), text.size());
     (void)ignored;
   }
   _exit(1);

@@ -233,17 +233,18 @@ std::vector<SampleOutcome> Executor::execute(const Model& model,
       const std::pair<std::size_t, std::size_t> c{next, next + len};
       next += len;
       held[static_cast<std::size_t>(who)] = c;
-      std::string text = "gsashape: the MPI launcher stopped the run (a rank died or was killed);";
+      std::string text = "the MPI launcher stopped the run (a rank died or was killed);";
       for (int r = 0; r < ranks; ++r) {
         const auto& h = held[static_cast<std::size_t>(r)];
         if (h.second > h.first) {
-          text += " rank " + std::to_string(r) + " was flying samples " +
-                  std::to_string(pending[h.first]) + ".." + std::to_string(pending[h.second - 1]) +
-                  ";";
+          text.append(" rank ").append(std::to_string(r)).append(" was flying samples ");
+          text.append(std::to_string(pending[h.first])).append("..");
+          text.append(std::to_string(pending[h.second - 1])).append(";");
         }
       }
-      text += " " + std::to_string(done) + " of " + std::to_string(n) + " samples had finished" +
-              (options.cache != nullptr ? " and are in the cache\n" : "\n");
+      text.append(" ").append(std::to_string(done)).append(" of ").append(std::to_string(n));
+      text.append(" samples had finished");
+      text.append(options.cache != nullptr ? " and are in the cache\n" : "\n");
       publish_status(text);
       return c;
     };
