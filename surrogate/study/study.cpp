@@ -229,6 +229,9 @@ void StudyOptions::validate(std::size_t dimension) const {
   }
   if (max_degree < 1) throw std::invalid_argument("max_degree = 0: expected >= 1");
   if (replications < 1) throw std::invalid_argument("replications = 0: expected >= 1");
+  for (std::size_t b : adaptive_budgets) {
+    if (b == 0) throw std::invalid_argument("adaptive_budgets = 0: expected >= 1 flight");
+  }
   if (!split_at.empty()) {
     if (split_input >= dimension) {
       throw std::invalid_argument("split_input = " + std::to_string(split_input) + ": expected < " +
@@ -603,6 +606,48 @@ StudyResult run_study(const uq::Model& model, const uq::JointDistribution& input
         for (const auto& e : fit.expansion.elements()) row.terms += e.basis().size();
         result.rows.push_back(row);
       }
+    }
+  }
+
+  // Adaptive multi-element PCE: the split found, not placed.
+  for (std::size_t budget : options.adaptive_budgets) {
+    surrogate::AdaptiveMultiElementOptions ao = options.adaptive;
+    ao.max_flights = budget;
+    const std::string stage = "adaptive multi-element " + std::to_string(budget);
+    std::string msg;
+    const auto germ_model = [&](const Eigen::MatrixXd& germ) -> Eigen::MatrixXd {
+      auto y = runner.run(stage, inputs.from_germ_rows(germ), &msg);
+      if (!y) throw std::runtime_error(msg);
+      return *y;
+    };
+    surrogate::AdaptiveMultiElementResult a;
+    try {
+      a = surrogate::adapt_multi_element(families, germ_model, ao);
+    } catch (const std::invalid_argument& e) {
+      // A budget below the first element's nodes: a row that says so.
+      failed_rows("adaptive_multi_element", "adaptive", budget, e.what());
+      continue;
+    }
+    if (!a.ok()) {
+      failed_rows("adaptive_multi_element", "adaptive", budget, msg.empty() ? a.message : msg);
+      continue;
+    }
+    for (std::size_t j = 0; j < m; ++j) {
+      const auto& expansion = a.fit.expansions[j];
+      ErrorRow row;
+      row.method = "adaptive_multi_element";
+      row.design = "adaptive";
+      row.runs = a.flights;
+      row.output = j;
+      row.estimate = record_of(a.fit.outputs[j].statistics);
+      set_errors(row, {errors_of(row.estimate, reference.outputs[j])});
+      set_shapley_checks(row);
+      // The adaptation's own error estimate (relative MSE), in the LOO column.
+      row.loo_error = a.fit.outputs[j].error_estimate;
+      row.true_error = true_error(expansion.evaluate_rows(reference.germ_points), j);
+      row.degree = ao.degree;
+      for (const auto& e : expansion.elements()) row.terms += e.basis().size();
+      result.rows.push_back(row);
     }
   }
 

@@ -15,7 +15,10 @@
 //   - "mc":       pick-freeze Monte Carlo with the same total runs (N = runs / 2^d);
 //   - "multi_element": the remedy for kinks, a multi-element PCE split in one
 //                 input (surrogate::MultiElementProjection), statistics exact
-//                 from the local coefficients.
+//                 from the local coefficients;
+//   - "adaptive_multi_element": the same without a hand-placed split
+//                 (surrogate::adapt_multi_element: splits where the element
+//                 error indicators say), one run per flight budget.
 // Reference ("quadrature"): a tensor product of composite Gauss-Legendre rules,
 // the panels refined (doubled in every input) until mean, std and every closed
 // Sobol variance change by less than a relative tolerance; its Sobol indices
@@ -33,6 +36,7 @@
 #include <string>
 #include <vector>
 
+#include "surrogate/adaptive_multi_element.hpp"
 #include "surrogate/fit.hpp"
 #include "surrogate/multi_element.hpp"
 #include "uq/batch.hpp"
@@ -122,6 +126,11 @@ struct StudyOptions {
   std::size_t split_input = 1;
   std::vector<double> split_at;
   std::vector<unsigned> element_points = {2, 3, 4, 5, 6, 7, 8};
+  /// Adaptive multi-element PCE (surrogate::adapt_multi_element, no hand-placed
+  /// split): one run per flight budget, each from one element; empty skips.
+  std::vector<std::size_t> adaptive_budgets = {40, 60, 80, 100, 140, 200};
+  /// The adaptation's other settings (max_flights is replaced by each budget).
+  surrogate::AdaptiveMultiElementOptions adaptive;
   ReferenceOptions reference;
   uq::BatchOptions batch;  ///< threads, cache; its progress is replaced per stage
   /// Progress: (stage, done, total) runs of the current batch; may be empty.
@@ -136,7 +145,7 @@ struct StudyOptions {
 
 /// One estimator at one run count, for one output.
 struct ErrorRow {
-  std::string method;  ///< tensor, smolyak, ols, lars, omp, mc, multi_element
+  std::string method;  ///< tensor, smolyak, ols, lars, omp, mc, multi_element, adaptive_multi_element
   std::string design;  ///< gauss, cc, lhs, sobol, mc, gauss:K (K elements)
   std::size_t runs = 0;
   std::size_t output = 0;

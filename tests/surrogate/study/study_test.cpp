@@ -44,6 +44,7 @@ study::StudyOptions small_options() {
   o.split_input = 0;
   o.split_at = {kKink};
   o.element_points = {4};
+  o.adaptive_budgets = {40, 120};
   o.reference.breaks = {{kKink}, {}};
   o.reference.min_level = 1;
   o.reference.max_level = 3;
@@ -128,8 +129,23 @@ TEST_CASE("study: PCE error falls with grid size and the multi-element split bea
   // Smolyak levels 1..3 on nested Clenshaw-Curtis nodes: 5, 13, 29 runs.
   CHECK(row_of(r, "smolyak", 5).runs == 5);
   CHECK(row_of(r, "smolyak", 29).true_error < row_of(r, "smolyak", 5).true_error);
-  // Both designs with both sizes and every regression, plus mc and the tensor/smolyak/me rows.
-  CHECK(r.rows.size() == 3 + 3 + 2 * 2 * 3 + 2 + 1);
+  // Both designs with both sizes and every regression, plus mc and the tensor/smolyak/me
+  // rows and one adaptive row per budget.
+  CHECK(r.rows.size() == 3 + 3 + 2 * 2 * 3 + 2 + 1 + 2);
+  // The adaptive multi-element PCE finds the kink it was not told of: within its
+  // budgets, more flights cut its error, and at 120 flights it beats the global
+  // tensor expansion at 144.
+  std::vector<const study::ErrorRow*> adaptive;
+  for (const auto& row : r.rows) {
+    if (row.method == "adaptive_multi_element") adaptive.push_back(&row);
+  }
+  REQUIRE(adaptive.size() == 2);
+  CHECK(adaptive[0]->runs <= 40);
+  CHECK(adaptive[1]->runs <= 120);
+  CHECK(adaptive[1]->runs > adaptive[0]->runs);
+  CHECK(adaptive[1]->true_error < adaptive[0]->true_error);
+  CHECK(adaptive[1]->true_error < t12.true_error);
+  CHECK(adaptive[1]->mean_error < t12.mean_error);
 
   // Tolerances far below any global-PCE error on the kink, far above the split's rounding.
   const study::TargetOptions tight{100, 1e-8, 1e-8, 1e-8};
