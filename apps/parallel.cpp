@@ -4,11 +4,13 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <optional>
 #include <string_view>
+#include <thread>
 
 #ifdef GSASHAPE_WITH_MPI
 #include "uq/mpi/executor.hpp"
@@ -78,6 +80,10 @@ int Parallel::finish(int code) {
     std::cout.flush();
     std::cerr.flush();
     std::fflush(nullptr);
+    // The same failure usually happens on every rank (bad input is read by
+    // all); rank 0's message is the one a user sees, so the others give it
+    // time to abort first.
+    if (state_->session->rank() != 0) std::this_thread::sleep_for(std::chrono::seconds(2));
     state_->session->abort(code);
   }
 #endif

@@ -39,6 +39,10 @@ add_test(NAME mpi:killed_rank_fails_and_keeps_the_cache
                  ${CMAKE_CURRENT_BINARY_DIR}/kill-rank ${GSASHAPE_MPIRUN})
 set_tests_properties(mpi:killed_rank_fails_and_keeps_the_cache PROPERTIES TIMEOUT 300 PROCESSORS 2)
 
+add_test(NAME mpi:bad_input_exits_2_with_one_message
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_input.sh $<TARGET_FILE:gsashape> ${GSASHAPE_MPIRUN})
+set_tests_properties(mpi:bad_input_exits_2_with_one_message PROPERTIES TIMEOUT 120 PROCESSORS 2)
+
 # Under ASan, OpenMPI's own allocations held until exit are not leaks of ours.
 get_property(mpi_tests DIRECTORY PROPERTY TESTS)
 set_property(TEST ${mpi_tests} APPEND PROPERTY ENVIRONMENT
