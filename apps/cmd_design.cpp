@@ -16,7 +16,7 @@ struct Options {
       check_flights;
   std::string duration, objective, estimator, algorithm, start, modes, out, check;
   std::vector<std::string> shapley_limits, constraints;
-  std::optional<double> max_duration, horizon, rtol, atol;
+  std::optional<double> max_duration, horizon, rtol, atol, loop_tolerance;
   bool no_comparison = false;
 };
 
@@ -77,6 +77,10 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--horizon", opt->horizon, "Flight horizon T_f [s] (default 15)");
   sub.add_option("--rtol", opt->rtol, "Integrator relative tolerance");
   sub.add_option("--atol", opt->atol, "Integrator absolute tolerance");
+  sub.add_option("--loop-tolerance", opt->loop_tolerance,
+                 "Integrator rtol and atol of the flights inside the optimisation loop "
+                 "(default 1e-6; never tighter than --rtol/--atol); the reported statistics, "
+                 "the check and the comparison fly at --rtol/--atol. 0 = the same in the loop");
   sub.add_flag("--no-comparison", opt->no_comparison,
                "Skip the table of the classic shapers under the same bounds");
 
@@ -92,6 +96,7 @@ Runner setup(CLI::App& sub) {
     if (opt->random_starts) c.random_starts = *opt->random_starts;
     if (opt->seed) c.seed = *opt->seed;
     if (opt->check_flights) c.check_flights = *opt->check_flights;
+    if (opt->loop_tolerance) c.loop_tolerance = *opt->loop_tolerance;
     if (!opt->objective.empty()) c.objective = opt->objective;
     if (!opt->estimator.empty()) c.estimator = opt->estimator;
     if (!opt->algorithm.empty()) c.algorithm = opt->algorithm;

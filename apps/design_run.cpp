@@ -38,6 +38,7 @@ void read_design(const ConfigTable& t, DesignConfig& c) {
   t.get("random_starts", c.random_starts);
   t.get("seed", c.seed);
   t.get("check_flights", c.check_flights);
+  t.get("loop_tolerance", c.loop_tolerance);
   t.get("check", c.check);
   t.get("modes", c.modes);
 }
@@ -193,6 +194,10 @@ design::DesignSpec design_spec(const Context& ctx, const DesignRequest& request)
   if (c.mc_samples < 2) {
     throw UsageError("--samples = " + std::to_string(c.mc_samples) + ": expected >= 2");
   }
+  if (!(c.loop_tolerance >= 0.0 && c.loop_tolerance < 1e-2)) {
+    throw UsageError("--loop-tolerance = " + fmt(c.loop_tolerance) +
+                     ": expected 0 (the flights' own tolerances) or a tolerance below 1e-2");
+  }
   if (c.check_flights < 0 || (c.check_flights > 0 && c.check_flights < 8)) {
     throw UsageError("--check-flights = " + std::to_string(c.check_flights) +
                      ": expected 0 (skip) or >= 8");
@@ -221,6 +226,7 @@ design::DesignSpec design_spec(const Context& ctx, const DesignRequest& request)
   spec.estimator.mc_samples = static_cast<std::size_t>(c.mc_samples);
   spec.estimator.seed = static_cast<std::uint64_t>(c.seed);
   spec.check_flights = static_cast<std::size_t>(c.check_flights);
+  spec.loop_tolerance = c.loop_tolerance;
   if (c.check != "quadrature" && c.check != "mc" && c.check != "none") {
     throw UsageError("--check = \"" + c.check + "\": expected quadrature, mc or none");
   }
@@ -294,6 +300,7 @@ nlohmann::json report_json(const design::DesignReport& rep, const DesignConfig& 
                                   "parameter (trust region); null without gradients"}}},
       {"trust_region_iterations", result.iterations},
       {"superposition_flights", rep.cheap_flights},
+      {"loop_tolerance", rep.loop_tolerance},
       {"estimator_setup_flights", rep.setup_flights},
       {"start_spread", result.start_spread},
       {"feasible", result.feasible},

@@ -32,6 +32,9 @@ struct DesignConfig {
   std::string check = "quadrature";  ///< quadrature | mc | none
   long seed = 1;
   long check_flights = 10000;  ///< MC check flights (check = "mc"); 0 skips the check
+  /// Integrator rtol/atol inside the optimisation loop (design::DesignSpec::loop_tolerance);
+  /// 0 = the flights' own tolerances.
+  double loop_tolerance = 1e-6;
   std::string modes;           ///< "f:zeta,..."; empty = identified from the nominal flight
 };
 

@@ -1,5 +1,6 @@
 #include "shaping/design/pipeline.hpp"
 
+#include <algorithm>
 #include <memory>
 #include <stdexcept>
 
@@ -77,12 +78,36 @@ void report_stage(const DesignSpec& spec, const std::string& stage, long done, l
   if (spec.progress) spec.progress(stage, done, total);
 }
 
+// The scenario of the optimisation loop's flights (DesignSpec::loop_tolerance).
+dynamics::FlightScenario loop_flights(const DesignSpec& spec) {
+  dynamics::FlightScenario s = spec.scenario;
+  const std::string kind = spec.estimator.kind;
+  if (spec.loop_tolerance <= 0.0 || kind == "multi-element") return s;
+  auto& i = s.options.integrator;
+  i.rtol = std::max(i.rtol, spec.loop_tolerance);
+  i.atol = std::max(i.atol, spec.loop_tolerance);
+  return s;
+}
+
+// The result's statistics, objective and constraints again by `estimator`
+// (the scenario's tolerances), its flights counted.
+void restate(const DesignProblem& problem, const Estimator& estimator, double constraint_tolerance,
+             DesignResult& result) {
+  result.estimate = estimator.estimate(result.shaper);
+  result.flights += result.estimate.flights;
+  if (!result.estimate.ok()) return;
+  result.objective = objective_value(problem, result.estimate);
+  result.constraint_values = constraint_values(problem, result.estimate);
+  result.feasible = max_violation(problem, result.constraint_values) <= constraint_tolerance;
+}
+
 // The independent check of rep.result, and the constraint bias correction it
 // may call for (see below). Returns why the check failed, or "" on success.
 std::string check_design(const DesignSpec& spec, const ShapedModel& model,
-                         const std::vector<double>& quantiles, const Estimator& estimator_ref,
-                         const OptimizerOptions& oo, DesignReport& rep) {
-  const Estimator* estimator = &estimator_ref;
+                         const std::vector<double>& quantiles, const Estimator& loop_estimator,
+                         const Estimator& final_estimator, const OptimizerOptions& oo,
+                         DesignReport& rep) {
+  const bool restated = &loop_estimator != &final_estimator;
   // The independent check: a composite Gauss rule whose nodes are not the
   // design's, or a fresh pick-freeze design with its own seed (2^d flights
   // per base sample). A quadrature rule has no quantiles: a check of
@@ -137,7 +162,9 @@ std::string check_design(const DesignSpec& spec, const ShapedModel& model,
       again.starts = {rep.result.shaper};
       again.start_names = {"bias-corrected " + std::to_string(round + 1)};
       again.random_starts = 0;
-      DesignResult next = optimize_shaper(corrected, *estimator, again);
+      DesignResult next = optimize_shaper(corrected, loop_estimator, again);
+      if (!next.estimate.ok()) break;
+      if (restated) restate(corrected, final_estimator, oo.constraint_tolerance, next);
       if (!next.estimate.ok()) break;
       Estimate next_check = run_check(next.shaper);
       if (!next_check.ok()) break;
@@ -249,11 +276,20 @@ DesignRun run_design(const DesignSpec& spec) {
   }
   rep.problem.validate();
 
-  // The estimator and the optimisation.
+  // The estimator and the optimisation. The loop flies at the loop
+  // tolerance; `final_estimator` restates the result at the scenario's.
   const auto model = shaped_flight_model(spec.scenario, spec.inputs.names());
   const auto quantiles = quantiles_of(rep.problem);
+  const dynamics::FlightScenario loop_scenario = loop_flights(spec);
+  const bool loose_loop = loop_scenario.options.integrator.rtol != spec.scenario.options.integrator.rtol ||
+                          loop_scenario.options.integrator.atol != spec.scenario.options.integrator.atol;
+  const auto loop_model = loose_loop ? shaped_flight_model(loop_scenario, spec.inputs.names()) : model;
+  if (loose_loop) rep.loop_tolerance = loop_scenario.options.integrator.rtol;
   report_stage(spec, "estimator set-up", 0, 1);
-  const auto estimator = make_estimator(spec, model, quantiles, oo.starts.front());
+  const auto estimator = make_estimator(spec, loop_model, quantiles, oo.starts.front());
+  const auto final_owned =
+      loose_loop ? make_estimator(spec, model, quantiles, oo.starts.front()) : nullptr;
+  const Estimator& final_estimator = loose_loop ? *final_owned : *estimator;
   report_stage(spec, "estimator set-up", 1, 1);
   if (const auto* me = dynamic_cast<const MultiElementEstimator*>(estimator.get())) {
     rep.setup_flights = me->adaptation_flights();
@@ -271,7 +307,7 @@ DesignRun run_design(const DesignSpec& spec) {
                                   "design points (pce), not " + estimator->name());
     }
     report_stage(spec, "superposition responses", 0, 1);
-    cheap = std::make_unique<SuperpositionModel>(spec.scenario, spec.inputs.names(),
+    cheap = std::make_unique<SuperpositionModel>(loop_scenario, spec.inputs.names(),
                                                  nodes->design(), spec.superposition);
     report_stage(spec, "superposition responses", 1, 1);
     oo.cheap_model = cheap.get();
@@ -286,8 +322,14 @@ DesignRun run_design(const DesignSpec& spec) {
     run.failure = "design: " + rep.result.status;
     return run;
   }
+  if (loose_loop) restate(rep.problem, final_estimator, oo.constraint_tolerance, rep.result);
+  if (!rep.result.estimate.ok()) {
+    run.failure = "design: at the scenario's tolerance: " + rep.result.estimate.message;
+    return run;
+  }
 
-  if (std::string why = check_design(spec, model, quantiles, *estimator, oo, rep); !why.empty()) {
+  if (std::string why = check_design(spec, model, quantiles, *estimator, final_estimator, oo, rep);
+      !why.empty()) {
     run.failure = why;
     return run;
   }
@@ -306,7 +348,7 @@ DesignRun run_design(const DesignSpec& spec) {
       shapers.push_back(shaping::to_impulse_sequence(c.shaper));
       names.push_back(c.name);
     }
-    const auto estimates = estimator->estimate_many(shapers);
+    const auto estimates = final_estimator.estimate_many(shapers);
     for (std::size_t i = 0; i < names.size(); ++i) {
       rep.comparison_flights += estimates[i].flights;
       if (!estimates[i].ok()) {

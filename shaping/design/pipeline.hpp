@@ -71,6 +71,14 @@ struct DesignSpec {
   std::size_t check_flights = 10000;             ///< MC check flights
   /// The trust region's cheap model (used when the estimator is on fixed nodes).
   SuperpositionOptions superposition;
+  /// Integrator rtol and atol of the flights inside the optimisation loop
+  /// (the estimator's evaluations and the superposition responses), never
+  /// tighter than the scenario's own. Measured: rtol 1e-6 halves a flight's
+  /// cost and keeps R within 6e-6 deg over the box, far below any difference
+  /// an optimiser step makes. The reported statistics of the design, the check
+  /// and the comparison fly at the scenario's tolerances. 0 = the scenario's
+  /// (the multi-element estimator always uses them: it would adapt twice).
+  double loop_tolerance = 1e-6;
   bool comparison = true;  ///< also estimate none/nonrobust/robust/minimax
   StageProgress progress;  ///< optional
   /// @throws std::invalid_argument naming the field.
@@ -106,6 +114,8 @@ struct DesignReport {
   };
   std::vector<BiasCorrection> bias_corrections;
   std::size_t check_flights = 0, comparison_flights = 0;
+  /// The integrator rtol/atol the optimisation loop flew at (0 = the scenario's).
+  double loop_tolerance = 0.0;
   std::size_t cheap_flights = 0;  ///< the superposition model's response flights
   std::size_t setup_flights = 0;  ///< the multi-element adaptation's flights
   std::vector<surrogate::ElementRecord> elements;  ///< multi-element partition

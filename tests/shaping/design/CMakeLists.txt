@@ -5,4 +5,5 @@ gsashape_add_test(NAME test_design
     superposition_test.cpp
     trust_region_test.cpp
     report_data_test.cpp
+    pipeline_test.cpp
   LIBS gsashape::design)

@@ -1,0 +1,69 @@
+#include "shaping/design/pipeline.hpp"
+
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "shaping/design/flight_model.hpp"
+
+using namespace gsashape;
+
+namespace {
+// A design small enough for a unit test: 3 impulses, a 3 x 3 PCE, 4-s flights,
+// a handful of evaluations. It exercises the pipeline, not the optimum.
+design::DesignSpec tiny_spec(double loop_tolerance) {
+  design::DesignSpec spec;
+  spec.scenario.options.duration = 4.0;
+  spec.modes = {{0.5615, 0.0318}};
+  spec.problem.impulses = 3;
+  spec.problem.objective = {{{design::StatisticRef::Kind::kMean, 0, 0, 0.5}, 1.0},
+                            {{design::StatisticRef::Kind::kMean, 1, 0, 0.5}, 1.0}};
+  spec.estimator.kind = "pce";
+  spec.estimator.nodes = 3;
+  spec.optimizer.max_evaluations = 8;
+  spec.check = "none";
+  spec.comparison = false;
+  spec.loop_tolerance = loop_tolerance;
+  return spec;
+}
+}  // namespace
+
+TEST_CASE("the loop flies at the loop tolerance and the result is restated at the scenario's") {
+  // 1e-4 is loose enough to move R visibly, so the two estimates must differ
+  // unless the result really was restated.
+  const auto spec = tiny_spec(1e-4);
+  const auto run = design::run_design(spec);
+  REQUIRE(run.report);
+  const auto& r = run.report->result;
+  REQUIRE(r.estimate.ok());
+
+  // The same PCE at the scenario's tolerance, on the result's shaper: the
+  // reported statistics are exactly these.
+  const auto model = design::shaped_flight_model(spec.scenario, spec.inputs.names());
+  design::PceEstimatorOptions po;
+  po.nodes = 3;
+  const design::PceEstimator exact(model, spec.inputs, po);
+  const auto e = exact.estimate(r.shaper);
+  REQUIRE(e.ok());
+  for (std::size_t k = 0; k < 2; ++k) CHECK(r.estimate.outputs[k].mean == e.outputs[k].mean);
+  CHECK(r.objective == e.outputs[0].mean + e.outputs[1].mean);
+
+  // And at the loop tolerance the same shaper's statistics differ: the loop
+  // really flew looser.
+  auto loose = spec.scenario;
+  loose.options.integrator.rtol = loose.options.integrator.atol = 1e-4;
+  const design::PceEstimator loop(design::shaped_flight_model(loose, spec.inputs.names()),
+                                  spec.inputs, po);
+  const auto l = loop.estimate(r.shaper);
+  REQUIRE(l.ok());
+  CHECK(std::abs(l.outputs[0].mean - e.outputs[0].mean) > 0.0);
+}
+
+TEST_CASE("loop tolerance 0 flies the loop at the scenario's tolerance") {
+  const auto run = design::run_design(tiny_spec(0.0));
+  REQUIRE(run.report);
+  const auto& r = run.report->result;
+  REQUIRE(r.estimate.ok());
+  CHECK(std::isfinite(r.objective));
+  // No restatement: flights are the loop's alone (evaluations x 9 nodes, plus none extra).
+  CHECK(r.flights == static_cast<std::size_t>(r.evaluations) * 9);
+}
