@@ -19,7 +19,8 @@ endforeach()
 set(mpi_cli_cases
   "mc|mc,--samples,400,--seed,5,--threads,1"
   "pce|pce,--degree,3,--threads,1"
-  "design|design,--nodes,3,--max-evaluations,30,--horizon,4,--impulses,3,--no-comparison,--modes,0.5615:0.0318")
+  "design|design,--nodes,3,--max-evaluations,30,--horizon,4,--impulses,3,--no-comparison,--modes,0.5615:0.0318"
+  "study|study,--quick")
 foreach(ranks 1 2 3)
   foreach(case IN LISTS mpi_cli_cases)
     string(REPLACE "|" ";" parts "${case}")
