@@ -44,7 +44,12 @@ add_test(NAME mpi:bad_input_exits_2_with_one_message
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_input.sh $<TARGET_FILE:gsashape> ${GSASHAPE_MPIRUN})
 set_tests_properties(mpi:bad_input_exits_2_with_one_message PROPERTIES TIMEOUT 120 PROCESSORS 2)
 
-# Under ASan, OpenMPI's own allocations held until exit are not leaks of ours.
+# Under ASan: OpenMPI's plugins (dlopened and closed again by OpenMPI, hwloc and
+# PMIx) keep allocations until exit that LeakSanitizer cannot attribute to any
+# module, so no suppression can name them. These tests therefore run with leak
+# detection off; ASan's memory-error checks and UBSan stay on, and the leak
+# checks of everything else (including uq::run_samples, which the executor
+# calls) run in the other suites.
 get_property(mpi_tests DIRECTORY PROPERTY TESTS)
 set_property(TEST ${mpi_tests} APPEND PROPERTY ENVIRONMENT
-             "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
+             "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
