@@ -317,7 +317,7 @@ DesignRun run_design(const DesignSpec& spec) {
     report_stage(spec, "design evaluations", k, budget);
   };
   rep.result = optimize_shaper(rep.problem, *estimator, oo);
-  if (cheap) rep.cheap_flights = cheap->flights();
+  if (cheap) rep.cheap_flights = cheap->points();  // one response flight per point
   if (!rep.result.estimate.ok()) {
     run.failure = "design: " + rep.result.status;
     return run;

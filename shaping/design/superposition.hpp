@@ -53,8 +53,9 @@ class SuperpositionModel {
   SuperpositionModel(const dynamics::FlightScenario& scenario,
                      const std::vector<std::string>& inputs, const Eigen::MatrixXd& points,
                      SuperpositionOptions options = {});
+  /// Design points; one small-step response flight was flown at each, so this
+  /// is also the model's flight count.
   std::size_t points() const { return alpha_.size(); }
-  std::size_t flights() const { return alpha_.size(); }
   /// Why the model cannot be used (a response flight failed); empty if it can.
   const std::string& failure() const { return failure_; }
   /// @throws std::invalid_argument if failure() is set or the shaper is invalid.

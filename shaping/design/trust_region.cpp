@@ -373,9 +373,11 @@ class TrustRegionRun {
     result.flights += per * xs.size();
     return runs;
   }
-  void note(const Values& v) {
+  // `count` is the evaluation this value came from: in a batch of k, the
+  // values arrive with used - k + 1, ..., used, so progress counts up by one.
+  void note(const Values& v, int count = -1) {
     history.emplace_back(v.f, std::max(0.0, v.worst));
-    if (options.progress) options.progress(used, v.f, std::max(0.0, v.worst));
+    if (options.progress) options.progress(count < 0 ? used : count, v.f, std::max(0.0, v.worst));
   }
   DesignResult fail(const std::string& why) {
     result.status = "stopped: " + why;
@@ -412,7 +414,7 @@ class TrustRegionRun {
         fail(starts[s].name + ": " + start_values[s].estimate.message);
         return false;
       }
-      note(start_values[s]);
+      note(start_values[s], used - S + static_cast<int>(s) + 1);
     }
     mu = 10.0 * (1.0 + std::abs(start_values[0].f));
     std::vector<std::vector<double>> x1(starts.size());
@@ -443,7 +445,7 @@ class TrustRegionRun {
       if (cheap_runs.failures[s].empty()) v1 = p.values(cheap_runs.outputs[s]);
       const bool improved = v1.ok && merit(v1) < merit(start_values[s]);
       const Values& vs = improved ? v1 : start_values[s];
-      if (v1.ok) note(v1);
+      if (v1.ok) note(v1, used - S + static_cast<int>(s) + 1);
       sum.status = improved ? "multi-start: improved by the corrected cheap model"
                             : "multi-start: the cheap model's step did not improve the start";
       sum.objective = vs.f;

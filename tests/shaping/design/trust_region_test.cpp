@@ -74,6 +74,29 @@ TEST_CASE("the trust region improves on its start within the budget", "[shaping]
   if (!r.converged) CHECK(r.status.find("stopped") != std::string::npos);
 }
 
+TEST_CASE("multi-start progress counts every start's estimate once", "[shaping][trust_region]") {
+  Fixture f;
+  gs::PceEstimatorOptions po;
+  po.nodes = 3;
+  const gs::PceEstimator estimator(gs::shaped_flight_model(f.scenario, f.inputs.names()), f.inputs, po);
+  const gs::SuperpositionModel cheap(f.scenario, f.inputs.names(), estimator.design());
+  gs::OptimizerOptions oo;
+  oo.algorithm = gs::DesignAlgorithm::kTrustRegion;
+  oo.cheap_model = &cheap;
+  oo.starts = {f.start};
+  oo.random_starts = 2;  // three starts flown in one batch, then their three cheap steps
+  oo.max_evaluations = 12;
+  std::vector<int> seen;
+  oo.progress = [&](int k, double, double) { seen.push_back(k); };
+  const auto r = gs::optimize_shaper(f.problem, estimator, oo);
+  REQUIRE(r.estimate.ok());
+  REQUIRE(seen.size() >= 6);
+  // The six multi-start estimates report 1..6, not the batch's total six times.
+  for (std::size_t i = 0; i < 6; ++i) CHECK(seen[i] == static_cast<int>(i) + 1);
+  for (std::size_t i = 1; i < seen.size(); ++i) CHECK(seen[i] > seen[i - 1]);
+  CHECK(seen.back() <= oo.max_evaluations);
+}
+
 TEST_CASE("the trust region refuses an estimator off the cheap model's points", "[shaping][trust_region]") {
   Fixture f;
   gs::PceEstimatorOptions po;
