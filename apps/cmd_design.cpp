@@ -66,7 +66,7 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--seed", opt->seed, "Seed of random starts and of the MC estimator (default 1)");
   sub.add_option("--check", opt->check,
                  "Independent check of the design: quadrature (default: composite Gauss, 4 "
-                 "panels x 4 points per input, 256 flights, nodes apart from the design's), mc "
+                 "panels x 4 points per input, 256 flights, and its error from the same rule on 2 panels, 64 more; nodes apart from the design's), mc "
                  "(pick-freeze with its own seed, --check-flights), or none");
   sub.add_option("--check-flights", opt->check_flights,
                  "Flights of the --check mc Monte Carlo check (default 10000); 0 skips any check");

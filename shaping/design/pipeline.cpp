@@ -1,6 +1,7 @@
 #include "shaping/design/pipeline.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <memory>
 #include <stdexcept>
 
@@ -120,6 +121,25 @@ std::string check_design(const DesignSpec& spec, const ShapedModel& model,
     if (check_kind == "quadrature") {
       const QuadratureEstimator q(model, spec.inputs, spec.check_quadrature);
       e = q.estimate(shaper);
+      // A rule has no confidence interval; its error is estimated by the same
+      // rule on half the panels (nodes apart from the design's too): the
+      // difference bounds the coarse rule's error, and so, conservatively,
+      // the fine one's (on a kink the fine error is about a quarter of it).
+      QuadratureOptions half = spec.check_quadrature;
+      half.panels = std::max(1u, half.panels / 2);
+      if (e.ok() && half.panels < spec.check_quadrature.panels) {
+        const QuadratureEstimator coarse(model, spec.inputs, half);
+        const Estimate c = coarse.estimate(shaper);
+        e.flights += c.flights;
+        if (!c.ok()) e.message = "the half-panel rule of the error estimate: " + c.message;
+        for (std::size_t k = 0; c.ok() && k < e.outputs.size(); ++k) {
+          auto& o = e.outputs[k];
+          const double dm = std::abs(o.mean - c.outputs[k].mean);
+          const double ds = std::abs(o.std - c.outputs[k].std);
+          o.mean_ci = {o.mean - dm, o.mean + dm};
+          o.std_ci = {o.std - ds, o.std + ds};
+        }
+      }
     } else {
       uq::SensitivityOptions so;
       so.samples = spec.check_flights / (std::size_t{1} << spec.inputs.dimension());

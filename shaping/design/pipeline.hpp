@@ -67,7 +67,9 @@ struct DesignSpec {
   /// The independent check: "quadrature" (composite Gauss on nodes that are
   /// not the design's), "mc" (pick-freeze with its own seed) or "none".
   std::string check = "quadrature";
-  QuadratureOptions check_quadrature{4, 4, {}};  ///< 16 x 16 = 256 flights for two inputs
+  /// 16 x 16 = 256 flights for two inputs, plus the same rule on half the
+  /// panels (8 x 8 = 64) for the check's error estimate (its mean_ci, std_ci).
+  QuadratureOptions check_quadrature{4, 4, {}};
   std::size_t check_flights = 10000;             ///< MC check flights
   /// The trust region's cheap model (used when the estimator is on fixed nodes).
   SuperpositionOptions superposition;

@@ -85,7 +85,16 @@ TEST_CASE("design checks by quadrature by default and reports its optimality", "
   REQUIRE((r.exit_code == 0 || r.exit_code == 1));
   const auto j = r.json();
   CHECK(j["check"]["estimator"].get<std::string>() == "quadrature");
-  CHECK(j["check"]["flights"].get<int>() == 256);  // 4 panels x 4 points per input
+  // 4 panels x 4 points per input, and 2 x 4 for the error estimate.
+  CHECK(j["check"]["flights"].get<int>() == 256 + 64);
+  // The rule's error estimate is a band around its mean, not a point.
+  for (const auto& [name, o] : j["check"]["outputs"].items()) {
+    INFO(name);
+    const double lo = o["mean_ci"][0].get<double>(), hi = o["mean_ci"][1].get<double>();
+    const double mean = o["mean"].get<double>();
+    CHECK(lo < mean);
+    CHECK(mean < hi);
+  }
   CHECK(j["evaluations"].get<int>() <= 30);
   CHECK(j.contains("optimality"));
   CHECK(j["optimality"].contains("kkt_residual"));
