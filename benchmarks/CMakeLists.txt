@@ -23,3 +23,9 @@ add_executable(bench_adaptive_me bench_adaptive_me.cpp)
 target_link_libraries(bench_adaptive_me PRIVATE gsashape::surrogate gsashape::shaping gsashape::study
                                                 gsashape::dynamics gsashape::uq)
 gsashape_set_warnings(bench_adaptive_me)
+
+# The design's gradients (superposition model) against central differences of the model
+# and of full flights (issue 13).
+add_executable(bench_gradients bench_gradients.cpp)
+target_link_libraries(bench_gradients PRIVATE gsashape::design gsashape::shaping gsashape::dynamics)
+gsashape_set_warnings(bench_gradients)
