@@ -42,6 +42,40 @@ if(GSASHAPE_BUILD_APPS)
   find_package(tomlplusplus 3 REQUIRED)
 endif()
 
+# --- The Python module (apps/python/, docs/python.md): ON by default when
+# pybind11 and a Python 3 that imports NumPy are found; it shares apps' config
+# and JSON code, so it needs the apps. The first python3 on PATH may be a
+# private one without NumPy (pyenv), so unless Python3_EXECUTABLE is given the
+# system interpreter is tried after it.
+set(gsashape_python_default OFF)
+if(GSASHAPE_BUILD_APPS)
+  if(NOT Python3_EXECUTABLE)
+    find_program(gsashape_path_python python3)
+    foreach(candidate IN ITEMS "${gsashape_path_python}" /usr/bin/python3)
+      if(candidate AND EXISTS "${candidate}")
+        execute_process(COMMAND "${candidate}" -c "import numpy" RESULT_VARIABLE numpy_missing
+                        OUTPUT_QUIET ERROR_QUIET)
+        if(numpy_missing EQUAL 0)
+          set(Python3_EXECUTABLE "${candidate}" CACHE FILEPATH "Python 3 of the gsashape module")
+          break()
+        endif()
+      endif()
+    endforeach()
+  endif()
+  if(Python3_EXECUTABLE)
+    find_package(Python3 COMPONENTS Interpreter Development.Module)
+    find_package(pybind11 CONFIG QUIET)
+    if(Python3_FOUND AND pybind11_FOUND)
+      set(gsashape_python_default ON)
+    endif()
+  endif()
+endif()
+option(GSASHAPE_PYTHON "Build the gsashape Python module (pybind11)" ${gsashape_python_default})
+if(GSASHAPE_PYTHON AND NOT (Python3_FOUND AND pybind11_FOUND))
+  message(FATAL_ERROR "GSASHAPE_PYTHON needs pybind11 (pybind11-dev) and a Python 3 with NumPy "
+                      "(python3-dev, python3-numpy): scripts/setup installs them")
+endif()
+
 # --- Modules. Dependency rule (docs/architecture.md): uq <- surrogate;
 # dynamics stands alone; shaping may use dynamics, uq and surrogate. ---
 add_subdirectory(uq)
@@ -51,12 +85,18 @@ add_subdirectory(shaping)
 if(GSASHAPE_BUILD_APPS)
   add_subdirectory(apps)
 endif()
+if(GSASHAPE_PYTHON)
+  add_subdirectory(apps/python)
+endif()
 if(GSASHAPE_BUILD_BENCHMARKS AND GSASHAPE_BUILD_APPS)
   add_subdirectory(benchmarks)
 endif()
 if(GSASHAPE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  if(GSASHAPE_PYTHON)
+    add_subdirectory(tests/python)
+  endif()
 endif()
 
 # --- Install: libraries, headers and a CMake package config. ---

@@ -2,11 +2,31 @@
 # and one cmd_*.cpp per subcommand, each registering itself.
 file(GLOB app_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp"
      "${CMAKE_CURRENT_SOURCE_DIR}/report/*.cpp")
-add_executable(gsashape ${app_sources})
-target_include_directories(gsashape PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(gsashape PRIVATE
+
+# The framework and the shared config, file and JSON code (everything but main,
+# the commands and the HTML report) as one object library: the program and the
+# Python module (apps/python/) link the same objects, so a model file, a config
+# or a design result means the same in both. The commands register themselves
+# through static initialisers and stay in the program; the config sections
+# register in these objects, so both see every section.
+set(app_core_sources ${app_sources})
+list(FILTER app_core_sources EXCLUDE REGEX "/(main|cmd_[^/]*)\\.cpp$")
+list(FILTER app_core_sources EXCLUDE REGEX "/report/")
+set(app_program_sources ${app_sources})
+list(REMOVE_ITEM app_program_sources ${app_core_sources})
+
+add_library(gsashape_appcore OBJECT ${app_core_sources})
+target_include_directories(gsashape_appcore PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(gsashape_appcore PUBLIC
   gsashape::uq gsashape::dynamics gsashape::surrogate gsashape::shaping gsashape::design gsashape::study
   CLI11::CLI11 nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus Threads::Threads)
+target_compile_definitions(gsashape_appcore PRIVATE GSASHAPE_VERSION="${PROJECT_VERSION}")
+# The Python module is a shared object.
+set_target_properties(gsashape_appcore PROPERTIES POSITION_INDEPENDENT_CODE ON)
+gsashape_set_warnings(gsashape_appcore)
+
+add_executable(gsashape ${app_program_sources})
+target_link_libraries(gsashape PRIVATE gsashape_appcore)
 target_compile_definitions(gsashape PRIVATE GSASHAPE_VERSION="${PROJECT_VERSION}")
 gsashape_set_warnings(gsashape)
 install(TARGETS gsashape RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

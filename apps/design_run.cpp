@@ -437,6 +437,7 @@ DesignOutcome run_design(const Context& ctx, const DesignRequest& request) {
       progress = std::make_unique<Progress>(ctx.err, ctx.progress, s, total);
     }
     progress->update(done);
+    if (request.on_progress) request.on_progress(s, done, total);
   };
   design::DesignRun run;
   try {

@@ -2,6 +2,7 @@
 // The GSA design pipeline behind `gsashape design` and `gsashape paper`:
 // modes -> classic shapers -> start and t_f -> estimator -> NLopt ->
 // independent check (quadrature or Monte Carlo) -> classic shapers under the same bounds.
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -44,6 +45,9 @@ struct DesignRequest {
   std::optional<double> horizon, rtol, atol;
   bool comparison = true;  ///< also estimate none/nonrobust/robust/minimax
   bool print_text = true;  ///< print the readable report on ctx.out (when !ctx.json)
+  /// Also told every stage's progress (stage, done, total), e.g. by the Python
+  /// module; calls are serialised but may come from worker threads.
+  std::function<void(const std::string& stage, long done, long total)> on_progress;
 };
 
 struct DesignOutcome {

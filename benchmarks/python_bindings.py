@@ -1,0 +1,183 @@
+#!/usr/bin/python3
+"""The Python module's overhead and its OpenTURNS peer (docs/benchmarks.md, "Python bindings").
+
+1. gsashape.fit against the same fit in C++ (build/bin/bench_python_fit, built from
+   apps/python/benchmark/), on the same runs: target within 5 %.
+2. gsashape.pce with a vectorised Python model: the time it spends beyond the fit
+   and the model's own cost, relative to that cost: target <= 5 %.
+3. OpenTURNS (python3-openturns) on the same OLS fit, in the same run: target
+   gsashape at least as fast, with the same coefficients.
+
+usage: PYTHONPATH=build/python benchmarks/python_bindings.py [--build build] [--repeats 15]
+Prints one JSON object."""
+import argparse
+import json
+import math
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+import gsashape
+
+
+def median_time(fn, repeats):
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times), min(times)
+
+
+def fit_runs(dim, n, seed):
+    """Runs of a smooth model of `dim` uniform(-1, 1) inputs on a seeded LHS."""
+    inputs = {f"x{i}": gsashape.Uniform(-1, 1) for i in range(dim)}
+    X = gsashape.JointDistribution(inputs).sample(n, seed=seed, design="lhs")
+    y = np.exp(0.3 * X.sum(axis=1)) + np.sin(2 * X[:, 0]) * X[:, 1] ** 2
+    return inputs, X, y
+
+
+def bench_fit(build, repeats, dim, n, method, degree):
+    inputs, X, y = fit_runs(dim, n, seed=5)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "runs.csv")
+        with open(path, "w") as f:
+            f.write(",".join(list(inputs) + ["y"]) + "\n")
+            for row, v in zip(X, y):
+                f.write(",".join(repr(float(a)) for a in [*row, v]) + "\n")
+        data = np.loadtxt(path, delimiter=",", skiprows=1)
+        X, y = data[:, :dim], data[:, dim]
+        specs = [f"{k}={d}" for k, d in inputs.items()]
+        cxx = json.loads(subprocess.run(
+            [os.path.join(build, "bin", "bench_python_fit"), path, str(repeats), method,
+             str(degree), *specs], check=True, capture_output=True, text=True).stdout)
+    py_median, py_min = median_time(
+        lambda: gsashape.fit(X, y, inputs, method=method, degree=degree), repeats)
+    p = gsashape.fit(X, y, inputs, method=method, degree=degree)
+    assert p.mean == cxx["mean"] and p.variance == cxx["variance"], "not the same fit"
+    return {"runs": n, "inputs": dim, "method": method, "degree": degree, "terms": p.terms,
+            "cxx_median_s": cxx["median_s"], "python_median_s": py_median,
+            "cxx_min_s": cxx["min_s"], "python_min_s": py_min,
+            "overhead_median": py_median / cxx["median_s"] - 1,
+            "overhead_min": py_min / cxx["min_s"] - 1}
+
+
+def oscillator_overshoot(X, steps=400):
+    """A vectorised simulator: the peak |x| after t = 2 of a damped oscillator
+    x'' + 2 zeta w x' + w^2 x = 0 from x(0) = 1 (RK4), per point (w, zeta)."""
+    w, zeta = X[:, 0], X[:, 1]
+    x, v = np.ones(len(X)), np.zeros(len(X))
+    dt = 10.0 / steps
+    peak = np.zeros(len(X))
+    for k in range(steps):
+        def f(x, v):
+            return v, -2 * zeta * w * v - w * w * x
+        k1 = f(x, v)
+        k2 = f(x + dt / 2 * k1[0], v + dt / 2 * k1[1])
+        k3 = f(x + dt / 2 * k2[0], v + dt / 2 * k2[1])
+        k4 = f(x + dt * k3[0], v + dt * k3[1])
+        x = x + dt / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
+        v = v + dt / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+        if (k + 1) * dt > 2.0:
+            peak = np.maximum(peak, np.abs(x))
+    return peak
+
+
+def bench_model(repeats, n, batch_size):
+    inputs = {"w": gsashape.Uniform(2, 6), "zeta": gsashape.Uniform(0.05, 0.3)}
+    joint = gsashape.JointDistribution(inputs)
+    seed, degree = 9, 8
+    X = joint.sample(n, seed=seed, design="sobol")  # the design pce() builds
+    Y = oscillator_overshoot(X)
+    step = batch_size or n
+
+    def own_cost():
+        for s in range(0, n, step):
+            oscillator_overshoot(X[s:s + step])
+
+    def whole():
+        return gsashape.pce(oscillator_overshoot, inputs, design="sobol", samples=n, seed=seed,
+                            method="ols", degree=degree, batch_size=batch_size)
+
+    def library_part():  # what pce() does besides calling the model
+        joint.sample(n, seed=seed, design="sobol")
+        gsashape.fit(X, Y, inputs, method="ols", degree=degree)
+
+    p = whole()
+    q = gsashape.fit(X, Y, inputs, method="ols", degree=degree)
+    assert p.mean == q.mean and p.variance == q.variance, "pce() evaluated another design"
+    rounds = []
+    for _ in range(repeats):  # interleaved, so a load change hits all three alike
+        t_model = median_time(own_cost, 1)[0]
+        t_whole = median_time(whole, 1)[0]
+        t_lib = median_time(library_part, 1)[0]
+        rounds.append((t_model, t_whole, t_lib))
+    t_model = statistics.median(r[0] for r in rounds)
+    t_whole = statistics.median(r[1] for r in rounds)
+    t_lib = statistics.median(r[2] for r in rounds)
+    per_round = [(w - l) / m - 1 for m, w, l in rounds]
+    return {"points": n, "batch_size": batch_size, "model_s": t_model, "pce_s": t_whole,
+            "fit_and_design_s": t_lib, "overhead": (t_whole - t_lib) / t_model - 1,
+            "overhead_rounds": sorted(per_round)}
+
+
+def bench_openturns(repeats, dim, n, degree):
+    import openturns as ot
+
+    inputs, X, y = fit_runs(dim, n, seed=7)
+    g_median, g_min = median_time(
+        lambda: gsashape.fit(X, y, inputs, method="ols", degree=degree), repeats)
+    p = gsashape.fit(X, y, inputs, method="ols", degree=degree)
+
+    xs, ys = ot.Sample(X.tolist()), ot.Sample([[v] for v in y])
+    dist = ot.ComposedDistribution([ot.Uniform(-1.0, 1.0)] * dim)
+    enum = ot.LinearEnumerateFunction(dim)
+    basis = ot.OrthogonalProductPolynomialFactory([ot.LegendreFactory()] * dim, enum)
+    terms = enum.getStrataCumulatedCardinal(degree)
+
+    def run_ot():
+        algo = ot.FunctionalChaosAlgorithm(xs, ys, dist, ot.FixedStrategy(basis, terms),
+                                           ot.LeastSquaresStrategy(xs, ys))
+        algo.run()
+        return algo.getResult()
+
+    o_median, o_min = median_time(run_ot, repeats)
+    res = run_ot()
+    ot_coef = {tuple(enum(i)): res.getCoefficients()[k, 0] for k, i in enumerate(res.getIndices())}
+    ours = {tuple(int(a) for a in idx): c for idx, c in zip(p.indices, p.coefficients)}
+    assert set(ours) == set(ot_coef) and len(ours) == terms
+    scale = max(abs(c) for c in ours.values())
+    diff = max(abs(ours[k] - ot_coef[k]) for k in ours)
+    return {"runs": n, "inputs": dim, "degree": degree, "terms": terms,
+            "gsashape_median_s": g_median, "openturns_median_s": o_median,
+            "gsashape_min_s": g_min, "openturns_min_s": o_min,
+            "speedup_median": o_median / g_median,
+            "max_coefficient_difference": diff, "max_coefficient": scale,
+            "openturns_version": ot.__version__}
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--build", default="build")
+    ap.add_argument("--repeats", type=int, default=15)
+    a = ap.parse_args()
+    out = {"date_utc": time.strftime("%Y-%m-%d %H:%M", time.gmtime()),
+           "load_average_start": os.getloadavg(), "cpus": os.cpu_count(),
+           "python": sys.version.split()[0], "numpy": np.__version__,
+           "fit": [bench_fit(a.build, a.repeats, 4, 2000, "ols", 6),
+                   bench_fit(a.build, a.repeats, 4, 400, "lars", 5)],
+           "model": [bench_model(max(5, a.repeats // 2), 4096, 0),
+                     bench_model(max(5, a.repeats // 2), 4096, 512)],
+           "openturns": [bench_openturns(a.repeats, 4, 2000, 6),
+                         bench_openturns(a.repeats, 3, 500, 8)]}
+    out["load_average_end"] = os.getloadavg()
+    print(json.dumps(out, indent=2))
+
+
+if __name__ == "__main__":
+    main()
