@@ -121,8 +121,13 @@ def bench_model(repeats, n, batch_size):
     t_whole = statistics.median(r[1] for r in rounds)
     t_lib = statistics.median(r[2] for r in rounds)
     per_round = [(w - l) / m - 1 for m, w, l in rounds]
+    # Minima too: on a shared machine the minimum of repeated timings is the
+    # least disturbed one (load only ever adds time).
+    m_min, w_min, l_min = (min(r[i] for r in rounds) for i in range(3))
     return {"points": n, "batch_size": batch_size, "model_s": t_model, "pce_s": t_whole,
-            "fit_and_design_s": t_lib, "overhead": (t_whole - t_lib) / t_model - 1,
+            "fit_and_design_s": t_lib, "overhead_median": (t_whole - t_lib) / t_model - 1,
+            "overhead_min": (w_min - l_min) / m_min - 1,
+            "model_min_s": m_min, "pce_min_s": w_min, "fit_and_design_min_s": l_min,
             "overhead_rounds": sorted(per_round)}
 
 

@@ -45,11 +45,14 @@ def borehole(X):
 
 def surrogate_part(out):
     names = list(BOREHOLE)
-    # The reference: a large sparse PCE (its LOO error says how good it is).
-    ref = gsashape.pce(borehole, BOREHOLE, design="sobol", samples=8192, method="lars", seed=1)
+    # The reference: a large sparse PCE at a fixed degree (its LOO error says how
+    # good it is); the hyperbolic q = 0.75 keeps the candidate terms few.
+    ref = gsashape.pce(borehole, BOREHOLE, design="sobol", samples=4096, method="lars",
+                       degree=7, qnorm=0.75, seed=1)
     pce_rows, mc_rows = [], []
     for n in (32, 64, 128, 256, 512, 1024):
-        p = gsashape.pce(borehole, BOREHOLE, design="sobol", samples=n, method="lars", seed=2)
+        p = gsashape.pce(borehole, BOREHOLE, design="sobol", samples=n, method="lars",
+                         qnorm=0.75, seed=2)
         err = max(abs(p.shapley[k] - ref.shapley[k]) for k in names)
         pce_rows.append({"runs": n, "max_shapley_error": err, "loo_error": p.loo_error,
                          "degree": p.degree, "terms": p.terms})
@@ -62,7 +65,7 @@ def surrogate_part(out):
         half = max((hi - lo) / 2 for lo, hi in o.shapley_ci.values())
         mc_rows.append({"base_samples": base, "runs": m.model_runs, "max_shapley_error": err,
                         "max_ci_half_width": half, "seconds": seconds})
-    out["reference"] = {"runs": 8192, "loo_error": ref.loo_error, "degree": ref.degree,
+    out["reference"] = {"runs": 4096, "loo_error": ref.loo_error, "degree": ref.degree,
                         "mean": ref.mean, "std": ref.std, "shapley": ref.shapley,
                         "sobol_first": ref.sobol_first, "sobol_total": ref.sobol_total}
     out["pce"] = pce_rows
@@ -89,7 +92,7 @@ def plot_surrogate(ref, pce_rows, mc_rows, directory):
     b.bar(x, [ref.shapley[k] for k in names], 0.2, label="Shapley")
     b.bar(x + 0.2, [ref.sobol_total[k] for k in names], 0.2, label="Sobol total")
     b.set_xticks(x, names)
-    b.set_title("Borehole indices from the PCE (8192 runs)")
+    b.set_title("Borehole indices from the PCE (4096 runs)")
     b.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(os.path.join(directory, "python_borehole_shapley.png"), dpi=110)
@@ -101,7 +104,7 @@ def shaper_part(out):
     modes = gsashape.identify()  # the nominal flight's alpha and beta modes
     robust = gsashape.zvd(modes.modes)
     start = time.perf_counter()
-    d = gsashape.design(mass=box["mass"], length=box["length"], impulses=5, max_evaluations=30,
+    d = gsashape.design(mass=box["mass"], length=box["length"], impulses=9, max_evaluations=30,
                         random_starts=0, start="robust", check="none", comparison=False)
     seconds = time.perf_counter() - start
     out["design"] = {"objective": d.objective, "status": d.status, "flights": d.flights,

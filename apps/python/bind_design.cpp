@@ -3,6 +3,7 @@
 // keywords; the result is the `gsashape design --json` object.
 #include <pybind11/stl.h>
 
+#include <charconv>
 #include <optional>
 #include <sstream>
 #include <variant>
@@ -24,11 +25,11 @@ struct Design {
   std::vector<std::string> warnings;
 };
 
+// The shortest text that reads back as x (as a person would type the flag).
 std::string number_text(double x) {
-  std::ostringstream o;
-  o.precision(17);
-  o << x;
-  return o.str();
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, r.ptr);
 }
 
 // "LO:HI" text, or a (lo, hi) pair, as the flags' form.

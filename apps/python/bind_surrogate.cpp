@@ -123,7 +123,10 @@ std::vector<Pce> load_models(const py::object& path_arg) {
 py::object shaped(std::vector<Pce> pces, bool single) {
   if (single) return py::cast(std::move(pces.front()));
   py::dict d;
-  for (auto& p : pces) d[py::str(p.name)] = py::cast(std::move(p));
+  for (auto& p : pces) {
+    const py::str name(p.name);  // before the move: `d[k] = v` evaluates v first
+    d[name] = py::cast(std::move(p));
+  }
   return d;
 }
 
@@ -405,7 +408,10 @@ void bind_surrogate(py::module_& m) {
       "load_all",
       [](const py::object& path) {
         py::dict d;
-        for (auto& p : load_models(path)) d[py::str(p.name)] = py::cast(std::move(p));
+        for (auto& p : load_models(path)) {
+          const py::str name(p.name);  // before the move: `d[k] = v` evaluates v first
+          d[name] = py::cast(std::move(p));
+        }
         return d;
       },
       py::arg("path"), "Every PCE of a model file, {name: PCE}.");

@@ -5,10 +5,10 @@ import gsashape
 
 # A small budget: 3 x 3 Gauss nodes per estimate, a few estimates, no check, no
 # comparison table, short flights. Enough to exercise the whole pipeline.
-SMALL = ["--impulses", "3", "--nodes", "3", "--max-evaluations", "4", "--random-starts", "0",
-         "--start", "robust", "--check", "none", "--no-comparison", "--horizon", "6",
+SMALL = ["--impulses", "4", "--nodes", "3", "--max-evaluations", "4", "--random-starts", "0",
+         "--start", "nonrobust", "--check", "none", "--no-comparison", "--horizon", "6",
          "--modes", "0.56294:0.033,0.49667:0.0711"]
-SMALL_KW = dict(impulses=3, nodes=3, max_evaluations=4, random_starts=0, start="robust",
+SMALL_KW = dict(impulses=4, nodes=3, max_evaluations=4, random_starts=0, start="nonrobust",
                 check="none", comparison=False, horizon=6,
                 modes=[gsashape.Mode(0.56294, 0.033), gsashape.Mode(0.49667, 0.0711)])
 
@@ -29,7 +29,7 @@ def test_design_equals_the_program_bit_for_bit(cli):
     assert without_times(d.json) == without_times(ref)
     assert d.shaper.times.tolist() == ref["shaper"]["times"]
     assert d.shaper.amplitudes.tolist() == ref["shaper"]["amplitudes"]
-    assert d["objective"] == ref["objective"] == d.objective
+    assert d["objective"]["value"] == ref["objective"]["value"] == d.objective
     assert d.evaluations <= 4 and stages, stages
     assert "DesignResult(objective=" in repr(d)
 

@@ -124,9 +124,10 @@ def test_non_finite_outputs_are_failures_not_errors():
 
 def test_progress_is_called_and_its_exception_raised():
     calls = []
-    gsashape.mc(lambda X: X[:, 0], {"x": gsashape.Uniform(0, 1)}, samples=20, batch_size=30,
-                progress=lambda done, total: calls.append((done, total)))
-    assert calls == [(30, 60), (60, 60)]
+    r = gsashape.mc(lambda X: X[:, 0], {"x": gsashape.Uniform(0, 1)}, samples=20, batch_size=30,
+                    progress=lambda done, total: calls.append((done, total)))
+    assert r.model_runs == 40  # one input: A and B only (its one subset is all inputs)
+    assert calls == [(30, 40), (40, 40)]
 
     def stop(done, total):
         raise KeyboardInterrupt
