@@ -53,13 +53,22 @@ def bench_fit(build, repeats, dim, n, method, degree):
         data = np.loadtxt(path, delimiter=",", skiprows=1)
         X, y = data[:, :dim], data[:, dim]
         specs = [f"{k}={d}" for k, d in inputs.items()]
-        cxx = json.loads(subprocess.run(
-            [os.path.join(build, "bin", "bench_python_fit"), path, str(repeats), method,
-             str(degree), *specs], check=True, capture_output=True, text=True).stdout)
-    py_median, py_min = median_time(
-        lambda: gsashape.fit(X, y, inputs, method=method, degree=degree), repeats)
+        # Alternating blocks of C++ and Python repeats, so that a change of the
+        # machine's load hits both sides alike.
+        cxx_blocks, py_blocks = [], []
+        for _ in range(3):
+            cxx_blocks.append(json.loads(subprocess.run(
+                [os.path.join(build, "bin", "bench_python_fit"), path, str(repeats), method,
+                 str(degree), *specs], check=True, capture_output=True, text=True).stdout))
+            py_blocks.append(median_time(
+                lambda: gsashape.fit(X, y, inputs, method=method, degree=degree), repeats))
+    cxx = {"median_s": statistics.median(b["median_s"] for b in cxx_blocks),
+           "min_s": min(b["min_s"] for b in cxx_blocks)}
+    py_median = statistics.median(b[0] for b in py_blocks)
+    py_min = min(b[1] for b in py_blocks)
     p = gsashape.fit(X, y, inputs, method=method, degree=degree)
-    assert p.mean == cxx["mean"] and p.variance == cxx["variance"], "not the same fit"
+    assert all(p.mean == b["mean"] and p.variance == b["variance"] for b in cxx_blocks), \
+        "not the same fit"
     return {"runs": n, "inputs": dim, "method": method, "degree": degree, "terms": p.terms,
             "cxx_median_s": cxx["median_s"], "python_median_s": py_median,
             "cxx_min_s": cxx["min_s"], "python_min_s": py_min,
@@ -108,27 +117,43 @@ def bench_model(repeats, n, batch_size):
         joint.sample(n, seed=seed, design="sobol")
         gsashape.fit(X, Y, inputs, method="ols", degree=degree)
 
+    def replay(points):  # a model of no cost: the values already computed, batch by batch
+        replay.at += len(points)
+        return Y[replay.at - len(points):replay.at]
+
+    def binding_only():  # pce() with that model: the library plus the binding's own work
+        replay.at = 0
+        gsashape.pce(replay, inputs, design="sobol", samples=n, seed=seed, method="ols",
+                     degree=degree, batch_size=batch_size)
+
     p = whole()
     q = gsashape.fit(X, Y, inputs, method="ols", degree=degree)
     assert p.mean == q.mean and p.variance == q.variance, "pce() evaluated another design"
     rounds = []
-    for _ in range(repeats):  # interleaved, so a load change hits all three alike
+    for _ in range(repeats):  # interleaved, so a load change hits all four alike
         t_model = median_time(own_cost, 1)[0]
         t_whole = median_time(whole, 1)[0]
         t_lib = median_time(library_part, 1)[0]
-        rounds.append((t_model, t_whole, t_lib))
+        t_bind = median_time(binding_only, 1)[0]
+        rounds.append((t_model, t_whole, t_lib, t_bind))
     t_model = statistics.median(r[0] for r in rounds)
     t_whole = statistics.median(r[1] for r in rounds)
     t_lib = statistics.median(r[2] for r in rounds)
-    per_round = [(w - l) / m - 1 for m, w, l in rounds]
+    per_round = [(w - l) / m - 1 for m, w, l, _ in rounds]
     # Minima too: on a shared machine the minimum of repeated timings is the
     # least disturbed one (load only ever adds time).
     m_min, w_min, l_min = (min(r[i] for r in rounds) for i in range(3))
+    t_bind = statistics.median(r[3] for r in rounds)
+    # The binding's cost measured directly: pce() with a model of no cost, minus
+    # the library's part; as a fraction of the real model's cost.
+    direct = [(b - l) / m for m, _, l, b in rounds]
     return {"points": n, "batch_size": batch_size, "model_s": t_model, "pce_s": t_whole,
             "fit_and_design_s": t_lib, "overhead_median": (t_whole - t_lib) / t_model - 1,
             "overhead_min": (w_min - l_min) / m_min - 1,
             "model_min_s": m_min, "pce_min_s": w_min, "fit_and_design_min_s": l_min,
-            "overhead_rounds": sorted(per_round)}
+            "overhead_rounds": sorted(per_round), "no_cost_model_pce_s": t_bind,
+            "binding_over_model_median": statistics.median(direct),
+            "binding_over_model_rounds": sorted(direct)}
 
 
 def bench_openturns(repeats, dim, n, degree):
@@ -175,7 +200,7 @@ def main():
            "load_average_start": os.getloadavg(), "cpus": os.cpu_count(),
            "python": sys.version.split()[0], "numpy": np.__version__,
            "fit": [bench_fit(a.build, a.repeats, 4, 2000, "ols", 6),
-                   bench_fit(a.build, a.repeats, 4, 400, "lars", 5)],
+                   bench_fit(a.build, 4 * a.repeats, 4, 400, "lars", 5)],
            "model": [bench_model(max(5, a.repeats // 2), 4096, 0),
                      bench_model(max(5, a.repeats // 2), 4096, 512)],
            "openturns": [bench_openturns(a.repeats, 4, 2000, 6),

@@ -101,8 +101,9 @@ Design run(const py::object& config, const py::object& progress, const py::objec
   if (!start.is_none()) {
     if (py::isinstance<shaping::Shaper>(start)) {
       const auto s = start.cast<shaping::Shaper>();
-      start_file = py::module_::import("tempfile").attr("NamedTemporaryFile")(
-          "w", py::arg("suffix") = ".json", py::arg("delete") = false);
+      start_file = py::module_::import("tempfile")
+                       .attr("NamedTemporaryFile")("w", py::arg("suffix") = ".json",
+                                                   py::arg("delete") = false);
       const std::string path = start_file.attr("name").cast<std::string>();
       start_file.attr("close")();
       app::write_file_atomic(path, app::shaper_json(s.times(), s.amplitudes()).dump(2) + "\n");
@@ -114,15 +115,16 @@ Design run(const py::object& config, const py::object& progress, const py::objec
   if (!modes.is_none()) c.modes = modes_text(modes);
   if (py::isinstance<py::str>(duration)) {
     if (duration.cast<std::string>() != "free") {
-      bad_argument("duration", "= '" + duration.cast<std::string>() +
-                                   "': expected a time > 0 s or 'free'");
+      bad_argument("duration",
+                   "= '" + duration.cast<std::string>() + "': expected a time > 0 s or 'free'");
     }
     c.free_duration = true;
   } else if (!duration.is_none()) {
     c.duration = duration.cast<double>();
     c.free_duration = false;
     if (!(c.duration > 0.0)) {
-      bad_argument("duration", "= " + number_text(c.duration) + ": expected a time > 0 s or 'free'");
+      bad_argument("duration",
+                   "= " + number_text(c.duration) + ": expected a time > 0 s or 'free'");
     }
   }
   request.mass_bounds = bounds_of(mass, "mass");
@@ -148,8 +150,11 @@ Design run(const py::object& config, const py::object& progress, const py::objec
   }
   if (start_file) py::module_::import("os").attr("unlink")(start_file.attr("name"));
   relay.rethrow();
-  Design d{to_python(outcome.result).cast<py::dict>(), outcome.design, outcome.consistent,
-           outcome.exit_code, {}};
+  Design d{to_python(outcome.result).cast<py::dict>(),
+           outcome.design,
+           outcome.consistent,
+           outcome.exit_code,
+           {}};
   std::istringstream warnings(session.warnings());
   for (std::string line; std::getline(warnings, line);) {
     if (line.empty()) continue;
@@ -165,15 +170,14 @@ void bind_design(py::module_& m) {
   py::class_<Design>(m, "DesignResult",
                      "A GSA shaper design: `json` is exactly `gsashape design --json`.")
       .def_readonly("json", &Design::json)
-      .def("__getitem__", [](const Design& d, const std::string& key) -> py::object {
-        if (!d.json.contains(key)) throw py::key_error(key);
-        return d.json[py::str(key)];
-      })
+      .def("__getitem__",
+           [](const Design& d, const std::string& key) -> py::object {
+             if (!d.json.contains(key)) throw py::key_error(key);
+             return d.json[py::str(key)];
+           })
       .def("keys", [](const Design& d) { return d.json.attr("keys")(); })
-      .def_property_readonly("shaper",
-                             [](const Design& d) {
-                               return shaping::from_impulse_sequence(d.result.shaper);
-                             })
+      .def_property_readonly(
+          "shaper", [](const Design& d) { return shaping::from_impulse_sequence(d.result.shaper); })
       .def_property_readonly("objective", [](const Design& d) { return d.result.objective; })
       .def_property_readonly("feasible", [](const Design& d) { return d.result.feasible; })
       .def_property_readonly("converged", [](const Design& d) { return d.result.converged; })
@@ -182,8 +186,9 @@ void bind_design(py::module_& m) {
       .def_property_readonly("evaluations", [](const Design& d) { return d.result.evaluations; })
       .def_readonly("consistent", &Design::consistent,
                     "The surrogate agrees with the independent check within their errors.")
-      .def_property_readonly("ok", [](const Design& d) { return d.exit_code == 0; },
-                             "The constraints hold (the program's exit code 0).")
+      .def_property_readonly(
+          "ok", [](const Design& d) { return d.exit_code == 0; },
+          "The constraints hold (the program's exit code 0).")
       .def_readonly("warnings", &Design::warnings)
       .def("__repr__", [](const Design& d) {
         std::ostringstream o;
@@ -201,15 +206,14 @@ void bind_design(py::module_& m) {
         py::arg("length") = py::none(), py::arg("impulses") = py::none(),
         py::arg("duration") = py::none(), py::arg("max_duration") = py::none(),
         py::arg("objective") = py::none(), py::arg("constraints") = std::vector<std::string>{},
-        py::arg("shapley_limits") = std::vector<std::string>{},
-        py::arg("estimator") = py::none(), py::arg("nodes") = py::none(),
-        py::arg("degree") = py::none(), py::arg("samples") = py::none(),
-        py::arg("algorithm") = py::none(), py::arg("max_evaluations") = py::none(),
-        py::arg("xtol_rel") = py::none(), py::arg("start") = py::none(),
-        py::arg("random_starts") = py::none(), py::arg("seed") = py::none(),
-        py::arg("check") = py::none(), py::arg("check_flights") = py::none(),
-        py::arg("modes") = py::none(), py::arg("horizon") = py::none(),
-        py::arg("rtol") = py::none(), py::arg("atol") = py::none(),
+        py::arg("shapley_limits") = std::vector<std::string>{}, py::arg("estimator") = py::none(),
+        py::arg("nodes") = py::none(), py::arg("degree") = py::none(),
+        py::arg("samples") = py::none(), py::arg("algorithm") = py::none(),
+        py::arg("max_evaluations") = py::none(), py::arg("xtol_rel") = py::none(),
+        py::arg("start") = py::none(), py::arg("random_starts") = py::none(),
+        py::arg("seed") = py::none(), py::arg("check") = py::none(),
+        py::arg("check_flights") = py::none(), py::arg("modes") = py::none(),
+        py::arg("horizon") = py::none(), py::arg("rtol") = py::none(), py::arg("atol") = py::none(),
         py::arg("comparison") = true,
         R"(The GSA shaper design of `gsashape design`, keywords as its flags.
 

@@ -182,8 +182,7 @@ void bind_flight(py::module_& m) {
       .def_property_readonly("duration", &shaping::Shaper::duration)
       .def("__len__", &shaping::Shaper::size)
       .def("merged", &shaping::Shaper::merged, py::arg("tolerance") = shaping::kMergeTolerance)
-      .def("residual_vibration",
-           py::vectorize([](const shaping::Shaper* s, double f, double zeta) {
+      .def("residual_vibration", py::vectorize([](const shaping::Shaper* s, double f, double zeta) {
              // A pointer: pybind11 2.10's vectorize cannot pass a const reference.
              return shaping::residual_vibration(*s, f, zeta);
            }),
@@ -224,8 +223,8 @@ void bind_flight(py::module_& m) {
       "zv", [](const py::object& mode) { return per_modes(mode, &shaping::zv); }, py::arg("mode"),
       "ZV shaper of a Mode, (f, zeta), or the cascade over a list of modes.");
   m.def(
-      "zvd", [](const py::object& mode) { return per_modes(mode, &shaping::zvd); },
-      py::arg("mode"), "ZVD (the paper's robust shaper), cascaded over a list of modes.");
+      "zvd", [](const py::object& mode) { return per_modes(mode, &shaping::zvd); }, py::arg("mode"),
+      "ZVD (the paper's robust shaper), cascaded over a list of modes.");
   m.def(
       "zvdd", [](const py::object& mode) { return per_modes(mode, &shaping::zvdd); },
       py::arg("mode"));
@@ -272,8 +271,7 @@ void bind_flight(py::module_& m) {
       .def_property_readonly("y", [](const dynamics::Trace& t) { return trace_array(t.y); })
       .def_property_readonly("z", [](const dynamics::Trace& t) { return trace_array(t.z); })
       .def_property_readonly("phi", [](const dynamics::Trace& t) { return trace_array(t.phi); })
-      .def_property_readonly("theta",
-                             [](const dynamics::Trace& t) { return trace_array(t.theta); })
+      .def_property_readonly("theta", [](const dynamics::Trace& t) { return trace_array(t.theta); })
       .def_property_readonly("psi", [](const dynamics::Trace& t) { return trace_array(t.psi); })
       .def_property_readonly("alpha_deg",
                              [](const dynamics::Trace& t) { return trace_array(t.alpha_deg); })
@@ -285,10 +283,10 @@ void bind_flight(py::module_& m) {
       });
 
   py::class_<Flight>(m, "Flight", "One closed-loop flight and its observables (simulate).")
-      .def_property_readonly("status", [](const Flight& f) { return dynamics::to_string(f.r.status); })
-      .def_property_readonly("ok", [](const Flight& f) {
-        return f.r.status == dynamics::IntegrationStatus::kSuccess;
-      })
+      .def_property_readonly("status",
+                             [](const Flight& f) { return dynamics::to_string(f.r.status); })
+      .def_property_readonly(
+          "ok", [](const Flight& f) { return f.r.status == dynamics::IntegrationStatus::kSuccess; })
       .def_property_readonly("message", [](const Flight& f) { return f.r.message; })
       .def_property_readonly("t_reached_s", [](const Flight& f) { return f.r.t_reached; })
       .def_readonly("payload_mass_kg", &Flight::mass)
@@ -296,15 +294,17 @@ void bind_flight(py::module_& m) {
       .def_readonly("shaper", &Flight::shaper)
       .def_property_readonly("range_alpha_deg", [](const Flight& f) { return f.r.range_alpha_deg; })
       .def_property_readonly("range_beta_deg", [](const Flight& f) { return f.r.range_beta_deg; })
-      .def_property_readonly("alpha_extremes_deg", [](const Flight& f) {
-        return py::make_tuple(f.r.alpha_min_deg, f.r.alpha_max_deg);
-      })
-      .def_property_readonly("beta_extremes_deg", [](const Flight& f) {
-        return py::make_tuple(f.r.beta_min_deg, f.r.beta_max_deg);
-      })
-      .def_property_readonly("final_position", [](const Flight& f) {
-        return to_numpy(std::vector<double>(f.r.final_position.begin(), f.r.final_position.end()));
-      })
+      .def_property_readonly(
+          "alpha_extremes_deg",
+          [](const Flight& f) { return py::make_tuple(f.r.alpha_min_deg, f.r.alpha_max_deg); })
+      .def_property_readonly(
+          "beta_extremes_deg",
+          [](const Flight& f) { return py::make_tuple(f.r.beta_min_deg, f.r.beta_max_deg); })
+      .def_property_readonly("final_position",
+                             [](const Flight& f) {
+                               return to_numpy(std::vector<double>(f.r.final_position.begin(),
+                                                                   f.r.final_position.end()));
+                             })
       .def_property_readonly("final_position_error_m",
                              [](const Flight& f) { return f.r.final_position_error; })
       .def_property_readonly("max_tilt_deg", [](const Flight& f) { return f.r.max_tilt_deg; })
@@ -339,7 +339,9 @@ void bind_flight(py::module_& m) {
         }
         s.options.trace_interval = trace_interval;
         const dynamics::Reference reference = s.reference();
-        Flight f{{}, s.plant.payload_mass, s.plant.cable_length,
+        Flight f{{},
+                 s.plant.payload_mass,
+                 s.plant.cable_length,
                  shaping::from_impulse_sequence(s.shaper)};
         {
           py::gil_scoped_release release;
@@ -349,8 +351,8 @@ void bind_flight(py::module_& m) {
       },
       py::arg("mass") = py::none(), py::arg("length") = py::none(), py::kw_only(),
       py::arg("shaper") = py::none(), py::arg("config") = py::none(),
-      py::arg("duration") = py::none(), py::arg("rtol") = py::none(),
-      py::arg("atol") = py::none(), py::arg("trace_interval") = 0.01,
+      py::arg("duration") = py::none(), py::arg("rtol") = py::none(), py::arg("atol") = py::none(),
+      py::arg("trace_interval") = 0.01,
       R"(One closed-loop flight, as `gsashape simulate`.
 
 mass [kg], length [m]: the payload (default: the config's, 0.6 and 1).
@@ -377,9 +379,10 @@ A failed integration is a status ('ok' False), not an exception.)");
            py::arg("duration") = py::none(), py::arg("rtol") = py::none(),
            py::arg("atol") = py::none(), py::arg("threads") = 0)
       .def_property_readonly("inputs", &FlightModel::inputs)
-      .def_property_readonly("shaper", [](const FlightModel& fm) {
-        return shaping::from_impulse_sequence(fm.scenario().shaper);
-      })
+      .def_property_readonly("shaper",
+                             [](const FlightModel& fm) {
+                               return shaping::from_impulse_sequence(fm.scenario().shaper);
+                             })
       .def(
           "__call__",
           [](const FlightModel& fm, const py::object& x_arg, const py::object& progress) {
@@ -388,7 +391,8 @@ A failed integration is a status ('ok' False), not an exception.)");
             ProgressRelay relay(progress);
             uq::BatchOptions bo;
             bo.threads = fm.threads;
-            if (relay.active()) bo.progress = [&relay](std::size_t d, std::size_t t) { relay(d, t); };
+            if (relay.active())
+              bo.progress = [&relay](std::size_t d, std::size_t t) { relay(d, t); };
             uq::BatchResult r;
             {
               py::gil_scoped_release release;
@@ -417,10 +421,11 @@ A failed integration is a status ('ok' False), not an exception.)");
                              [](const shaping::ModeEstimate& e) { return e.mode.frequency_hz; })
       .def_property_readonly("damping_ratio",
                              [](const shaping::ModeEstimate& e) { return e.mode.damping_ratio; })
-      .def_property_readonly("log_decrement",
-                             [](const shaping::ModeEstimate& e) { return e.decrement.log_decrement; })
-      .def_property_readonly("frequency_from_extrema_hz",
-                             [](const shaping::ModeEstimate& e) { return e.decrement.frequency_hz; })
+      .def_property_readonly(
+          "log_decrement", [](const shaping::ModeEstimate& e) { return e.decrement.log_decrement; })
+      .def_property_readonly(
+          "frequency_from_extrema_hz",
+          [](const shaping::ModeEstimate& e) { return e.decrement.frequency_hz; })
       .def_property_readonly("swings_used",
                              [](const shaping::ModeEstimate& e) { return e.decrement.extrema; })
       .def("__repr__", [](const shaping::ModeEstimate& e) { return repr(e); });
@@ -430,12 +435,15 @@ A failed integration is a status ('ok' False), not an exception.)");
       .def_readonly("beta", &Identification::beta)
       .def_readonly("payload_mass_kg", &Identification::mass)
       .def_readonly("cable_length_m", &Identification::length)
-      .def_property_readonly("window_s", [](const Identification& i) {
-        return py::make_tuple(i.window.t_start, i.window.t_end);
-      })
-      .def_property_readonly("modes", [](const Identification& i) {
-        return std::vector<shaping::Mode>{i.alpha.mode, i.beta.mode};
-      }, "[alpha, beta], for the classic shapers.")
+      .def_property_readonly(
+          "window_s",
+          [](const Identification& i) { return py::make_tuple(i.window.t_start, i.window.t_end); })
+      .def_property_readonly(
+          "modes",
+          [](const Identification& i) {
+            return std::vector<shaping::Mode>{i.alpha.mode, i.beta.mode};
+          },
+          "[alpha, beta], for the classic shapers.")
       .def("__repr__", [](const Identification& i) {
         return "Identification(alpha=" + repr(i.alpha) + ", beta=" + repr(i.beta) + ")";
       });
@@ -454,7 +462,8 @@ A failed integration is a status ('ok' False), not an exception.)");
         } else if (interpolation == "dtft") {
           id.peak.interpolation = shaping::PeakInterpolation::kDtftGoldenSection;
         } else {
-          bad_argument("interpolation", "= '" + interpolation + "': expected 'log-parabolic' or 'dtft'");
+          bad_argument("interpolation",
+                       "= '" + interpolation + "': expected 'log-parabolic' or 'dtft'");
         }
         id.peak.spectrum.zero_padding = zero_padding;
         try {
@@ -465,9 +474,9 @@ A failed integration is a status ('ok' False), not an exception.)");
         const shaping::FlightWindow window{window_start, window_end.value_or(s.options.duration)};
         if (!std::isfinite(window.t_start) || window.t_start < 0.0 ||
             !(window.t_end > window.t_start)) {
-          bad_argument("window_start", "= " + std::to_string(window.t_start) +
-                                           ": expected 0 <= start < end = " +
-                                           std::to_string(window.t_end) + " s");
+          bad_argument("window_start",
+                       "= " + std::to_string(window.t_start) +
+                           ": expected 0 <= start < end = " + std::to_string(window.t_end) + " s");
         }
         s.options.trace_interval = 0.01;  // as `gsashape identify`
         const dynamics::Reference reference = s.reference();
@@ -487,9 +496,9 @@ A failed integration is a status ('ok' False), not an exception.)");
       },
       py::arg("mass") = py::none(), py::arg("length") = py::none(), py::kw_only(),
       py::arg("shaper") = py::none(), py::arg("config") = py::none(),
-      py::arg("duration") = py::none(), py::arg("rtol") = py::none(),
-      py::arg("atol") = py::none(), py::arg("window_start") = shaping::FlightWindow{}.t_start,
-      py::arg("window_end") = py::none(), py::arg("interpolation") = "log-parabolic",
+      py::arg("duration") = py::none(), py::arg("rtol") = py::none(), py::arg("atol") = py::none(),
+      py::arg("window_start") = shaping::FlightWindow{}.t_start, py::arg("window_end") = py::none(),
+      py::arg("interpolation") = "log-parabolic",
       py::arg("zero_padding") = shaping::SpectrumOptions{}.zero_padding,
       "The alpha and beta swing modes of one flight, as `gsashape identify`.");
   m.def(

@@ -77,8 +77,7 @@ std::string repr(const Pce& p) {
   o.precision(6);
   o << "PCE('" << p.name << "', method='" << p.method << "', degree=" << p.degree
     << ", terms=" << p.expansion.basis().size() << ", mean=" << p.expansion.mean()
-    << ", variance=" << p.expansion.variance() << ", loo_error=" << p.loo_error
-    << ", shapley={";
+    << ", variance=" << p.expansion.variance() << ", loo_error=" << p.loo_error << ", shapley={";
   const Eigen::VectorXd sh = p.expansion.shapley();
   for (std::size_t i = 0; i < p.inputs.dimension(); ++i) {
     o << (i ? ", '" : "'") << p.inputs.names()[i] << "': " << sh[static_cast<Eigen::Index>(i)];
@@ -133,14 +132,15 @@ py::object shaped(std::vector<Pce> pces, bool single) {
 surrogate::FitOptions fit_options(const std::string& method, const std::string& solver) {
   surrogate::FitOptions fo;
   fo.method = surrogate::fit_method_from_string(method);  // names "method"
-  fo.least_squares.backend = app::parse_solver(solver);    // names --solver: "solver"
+  fo.least_squares.backend = app::parse_solver(solver);   // names --solver: "solver"
   return fo;
 }
 
 int degree_of(const std::optional<long>& degree) {
   if (!degree) return -1;
   if (*degree < 0 || *degree > 60) {
-    bad_argument("degree", "= " + std::to_string(*degree) + ": expected 0 .. 60, or None (adaptive)");
+    bad_argument("degree",
+                 "= " + std::to_string(*degree) + ": expected 0 .. 60, or None (adaptive)");
   }
   return static_cast<int>(*degree);
 }
@@ -175,8 +175,7 @@ py::object fit(const py::object& x_arg, const py::object& y_arg, const py::objec
     bad_argument("Y", "expected a 1-D array (one output) or a 2-D array (points x outputs)");
   }
   const bool single = ya.ndim() == 1;
-  const Eigen::MatrixXd y =
-      matrix_of(ya, single ? 1 : static_cast<std::size_t>(ya.shape(1)), "Y");
+  const Eigen::MatrixXd y = matrix_of(ya, single ? 1 : static_cast<std::size_t>(ya.shape(1)), "Y");
   if (y.rows() != x.rows()) {
     bad_argument("Y", "expected " + std::to_string(x.rows()) + " rows (one per point of X), got " +
                           std::to_string(y.rows()));
@@ -193,15 +192,17 @@ py::object fit(const py::object& x_arg, const py::object& y_arg, const py::objec
     constexpr double kMatch = 1e-7;
     grid = surrogate::match_tensor_gauss_grid(z, surrogate::families_of(inputs), kMatch);
     if (!grid.ok()) {
-      bad_argument("X", "method = projection: expected the runs on the full tensor Gauss grid "
-                        "of the inputs (row " + std::to_string(grid.run) +
-                        " breaks it); use ols, lars or omp for other designs");
+      bad_argument("X",
+                   "method = projection: expected the runs on the full tensor Gauss grid "
+                   "of the inputs (row " +
+                       std::to_string(grid.run) +
+                       " breaks it); use ols, lars or omp for other designs");
     }
     const unsigned pmax = *std::min_element(grid.points.begin(), grid.points.end()) - 1;
     if (degree < 0) degree = static_cast<int>(pmax);
     if (degree > static_cast<int>(pmax)) {
-      bad_argument("degree", "= " + std::to_string(degree) + ": expected <= " + std::to_string(pmax) +
-                                 " (nodes - 1) for projection on this grid");
+      bad_argument("degree", "= " + std::to_string(degree) + ": expected <= " +
+                                 std::to_string(pmax) + " (nodes - 1) for projection on this grid");
     }
     request.rule = &grid.rule;
     request.degree = degree;
@@ -213,13 +214,14 @@ py::object pce(const py::object& model, const py::object& inputs_arg,
                const std::optional<long>& nodes_arg, const std::optional<std::string>& design,
                const std::optional<long>& samples, const std::optional<std::string>& method_arg,
                const std::optional<long>& degree_arg, double qnorm, const std::string& solver,
-               long long seed, std::size_t batch_size, unsigned threads,
-               const py::object& progress, const py::object& outputs_arg) {
+               long long seed, std::size_t batch_size, unsigned threads, const py::object& progress,
+               const py::object& outputs_arg) {
   const uq::JointDistribution inputs = joint_of(inputs_arg);
   const bool on_grid = !design.has_value();
   if (on_grid && samples) {
-    bad_argument("samples", "expected design='sobol', 'lhs' or 'mc' with it (the grid's size "
-                            "is nodes)");
+    bad_argument("samples",
+                 "expected design='sobol', 'lhs' or 'mc' with it (the grid's size "
+                 "is nodes)");
   }
   if (!on_grid && nodes_arg) bad_argument("nodes", "expected either nodes (grid) or design");
   const std::string method = method_arg.value_or(on_grid ? "projection" : "lars");
@@ -234,7 +236,8 @@ py::object pce(const py::object& model, const py::object& inputs_arg,
   Eigen::MatrixXd z, x;
   if (on_grid) {
     const long nodes = nodes_arg.value_or(8);
-    if (nodes < 2 || nodes > 64) bad_argument("nodes", "= " + std::to_string(nodes) + ": expected 2 .. 64");
+    if (nodes < 2 || nodes > 64)
+      bad_argument("nodes", "= " + std::to_string(nodes) + ": expected 2 .. 64");
     rule = surrogate::tensor_gauss_grid(
         families, std::vector<unsigned>(inputs.dimension(), static_cast<unsigned>(nodes)));
     z = rule.nodes;
@@ -324,20 +327,20 @@ void bind_surrogate(py::module_& m) {
       .def_readonly("empirical_error", &Pce::empirical_error)
       .def_readonly("runs", &Pce::runs)
       .def_property_readonly("terms", [](const Pce& p) { return p.expansion.basis().size(); })
-      .def_property_readonly("coefficients",
-                             [](const Pce& p) { return to_numpy(p.expansion.coefficients()); },
-                             "In germ space, in the order of `indices`.")
-      .def_property_readonly("indices",
-                             [](const Pce& p) {
-                               const auto& set = p.expansion.basis().indices();
-                               py::array_t<unsigned> a({set.size(), set.dimension()});
-                               auto w = a.mutable_unchecked<2>();
-                               for (std::size_t t = 0; t < set.size(); ++t)
-                                 for (std::size_t i = 0; i < set.dimension(); ++i)
-                                   w(t, i) = set[t][i];
-                               return a;
-                             },
-                             "Multi-indices (terms x inputs).")
+      .def_property_readonly(
+          "coefficients", [](const Pce& p) { return to_numpy(p.expansion.coefficients()); },
+          "In germ space, in the order of `indices`.")
+      .def_property_readonly(
+          "indices",
+          [](const Pce& p) {
+            const auto& set = p.expansion.basis().indices();
+            py::array_t<unsigned> a({set.size(), set.dimension()});
+            auto w = a.mutable_unchecked<2>();
+            for (std::size_t t = 0; t < set.size(); ++t)
+              for (std::size_t i = 0; i < set.dimension(); ++i) w(t, i) = set[t][i];
+            return a;
+          },
+          "Multi-indices (terms x inputs).")
       .def_property_readonly("mean", [](const Pce& p) { return p.expansion.mean(); })
       .def_property_readonly("variance", [](const Pce& p) { return p.expansion.variance(); })
       .def_property_readonly("std", [](const Pce& p) { return std::sqrt(p.expansion.variance()); })

@@ -16,7 +16,7 @@ namespace gsashape::python {
 namespace {
 
 std::string repr(const uq::Distribution& d) {
-  static const char* const kNames[] = {"Uniform", "Normal", "TruncatedNormal",
+  static const char* const kNames[] = {"Uniform",   "Normal", "TruncatedNormal",
                                        "Lognormal", "Beta",   "Gamma"};
   std::ostringstream o;
   o.precision(17);
@@ -128,8 +128,9 @@ std::string repr(const McOutput& o) {
   s << "McOutput('" << o.name << "', mean=" << o.s.moments.mean << ", std=" << o.s.moments.std;
   for (const auto* part : {&o.s.first, &o.s.total, &o.s.shapley}) {
     if (part->empty()) continue;
-    s << (part == &o.s.first ? ", sobol_first={" : part == &o.s.total ? ", sobol_total={"
-                                                                       : ", shapley={");
+    s << (part == &o.s.first   ? ", sobol_first={"
+          : part == &o.s.total ? ", sobol_total={"
+                               : ", shapley={");
     for (std::size_t i = 0; i < part->size(); ++i) {
       s << (i ? ", '" : "'") << o.inputs[i] << "': " << (*part)[i].value;
     }
@@ -149,9 +150,8 @@ void bind_uq(py::module_& m) {
                   "The distribution a spec text names (the --input form), e.g. 'uniform:0.2:1'.")
       .def_property_readonly("kind",
                              [](const D& d) {
-                               static const char* const k[] = {"uniform",   "normal",
-                                                               "truncnormal", "lognormal",
-                                                               "beta",      "gamma"};
+                               static const char* const k[] = {"uniform",   "normal", "truncnormal",
+                                                               "lognormal", "beta",   "gamma"};
                                return std::string(k[static_cast<int>(d.kind())]);
                              })
       .def_property_readonly("parameters", &D::parameters)
@@ -192,7 +192,8 @@ void bind_uq(py::module_& m) {
       .def_property_readonly("names", &J::names)
       .def_property_readonly("dimension", &J::dimension)
       .def("__len__", &J::dimension)
-      .def("__getitem__", [](const J& j, const std::string& name) { return j.marginal(j.index(name)); })
+      .def("__getitem__",
+           [](const J& j, const std::string& name) { return j.marginal(j.index(name)); })
       .def("marginal", &J::marginal, py::arg("i"))
       .def(
           "sample",
@@ -220,27 +221,37 @@ void bind_uq(py::module_& m) {
       .def_readonly("name", &McOutput::name)
       .def_property_readonly("mean", [](const McOutput& o) { return o.s.moments.mean; })
       .def_property_readonly("std", [](const McOutput& o) { return o.s.moments.std; })
-      .def_property_readonly("mean_ci", [](const McOutput& o) { return interval(o.s.moments.mean_ci); })
-      .def_property_readonly("std_ci", [](const McOutput& o) { return interval(o.s.moments.std_ci); })
-      .def_property_readonly("variance", [](const McOutput& o) { return o.s.variance; },
-                             "The pooled variance every index is divided by.")
-      .def_property_readonly("quantiles",
-                             [](const McOutput& o) {
-                               py::dict d;
-                               for (const auto& q : o.s.quantiles)
-                                 d[py::float_(q.p)] = py::make_tuple(q.value, interval(q.ci));
-                               return d;
-                             },
-                             "{level: (value, (lo, hi))}")
+      .def_property_readonly("mean_ci",
+                             [](const McOutput& o) { return interval(o.s.moments.mean_ci); })
+      .def_property_readonly("std_ci",
+                             [](const McOutput& o) { return interval(o.s.moments.std_ci); })
+      .def_property_readonly(
+          "variance", [](const McOutput& o) { return o.s.variance; },
+          "The pooled variance every index is divided by.")
+      .def_property_readonly(
+          "quantiles",
+          [](const McOutput& o) {
+            py::dict d;
+            for (const auto& q : o.s.quantiles)
+              d[py::float_(q.p)] = py::make_tuple(q.value, interval(q.ci));
+            return d;
+          },
+          "{level: (value, (lo, hi))}")
       .def_property_readonly("sobol_first", [](const McOutput& o) { return values(o, o.s.first); })
       .def_property_readonly("sobol_total", [](const McOutput& o) { return values(o, o.s.total); })
       .def_property_readonly("shapley", [](const McOutput& o) { return values(o, o.s.shapley); })
-      .def_property_readonly("sobol_first_ci", [](const McOutput& o) { return intervals(o, o.s.first); })
-      .def_property_readonly("sobol_total_ci", [](const McOutput& o) { return intervals(o, o.s.total); })
-      .def_property_readonly("shapley_ci", [](const McOutput& o) { return intervals(o, o.s.shapley); })
-      .def_property_readonly("sobol_first_std_error", [](const McOutput& o) { return errors(o, o.s.first); })
-      .def_property_readonly("sobol_total_std_error", [](const McOutput& o) { return errors(o, o.s.total); })
-      .def_property_readonly("shapley_std_error", [](const McOutput& o) { return errors(o, o.s.shapley); })
+      .def_property_readonly("sobol_first_ci",
+                             [](const McOutput& o) { return intervals(o, o.s.first); })
+      .def_property_readonly("sobol_total_ci",
+                             [](const McOutput& o) { return intervals(o, o.s.total); })
+      .def_property_readonly("shapley_ci",
+                             [](const McOutput& o) { return intervals(o, o.s.shapley); })
+      .def_property_readonly("sobol_first_std_error",
+                             [](const McOutput& o) { return errors(o, o.s.first); })
+      .def_property_readonly("sobol_total_std_error",
+                             [](const McOutput& o) { return errors(o, o.s.total); })
+      .def_property_readonly("shapley_std_error",
+                             [](const McOutput& o) { return errors(o, o.s.shapley); })
       .def("__repr__", [](const McOutput& o) { return repr(o); });
 
   py::class_<McResult>(m, "McResult", "A Monte Carlo sensitivity study (gsashape.mc).")
@@ -263,21 +274,21 @@ void bind_uq(py::module_& m) {
       .def_property_readonly("seed", [](const McResult& r) { return r.r.seed; })
       .def_property_readonly("design", [](const McResult& r) { return uq::to_string(r.r.design); })
       .def_readonly("confidence", &McResult::confidence)
-      .def_property_readonly("failures",
-                             [](const McResult& r) {
-                               py::list l;
-                               for (const auto& f : r.r.failures)
-                                 l.append(py::make_tuple(f.index, f.message));
-                               return l;
-                             },
-                             "[(run index, message)]")
+      .def_property_readonly(
+          "failures",
+          [](const McResult& r) {
+            py::list l;
+            for (const auto& f : r.r.failures) l.append(py::make_tuple(f.index, f.message));
+            return l;
+          },
+          "[(run index, message)]")
       .def_property_readonly("ok", [](const McResult& r) { return r.r.ok(); })
       .def("__repr__", [](const McResult& r) {
         std::string s = "McResult(base_samples=" + std::to_string(r.r.base_samples) +
                         ", model_runs=" + std::to_string(r.r.model_runs) +
                         ", seed=" + std::to_string(r.r.seed) + ", design='" +
-                        uq::to_string(r.r.design) + "', failures=" +
-                        std::to_string(r.r.failures.size()) + ", outputs=[";
+                        uq::to_string(r.r.design) +
+                        "', failures=" + std::to_string(r.r.failures.size()) + ", outputs=[";
         for (std::size_t k = 0; k < r.outputs.size(); ++k) {
           s += (k ? ", " : "") + repr(r.outputs[k]);
         }

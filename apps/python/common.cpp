@@ -54,8 +54,8 @@ Eigen::MatrixXd matrix_of(const py::handle& array, std::size_t dim, const std::s
   if (!a) bad_argument(field, "expected an array of numbers");
   if (a.ndim() == 1 && dim == 1) a = a.reshape({a.shape(0), py::ssize_t{1}});
   if (a.ndim() != 2) {
-    bad_argument(field, "expected a 2-D array (points x " + std::to_string(dim) +
-                            " inputs), got " + std::to_string(a.ndim()) + " dimensions");
+    bad_argument(field, "expected a 2-D array (points x " + std::to_string(dim) + " inputs), got " +
+                            std::to_string(a.ndim()) + " dimensions");
   }
   if (static_cast<std::size_t>(a.shape(1)) != dim) {
     bad_argument(field, "expected " + std::to_string(dim) + " columns (one per input), got " +
@@ -103,8 +103,8 @@ app::AppConfig load_config(const py::object& path) {
 }  // namespace
 
 Session::Session(const py::object& path)
-    : config_(load_config(path)),
-      context_{config_, true, false, out_, err_, path.is_none() ? "" : path_of(path)} {}
+    : config_(load_config(path)), context_{config_, true, false,
+                                           out_,    err_, path.is_none() ? "" : path_of(path)} {}
 
 void ProgressRelay::operator()(std::size_t done, std::size_t total) {
   std::lock_guard<std::mutex> lock(mutex_);
@@ -152,8 +152,9 @@ PythonBatch evaluate_python(const py::object& model, const Eigen::Ref<const Eige
       a = {};
     }
     if (!a || (a.ndim() != 1 && a.ndim() != 2)) {
-      bad_argument("model", "expected it to return a 1-D or 2-D array of numbers, one entry or "
-                            "row per point");
+      bad_argument("model",
+                   "expected it to return a 1-D or 2-D array of numbers, one entry or "
+                   "row per point");
     }
     if (static_cast<std::size_t>(a.shape(0)) != count) {
       bad_argument("model", "returned " + std::to_string(a.shape(0)) + " rows for " +

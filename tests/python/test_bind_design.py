@@ -5,10 +5,10 @@ import gsashape
 
 # A small budget: 3 x 3 Gauss nodes per estimate, a few estimates, no check, no
 # comparison table, short flights. Enough to exercise the whole pipeline.
-SMALL = ["--impulses", "4", "--nodes", "3", "--max-evaluations", "4", "--random-starts", "0",
+SMALL = ["--impulses", "4", "--nodes", "3", "--max-evaluations", "8", "--random-starts", "0",
          "--start", "nonrobust", "--check", "none", "--no-comparison", "--horizon", "6",
          "--modes", "0.56294:0.033,0.49667:0.0711"]
-SMALL_KW = dict(impulses=4, nodes=3, max_evaluations=4, random_starts=0, start="nonrobust",
+SMALL_KW = dict(impulses=4, nodes=3, max_evaluations=8, random_starts=0, start="nonrobust",
                 check="none", comparison=False, horizon=6,
                 modes=[gsashape.Mode(0.56294, 0.033), gsashape.Mode(0.49667, 0.0711)])
 
@@ -30,7 +30,7 @@ def test_design_equals_the_program_bit_for_bit(cli):
     assert d.shaper.times.tolist() == ref["shaper"]["times"]
     assert d.shaper.amplitudes.tolist() == ref["shaper"]["amplitudes"]
     assert d["objective"]["value"] == ref["objective"]["value"] == d.objective
-    assert d.evaluations <= 4 and stages, stages
+    assert 2 < d.evaluations <= 8 and stages, stages
     assert "DesignResult(objective=" in repr(d)
 
 
@@ -46,3 +46,15 @@ def test_bad_design_arguments_name_the_keyword():
     ]:
         with pytest.raises(ValueError, match=name):
             gsashape.design(**kwargs)
+
+
+def test_a_shaper_start_is_the_programs_start_file(cli, tmp_path):
+    start = gsashape.zv([(0.56294, 0.033), (0.49667, 0.0711)])
+    start.save(tmp_path / "zv.json")
+    flags = [f for f in SMALL]
+    flags[flags.index("nonrobust")] = str(tmp_path / "zv.json")
+    ref = cli("design", *flags)
+    d = gsashape.design(**{**SMALL_KW, "start": start})
+    a, b = without_times(d.json), without_times(ref)
+    a.pop("start"), b.pop("start")  # the file's path: a temporary one from Python
+    assert a == b

@@ -43,7 +43,8 @@ def test_flights_release_the_gil():
             ticks.append(time.perf_counter())
 
     model = gsashape.FlightModel(duration=8, threads=1)
-    X = np.column_stack([np.linspace(0.2, 1, 8), np.linspace(0.2, 1.8, 8)])
+    n = 40  # ~7 ms a flight: long enough for a busy machine to schedule the counter
+    X = np.column_stack([np.linspace(0.2, 1, n), np.linspace(0.2, 1.8, n)])
     thread = threading.Thread(target=count)
     thread.start()
     try:
@@ -53,11 +54,11 @@ def test_flights_release_the_gil():
     finally:
         stop.set()
         thread.join()
-    assert Y.shape == (8, 2) and np.isfinite(Y).all()
-    # Held GIL: Python code cannot run at all during the call (the switch interval
-    # only hands the GIL over between bytecodes). Released: the counter runs on.
+    assert Y.shape == (n, 2) and np.isfinite(Y).all()
+    # Held GIL: no Python code can run during the call, so no tick can fall inside
+    # it. Released: the counter runs on while C++ flies.
     during = [t for t in ticks if start < t < end]
-    assert len(during) > 100, (len(during), end - start)
+    assert len(during) > 0, f"no Python ran during {end - start:.3f} s of flights"
 
 
 def test_flight_model_progress_comes_from_worker_threads():

@@ -53,8 +53,8 @@ int main(int argc, char** argv) {
     for (int r = 0; r < repeats; ++r) {
       const auto start = std::chrono::steady_clock::now();
       const Eigen::MatrixXd z = inputs.to_germ_rows(x);
-      fit = surrogate::fit_outputs(surrogate::families_of(inputs), z, y,
-                                   {nullptr, degree, 1.0, fo});
+      fit =
+          surrogate::fit_outputs(surrogate::families_of(inputs), z, y, {nullptr, degree, 1.0, fo});
       seconds.push_back(
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     }
