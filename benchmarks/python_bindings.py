@@ -26,12 +26,26 @@ import gsashape
 
 
 def median_time(fn, repeats):
-    times = []
+    """Median and minimum wall time of fn(), and the same in the calling thread's
+    CPU time (what a loaded machine disturbs least: preemption adds wall time, not
+    CPU time). Every call here runs in the calling thread, the library's too."""
+    wall, cpu, proc = [], [], []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start, cpu_start, proc_start = time.perf_counter(), time.thread_time(), time.process_time()
         fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times), min(times)
+        cpu.append(time.thread_time() - cpu_start)
+        proc.append(time.process_time() - proc_start)
+        wall.append(time.perf_counter() - start)
+    # process_time: CPU of every thread (OpenTURNS' BLAS may use several).
+    return {"median_s": statistics.median(wall), "min_s": min(wall),
+            "cpu_median_s": statistics.median(cpu), "cpu_min_s": min(cpu),
+            "process_cpu_median_s": statistics.median(proc)}
+
+
+def combine(blocks):
+    """Medians of the blocks' medians, minima of their minima."""
+    return {k: (min if k.endswith("min_s") else statistics.median)(b[k] for b in blocks)
+            for k in ("median_s", "min_s", "cpu_median_s", "cpu_min_s")}
 
 
 def fit_runs(dim, n, seed):
@@ -55,25 +69,31 @@ def bench_fit(build, repeats, dim, n, method, degree):
         specs = [f"{k}={d}" for k, d in inputs.items()]
         # Alternating blocks of C++ and Python repeats, so that a change of the
         # machine's load hits both sides alike.
+        # glibc serves allocations above its mmap threshold (128 KiB at start) by
+        # fresh mappings, whose page faults cost a fresh process ~40 % of a small
+        # LARS fit; it raises the threshold when such a block is freed, which the
+        # Python process has long done (NumPy). The C++ side starts with the
+        # threshold raised, so both sides measure the fit, not the first-touch faults.
+        env = {**os.environ, "MALLOC_MMAP_THRESHOLD_": str(32 << 20),
+               "MALLOC_TRIM_THRESHOLD_": str(64 << 20)}
         cxx_blocks, py_blocks = [], []
         for _ in range(3):
             cxx_blocks.append(json.loads(subprocess.run(
                 [os.path.join(build, "bin", "bench_python_fit"), path, str(repeats), method,
-                 str(degree), *specs], check=True, capture_output=True, text=True).stdout))
+                 str(degree), *specs], check=True, capture_output=True, text=True,
+                env=env).stdout))
             py_blocks.append(median_time(
                 lambda: gsashape.fit(X, y, inputs, method=method, degree=degree), repeats))
-    cxx = {"median_s": statistics.median(b["median_s"] for b in cxx_blocks),
-           "min_s": min(b["min_s"] for b in cxx_blocks)}
-    py_median = statistics.median(b[0] for b in py_blocks)
-    py_min = min(b[1] for b in py_blocks)
+    cxx, py = combine(cxx_blocks), combine(py_blocks)
     p = gsashape.fit(X, y, inputs, method=method, degree=degree)
     assert all(p.mean == b["mean"] and p.variance == b["variance"] for b in cxx_blocks), \
         "not the same fit"
-    return {"runs": n, "inputs": dim, "method": method, "degree": degree, "terms": p.terms,
-            "cxx_median_s": cxx["median_s"], "python_median_s": py_median,
-            "cxx_min_s": cxx["min_s"], "python_min_s": py_min,
-            "overhead_median": py_median / cxx["median_s"] - 1,
-            "overhead_min": py_min / cxx["min_s"] - 1}
+    out = {"runs": n, "inputs": dim, "method": method, "degree": degree, "terms": p.terms,
+           "repeats": 3 * repeats}
+    for k in ("median_s", "min_s", "cpu_median_s", "cpu_min_s"):
+        out["cxx_" + k], out["python_" + k] = cxx[k], py[k]
+        out["overhead_" + k[:-2]] = py[k] / cxx[k] - 1
+    return out
 
 
 def oscillator_overshoot(X, steps=400):
@@ -131,11 +151,10 @@ def bench_model(repeats, n, batch_size):
     assert p.mean == q.mean and p.variance == q.variance, "pce() evaluated another design"
     rounds = []
     for _ in range(repeats):  # interleaved, so a load change hits all four alike
-        t_model = median_time(own_cost, 1)[0]
-        t_whole = median_time(whole, 1)[0]
-        t_lib = median_time(library_part, 1)[0]
-        t_bind = median_time(binding_only, 1)[0]
-        rounds.append((t_model, t_whole, t_lib, t_bind))
+        # CPU time of the calling thread: the model, the library and the binding all
+        # run there (one core), and preemption by other jobs does not count.
+        rounds.append(tuple(median_time(f, 1)["cpu_median_s"]
+                            for f in (own_cost, whole, library_part, binding_only)))
     t_model = statistics.median(r[0] for r in rounds)
     t_whole = statistics.median(r[1] for r in rounds)
     t_lib = statistics.median(r[2] for r in rounds)
@@ -160,8 +179,7 @@ def bench_openturns(repeats, dim, n, degree):
     import openturns as ot
 
     inputs, X, y = fit_runs(dim, n, seed=7)
-    g_median, g_min = median_time(
-        lambda: gsashape.fit(X, y, inputs, method="ols", degree=degree), repeats)
+    g = median_time(lambda: gsashape.fit(X, y, inputs, method="ols", degree=degree), repeats)
     p = gsashape.fit(X, y, inputs, method="ols", degree=degree)
 
     xs, ys = ot.Sample(X.tolist()), ot.Sample([[v] for v in y])
@@ -176,7 +194,7 @@ def bench_openturns(repeats, dim, n, degree):
         algo.run()
         return algo.getResult()
 
-    o_median, o_min = median_time(run_ot, repeats)
+    o = median_time(run_ot, repeats)
     res = run_ot()
     ot_coef = {tuple(enum(i)): res.getCoefficients()[k, 0] for k, i in enumerate(res.getIndices())}
     ours = {tuple(int(a) for a in idx): c for idx, c in zip(p.indices, p.coefficients)}
@@ -184,9 +202,9 @@ def bench_openturns(repeats, dim, n, degree):
     scale = max(abs(c) for c in ours.values())
     diff = max(abs(ours[k] - ot_coef[k]) for k in ours)
     return {"runs": n, "inputs": dim, "degree": degree, "terms": terms,
-            "gsashape_median_s": g_median, "openturns_median_s": o_median,
-            "gsashape_min_s": g_min, "openturns_min_s": o_min,
-            "speedup_median": o_median / g_median,
+            "gsashape": g, "openturns": o,
+            "speedup_median": o["median_s"] / g["median_s"],
+            "speedup_process_cpu_median": o["process_cpu_median_s"] / g["process_cpu_median_s"],
             "max_coefficient_difference": diff, "max_coefficient": scale,
             "openturns_version": ot.__version__}
 

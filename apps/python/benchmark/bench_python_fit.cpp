@@ -3,12 +3,15 @@
 // cost of the binding layer is the difference of the two.
 //   bench_python_fit RUNS.csv REPEATS METHOD DEGREE NAME=SPEC...
 // RUNS.csv: header row, one input column per NAME, then the output column "y".
-// Prints JSON: the median and minimum seconds of one fit, and the mean and
-// variance of the expansion (to check both sides fitted the same thing).
+// Prints JSON: the median and minimum seconds of one fit, in wall time and in
+// the thread's CPU time (what a loaded machine disturbs least: preemption
+// adds wall time, not CPU time), and the mean and variance of the expansion
+// (to check both sides fitted the same thing).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -16,6 +19,14 @@
 #include "apps/io.hpp"
 #include "surrogate/fit.hpp"
 #include "surrogate/polynomials.hpp"
+
+namespace {
+double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace gsashape;
@@ -48,20 +59,26 @@ int main(int argc, char** argv) {
       }
       y(k, 0) = table.rows[static_cast<std::size_t>(k)][table.column("y")];
     }
-    std::vector<double> seconds;
+    std::vector<double> seconds, cpu;
     surrogate::MultiFit fit;
     for (int r = 0; r < repeats; ++r) {
       const auto start = std::chrono::steady_clock::now();
+      const double cpu_start = thread_cpu_seconds();
       const Eigen::MatrixXd z = inputs.to_germ_rows(x);
       fit =
           surrogate::fit_outputs(surrogate::families_of(inputs), z, y, {nullptr, degree, 1.0, fo});
+      cpu.push_back(thread_cpu_seconds() - cpu_start);
       seconds.push_back(
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     }
     std::sort(seconds.begin(), seconds.end());
+    std::sort(cpu.begin(), cpu.end());
     const auto& e = *fit.outputs.at(0).expansion;
-    std::printf("{\"median_s\": %.9g, \"min_s\": %.9g, \"mean\": %.17g, \"variance\": %.17g}\n",
-                seconds[seconds.size() / 2], seconds.front(), e.mean(), e.variance());
+    std::printf(
+        "{\"median_s\": %.9g, \"min_s\": %.9g, \"cpu_median_s\": %.9g, \"cpu_min_s\": %.9g, "
+        "\"mean\": %.17g, \"variance\": %.17g}\n",
+        seconds[seconds.size() / 2], seconds.front(), cpu[cpu.size() / 2], cpu.front(), e.mean(),
+        e.variance());
   } catch (const std::exception& e) {
     std::cerr << "bench_python_fit: " << e.what() << "\n";
     return 2;
