@@ -69,19 +69,11 @@ def bench_fit(build, repeats, dim, n, method, degree):
         specs = [f"{k}={d}" for k, d in inputs.items()]
         # Alternating blocks of C++ and Python repeats, so that a change of the
         # machine's load hits both sides alike.
-        # glibc serves allocations above its mmap threshold (128 KiB at start) by
-        # fresh mappings, whose page faults cost a fresh process ~40 % of a small
-        # LARS fit; it raises the threshold when such a block is freed, which the
-        # Python process has long done (NumPy). The C++ side starts with the
-        # threshold raised, so both sides measure the fit, not the first-touch faults.
-        env = {**os.environ, "MALLOC_MMAP_THRESHOLD_": str(32 << 20),
-               "MALLOC_TRIM_THRESHOLD_": str(64 << 20)}
         cxx_blocks, py_blocks = [], []
         for _ in range(3):
             cxx_blocks.append(json.loads(subprocess.run(
                 [os.path.join(build, "bin", "bench_python_fit"), path, str(repeats), method,
-                 str(degree), *specs], check=True, capture_output=True, text=True,
-                env=env).stdout))
+                 str(degree), *specs], check=True, capture_output=True, text=True).stdout))
             py_blocks.append(median_time(
                 lambda: gsashape.fit(X, y, inputs, method=method, degree=degree), repeats))
     cxx, py = combine(cxx_blocks), combine(py_blocks)
@@ -209,12 +201,24 @@ def bench_openturns(repeats, dim, n, degree):
             "openturns_version": ot.__version__}
 
 
+# glibc serves blocks above its mmap threshold (128 KiB at start, raised as such
+# blocks are freed) by fresh mappings and trims the heap's top above the trim
+# threshold: either way a large temporary matrix is page-faulted in anew. How
+# often depends on the process's history (NumPy's frees move the thresholds), and
+# that was worth -40 % to +60 % of a fit between the C++ program and Python
+# (measured, Dec 15 2026). Both sides therefore run with the same fixed
+# thresholds, set before the interpreter starts and inherited by the C++ program.
+MALLOC_ENV = {"MALLOC_MMAP_THRESHOLD_": str(32 << 20), "MALLOC_TRIM_THRESHOLD_": str(64 << 20)}
+
+
 def main():
+    if any(os.environ.get(k) != v for k, v in MALLOC_ENV.items()):
+        os.execve(sys.executable, [sys.executable, *sys.argv], {**os.environ, **MALLOC_ENV})
     ap = argparse.ArgumentParser()
     ap.add_argument("--build", default="build")
     ap.add_argument("--repeats", type=int, default=15)
     a = ap.parse_args()
-    out = {"date_utc": time.strftime("%Y-%m-%d %H:%M", time.gmtime()),
+    out = {"date_utc": time.strftime("%Y-%m-%d %H:%M", time.gmtime()), "malloc": MALLOC_ENV,
            "load_average_start": os.getloadavg(), "cpus": os.cpu_count(),
            "python": sys.version.split()[0], "numpy": np.__version__,
            "fit": [bench_fit(a.build, a.repeats, 4, 2000, "ols", 6),
