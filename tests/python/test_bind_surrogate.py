@@ -215,3 +215,26 @@ def test_a_model_exception_reaches_the_caller():
 
     with pytest.raises(ZeroDivisionError, match="user's model"):
         gsashape.pce(broken, {"x": gsashape.Uniform(0, 1)}, nodes=4)
+
+
+def test_projection_on_a_grid_equals_the_program(cli, tmp_path):
+    inputs = {"a": gsashape.Uniform(0, 2), "b": gsashape.Normal(1, 0.5)}
+    grid = []
+
+    def record(X):  # the tensor Gauss grid pce() flies, kept for the CSV
+        grid.append(X.copy())
+        return np.exp(0.3 * X[:, 0]) * X[:, 1]
+
+    gsashape.pce(record, inputs, nodes=5)
+    X = grid[0]
+    write_csv(tmp_path / "grid.csv", ["a", "b", "y"], np.column_stack([X, record(X)]))
+    data = np.loadtxt(tmp_path / "grid.csv", delimiter=",", skiprows=1)
+    ref = cli("fit", "--data", str(tmp_path / "grid.csv"), "--input", "a=uniform:0:2",
+              "--input", "b=normal:1:0.5", "--output", "y", "--method", "projection")
+    p = gsashape.fit(data[:, :2], data[:, 2], inputs, method="projection")
+    r = ref["outputs"]["y"]
+    assert p.degree == r["degree"] == 4 and p.terms == r["terms"]
+    assert (p.mean, p.variance, p.shapley, p.sobol_total) == (
+        r["mean"], r["variance"], r["shapley"], r["sobol_total"])
+    with pytest.raises(ValueError, match="^degree = 5: expected <= 4"):
+        gsashape.fit(data[:, :2], data[:, 2], inputs, method="projection", degree=5)
