@@ -6,7 +6,6 @@
 #include <charconv>
 #include <optional>
 #include <sstream>
-#include <variant>
 
 #include "apps/design_run.hpp"
 #include "apps/io.hpp"

@@ -5,6 +5,7 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <functional>
 #include <optional>
 #include <sstream>
 
