@@ -71,9 +71,9 @@ if(GSASHAPE_BUILD_APPS)
   endif()
 endif()
 option(GSASHAPE_PYTHON "Build the gsashape Python module (pybind11)" ${gsashape_python_default})
-if(GSASHAPE_PYTHON AND NOT (Python3_FOUND AND pybind11_FOUND))
-  message(FATAL_ERROR "GSASHAPE_PYTHON needs pybind11 (pybind11-dev) and a Python 3 with NumPy "
-                      "(python3-dev, python3-numpy): scripts/setup installs them")
+if(GSASHAPE_PYTHON AND NOT (GSASHAPE_BUILD_APPS AND Python3_FOUND AND pybind11_FOUND))
+  message(FATAL_ERROR "GSASHAPE_PYTHON needs GSASHAPE_BUILD_APPS, pybind11 (pybind11-dev) and a "
+                      "Python 3 with NumPy (python3-dev, python3-numpy): scripts/setup installs them")
 endif()
 
 # --- Modules. Dependency rule (docs/architecture.md): uq <- surrogate;
