@@ -24,6 +24,14 @@ target_compile_definitions(gsashape_appcore PRIVATE GSASHAPE_VERSION="${PROJECT_
 # The Python module is a shared object.
 set_target_properties(gsashape_appcore PROPERTIES POSITION_INDEPENDENT_CODE ON)
 gsashape_set_warnings(gsashape_appcore)
+# With the MPI executor (GSASHAPE_MPI, gsashape::mpi), apps' writers ask
+# is_output_rank() in these shared objects: MPI belongs on them, not on the
+# program alone, or the program would silently lose it. The module links it
+# too, and without a launcher it stays the single output rank.
+if(GSASHAPE_MPI)
+  target_link_libraries(gsashape_appcore PUBLIC gsashape::mpi)
+  target_compile_definitions(gsashape_appcore PUBLIC GSASHAPE_WITH_MPI=1)
+endif()
 
 add_executable(gsashape ${app_program_sources})
 target_link_libraries(gsashape PRIVATE gsashape_appcore)
