@@ -68,9 +68,29 @@ constexpr long kDefaultMcSamples = 2500;
 
 struct Options {
   std::string out = "paper-out";
+  std::optional<std::string> reading;
   std::optional<long> mc_samples, grid, max_evaluations;
   bool quick = false;
 };
+
+// The name of the reading the flight is under ("custom" if the config mixes the settings).
+std::string reading_name(const dynamics::FlightScenario& f) {
+  for (const auto& name : dynamics::model_reading_names()) {
+    const dynamics::ModelReading r = dynamics::model_reading(name);
+    if (r.swing_angles == f.plant.swing_angles && r.actuation == f.plant.actuation &&
+        r.attitude_setpoint == f.controller.attitude_setpoint) {
+      return name;
+    }
+  }
+  return "custom";
+}
+
+nlohmann::json reading_json(const dynamics::FlightScenario& f) {
+  return {{"name", reading_name(f)},
+          {"plant.swing_angles", dynamics::to_string(f.plant.swing_angles)},
+          {"plant.actuation", dynamics::to_string(f.plant.actuation)},
+          {"controller.attitude_setpoint", dynamics::to_string(f.controller.attitude_setpoint)}};
+}
 
 Cell opt_num(double v, int p = 4) { return std::isnan(v) ? Cell{} : Cell::num(v, p); }
 
@@ -325,7 +345,11 @@ ReportInput report_input(const PaperRuns& p, const Options& opt, std::vector<Tab
          i < 4 ? "standard design's PCE" : "the design's PCE"});
   }
   in.lead_html =
-      "<p>The paper's pipeline on its setup (this project's controller reading, spec §2): "
+      "<p>The paper's pipeline on its setup (model reading " + reading_name(p.flight) +
+      ": plant.swing_angles = " + dynamics::to_string(p.flight.plant.swing_angles) +
+      ", plant.actuation = " + dynamics::to_string(p.flight.plant.actuation) +
+      ", controller.attitude_setpoint = " +
+      dynamics::to_string(p.flight.controller.attitude_setpoint) + "; docs/results.md): "
       "modes identified from the nominal flight, classic shapers, Monte Carlo and PCE "
       "statistics, the standard and the Shapley GSA designs. The summary tables put the "
       "paper's printed numbers beside this project's. " +
@@ -346,7 +370,12 @@ ReportInput report_input(const PaperRuns& p, const Options& opt, std::vector<Tab
 void print_text(std::ostream& o, const Options& opt, const PaperRuns& p,
                 const ReportResult& report, const nlohmann::json& j) {
   o << "gsashape paper" << (opt.quick ? " (--quick: tiny samples, not meaningful)" : "")
-    << "\n\nModes " << p.modes.source << ":\n";
+    << "\n\nModel reading " << reading_name(p.flight)
+    << ": plant.swing_angles = " << dynamics::to_string(p.flight.plant.swing_angles)
+    << ", plant.actuation = " << dynamics::to_string(p.flight.plant.actuation)
+    << ", controller.attitude_setpoint = "
+    << dynamics::to_string(p.flight.controller.attitude_setpoint) << "\n\nModes "
+    << p.modes.source << ":\n";
   for (const auto& m : p.modes.modes) {
     o << "  f = " << Cell::num(m.frequency_hz).format()
       << " Hz, zeta = " << Cell::num(m.damping_ratio).format() << "\n";
@@ -361,7 +390,30 @@ void print_text(std::ostream& o, const Options& opt, const PaperRuns& p,
     << j["index"].get<std::string>() << "\n";
 }
 
-int run(const Context& ctx, const Options& opt) {
+// The config with --reading's three settings over the file's (flags override the config).
+AppConfig reading_config(const AppConfig& config, const std::string& name) {
+  dynamics::ModelReading reading;
+  try {
+    reading = dynamics::model_reading(name);
+  } catch (const std::invalid_argument&) {
+    throw UsageError("--reading = \"" + name + "\": expected spec, literal or level");
+  }
+  dynamics::PlantParams plant = config.get<dynamics::PlantParams>();
+  dynamics::ControllerParams controller = config.get<dynamics::ControllerParams>();
+  dynamics::apply_reading(reading, plant, controller);
+  return config.with(plant).with(controller);
+}
+
+int run_study(const Context& ctx, const Options& opt);
+
+int run(const Context& base, const Options& opt) {
+  if (!opt.reading) return run_study(base, opt);
+  const AppConfig config = reading_config(base.config, *opt.reading);
+  return run_study(Context{config, base.json, base.progress, base.out, base.err, base.config_path},
+                   opt);
+}
+
+int run_study(const Context& ctx, const Options& opt) {
   const auto t_start = std::chrono::steady_clock::now();
   require_gnuplot();  // the report needs it: fail before the long run
   const long mc_samples = opt.mc_samples.value_or(opt.quick ? 16 : kDefaultMcSamples);
@@ -386,6 +438,7 @@ int run(const Context& ctx, const Options& opt) {
   p.timings["total_s"] = seconds_since(t_start);
 
   nlohmann::json j = report.json;
+  j["reading"] = reading_json(p.flight);
   j["quick"] = opt.quick;
   j["mc_samples"] = mc_samples;
   j["timings"] = p.timings;
@@ -412,6 +465,11 @@ Runner setup(CLI::App& sub) {
                  "Monte Carlo base size N of the statistics tables: 4N flights per shaper, and "
                  "the designs' independent check (default 2500 = 10,000 flights, as the paper)");
   sub.add_option("--grid", opt->grid, "Heat-map points per input (default 15)");
+  sub.add_option("--reading", opt->reading,
+                 "Model reading: spec (rx_ry, thrust, tracking), literal (ry_rx, inertial_force, "
+                 "tracking) or level (ry_rx, inertial_force, level); sets plant.swing_angles, "
+                 "plant.actuation and controller.attitude_setpoint over the config's (default: "
+                 "the config's, i.e. spec; docs/results.md)");
   sub.add_option("--max-evaluations", opt->max_evaluations,
                  "Estimator evaluations of each design (default [design] max_evaluations, 300)");
   sub.add_flag("--quick", opt->quick,
@@ -428,6 +486,7 @@ const CommandRegistrar kReg{
      "  gsashape paper                      # the full study, ~5 min on 2 cores\n"
      "  gsashape paper --quick --out smoke  # seconds; numbers not meaningful\n"
      "  gsashape paper --mc-samples 1000 --json > paper.json\n"
+     "  gsashape paper --reading literal --out paper-literal\n"
      "Needs gnuplot (Debian: gnuplot-nox) for the report's figures.\n",
      5, &setup}};
 

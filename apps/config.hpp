@@ -73,6 +73,15 @@ class AppConfig {
     return *std::any_cast<std::shared_ptr<T>>(sections_.at(std::type_index(typeid(T))));
   }
 
+  /// A copy with the section holding a T replaced by `value`: for a flag that stands for
+  /// several config keys at once (`paper --reading`). The copy shares the other sections.
+  template <class T>
+  AppConfig with(T value) const {
+    AppConfig out = *this;
+    out.sections_.at(std::type_index(typeid(T))) = std::make_shared<T>(std::move(value));
+    return out;
+  }
+
  private:
   void build(const toml::table* root, std::set<std::string>* known, toml::table* dump = nullptr);
   std::map<std::type_index, std::any> sections_;

@@ -5,6 +5,19 @@
 namespace gsashape::app {
 namespace {
 
+// A string key naming one of a model variant's settings; the library's parser rejects
+// anything else ("plant.actuation = \"x\": expected \"thrust\" or \"inertial_force\"").
+template <class Enum, class Parse>
+void read_choice(const ConfigTable& t, std::string_view key, Enum& value, Parse parse) {
+  std::string name = dynamics::to_string(value);
+  t.get(key, name);
+  try {
+    value = parse(name);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("config: ") + e.what());
+  }
+}
+
 void read_plant(const ConfigTable& t, dynamics::PlantParams& p) {
   t.get("uav_mass", p.uav_mass);
   t.get("ixx", p.ixx);
@@ -14,6 +27,8 @@ void read_plant(const ConfigTable& t, dynamics::PlantParams& p) {
   t.get("gravity", p.gravity);
   t.get("payload_mass", p.payload_mass);
   t.get("cable_length", p.cable_length);
+  read_choice(t, "swing_angles", p.swing_angles, dynamics::swing_angles_from_string);
+  read_choice(t, "actuation", p.actuation, dynamics::actuation_from_string);
 }
 
 void read_gains(const ConfigTable& t, dynamics::AxisGains& g) {
@@ -31,6 +46,8 @@ void read_controller(const ConfigTable& t, dynamics::ControllerParams& c) {
   t.get("derivative_filter", c.derivative_filter);
   t.get("nominal_payload_mass", c.nominal_payload_mass);
   t.get("enabled", c.enabled);
+  read_choice(t, "attitude_setpoint", c.attitude_setpoint,
+              dynamics::attitude_setpoint_from_string);
 }
 
 void read_integrator(const ConfigTable& t, dynamics::IntegratorOptions& o) {

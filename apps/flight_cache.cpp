@@ -161,6 +161,11 @@ std::string flight_setup_key(const dynamics::FlightScenario& s) {
   };
   const auto& p = s.plant;
   for (double v : {p.uav_mass, p.ixx, p.iyy, p.izz, p.arm, p.gravity}) add(v);
+  // The model variants change every flight: a cache filled under one reading must not answer
+  // for another. The defaults add nothing, so caches written before the variants stay valid.
+  const dynamics::PlantParams spec;
+  if (p.swing_angles != spec.swing_angles) k += dynamics::to_string(p.swing_angles) + ',';
+  if (p.actuation != spec.actuation) k += dynamics::to_string(p.actuation) + ',';
   const auto& c = s.controller;
   for (const auto* g : {&c.xy, &c.z, &c.roll_pitch, &c.yaw}) {
     for (double v : {g->kp, g->kpv, g->kiv, g->kdv}) add(v);
@@ -168,6 +173,9 @@ std::string flight_setup_key(const dynamics::FlightScenario& s) {
   add(c.derivative_filter);
   add(c.nominal_payload_mass);
   add(c.enabled ? 1.0 : 0.0);
+  if (c.attitude_setpoint != dynamics::ControllerParams{}.attitude_setpoint) {
+    k += dynamics::to_string(c.attitude_setpoint) + ',';
+  }
   const auto& o = s.options;
   add(o.duration);
   const auto& i = o.integrator;

@@ -29,6 +29,17 @@ void validate_axis(const AxisGains& g, const std::string& axis) {
 
 }  // namespace
 
+AttitudeSetpoint attitude_setpoint_from_string(std::string_view name) {
+  if (name == "tracking") return AttitudeSetpoint::kTracking;
+  if (name == "level") return AttitudeSetpoint::kLevel;
+  throw std::invalid_argument("controller.attitude_setpoint = \"" + std::string(name) +
+                              "\": expected \"tracking\" or \"level\"");
+}
+
+std::string to_string(AttitudeSetpoint s) {
+  return s == AttitudeSetpoint::kTracking ? "tracking" : "level";
+}
+
 void ControllerParams::validate() const {
   validate_axis(xy, "xy");
   validate_axis(z, "z");

@@ -147,7 +147,7 @@ ControlOutput controller_output(const PlantParams& plant, const ControllerParams
                                 const AngleTrig& trig, State& dxdt) {
   if (!c.enabled) {
     dxdt.segment<12>(kStateVelocityIntegral).setZero();
-    return ControlOutput{0.0, Eigen::Vector3d::Zero()};
+    return ControlOutput{0.0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   }
   const double n = c.derivative_filter;
   const double sphi = trig.sphi, cphi = trig.cphi, sth = trig.sth, cth = trig.cth;
@@ -167,13 +167,18 @@ ControlOutput controller_output(const PlantParams& plant, const ControllerParams
   dxdt.segment<3>(kStateVelocityIntegral) = e_v;
   dxdt.segment<3>(kStateVelocityFilter) = d_v;
 
-  // 3. Thrust with the nominal payload mass.
+  // 3. Thrust with the nominal payload mass, or the inertial force it stands for.
   const double g = plant.gravity;
-  const double thrust = (plant.uav_mass + c.nominal_payload_mass) * (g + a_sp[2]) / (cphi * cth);
+  const double m_c = plant.uav_mass + c.nominal_payload_mass;
+  const bool thrust_actuation = plant.actuation == Actuation::kThrust;
+  const double thrust = thrust_actuation ? m_c * (g + a_sp[2]) / (cphi * cth) : 0.0;
 
-  // 4–5. Attitude set-point (small-angle inversion with yaw) and attitude P.
-  const Eigen::Vector3d eta_sp((a_sp[0] * spsi - a_sp[1] * cpsi) / g,
-                               (a_sp[0] * cpsi + a_sp[1] * spsi) / g, 0.0);
+  // 4–5. Attitude set-point (small-angle inversion with yaw, or level) and attitude P.
+  const Eigen::Vector3d eta_sp =
+      c.attitude_setpoint == AttitudeSetpoint::kTracking
+          ? Eigen::Vector3d((a_sp[0] * spsi - a_sp[1] * cpsi) / g,
+                            (a_sp[0] * cpsi + a_sp[1] * spsi) / g, 0.0)
+          : Eigen::Vector3d::Zero();
   const Eigen::Vector3d katt(c.roll_pitch.kp, c.roll_pitch.kp, c.yaw.kp);
   const Eigen::Vector3d w_sp = katt.cwiseProduct(eta_sp - x.segment<3>(kStateQ + kPhi));
 
@@ -191,7 +196,8 @@ ControlOutput controller_output(const PlantParams& plant, const ControllerParams
                                  kdw.cwiseProduct(d_w);
   dxdt.segment<3>(kStateRateIntegral) = e_w;
   dxdt.segment<3>(kStateRateFilter) = d_w;
-  return ControlOutput{thrust, torque};
+  if (thrust_actuation) return ControlOutput{thrust, torque};
+  return ControlOutput{0.0, torque, Eigen::Vector3d(m_c * a_sp[0], m_c * a_sp[1], m_c * (g + a_sp[2]))};
 }
 
 void closed_loop_rhs(const PlantParams& plant, const ControllerParams& ctrl,
@@ -200,7 +206,9 @@ void closed_loop_rhs(const PlantParams& plant, const ControllerParams& ctrl,
   const AngleTrig trig(q);
   const ControlOutput u = controller_output(plant, ctrl, command, x, trig, dxdt);
   dxdt.segment<8>(kStateQ) = qd;
-  dxdt.segment<8>(kStateQd) = accelerations(plant, trig, q, qd, u.thrust, u.torque);
+  dxdt.segment<8>(kStateQd) = plant.actuation == Actuation::kThrust
+                                  ? accelerations(plant, trig, q, qd, u.thrust, u.torque)
+                                  : accelerations(plant, trig, q, qd, u.force, u.torque);
 }
 
 void FlightOptions::validate() const {

@@ -23,10 +23,13 @@ inline constexpr int kStateQ = 0, kStateQd = 8, kStateVelocityIntegral = 16,
                      kStateVelocityFilter = 19, kStateRateIntegral = 22, kStateRateFilter = 25;
 
 /// Thrust [N] and body torque [N m] of the controller (spec §2, items 1–6), and the
-/// derivatives of its 12 states written into dxdt.segment<12>(16).
+/// derivatives of its 12 states written into dxdt.segment<12>(16). With
+/// Actuation::kInertialForce the translation is commanded by `force` instead, the inertial
+/// force m_c (a_sp,x, a_sp,y, g + a_sp,z) [N], and `thrust` is 0.
 struct ControlOutput {
   double thrust;
   Eigen::Vector3d torque;
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();
 };
 ControlOutput controller_output(const PlantParams& plant, const ControllerParams& ctrl,
                                 const Reference::Command& command, const State& x, State& dxdt);

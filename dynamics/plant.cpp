@@ -23,8 +23,39 @@ void require_positive(const char* field, double value) {
   }
 }
 
+// The payload offset u(α, β) = D(α, β) (0, 0, −L) in the body frame and its partial
+// derivatives. Both orders give an orthonormal frame {u/L, e_a, u_β/L} with u_α = L cβ e_a and
+// u_ββ = −u; they differ in the frame's handedness, (u/L) × e_a = −hand u_β/L with hand = +1
+// for Rx(α) Ry(β) and −1 for Ry(α) Rx(β). The hot path needs nothing else of the order.
+struct SwingGeometry {
+  std::array<double, 3> u, u_a, e_a, u_b, u_aa, u_ab;
+  double hand;
+};
+
+inline SwingGeometry swing_geometry(SwingAngles order, double L, double sa, double ca, double sb,
+                                    double cb) {
+  if (order == SwingAngles::kRxRy) {
+    return SwingGeometry{{-L * sb, L * sa * cb, -L * ca * cb},
+                         {0.0, L * ca * cb, L * sa * cb},
+                         {0.0, ca, sa},
+                         {-L * cb, -L * sa * sb, L * ca * sb},
+                         {0.0, -L * sa * cb, L * ca * cb},
+                         {0.0, -L * ca * sb, -L * sa * sb},
+                         1.0};
+  }
+  return SwingGeometry{{-L * sa * cb, L * sb, -L * ca * cb},
+                       {-L * ca * cb, 0.0, L * sa * cb},
+                       {-ca, 0.0, sa},
+                       {L * sa * sb, L * cb, L * ca * sb},
+                       {L * sa * cb, 0.0, L * ca * cb},
+                       {L * ca * sb, 0.0, -L * sa * sb},
+                       -1.0};
+}
+
+Eigen::Vector3d to_eigen(const std::array<double, 3>& v) { return {v[0], v[1], v[2]}; }
+
 // Everything the mass matrix and the bias forces share, in the body frame.
-// The payload offset is s = C u with u = Rx(α) Ry(β) (0, 0, -L); its velocity is
+// The payload offset is s = C u with u = D(α, β) (0, 0, -L); its velocity is
 // C (B q̇_r + ...) with q_r = (φ, θ, ψ, α, β) and B = [W_j × u | u_α | u_β].
 struct Terms {
   Eigen::Matrix3d C;              // body to inertial
@@ -60,12 +91,10 @@ void compute_terms(const PlantParams& p, const AngleTrig& tr, const Coordinates&
       -sphi * phid * thd + (cth * cphi * phid - sth * sphi * thd) * psid,
       -cphi * phid * thd + (-cth * sphi * phid - sth * cphi * thd) * psid;
 
-  const double L = p.cable_length;
-  t.u << -L * sb, L * sa * cb, -L * ca * cb;
-  const Eigen::Vector3d u_a(0.0, L * ca * cb, L * sa * cb);
-  const Eigen::Vector3d u_b(-L * cb, -L * sa * sb, L * ca * sb);
-  const Eigen::Vector3d u_aa(0.0, -L * sa * cb, L * ca * cb);
-  const Eigen::Vector3d u_ab(0.0, -L * ca * sb, -L * sa * sb);
+  const SwingGeometry sg = swing_geometry(p.swing_angles, p.cable_length, sa, ca, sb, cb);
+  t.u = to_eigen(sg.u);
+  const Eigen::Vector3d u_a = to_eigen(sg.u_a), u_b = to_eigen(sg.u_b), u_aa = to_eigen(sg.u_aa),
+                        u_ab = to_eigen(sg.u_ab);
   // u_ββ = -u.
 
   // d/dt (C u) = C (ω × u + u̇) and ω × u = (W η̇) × u = Σ_j η̇_j (W_j × u).
@@ -156,6 +185,24 @@ int free_coordinates(PlantConstraint c, int idx[8]) {
 
 }  // namespace
 
+SwingAngles swing_angles_from_string(std::string_view name) {
+  if (name == "rx_ry") return SwingAngles::kRxRy;
+  if (name == "ry_rx") return SwingAngles::kRyRx;
+  throw std::invalid_argument("plant.swing_angles = \"" + std::string(name) +
+                              "\": expected \"rx_ry\" or \"ry_rx\"");
+}
+
+std::string to_string(SwingAngles s) { return s == SwingAngles::kRxRy ? "rx_ry" : "ry_rx"; }
+
+Actuation actuation_from_string(std::string_view name) {
+  if (name == "thrust") return Actuation::kThrust;
+  if (name == "inertial_force") return Actuation::kInertialForce;
+  throw std::invalid_argument("plant.actuation = \"" + std::string(name) +
+                              "\": expected \"thrust\" or \"inertial_force\"");
+}
+
+std::string to_string(Actuation a) { return a == Actuation::kThrust ? "thrust" : "inertial_force"; }
+
 AngleTrig::AngleTrig(const Coordinates& q) {
   fast_sincos(q[kPhi], sphi, cphi);
   fast_sincos(q[kTheta], sth, cth);
@@ -228,32 +275,45 @@ Coordinates generalized_forces(const Coordinates& q, double thrust, const Eigen:
   return Q;
 }
 
-Coordinates accelerations(const PlantParams& p, const Coordinates& q, const Coordinates& qd,
-                          double thrust, const Eigen::Vector3d& torque,
-                          PlantConstraint constraint) {
-  if (constraint != PlantConstraint::kNone) {
-    // Reference path (tests, analysis): the free rows of the full 8x8 system.
-    const MassMatrix mm = mass_matrix(p, q);
-    const Coordinates rhs = generalized_forces(q, thrust, torque) - bias_forces(p, q, qd);
-    int idx[8];
-    const int n = free_coordinates(constraint, idx);
-    Eigen::MatrixXd a(n, n);
-    Eigen::VectorXd b(n);
-    for (int i = 0; i < n; ++i) {
-      b[i] = rhs[idx[i]];
-      for (int j = 0; j < n; ++j) a(i, j) = mm(idx[i], idx[j]);
-    }
-    const Eigen::VectorXd x = a.llt().solve(b);
-    Coordinates qdd = Coordinates::Zero();
-    for (int i = 0; i < n; ++i) qdd[idx[i]] = x[i];
-    return qdd;
-  }
-  return accelerations(p, AngleTrig(q), q, qd, thrust, torque);
+Coordinates generalized_forces(const Coordinates& q, const Eigen::Vector3d& force,
+                               const Eigen::Vector3d& torque) {
+  const Eigen::Matrix3d W = euler_rate_matrix(q[kPhi], q[kTheta]);
+  Coordinates Q = Coordinates::Zero();
+  Q.head<3>() = force;
+  Q.segment<3>(kPhi) = W.transpose() * torque;
+  return Q;
 }
 
-Coordinates accelerations(const PlantParams& p, const AngleTrig& trig, const Coordinates& q,
-                          const Coordinates& qd, double thrust, const Eigen::Vector3d& torque) {
-  (void)q;  // all of q that matters is in trig
+namespace {
+
+// Reference path (tests, analysis): the free rows of the full 8x8 system M q̈ = Q − h.
+Coordinates constrained_accelerations(const PlantParams& p, const Coordinates& q,
+                                      const Coordinates& qd, const Coordinates& forces,
+                                      PlantConstraint constraint) {
+  const MassMatrix mm = mass_matrix(p, q);
+  const Coordinates rhs = forces - bias_forces(p, q, qd);
+  int idx[8];
+  const int n = free_coordinates(constraint, idx);
+  Eigen::MatrixXd a(n, n);
+  Eigen::VectorXd b(n);
+  for (int i = 0; i < n; ++i) {
+    b[i] = rhs[idx[i]];
+    for (int j = 0; j < n; ++j) a(i, j) = mm(idx[i], idx[j]);
+  }
+  const Eigen::VectorXd x = a.llt().solve(b);
+  Coordinates qdd = Coordinates::Zero();
+  for (int i = 0; i < n; ++i) qdd[idx[i]] = x[i];
+  return qdd;
+}
+
+// The unconstrained accelerations for a force on the UAV's centre given in the body frame,
+// f_b; kThrustOnly: f_b = (0, 0, f_b[2]), the spec's thrust, for which the expressions are kept
+// exactly as they were before the inertial-force variant existed (the default flight's numbers
+// are bit-for-bit those of the reference implementation it was tested against).
+template <bool kThrustOnly>
+Coordinates eliminated_accelerations(const PlantParams& p, const AngleTrig& trig,
+                                     const Coordinates& qd, const std::array<double, 3>& f_b,
+                                     const Eigen::Vector3d& torque) {
   // Hot path, the same algebra as compute_terms + mass_matrix/bias_forces written out
   // in scalars and solved in closed form (the test "eliminated hot path equals the full
   // 8x8 solve" keeps the two in agreement). In the body frame the translation rows read
@@ -270,8 +330,11 @@ Coordinates accelerations(const PlantParams& p, const AngleTrig& trig, const Coo
   // side cancel likewise. That is the physics of a cable attached at the UAV's centre:
   // the payload exerts no torque, so Euler's equation I ω̇ + ω × I ω = τ holds alone, and
   //   W η̈ = I⁻¹ (τ − ω × I ω) − Ẇ η̇,
-  //   α̈ = ((W η̈)·u_b − e_a·p) / (L cβ),   β̈ = −(u_b·p) / L² − (W η̈)·e_a,
-  // with p = c_body + (f / M) e3 (the swing rows divided by μ; they do not depend on m).
+  //   α̈ = (hand (W η̈)·u_b − e_a·p) / (L cβ),   β̈ = −(u_b·p) / L² − hand (W η̈)·e_a,
+  // with p = c_body + f_b / M (the swing rows divided by μ; they do not depend on m) and
+  // hand the orientation of the swing frame (SwingGeometry): these are e_a·Z = u_b·Z = 0 for
+  // Z ∥ u the payload's acceleration plus gravity, using u × e_a = −hand u_b and
+  // u × u_b = hand L² e_a.
   // At cβ = 0 (swing coordinates singular) α̈ is non-finite, which the integrator
   // reports; at cθ = 0 (gimbal lock) η̈ is, likewise.
   using V3 = std::array<double, 3>;
@@ -290,14 +353,17 @@ Coordinates accelerations(const PlantParams& p, const AngleTrig& trig, const Coo
                  -sphi * thd + cth * cphi * psid};
   const V3 wd{-cth * thd * psid, -sphi * phid * thd + (cth * cphi * phid - sth * sphi * thd) * psid,
               -cphi * phid * thd + (-cth * sphi * phid - sth * cphi * thd) * psid};
-  const V3 u{-L * sb, L * sa * cb, -L * ca * cb};
-  const V3 e_a{0.0, ca, sa};  // u_α = L cβ e_a
-  const V3 u_b{-L * cb, -L * sa * sb, L * ca * sb};
-  const V3 u_aa{0.0, -L * sa * cb, L * ca * cb};
-  const V3 u_ab{0.0, -L * ca * sb, -L * sa * sb};
+  const SwingGeometry sg = swing_geometry(p.swing_angles, L, sa, ca, sb, cb);
+  const V3 &u = sg.u, &e_a = sg.e_a, &u_b = sg.u_b, &u_aa = sg.u_aa, &u_ab = sg.u_ab;  // u_α = L cβ e_a
 
   const double lcb = L * cb;
-  const V3 udot{u_b[0] * bd, lcb * e_a[1] * ad + u_b[1] * bd, lcb * e_a[2] * ad + u_b[2] * bd};
+  // The spec's order has e_a[0] = 0; the other has e_a[1] = 0. Spelling out the zero keeps the
+  // default's floating-point operations as they were.
+  const V3 udot = p.swing_angles == SwingAngles::kRxRy
+                      ? V3{u_b[0] * bd, lcb * e_a[1] * ad + u_b[1] * bd,
+                           lcb * e_a[2] * ad + u_b[2] * bd}
+                      : V3{lcb * e_a[0] * ad + u_b[0] * bd, u_b[1] * bd,
+                           lcb * e_a[2] * ad + u_b[2] * bd};
   const V3 t1 = cross(wd, u), t2 = cross(omega, cross(omega, u)), t3 = cross(omega, udot);
   V3 c_body;
   for (int i = 0; i < 3; ++i) {
@@ -316,22 +382,29 @@ Coordinates accelerations(const PlantParams& p, const AngleTrig& trig, const Coo
   const double inv_cth = 1.0 / cth;
   const double yaw_part = (sphi * w_etadd[1] + cphi * w_etadd[2]) * inv_cth;
 
-  const V3 pvec{c_body[0], c_body[1], c_body[2] + thrust / M};
+  const V3 pvec = kThrustOnly ? V3{c_body[0], c_body[1], c_body[2] + f_b[2] / M}
+                             : V3{c_body[0] + f_b[0] / M, c_body[1] + f_b[1] / M,
+                                  c_body[2] + f_b[2] / M};
   Coordinates qdd;
   qdd[kPhi] = w_etadd[0] + sth * yaw_part;
   qdd[kTheta] = cphi * w_etadd[1] - sphi * w_etadd[2];
   qdd[kPsi] = yaw_part;
-  qdd[kAlpha] = (dot(w_etadd, u_b) - dot(e_a, pvec)) / lcb;
-  qdd[kBeta] = -dot(u_b, pvec) / (L * L) - dot(w_etadd, e_a);
+  // hand = ±1: the products are exact, so the spec's order computes what it always did.
+  qdd[kAlpha] = (sg.hand * dot(w_etadd, u_b) - dot(e_a, pvec)) / lcb;
+  qdd[kBeta] = -dot(u_b, pvec) / (L * L) - sg.hand * dot(w_etadd, e_a);
 
   // a_b = (e3 f − (M+m) g_b − m c_body − m B q̈_r) / (M+m), B q̈_r = (W η̈) × u + u_α α̈ + u_β β̈.
   const V3 bq = cross(w_etadd, u);
   const double g = p.gravity;
   const double lcb_add = lcb * qdd[kAlpha], bdd = qdd[kBeta];
-  const V3 swing_acc{bq[0] + u_b[0] * bdd, bq[1] + e_a[1] * lcb_add + u_b[1] * bdd,
+  const V3 swing_acc{bq[0] + e_a[0] * lcb_add + u_b[0] * bdd,
+                     bq[1] + e_a[1] * lcb_add + u_b[1] * bdd,
                      bq[2] + e_a[2] * lcb_add + u_b[2] * bdd};
   const double inv_total = 1.0 / (M + m);
-  V3 a_b{(M + m) * g * sth, -(M + m) * g * cth * sphi, thrust - (M + m) * g * cth * cphi};
+  V3 a_b = kThrustOnly ? V3{(M + m) * g * sth, -(M + m) * g * cth * sphi,
+                            f_b[2] - (M + m) * g * cth * cphi}
+                       : V3{f_b[0] + (M + m) * g * sth, f_b[1] - (M + m) * g * cth * sphi,
+                            f_b[2] - (M + m) * g * cth * cphi};
   for (int i = 0; i < 3; ++i) a_b[i] = (a_b[i] - m * (c_body[i] + swing_acc[i])) * inv_total;
   const double spsi = trig.spsi, cpsi = trig.cpsi;
   qdd[kX] = cpsi * cth * a_b[0] + (cpsi * sth * sphi - spsi * cphi) * a_b[1] +
@@ -342,17 +415,60 @@ Coordinates accelerations(const PlantParams& p, const AngleTrig& trig, const Coo
   return qdd;
 }
 
+}  // namespace
+
+Coordinates accelerations(const PlantParams& p, const Coordinates& q, const Coordinates& qd,
+                          double thrust, const Eigen::Vector3d& torque,
+                          PlantConstraint constraint) {
+  if (constraint != PlantConstraint::kNone) {
+    return constrained_accelerations(p, q, qd, generalized_forces(q, thrust, torque), constraint);
+  }
+  return accelerations(p, AngleTrig(q), q, qd, thrust, torque);
+}
+
+Coordinates accelerations(const PlantParams& p, const Coordinates& q, const Coordinates& qd,
+                          const Eigen::Vector3d& force, const Eigen::Vector3d& torque,
+                          PlantConstraint constraint) {
+  if (constraint != PlantConstraint::kNone) {
+    return constrained_accelerations(p, q, qd, generalized_forces(q, force, torque), constraint);
+  }
+  return accelerations(p, AngleTrig(q), q, qd, force, torque);
+}
+
+Coordinates accelerations(const PlantParams& p, const AngleTrig& trig, const Coordinates& q,
+                          const Coordinates& qd, double thrust, const Eigen::Vector3d& torque) {
+  (void)q;  // all of q that matters is in trig
+  return eliminated_accelerations<true>(p, trig, qd, {0.0, 0.0, thrust}, torque);
+}
+
+Coordinates accelerations(const PlantParams& p, const AngleTrig& trig, const Coordinates& q,
+                          const Coordinates& qd, const Eigen::Vector3d& force,
+                          const Eigen::Vector3d& torque) {
+  (void)q;
+  // f_b = Cᵀ F, C = Rz(ψ) Ry(θ) Rx(φ).
+  const double sphi = trig.sphi, cphi = trig.cphi, sth = trig.sth, cth = trig.cth;
+  const double spsi = trig.spsi, cpsi = trig.cpsi;
+  const std::array<double, 3> f_b{
+      cpsi * cth * force[0] + spsi * cth * force[1] - sth * force[2],
+      (cpsi * sth * sphi - spsi * cphi) * force[0] + (spsi * sth * sphi + cpsi * cphi) * force[1] +
+          cth * sphi * force[2],
+      (cpsi * sth * cphi + spsi * sphi) * force[0] + (spsi * sth * cphi - cpsi * sphi) * force[1] +
+          cth * cphi * force[2]};
+  return eliminated_accelerations<false>(p, trig, qd, f_b, torque);
+}
+
 Eigen::Vector3d payload_position(const PlantParams& p, const Coordinates& q) {
-  const double L = p.cable_length;
   const double sa = std::sin(q[kAlpha]), ca = std::cos(q[kAlpha]);
   const double sb = std::sin(q[kBeta]), cb = std::cos(q[kBeta]);
-  const Eigen::Vector3d u(-L * sb, L * sa * cb, -L * ca * cb);
+  const Eigen::Vector3d u =
+      to_eigen(swing_geometry(p.swing_angles, p.cable_length, sa, ca, sb, cb).u);
   return q.head<3>() + body_to_inertial(q[kPhi], q[kTheta], q[kPsi]) * u;
 }
 
 double kinetic_energy(const PlantParams& p, const Coordinates& q, const Coordinates& qd) {
   // Independent of compute_terms: the payload velocity by the chain rule on
-  // r_P = r_Q + C(η) D(α, β) (0, 0, -L), using the elementary rotations.
+  // r_P = r_Q + C(η) D(α, β) (0, 0, -L), using the elementary rotations, with
+  // D = Ra(α) Rb(β) = Rx(α) Ry(β) or Ry(α) Rx(β).
   const auto rx = [](double a) {
     return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix();
   };
@@ -369,13 +485,17 @@ double kinetic_energy(const PlantParams& p, const Coordinates& q, const Coordina
     return h;
   };
   const Eigen::Matrix3d Rz = rz(q[kPsi]), Ry = ry(q[kTheta]), Rx = rx(q[kPhi]);
-  const Eigen::Matrix3d Ra = rx(q[kAlpha]), Rb = ry(q[kBeta]);
+  const bool rx_ry = p.swing_angles == SwingAngles::kRxRy;
+  const Eigen::Matrix3d Ra = rx_ry ? rx(q[kAlpha]) : ry(q[kAlpha]);
+  const Eigen::Matrix3d Rb = rx_ry ? ry(q[kBeta]) : rx(q[kBeta]);
   const Eigen::Matrix3d ex = hat(Eigen::Vector3d::UnitX()), ey = hat(Eigen::Vector3d::UnitY()),
                         ez = hat(Eigen::Vector3d::UnitZ());
+  const Eigen::Matrix3d& ea = rx_ry ? ex : ey;
+  const Eigen::Matrix3d& eb = rx_ry ? ey : ex;
   const Eigen::Vector3d l(0.0, 0.0, -p.cable_length);
   const Eigen::Matrix3d Cdot =
       Rz * ez * Ry * Rx * qd[kPsi] + Rz * Ry * ey * Rx * qd[kTheta] + Rz * Ry * Rx * ex * qd[kPhi];
-  const Eigen::Matrix3d Ddot = Ra * ex * Rb * qd[kAlpha] + Ra * Rb * ey * qd[kBeta];
+  const Eigen::Matrix3d Ddot = Ra * ea * Rb * qd[kAlpha] + Ra * Rb * eb * qd[kBeta];
   const Eigen::Vector3d vq = qd.head<3>();
   const Eigen::Vector3d vp = vq + Cdot * Ra * Rb * l + Rz * Ry * Rx * Ddot * l;
   const Eigen::Vector3d w = euler_rate_matrix(q[kPhi], q[kTheta]) * qd.segment<3>(kPhi);

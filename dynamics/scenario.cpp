@@ -15,6 +15,38 @@ std::string to_string(Mission::Kind kind) {
   return kind == Mission::Kind::kStep ? "step" : "velocity_pulse";
 }
 
+namespace {
+struct NamedReading {
+  const char* name;
+  ModelReading reading;
+};
+constexpr NamedReading kReadings[] = {
+    {"spec", {SwingAngles::kRxRy, Actuation::kThrust, AttitudeSetpoint::kTracking}},
+    {"literal", {SwingAngles::kRyRx, Actuation::kInertialForce, AttitudeSetpoint::kTracking}},
+    {"level", {SwingAngles::kRyRx, Actuation::kInertialForce, AttitudeSetpoint::kLevel}},
+};
+}  // namespace
+
+ModelReading model_reading(std::string_view name) {
+  for (const auto& r : kReadings) {
+    if (name == r.name) return r.reading;
+  }
+  throw std::invalid_argument("reading = \"" + std::string(name) +
+                              "\": expected \"spec\", \"literal\" or \"level\"");
+}
+
+std::vector<std::string> model_reading_names() {
+  std::vector<std::string> names;
+  for (const auto& r : kReadings) names.emplace_back(r.name);
+  return names;
+}
+
+void apply_reading(const ModelReading& reading, PlantParams& plant, ControllerParams& controller) {
+  plant.swing_angles = reading.swing_angles;
+  plant.actuation = reading.actuation;
+  controller.attitude_setpoint = reading.attitude_setpoint;
+}
+
 Reference FlightScenario::reference() const {
   if (mission.kind == Mission::Kind::kVelocityPulse) {
     return Reference::velocity_pulse(mission.velocity, mission.pulse_duration, mission.start, 0.0,

@@ -45,6 +45,25 @@ struct FlightScenario {
   void validate() const;
 };
 
+/// A reading of the paper's model: the three variant settings that its text leaves open
+/// (docs/results.md, "Model readings").
+struct ModelReading {
+  SwingAngles swing_angles = SwingAngles::kRxRy;
+  Actuation actuation = Actuation::kThrust;
+  AttitudeSetpoint attitude_setpoint = AttitudeSetpoint::kTracking;
+};
+
+/// The named readings: "spec" (rx_ry, thrust, tracking: shared/spec/model.md, the defaults),
+/// "literal" (ry_rx, inertial_force, tracking: the paper's eq. 3a with α the x–z swing and its
+/// generalised forces [F_x, F_y, F_z] taken as commanded inertial forces) and "level" (as
+/// literal, with level attitude set-points).
+/// @throws std::invalid_argument naming "reading", the value and the choices.
+ModelReading model_reading(std::string_view name);
+/// The names model_reading() accepts, in a fixed order.
+std::vector<std::string> model_reading_names();
+/// Sets the reading's three settings in `plant` and `controller`, leaving every other field.
+void apply_reading(const ModelReading& reading, PlantParams& plant, ControllerParams& controller);
+
 /// The plant parameter a study may make uncertain, by name: "mass" (payload
 /// mass m [kg]) and "length" (cable length L [m]) as the classic pair, and every
 /// numeric plant field by its config key ("plant.uav_mass", ...).

@@ -5,3 +5,4 @@ gsashape_add_test(NAME test_apps SOURCES ${app_tests} cli_support.cpp
                   LIBS nlohmann_json::nlohmann_json)
 target_include_directories(test_apps PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_dependencies(test_apps gsashape)
+target_compile_definitions(test_apps PRIVATE GSASHAPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,4 +1,5 @@
 #include "dynamics/flight.hpp"
+#include "dynamics/scenario.hpp"
 
 #include <cmath>
 #include <thread>
@@ -159,6 +160,69 @@ TEST_CASE("flight: a command along x leaves alpha at zero, along y leaves beta a
       fly(PlantParams{}, Reference::step(Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 4, 10)), 0.0);
   CHECK(fy.range_beta_deg <= kZeroSwingDeg);
   CHECK(fy.range_alpha_deg > 1.0);
+}
+
+TEST_CASE("flight: under swing_angles ry_rx a command along x leaves beta at zero, along y alpha",
+          "[dynamics][flight]") {
+  // Ry(α) Rx(β): α swings in the body x–z plane. Same mirror argument as for rx_ry, with the
+  // angles' roles exchanged; checked under both actuations and both attitude set-points.
+  const double kZeroSwingDeg = 1e-9;  // rounding only; a real swing is degrees
+  for (const char* name : {"literal", "level"}) {
+    for (const Actuation actuation : {Actuation::kThrust, Actuation::kInertialForce}) {
+      PlantParams p;
+      ControllerParams c;
+      apply_reading(model_reading(name), p, c);
+      if (c.attitude_setpoint == AttitudeSetpoint::kLevel && actuation == Actuation::kThrust) {
+        continue;  // thrust with the UAV held level cannot move it sideways
+      }
+      p.actuation = actuation;
+      INFO("reading " << name << ", actuation " << to_string(actuation));
+      FlightOptions o;
+      const FlightResult fx = simulate_flight(
+          p, c, Reference::step(Eigen::Vector3d::Zero(), Eigen::Vector3d(2, 0, 10)), o);
+      CHECK(fx.range_beta_deg <= kZeroSwingDeg);
+      CHECK(fx.range_alpha_deg > 1.0);
+      const FlightResult fy = simulate_flight(
+          p, c, Reference::step(Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 4, 10)), o);
+      CHECK(fy.range_alpha_deg <= kZeroSwingDeg);
+      CHECK(fy.range_beta_deg > 1.0);
+    }
+  }
+}
+
+TEST_CASE("flight: the literal reading gives the nominal ranges measured independently (issue 18)",
+          "[dynamics][flight]") {
+  // Issue 18 reports, from an independent implementation of the literal reading (ry_rx,
+  // inertial forces, tracking set-points), R_α = 14.899 and R_β = 28.833 deg on the nominal
+  // unshaped flight, and sets the target of reproducing them to 0.2 %. Our default tolerance
+  // keeps R within 1e-6 deg (spec §4), far inside that, so the 0.2 % is all model agreement.
+  constexpr double kIssueTarget = 2e-3;  // relative
+  constexpr double kIssueRangeAlphaDeg = 14.899, kIssueRangeBetaDeg = 28.833;
+  PlantParams p;
+  ControllerParams c;
+  apply_reading(model_reading("literal"), p, c);
+  const FlightResult f = simulate_flight(p, c, Reference::paper_step(), FlightOptions{});
+  REQUIRE(f.status == IntegrationStatus::kSuccess);
+  INFO("R_alpha = " << f.range_alpha_deg << ", R_beta = " << f.range_beta_deg << " deg");
+  // Written so that NaN fails.
+  CHECK(std::abs(f.range_alpha_deg / kIssueRangeAlphaDeg - 1.0) <= kIssueTarget);
+  CHECK(std::abs(f.range_beta_deg / kIssueRangeBetaDeg - 1.0) <= kIssueTarget);
+}
+
+TEST_CASE("flight: level attitude set-points with inertial forces keep the UAV exactly level",
+          "[dynamics][flight]") {
+  // The cable is attached at the UAV's centre, so the payload exerts no torque; with zero
+  // roll and pitch set-points from a level start the torque stays zero and so does the
+  // attitude (tracking set-points tilt the UAV by ~20 deg on this step).
+  PlantParams p;
+  ControllerParams c;
+  apply_reading(model_reading("level"), p, c);
+  const FlightResult level = simulate_flight(p, c, Reference::paper_step(), FlightOptions{});
+  REQUIRE(level.status == IntegrationStatus::kSuccess);
+  CHECK(level.max_tilt_deg == 0.0);
+  CHECK(level.range_alpha_deg > 1.0);
+  c.attitude_setpoint = AttitudeSetpoint::kTracking;
+  CHECK(simulate_flight(p, c, Reference::paper_step(), FlightOptions{}).max_tilt_deg > 5.0);
 }
 
 TEST_CASE("flight: the nominal paper flight and its observables", "[dynamics][flight]") {

@@ -59,7 +59,10 @@ TEST_CASE("plant: mass matrix is symmetric positive definite and gives the kinet
           "[dynamics][plant]") {
   std::mt19937 rng(20240611);
   PlantParams p;
-  for (int trial = 0; trial < 50; ++trial) {
+  // Both swing orders: kinetic_energy builds D(α, β) from the elementary rotations, the mass
+  // matrix from the closed-form offset derivatives, so each order is checked independently.
+  for (int trial = 0; trial < 100; ++trial) {
+    p.swing_angles = trial % 2 == 0 ? SwingAngles::kRxRy : SwingAngles::kRyRx;
     const RandomState s = random_state(rng);
     const MassMatrix mm = mass_matrix(p, s.q);
     // Entries are sums of O(10) products of O(1) numbers.
@@ -81,12 +84,18 @@ TEST_CASE("plant: equations of motion satisfy Euler-Lagrange with finite differe
   PlantParams p;
   p.payload_mass = 0.8;
   p.cable_length = 1.3;
-  for (int trial = 0; trial < 30; ++trial) {
+  // Every swing order with both actuations (thrust along body z, an inertial force), in turn.
+  for (int trial = 0; trial < 60; ++trial) {
+    p.swing_angles = trial % 2 == 0 ? SwingAngles::kRxRy : SwingAngles::kRyRx;
+    const bool inertial = trial % 4 >= 2;
+    INFO("swing_angles " << to_string(p.swing_angles) << ", inertial force " << inertial);
     const RandomState s = random_state(rng);
     const double f = force(rng);
+    const Eigen::Vector3d F(force(rng) - 20.0, force(rng) - 20.0, force(rng));
     const Eigen::Vector3d tau(torque(rng), torque(rng), torque(rng));
-    const Coordinates qdd = accelerations(p, s.q, s.qd, f, tau);
-    const Coordinates Q = generalized_forces(s.q, f, tau);
+    const Coordinates qdd =
+        inertial ? accelerations(p, s.q, s.qd, F, tau) : accelerations(p, s.q, s.qd, f, tau);
+    const Coordinates Q = inertial ? generalized_forces(s.q, F, tau) : generalized_forces(s.q, f, tau);
 
     // d/dt ∂L/∂q̇ along the motion (q + h q̇, q̇ + h q̈): central difference, error
     // O(h²) ~ 1e-10 plus rounding eps |p| / h ~ 1e-11.
@@ -161,13 +170,18 @@ TEST_CASE("plant: AngleTrig's sines and cosines match libm's to a few ulp, NaN p
 TEST_CASE("plant: eliminated hot path equals the full 8x8 solve", "[dynamics][plant]") {
   std::mt19937 rng(99);
   PlantParams p;
-  for (int trial = 0; trial < 30; ++trial) {
+  for (int trial = 0; trial < 60; ++trial) {
+    p.swing_angles = trial % 2 == 0 ? SwingAngles::kRxRy : SwingAngles::kRyRx;
+    const bool inertial = trial % 4 >= 2;
+    INFO("swing_angles " << to_string(p.swing_angles) << ", inertial force " << inertial);
     const RandomState s = random_state(rng);
     const double f = 35.0;
+    const Eigen::Vector3d F(-4.0, 7.0, 36.0);
     const Eigen::Vector3d tau(0.1, -0.2, 0.05);
-    const Coordinates fast = accelerations(p, s.q, s.qd, f, tau);
-    const Coordinates full = mass_matrix(p, s.q).llt().solve(generalized_forces(s.q, f, tau) -
-                                                             bias_forces(p, s.q, s.qd));
+    const Coordinates fast =
+        inertial ? accelerations(p, s.q, s.qd, F, tau) : accelerations(p, s.q, s.qd, f, tau);
+    const Coordinates Q = inertial ? generalized_forces(s.q, F, tau) : generalized_forces(s.q, f, tau);
+    const Coordinates full = mass_matrix(p, s.q).llt().solve(Q - bias_forces(p, s.q, s.qd));
     // Both are backward stable solves of the same system; the mass matrix condition
     // number at |β| < 1.2 stays below ~1e3, so 1e3 * 64 eps relative bounds the gap.
     const double kSolveTol = 1e3 * 64 * kEps * (1.0 + full.cwiseAbs().maxCoeff());
@@ -178,6 +192,8 @@ TEST_CASE("plant: eliminated hot path equals the full 8x8 solve", "[dynamics][pl
 TEST_CASE("plant: passive flight conserves energy with the payload swinging and the UAV spinning",
           "[dynamics][plant]") {
   PlantParams p;
+  p.swing_angles = GENERATE(SwingAngles::kRxRy, SwingAngles::kRyRx);
+  INFO("swing_angles " << to_string(p.swing_angles));
   ControllerParams off;
   off.enabled = false;
   State x = State::Zero();
@@ -222,6 +238,7 @@ namespace {
 // compare q(t) with eps cos(ω t). The amplitude-dependent frequency shift is ~eps²/16.
 double max_deviation_from_cosine(const PlantParams& p, PlantConstraint c, int coord, double thrust,
                                  double omega) {
+  const bool inertial = p.actuation == Actuation::kInertialForce;
   using Vec = Eigen::Matrix<double, 16, 1>;
   const double eps = 1e-4;
   Vec y = Vec::Zero();
@@ -233,7 +250,10 @@ double max_deviation_from_cosine(const PlantParams& p, PlantConstraint c, int co
   auto sys = [&](double, const Vec& s, Vec& ds) {
     const Coordinates q = s.head<8>(), qd = s.tail<8>();
     ds.head<8>() = qd;
-    ds.tail<8>() = accelerations(p, q, qd, thrust, Eigen::Vector3d::Zero(), c);
+    // An inertial force equal to the thrust at zero attitude (the attitude is held here).
+    ds.tail<8>() = inertial ? accelerations(p, q, qd, Eigen::Vector3d(0.0, 0.0, thrust),
+                                            Eigen::Vector3d::Zero(), c)
+                            : accelerations(p, q, qd, thrust, Eigen::Vector3d::Zero(), c);
   };
   double dev = 0.0;
   integ.integrate(sys, 0.0, 10.0, y, [&](const auto& step) {
@@ -245,8 +265,11 @@ double max_deviation_from_cosine(const PlantParams& p, PlantConstraint c, int co
 }  // namespace
 
 TEST_CASE("plant: small oscillations with the UAV held swing at sqrt(g/L)", "[dynamics][plant]") {
+  const SwingAngles order = GENERATE(SwingAngles::kRxRy, SwingAngles::kRyRx);
+  INFO("swing_angles " << to_string(order));
   for (double length : {0.3, 1.0, 1.7}) {
     PlantParams p;
+    p.swing_angles = order;
     p.cable_length = length;
     const double omega = std::sqrt(p.gravity / length);
     // Over 10 s the frequency shift eps²/16 accumulates a phase of ~2e-8, the
@@ -262,8 +285,13 @@ TEST_CASE("plant: small oscillations with the UAV held swing at sqrt(g/L)", "[dy
 
 TEST_CASE("plant: small oscillations with attitude held swing at sqrt((M+m)g/(ML))",
           "[dynamics][plant]") {
+  const SwingAngles order = GENERATE(SwingAngles::kRxRy, SwingAngles::kRyRx);
+  const Actuation actuation = GENERATE(Actuation::kThrust, Actuation::kInertialForce);
+  INFO("swing_angles " << to_string(order) << ", actuation " << to_string(actuation));
   for (double length : {0.4, 1.0}) {
     PlantParams p;
+    p.swing_angles = order;
+    p.actuation = actuation;
     p.cable_length = length;
     const double M = p.uav_mass, m = p.payload_mass;
     const double omega = std::sqrt((M + m) * p.gravity / (M * length));
@@ -293,6 +321,74 @@ TEST_CASE("plant: swing angles are body-relative, Rx(alpha) swings in the y-z pl
   q[kBeta] = 0.0;
   q[kPhi] = 0.5;
   CHECK_NEAR(potential_energy(p, q), -p.payload_mass * p.gravity * std::cos(0.5), 64 * kEps);
+}
+
+TEST_CASE("plant: with swing_angles ry_rx, Ry(alpha) swings in the x-z plane",
+          "[dynamics][plant]") {
+  PlantParams p;
+  p.swing_angles = SwingAngles::kRyRx;
+  Coordinates q = Coordinates::Zero();
+  q[kAlpha] = 0.3;
+  Eigen::Vector3d r = payload_position(p, q);
+  CHECK_NEAR(r.x(), -std::sin(0.3), 4 * kEps);
+  CHECK_NEAR(r.y(), 0.0, kEps);
+  q[kAlpha] = 0.0;
+  q[kBeta] = 0.3;
+  r = payload_position(p, q);
+  CHECK_NEAR(r.x(), 0.0, kEps);
+  CHECK_NEAR(r.y(), std::sin(0.3), 4 * kEps);
+  // Both angles: Ry(α) Rx(β) (0, 0, −L) = L (−sα cβ, sβ, −cα cβ), not the other order's.
+  q[kAlpha] = 0.4;
+  r = payload_position(p, q);
+  CHECK_NEAR(r.x(), -std::sin(0.4) * std::cos(0.3), 4 * kEps);
+  CHECK_NEAR(r.y(), std::sin(0.3), 4 * kEps);
+  CHECK_NEAR(r.z(), -std::cos(0.4) * std::cos(0.3), 4 * kEps);
+}
+
+TEST_CASE("plant: an inertial force on the hovering UAV leaves the payload behind",
+          "[dynamics][plant]") {
+  // At rest, level, the payload hanging: the cable is vertical, so at this instant it pulls
+  // only along z. The UAV alone takes the horizontal force, a_h = F_h / M; the weight is
+  // carried, a_z = 0; the payload's horizontal acceleration is zero, so the swing angles start
+  // with ü_h = −a_h, u ≈ L (−β, α, −1) (rx_ry) or L (−α, β, −1) (ry_rx).
+  PlantParams p;
+  p.actuation = Actuation::kInertialForce;
+  p.swing_angles = GENERATE(SwingAngles::kRxRy, SwingAngles::kRyRx);
+  INFO("swing_angles " << to_string(p.swing_angles));
+  const double M = p.uav_mass, m = p.payload_mass, g = p.gravity, L = p.cable_length;
+  const Eigen::Vector3d F(1.5, -2.0, (M + m) * g);
+  const Coordinates qdd = accelerations(p, Coordinates::Zero(), Coordinates::Zero(), F,
+                                        Eigen::Vector3d::Zero());
+  const double kTol = 64 * kEps * (M + m) * g;  // a few dozen flops on O(g) values
+  const double ax = F.x() / M, ay = F.y() / M;
+  CHECK_NEAR(qdd[kX], ax, kTol);
+  CHECK_NEAR(qdd[kY], ay, kTol);
+  CHECK_NEAR(qdd[kZ], 0.0, kTol);
+  if (p.swing_angles == SwingAngles::kRxRy) {
+    CHECK_NEAR(qdd[kAlpha], -ay / L, kTol);
+    CHECK_NEAR(qdd[kBeta], ax / L, kTol);
+  } else {
+    CHECK_NEAR(qdd[kAlpha], ax / L, kTol);
+    CHECK_NEAR(qdd[kBeta], -ay / L, kTol);
+  }
+  CHECK(qdd.segment<3>(kPhi).norm() == 0.0);  // no torque, and the cable exerts none
+}
+
+TEST_CASE("plant: variant names round-trip and a bad one names the key and the choices",
+          "[dynamics][plant]") {
+  using gsashape::test::invalid_argument_message;
+  for (SwingAngles s : {SwingAngles::kRxRy, SwingAngles::kRyRx}) {
+    CHECK(swing_angles_from_string(to_string(s)) == s);
+  }
+  for (Actuation a : {Actuation::kThrust, Actuation::kInertialForce}) {
+    CHECK(actuation_from_string(to_string(a)) == a);
+  }
+  CHECK(to_string(PlantParams{}.swing_angles) == "rx_ry");
+  CHECK(to_string(PlantParams{}.actuation) == "thrust");
+  CHECK(invalid_argument_message([] { swing_angles_from_string("xy"); }) ==
+        "plant.swing_angles = \"xy\": expected \"rx_ry\" or \"ry_rx\"");
+  CHECK(invalid_argument_message([] { actuation_from_string("force"); }) ==
+        "plant.actuation = \"force\": expected \"thrust\" or \"inertial_force\"");
 }
 
 TEST_CASE("plant: invalid parameters throw naming the field", "[dynamics][plant]") {
