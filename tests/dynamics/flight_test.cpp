@@ -13,14 +13,15 @@ using gsashape::test::invalid_argument_message;
 
 namespace {
 
-FlightResult fly(const PlantParams& p, const Reference& r, double tol, double duration = 15.0) {
+FlightResult fly(const PlantParams& p, const Reference& r, double tol, double duration = 15.0,
+                 const ControllerParams& c = ControllerParams{}) {
   FlightOptions o;
   o.duration = duration;
   if (tol > 0) {
     o.integrator.rtol = tol;
     o.integrator.atol = tol;
   }
-  return simulate_flight(p, ControllerParams{}, r, o);
+  return simulate_flight(p, c, r, o);
 }
 
 // A robust-like three-impulse shaper (ZV squared at 0.56 Hz, ζ = 0.03).
@@ -190,12 +191,39 @@ TEST_CASE("flight: under swing_angles ry_rx a command along x leaves beta at zer
   }
 }
 
+TEST_CASE("flight: under the literal and level readings the default tolerance keeps R within 1e-6 deg",
+          "[dynamics][flight]") {
+  // The contract of spec §4 for the variants, on the nominal flight, unshaped and shaped: the
+  // default against the converged flight at 1e-13 (whose own spread is checked as above).
+  constexpr double kContractDeg = 1e-6, kReferenceSpreadDeg = 1e-3 * kContractDeg;
+  for (const char* name : {"literal", "level"}) {
+    for (const bool shaped : {false, true}) {
+      PlantParams p;
+      ControllerParams c;
+      apply_reading(model_reading(name), p, c);
+      const Reference r = shaped ? Reference::paper_step(zv2()) : Reference::paper_step();
+      const FlightResult ref = fly(p, r, 1e-13, 15.0, c), ref12 = fly(p, r, 1e-12, 15.0, c);
+      const FlightResult f = fly(p, r, 0.0, 15.0, c);
+      const auto diff = [](const FlightResult& a, const FlightResult& b) {
+        return std::max(std::abs(a.range_alpha_deg - b.range_alpha_deg),
+                        std::abs(a.range_beta_deg - b.range_beta_deg));
+      };
+      INFO("reading " << name << ", shaped " << shaped << ": |dR| = " << diff(f, ref)
+                      << ", reference spread " << diff(ref12, ref));
+      REQUIRE(ref.status == IntegrationStatus::kSuccess);
+      CHECK(diff(ref12, ref) <= kReferenceSpreadDeg);  // false on NaN
+      CHECK(diff(f, ref) <= kContractDeg);
+    }
+  }
+}
+
 TEST_CASE("flight: the literal reading gives the nominal ranges measured independently (issue 18)",
           "[dynamics][flight]") {
   // Issue 18 reports, from an independent implementation of the literal reading (ry_rx,
   // inertial forces, tracking set-points), R_α = 14.899 and R_β = 28.833 deg on the nominal
-  // unshaped flight, and sets the target of reproducing them to 0.2 %. Our default tolerance
-  // keeps R within 1e-6 deg (spec §4), far inside that, so the 0.2 % is all model agreement.
+  // unshaped flight, and sets the target of reproducing them to 0.2 %. The default tolerance
+  // keeps R within 1e-6 deg for this reading too (test above), far inside that, so the 0.2 %
+  // is all model agreement (measured: 14.898895 and 28.833199 deg, 1e-5 relative).
   constexpr double kIssueTarget = 2e-3;  // relative
   constexpr double kIssueRangeAlphaDeg = 14.899, kIssueRangeBetaDeg = 28.833;
   PlantParams p;
