@@ -81,3 +81,20 @@ TEST_CASE("simulate flies the literal reading from its preset", "[apps][readings
   CHECK(std::abs(ra / 14.899 - 1.0) <= kIssueTarget);
   CHECK(std::abs(rb / 28.833 - 1.0) <= kIssueTarget);
 }
+
+TEST_CASE("paper --reading literal runs the pipeline on the literal model", "[apps][readings]") {
+  const std::string dir = gsashape::test::temp_dir("paper_reading");
+  const auto r = run_cli("paper --quick --json --reading literal --out " + dir + "/p");
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto j = r.json();
+  CHECK(j["reading"]["name"] == "literal");
+  CHECK(j["reading"]["plant.swing_angles"] == "ry_rx");
+  CHECK(j["reading"]["plant.actuation"] == "inertial_force");
+  CHECK(j["reading"]["controller.attitude_setpoint"] == "tracking");
+  // The identified α mode is the literal model's, 0.5497 Hz (docs/results.md), not the spec's
+  // 0.5615 Hz: 5e-4 Hz is 20x below their difference and far above the identification's
+  // 3e-5 relative dependence on interpolation and padding.
+  const double f = j["modes"][0]["frequency_hz"].get<double>();
+  CHECK(std::abs(f - 0.5497) <= 5e-4);
+}
