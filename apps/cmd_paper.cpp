@@ -344,12 +344,14 @@ ReportInput report_input(const PaperRuns& p, const Options& opt, std::vector<Tab
                : "design check, N = " + std::to_string(mc_samples) + ", seed 20251215",
          i < 4 ? "standard design's PCE" : "the design's PCE"});
   }
-  in.lead_html =
-      "<p>The paper's pipeline on its setup (model reading " + reading_name(p.flight) +
+  const std::string reading =
+      "model reading " + reading_name(p.flight) +
       ": plant.swing_angles = " + dynamics::to_string(p.flight.plant.swing_angles) +
       ", plant.actuation = " + dynamics::to_string(p.flight.plant.actuation) +
       ", controller.attitude_setpoint = " +
-      dynamics::to_string(p.flight.controller.attitude_setpoint) + "; docs/results.md): "
+      dynamics::to_string(p.flight.controller.attitude_setpoint) + "; docs/results.md";
+  in.lead_html =
+      "<p>The paper's pipeline on its setup (" + reading + "): "
       "modes identified from the nominal flight, classic shapers, Monte Carlo and PCE "
       "statistics, the standard and the Shapley GSA designs. The summary tables put the "
       "paper's printed numbers beside this project's. " +
@@ -374,8 +376,8 @@ void print_text(std::ostream& o, const Options& opt, const PaperRuns& p,
     << ": plant.swing_angles = " << dynamics::to_string(p.flight.plant.swing_angles)
     << ", plant.actuation = " << dynamics::to_string(p.flight.plant.actuation)
     << ", controller.attitude_setpoint = "
-    << dynamics::to_string(p.flight.controller.attitude_setpoint) << "\n\nModes "
-    << p.modes.source << ":\n";
+    << dynamics::to_string(p.flight.controller.attitude_setpoint) << "\n\nModes " << p.modes.source
+    << ":\n";
   for (const auto& m : p.modes.modes) {
     o << "  f = " << Cell::num(m.frequency_hz).format()
       << " Hz, zeta = " << Cell::num(m.damping_ratio).format() << "\n";

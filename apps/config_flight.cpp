@@ -46,8 +46,7 @@ void read_controller(const ConfigTable& t, dynamics::ControllerParams& c) {
   t.get("derivative_filter", c.derivative_filter);
   t.get("nominal_payload_mass", c.nominal_payload_mass);
   t.get("enabled", c.enabled);
-  read_choice(t, "attitude_setpoint", c.attitude_setpoint,
-              dynamics::attitude_setpoint_from_string);
+  read_choice(t, "attitude_setpoint", c.attitude_setpoint, dynamics::attitude_setpoint_from_string);
 }
 
 void read_integrator(const ConfigTable& t, dynamics::IntegratorOptions& o) {

@@ -174,11 +174,10 @@ ControlOutput controller_output(const PlantParams& plant, const ControllerParams
   const double thrust = thrust_actuation ? m_c * (g + a_sp[2]) / (cphi * cth) : 0.0;
 
   // 4–5. Attitude set-point (small-angle inversion with yaw, or level) and attitude P.
-  const Eigen::Vector3d eta_sp =
-      c.attitude_setpoint == AttitudeSetpoint::kTracking
-          ? Eigen::Vector3d((a_sp[0] * spsi - a_sp[1] * cpsi) / g,
-                            (a_sp[0] * cpsi + a_sp[1] * spsi) / g, 0.0)
-          : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d eta_sp = c.attitude_setpoint == AttitudeSetpoint::kTracking
+                                     ? Eigen::Vector3d((a_sp[0] * spsi - a_sp[1] * cpsi) / g,
+                                                       (a_sp[0] * cpsi + a_sp[1] * spsi) / g, 0.0)
+                                     : Eigen::Vector3d::Zero();
   const Eigen::Vector3d katt(c.roll_pitch.kp, c.roll_pitch.kp, c.yaw.kp);
   const Eigen::Vector3d w_sp = katt.cwiseProduct(eta_sp - x.segment<3>(kStateQ + kPhi));
 
@@ -197,7 +196,8 @@ ControlOutput controller_output(const PlantParams& plant, const ControllerParams
   dxdt.segment<3>(kStateRateIntegral) = e_w;
   dxdt.segment<3>(kStateRateFilter) = d_w;
   if (thrust_actuation) return ControlOutput{thrust, torque};
-  return ControlOutput{0.0, torque, Eigen::Vector3d(m_c * a_sp[0], m_c * a_sp[1], m_c * (g + a_sp[2]))};
+  return ControlOutput{0.0, torque,
+                       Eigen::Vector3d(m_c * a_sp[0], m_c * a_sp[1], m_c * (g + a_sp[2]))};
 }
 
 void closed_loop_rhs(const PlantParams& plant, const ControllerParams& ctrl,

@@ -354,16 +354,16 @@ Coordinates eliminated_accelerations(const PlantParams& p, const AngleTrig& trig
   const V3 wd{-cth * thd * psid, -sphi * phid * thd + (cth * cphi * phid - sth * sphi * thd) * psid,
               -cphi * phid * thd + (-cth * sphi * phid - sth * cphi * thd) * psid};
   const SwingGeometry sg = swing_geometry(p.swing_angles, L, sa, ca, sb, cb);
-  const V3 &u = sg.u, &e_a = sg.e_a, &u_b = sg.u_b, &u_aa = sg.u_aa, &u_ab = sg.u_ab;  // u_α = L cβ e_a
+  // u_α = L cβ e_a.
+  const V3 &u = sg.u, &e_a = sg.e_a, &u_b = sg.u_b, &u_aa = sg.u_aa, &u_ab = sg.u_ab;
 
   const double lcb = L * cb;
   // The spec's order has e_a[0] = 0; the other has e_a[1] = 0. Spelling out the zero keeps the
   // default's floating-point operations as they were.
-  const V3 udot = p.swing_angles == SwingAngles::kRxRy
-                      ? V3{u_b[0] * bd, lcb * e_a[1] * ad + u_b[1] * bd,
-                           lcb * e_a[2] * ad + u_b[2] * bd}
-                      : V3{lcb * e_a[0] * ad + u_b[0] * bd, u_b[1] * bd,
-                           lcb * e_a[2] * ad + u_b[2] * bd};
+  const V3 udot =
+      p.swing_angles == SwingAngles::kRxRy
+          ? V3{u_b[0] * bd, lcb * e_a[1] * ad + u_b[1] * bd, lcb * e_a[2] * ad + u_b[2] * bd}
+          : V3{lcb * e_a[0] * ad + u_b[0] * bd, u_b[1] * bd, lcb * e_a[2] * ad + u_b[2] * bd};
   const V3 t1 = cross(wd, u), t2 = cross(omega, cross(omega, u)), t3 = cross(omega, udot);
   V3 c_body;
   for (int i = 0; i < 3; ++i) {
@@ -382,9 +382,9 @@ Coordinates eliminated_accelerations(const PlantParams& p, const AngleTrig& trig
   const double inv_cth = 1.0 / cth;
   const double yaw_part = (sphi * w_etadd[1] + cphi * w_etadd[2]) * inv_cth;
 
-  const V3 pvec = kThrustOnly ? V3{c_body[0], c_body[1], c_body[2] + f_b[2] / M}
-                             : V3{c_body[0] + f_b[0] / M, c_body[1] + f_b[1] / M,
-                                  c_body[2] + f_b[2] / M};
+  const V3 pvec = kThrustOnly
+                      ? V3{c_body[0], c_body[1], c_body[2] + f_b[2] / M}
+                      : V3{c_body[0] + f_b[0] / M, c_body[1] + f_b[1] / M, c_body[2] + f_b[2] / M};
   Coordinates qdd;
   qdd[kPhi] = w_etadd[0] + sth * yaw_part;
   qdd[kTheta] = cphi * w_etadd[1] - sphi * w_etadd[2];
@@ -401,10 +401,10 @@ Coordinates eliminated_accelerations(const PlantParams& p, const AngleTrig& trig
                      bq[1] + e_a[1] * lcb_add + u_b[1] * bdd,
                      bq[2] + e_a[2] * lcb_add + u_b[2] * bdd};
   const double inv_total = 1.0 / (M + m);
-  V3 a_b = kThrustOnly ? V3{(M + m) * g * sth, -(M + m) * g * cth * sphi,
-                            f_b[2] - (M + m) * g * cth * cphi}
-                       : V3{f_b[0] + (M + m) * g * sth, f_b[1] - (M + m) * g * cth * sphi,
-                            f_b[2] - (M + m) * g * cth * cphi};
+  V3 a_b = kThrustOnly
+               ? V3{(M + m) * g * sth, -(M + m) * g * cth * sphi, f_b[2] - (M + m) * g * cth * cphi}
+               : V3{f_b[0] + (M + m) * g * sth, f_b[1] - (M + m) * g * cth * sphi,
+                    f_b[2] - (M + m) * g * cth * cphi};
   for (int i = 0; i < 3; ++i) a_b[i] = (a_b[i] - m * (c_body[i] + swing_acc[i])) * inv_total;
   const double spsi = trig.spsi, cpsi = trig.cpsi;
   qdd[kX] = cpsi * cth * a_b[0] + (cpsi * sth * sphi - spsi * cphi) * a_b[1] +

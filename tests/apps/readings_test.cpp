@@ -31,8 +31,8 @@ TEST_CASE("a bad model variant exits 2 with one line naming the key, value and c
   const Case cases[] = {
       {"[plant]\nswing_angles = \"xy\"\n", "plant.swing_angles", "\"xy\"", "\"ry_rx\""},
       {"[plant]\nactuation = \"force\"\n", "plant.actuation", "\"force\"", "\"inertial_force\""},
-      {"[controller]\nattitude_setpoint = \"flat\"\n", "controller.attitude_setpoint",
-       "\"flat\"", "\"level\""},
+      {"[controller]\nattitude_setpoint = \"flat\"\n", "controller.attitude_setpoint", "\"flat\"",
+       "\"level\""},
   };
   for (const auto& c : cases) {
     INFO(c.toml);
@@ -48,8 +48,7 @@ TEST_CASE("a bad model variant exits 2 with one line naming the key, value and c
   CHECK(r.err.find("--reading = \"paper\": expected spec, literal or level") != std::string::npos);
 }
 
-TEST_CASE("the presets in docs/readings set the readings of paper --reading",
-          "[apps][readings]") {
+TEST_CASE("the presets in docs/readings set the readings of paper --reading", "[apps][readings]") {
   struct Preset {
     const char* name;
     const char* swing_angles;

@@ -118,8 +118,8 @@ TEST_CASE("controller: hover is an equilibrium under every model reading",
     ControllerParams c;
     apply_reading(model_reading(name), p, c);
     State x = State::Zero(), dx;
-    closed_loop_rhs(p, c, Reference::Command{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()},
-                    x, dx);
+    closed_loop_rhs(p, c, Reference::Command{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()}, x,
+                    dx);
     INFO("reading " << name);
     CHECK(dx.cwiseAbs().maxCoeff() <= 64 * kEps * p.gravity);
   }

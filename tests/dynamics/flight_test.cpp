@@ -1,9 +1,9 @@
 #include "dynamics/flight.hpp"
-#include "dynamics/scenario.hpp"
 
 #include <cmath>
 #include <thread>
 
+#include "dynamics/scenario.hpp"
 #include "dynamics_test_support.hpp"
 #include "test_support.hpp"
 
@@ -191,8 +191,9 @@ TEST_CASE("flight: under swing_angles ry_rx a command along x leaves beta at zer
   }
 }
 
-TEST_CASE("flight: under the literal and level readings the default tolerance keeps R within 1e-6 deg",
-          "[dynamics][flight]") {
+TEST_CASE(
+    "flight: under the literal and level readings the default tolerance keeps R within 1e-6 deg",
+    "[dynamics][flight]") {
   // The contract of spec §4 for the variants, on the nominal flight, unshaped and shaped: the
   // default against the converged flight at 1e-13 (whose own spread is checked as above).
   constexpr double kContractDeg = 1e-6, kReferenceSpreadDeg = 1e-3 * kContractDeg;

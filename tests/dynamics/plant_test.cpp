@@ -95,7 +95,8 @@ TEST_CASE("plant: equations of motion satisfy Euler-Lagrange with finite differe
     const Eigen::Vector3d tau(torque(rng), torque(rng), torque(rng));
     const Coordinates qdd =
         inertial ? accelerations(p, s.q, s.qd, F, tau) : accelerations(p, s.q, s.qd, f, tau);
-    const Coordinates Q = inertial ? generalized_forces(s.q, F, tau) : generalized_forces(s.q, f, tau);
+    const Coordinates Q =
+        inertial ? generalized_forces(s.q, F, tau) : generalized_forces(s.q, f, tau);
 
     // d/dt ∂L/∂q̇ along the motion (q + h q̇, q̇ + h q̈): central difference, error
     // O(h²) ~ 1e-10 plus rounding eps |p| / h ~ 1e-11.
@@ -180,7 +181,8 @@ TEST_CASE("plant: eliminated hot path equals the full 8x8 solve", "[dynamics][pl
     const Eigen::Vector3d tau(0.1, -0.2, 0.05);
     const Coordinates fast =
         inertial ? accelerations(p, s.q, s.qd, F, tau) : accelerations(p, s.q, s.qd, f, tau);
-    const Coordinates Q = inertial ? generalized_forces(s.q, F, tau) : generalized_forces(s.q, f, tau);
+    const Coordinates Q =
+        inertial ? generalized_forces(s.q, F, tau) : generalized_forces(s.q, f, tau);
     const Coordinates full = mass_matrix(p, s.q).llt().solve(Q - bias_forces(p, s.q, s.qd));
     // Both are backward stable solves of the same system; the mass matrix condition
     // number at |β| < 1.2 stays below ~1e3, so 1e3 * 64 eps relative bounds the gap.
@@ -357,8 +359,8 @@ TEST_CASE("plant: an inertial force on the hovering UAV leaves the payload behin
   INFO("swing_angles " << to_string(p.swing_angles));
   const double M = p.uav_mass, m = p.payload_mass, g = p.gravity, L = p.cable_length;
   const Eigen::Vector3d F(1.5, -2.0, (M + m) * g);
-  const Coordinates qdd = accelerations(p, Coordinates::Zero(), Coordinates::Zero(), F,
-                                        Eigen::Vector3d::Zero());
+  const Coordinates qdd =
+      accelerations(p, Coordinates::Zero(), Coordinates::Zero(), F, Eigen::Vector3d::Zero());
   const double kTol = 64 * kEps * (M + m) * g;  // a few dozen flops on O(g) values
   const double ax = F.x() / M, ay = F.y() / M;
   CHECK_NEAR(qdd[kX], ax, kTol);

@@ -6,8 +6,7 @@
 using namespace gsashape::dynamics;
 using gsashape::test::invalid_argument_message;
 
-TEST_CASE("scenario: the model readings set exactly their three settings",
-          "[dynamics][scenario]") {
+TEST_CASE("scenario: the model readings set exactly their three settings", "[dynamics][scenario]") {
   REQUIRE(model_reading_names() == std::vector<std::string>{"spec", "literal", "level"});
   // spec is the defaults.
   const ModelReading spec = model_reading("spec");
