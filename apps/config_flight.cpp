@@ -5,8 +5,9 @@
 namespace gsashape::app {
 namespace {
 
-// A string key naming one of a model variant's settings; the library's parser rejects
-// anything else ("plant.actuation = \"x\": expected \"thrust\" or \"inertial_force\"").
+// A string key naming one of a model variant's settings. The library's parser owns the
+// choices ("plant.actuation = \"x\": expected \"thrust\" or \"inertial_force\""); the message
+// is reworded as every other config error, "config: key 'plant.actuation' = ...".
 template <class Enum, class Parse>
 void read_choice(const ConfigTable& t, std::string_view key, Enum& value, Parse parse) {
   std::string name = dynamics::to_string(value);
@@ -14,7 +15,10 @@ void read_choice(const ConfigTable& t, std::string_view key, Enum& value, Parse 
   try {
     value = parse(name);
   } catch (const std::invalid_argument& e) {
-    throw UsageError(std::string("config: ") + e.what());
+    const std::string what = e.what();
+    const auto expected = what.find(": expected");
+    throw UsageError("config: key '" + t.full_key(key) + "' = \"" + name + "\"" +
+                     (expected == std::string::npos ? ": " + what : what.substr(expected)));
   }
 }
 

@@ -39,7 +39,8 @@ TEST_CASE("a bad model variant exits 2 with one line naming the key, value and c
     gsashape::test::write_text(dir + "/bad.toml", c.toml);
     const auto r = run_cli("simulate --duration 0.1 --config " + dir + "/bad.toml");
     CHECK(r.exit_code == 2);
-    CHECK(r.err.find(c.key + " = " + c.value) != std::string::npos);
+    CHECK(r.err.find("config: key '" + c.key + "' = " + c.value + ": expected") !=
+          std::string::npos);
     CHECK(r.err.find(c.choices) != std::string::npos);
     CHECK(r.err.find('\n') == r.err.size() - 1);
   }
