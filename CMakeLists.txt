@@ -14,6 +14,7 @@ option(GSASHAPE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanit
 option(GSASHAPE_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(GSASHAPE_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 option(GSASHAPE_BUILD_APPS "Build the gsashape command-line program" ON)
+option(GSASHAPE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only; a separate build)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(GNUInstallDirs)
@@ -25,6 +26,16 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib")
 
 # Warnings and sanitizers are applied per target by gsashape_set_warnings() so
 # that they never leak into consumers through the exported targets.
+if(GSASHAPE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "GSASHAPE_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++-14")
+  endif()
+  # Everything the targets link is instrumented for coverage and checked by
+  # ASan+UBSan; only the targets link libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 if(GSASHAPE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
@@ -57,6 +68,9 @@ endif()
 if(GSASHAPE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(GSASHAPE_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # --- Install: libraries, headers and a CMake package config. ---

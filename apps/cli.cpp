@@ -3,10 +3,13 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <memory>
+#include <new>
 #include <vector>
 
 #ifndef GSASHAPE_VERSION
@@ -39,6 +42,104 @@ constexpr const char* kFooter =
     "object on stdout) and --progress. Exit codes: 0 success, 1 the computation failed,\n"
     "2 bad usage or input. Run 'gsashape COMMAND --help' for a command's flags and examples.\n"
     "Documentation: docs/README.md.";
+
+// Edit distance, for "did you mean" on a misspelt command or flag.
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// The closest of `names` to `word`, if close enough to be a typo (a third of
+// its letters, at least 2 edits), else "".
+std::string nearest(const std::string& word, const std::vector<std::string>& names) {
+  std::string best;
+  std::size_t best_d = std::max<std::size_t>(2, word.size() / 3) + 1;
+  for (const auto& n : names) {
+    const std::size_t d = edit_distance(word, n);
+    if (d < best_d) {
+      best_d = d;
+      best = n;
+    }
+  }
+  return best;
+}
+
+// Every option that takes a value rejects an empty one: `--mass ""` must not
+// silently mean the default.
+void reject_empty_values(CLI::App& sub) {
+  const CLI::Validator non_empty(
+      [](std::string& value) {
+        return value.empty() ? std::string("empty value: expected a value (omit the flag for "
+                                            "the default)")
+                             : std::string();
+      },
+      "");
+  for (CLI::Option* o : sub.get_options()) {
+    if (o->get_type_size_max() > 0) o->check(non_empty);
+  }
+}
+
+// CLI11's "Could not convert: --samples = 1e4" as the house's one line naming
+// the flag, the value and what was expected.
+std::string conversion_message(const std::string& what, CLI::App& app) {
+  const std::string prefix = "Could not convert: ";
+  if (what.rfind(prefix, 0) != 0) return what;
+  const std::string rest = what.substr(prefix.size());
+  const auto eq = rest.find(" = ");
+  if (eq == std::string::npos) return what;
+  const std::string name = rest.substr(0, eq), value = rest.substr(eq + 3);
+  std::string type;
+  for (CLI::App* sub : app.get_subcommands({})) {
+    for (const CLI::Option* o : sub->get_options()) {
+      if (o->check_name(name) && type.empty()) type = o->get_type_name();
+    }
+  }
+  std::string expected = "a value of type " + type;
+  if (type == "INT" || type == "UINT") {
+    expected = type == "UINT" ? "a non-negative integer" : "an integer";
+    // "1e4" is a number, just not an integer literal: say how to write it.
+    char* end = nullptr;
+    const double v = std::strtod(value.c_str(), &end);
+    if (end != value.c_str() && *end == '\0' && std::isfinite(v) && v == std::floor(v) &&
+        std::abs(v) < 9.2e18) {
+      expected += " written in digits (" + std::to_string(static_cast<long long>(v)) + ")";
+    }
+  } else if (type == "FLOAT") {
+    expected = "a number";
+  }
+  return name + " = \"" + value + "\": expected " + expected;
+}
+
+// An unknown flag or argument, with the nearest flag of the subcommand.
+std::string extras_message(const std::string& what, CLI::App& app) {
+  const auto colon = what.find(": ");
+  if (colon == std::string::npos) return what;
+  const std::string word = what.substr(colon + 2, what.find(' ', colon + 2) - colon - 2);
+  for (CLI::App* sub : app.get_subcommands({})) {
+    if (!sub->parsed()) continue;
+    std::vector<std::string> names;
+    for (const CLI::Option* o : sub->get_options()) {
+      for (const auto& n : o->get_lnames()) names.push_back("--" + n);
+    }
+    const std::string flag = word.substr(0, word.find('='));
+    const std::string guess = flag.rfind("--", 0) == 0 ? nearest(flag, names) : "";
+    if (!guess.empty()) {
+      return "unknown flag '" + flag + "' for '" + sub->get_name() + "': did you mean '" + guess +
+             "'?";
+    }
+  }
+  return what;
+}
 
 }  // namespace
 
@@ -100,6 +201,23 @@ int run(int argc, char** argv) {
                   "Show progress on stderr even when it is not a terminal");
     if (!spec.examples.empty()) sub->footer(spec.examples);
     runners.emplace_back(sub, spec.setup(*sub));
+    reject_empty_values(*sub);
+  }
+
+  // A first word that is no command: name the nearest one (CLI11 would only
+  // say the argument was not expected).
+  if (argc > 1 && argv[1][0] != '-') {
+    const std::string word = argv[1];
+    std::vector<std::string> names;
+    for (const auto& spec : commands) names.push_back(spec.name);
+    if (std::find(names.begin(), names.end(), word) == names.end()) {
+      const std::string guess = nearest(word, names);
+      std::cerr << "gsashape: unknown command '" << word << "': "
+                << (guess.empty() ? "expected one of" : "did you mean '" + guess + "'? Commands:");
+      for (const auto& n : names) std::cerr << " " << n;
+      std::cerr << " (see 'gsashape --help')\n";
+      return kExitUsage;
+    }
   }
 
   try {
@@ -110,6 +228,13 @@ int run(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
+  } catch (const CLI::ConversionError& e) {
+    std::cerr << "gsashape: " << first_line(conversion_message(e.what(), app)) << "\n";
+    return kExitUsage;
+  } catch (const CLI::ExtrasError& e) {
+    std::cerr << "gsashape: " << first_line(extras_message(e.what(), app))
+              << " (see 'gsashape --help')\n";
+    return kExitUsage;
   } catch (const CLI::ParseError& e) {
     std::cerr << "gsashape: " << first_line(e.what()) << " (see 'gsashape --help')\n";
     return kExitUsage;
@@ -123,7 +248,16 @@ int run(int argc, char** argv) {
     for (auto& [sub, runner] : runners) {
       if (sub->parsed()) {
         const int code = runner(ctx);
+        // A result nobody received is a failure: `gsashape simulate --json >
+        // /dev/full` must not exit 0.
+        errno = 0;
         std::cout.flush();
+        if (!std::cout) {
+          const int e = errno;
+          std::cerr << "gsashape: writing the result to stdout failed"
+                    << (e != 0 ? std::string(": ") + std::strerror(e) : std::string()) << "\n";
+          return kExitComputationFailed;
+        }
         return code;
       }
     }
@@ -139,6 +273,14 @@ int run(int argc, char** argv) {
     return kExitUsage;
   } catch (const ComputationError& e) {
     std::cerr << "gsashape: computation failed: " << first_line(e.what()) << "\n";
+    return kExitComputationFailed;
+  } catch (const OutputError& e) {
+    std::cerr << "gsashape: " << first_line(e.what()) << "\n";
+    return kExitComputationFailed;
+  } catch (const std::bad_alloc&) {
+    // Every size a user sets is bounded before it is allocated; this is the
+    // machine running out for a size within the bounds.
+    std::cerr << "gsashape: out of memory: the run needs more memory than is available\n";
     return kExitComputationFailed;
   } catch (const std::exception& e) {
     std::cerr << "gsashape: internal error: " << first_line(e.what()) << "\n";

@@ -32,6 +32,12 @@ class ComputationError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// An output that could not be written (disk full, stdout closed): exit 1.
+class OutputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// What a running subcommand gets: the strict, fully validated config, the
 /// output mode and the streams. Progress goes to err only when `progress`.
 struct Context {

@@ -1,10 +1,12 @@
 // gsashape design: the surrogate-driven GSA shaper optimiser (spec §6, the
 // paper's eq. 9), its independent check (quadrature or Monte Carlo), and the classic shapers
 // under the same bounds for comparison. The pipeline is apps/design_run.cpp.
+#include <cmath>
 #include <ostream>
 
 #include "apps/cli.hpp"
 #include "apps/design_run.hpp"
+#include "apps/format.hpp"
 #include "apps/io.hpp"
 
 namespace gsashape::app {
@@ -18,6 +20,7 @@ struct Options {
   std::vector<std::string> shapley_limits, constraints;
   std::optional<double> max_duration, horizon, rtol, atol;
   bool no_comparison = false;
+  unsigned threads = 0;
 };
 
 Runner setup(CLI::App& sub) {
@@ -77,10 +80,13 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--horizon", opt->horizon, "Flight horizon T_f [s] (default 15)");
   sub.add_option("--rtol", opt->rtol, "Integrator relative tolerance");
   sub.add_option("--atol", opt->atol, "Integrator absolute tolerance");
+  sub.add_option("--threads", opt->threads, "Worker threads of the flights (default 0 = all cores)");
   sub.add_flag("--no-comparison", opt->no_comparison,
                "Skip the table of the classic shapers under the same bounds");
 
   return [opt](const Context& ctx) {
+    // Before the optimisation: a bad --out must not lose its result.
+    if (!opt->out.empty()) check_output_file("--out", opt->out);
     DesignRequest request;
     DesignConfig& c = request.config;
     c = ctx.config.get<DesignConfig>();
@@ -98,12 +104,27 @@ Runner setup(CLI::App& sub) {
     if (!opt->start.empty()) c.start = opt->start;
     if (!opt->check.empty()) c.check = opt->check;
     if (!opt->modes.empty()) c.modes = opt->modes;
-    if (opt->max_duration) c.max_duration = *opt->max_duration;
+    if (opt->max_duration) {
+      if (!(*opt->max_duration > 0.0) || !std::isfinite(*opt->max_duration)) {
+        throw UsageError("--max-duration = " + fmt(*opt->max_duration) +
+                         ": expected a time > 0 s");
+      }
+      if (opt->duration != "free" && !c.free_duration) {
+        throw UsageError("--max-duration = " + fmt(*opt->max_duration) +
+                         ": expected --duration free with it (a fixed t_f has no upper bound)");
+      }
+      c.max_duration = *opt->max_duration;
+    }
     if (opt->duration == "free") {
       c.free_duration = true;
     } else if (!opt->duration.empty()) {
       c.duration = parse_double("--duration", opt->duration);
       c.free_duration = false;
+      if (opt->max_duration) {
+        throw UsageError("--max-duration = " + fmt(*opt->max_duration) +
+                         ": expected --duration free with it (a fixed t_f has no upper bound)");
+      }
+      c.max_duration = 0.0;  // the config's bound of a free t_f does not apply
       if (!(c.duration > 0.0)) {
         throw UsageError("--duration = " + opt->duration + ": expected a time > 0 s or 'free'");
       }
@@ -116,6 +137,7 @@ Runner setup(CLI::App& sub) {
     request.rtol = opt->rtol;
     request.atol = opt->atol;
     request.comparison = !opt->no_comparison;
+    request.threads = opt->threads;
     const DesignOutcome outcome = run_design(ctx, request);
     if (!opt->out.empty()) write_file_atomic(opt->out, outcome.result.dump(2) + "\n");
     if (ctx.json) ctx.out << outcome.result.dump(2) << "\n";

@@ -4,6 +4,7 @@
 
 #include "apps/cli.hpp"
 #include "apps/config_surrogate.hpp"
+#include "apps/format.hpp"
 #include "apps/io.hpp"
 
 namespace gsashape::app {
@@ -19,6 +20,7 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--data", opt->data, "CSV with one column per model input")->required();
   sub.add_option("--out", opt->out, "Write the CSV here instead of printing it");
   return [opt](const Context& ctx) {
+    if (!opt->out.empty()) check_output_file("--out", opt->out);
     const SavedModel m = model_from_json(read_json_file("--model", opt->model), opt->model);
     const CsvTable t = read_csv("--data", opt->data);
     const std::size_t d = m.inputs.size();
@@ -34,7 +36,7 @@ Runner setup(CLI::App& sub) {
         const double x = t.rows[k][cols[i]];
         if (!(x >= m.inputs[i].lower() && x <= m.inputs[i].upper())) {
           throw UsageError(t.source + ": line " + std::to_string(k + 2) + ", column " +
-                           m.input_names[i] + " = " + std::to_string(x) +
+                           m.input_names[i] + " = " + fmt(x) +
                            ": expected a value in the support of " + m.inputs[i].describe());
         }
         row.push_back(x);

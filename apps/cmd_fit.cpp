@@ -1,8 +1,10 @@
 // gsashape fit: a polynomial chaos expansion fitted to any table of runs, with
 // its moments, Sobol indices and Shapley effects, and optionally saved for
 // `gsashape eval`.
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -12,6 +14,7 @@
 #include "apps/cli.hpp"
 #include "apps/config_surrogate.hpp"
 #include "apps/distribution_spec.hpp"
+#include "apps/format.hpp"
 #include "apps/io.hpp"
 #include "surrogate/fit.hpp"
 #include "surrogate/grid_match.hpp"
@@ -38,7 +41,7 @@ Eigen::MatrixXd to_germ(const CsvTable& t, const std::vector<std::string>& names
       const double x = t.rows[k][c];
       if (!(x >= dists[i].lower() && x <= dists[i].upper())) {
         throw UsageError(t.source + ": line " + std::to_string(k + 2) + ", column " + names[i] +
-                         " = " + std::to_string(x) + ": expected a value in the support of " +
+                         " = " + fmt(x) + ": expected a value in the support of " +
                          dists[i].describe());
       }
       z(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(i)) = dists[i].to_germ(x);
@@ -89,6 +92,12 @@ nlohmann::json indices_json(const Eigen::VectorXd& v, const std::vector<std::str
   return j;
 }
 
+nlohmann::json undefined_indices(const std::vector<std::string>& names) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& n : names) j[n] = nullptr;
+  return j;
+}
+
 nlohmann::json fit_json(const Options& opt, const std::vector<std::string>& names,
                         const std::vector<uq::Distribution>& dists, Eigen::Index runs,
                         const std::string& method_text, double qnorm,
@@ -102,11 +111,16 @@ nlohmann::json fit_json(const Options& opt, const std::vector<std::string>& name
   for (std::size_t i = 0; i < names.size(); ++i) j["inputs"][names[i]] = dists[i].describe();
   for (std::size_t k = 0; k < fits.size(); ++k) {
     const auto& e = *fits[k].expansion;
-    j["outputs"][opt.outputs[k]] = {{"mean", e.mean()},
-                                    {"variance", e.variance()},
-                                    {"sobol_first", indices_json(e.sobol_first(), names)},
-                                    {"sobol_total", indices_json(e.sobol_total(), names)},
-                                    {"shapley", indices_json(e.shapley(), names)},
+    // A constant output has no variance to share out: its indices are
+    // undefined (null), as Monte Carlo reports them, not 0.
+    const bool varies = e.variance() > 0.0;
+    const nlohmann::json undefined = undefined_indices(names);
+    j["outputs"][opt.outputs[k]] = {
+        {"mean", e.mean()},
+        {"variance", e.variance()},
+        {"sobol_first", varies ? indices_json(e.sobol_first(), names) : undefined},
+        {"sobol_total", varies ? indices_json(e.sobol_total(), names) : undefined},
+        {"shapley", varies ? indices_json(e.shapley(), names) : undefined},
                                     {"loo_error", fits[k].loo_error},
                                     {"empirical_error", fits[k].empirical_error},
                                     {"degree", degrees[k]},
@@ -137,6 +151,7 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--save", opt->save, "Write the fitted expansions to this model file (JSON)");
 
   return [opt](const Context& ctx) {
+    if (!opt->save.empty()) check_output_file("--save", opt->save);
     const auto& cfg = ctx.config.get<PceConfig>();
     std::vector<std::string> names;
     std::vector<uq::Distribution> dists;
@@ -145,8 +160,23 @@ Runner setup(CLI::App& sub) {
       if (eq == std::string::npos || eq == 0) {
         throw UsageError("--input = " + spec + ": expected NAME=SPEC, e.g. x1=uniform:0:1");
       }
-      names.push_back(spec.substr(0, eq));
+      const std::string name = spec.substr(0, eq);
+      if (std::find(names.begin(), names.end(), name) != names.end()) {
+        throw UsageError("--input = " + spec + ": input '" + name +
+                         "' given twice: expected each input once");
+      }
+      names.push_back(name);
       dists.push_back(parse_distribution("--input " + names.back(), spec.substr(eq + 1)));
+    }
+    for (std::size_t j = 0; j < opt->outputs.size(); ++j) {
+      const std::string& o = opt->outputs[j];
+      if (std::find(opt->outputs.begin(), opt->outputs.begin() + static_cast<long>(j), o) !=
+          opt->outputs.begin() + static_cast<long>(j)) {
+        throw UsageError("--output = " + o + ": given twice: expected each output once");
+      }
+      if (std::find(names.begin(), names.end(), o) != names.end()) {
+        throw UsageError("--output = " + o + ": is also an --input: expected an output column");
+      }
     }
     const std::string method_text = opt->method.value_or(cfg.method.empty() ? "lars" : cfg.method);
     surrogate::FitMethod method;
@@ -157,7 +187,7 @@ Runner setup(CLI::App& sub) {
     }
     const double qnorm = opt->qnorm.value_or(cfg.qnorm);
     if (!(qnorm > 0.0 && qnorm <= 1.0)) {
-      throw UsageError("--qnorm = " + std::to_string(qnorm) + ": expected 0 < q <= 1");
+      throw UsageError("--qnorm = " + fmt(qnorm) + ": expected 0 < q <= 1");
     }
     const long degree = opt->degree.value_or(cfg.degree);
     if (opt->degree && (degree < 0 || degree > 60)) {
@@ -239,10 +269,13 @@ Runner setup(CLI::App& sub) {
         << "  " << std::left << std::setw(16) << "input" << std::right << std::setw(12)
         << "sobol_first" << std::setw(12) << "sobol_total" << std::setw(12) << "shapley"
         << "\n";
+      const bool varies = e.variance() > 0.0;  // else the indices are undefined: "nan"
+      constexpr double kUndefined = std::numeric_limits<double>::quiet_NaN();
       for (std::size_t i = 0; i < names.size(); ++i) {
         o << "  " << std::left << std::setw(16) << names[i] << std::right << std::fixed
-          << std::setprecision(4) << std::setw(12) << e.sobol_first(i) << std::setw(12)
-          << e.sobol_total(i) << std::setw(12) << e.shapley(i) << "\n";
+          << std::setprecision(4) << std::setw(12) << (varies ? e.sobol_first(i) : kUndefined)
+          << std::setw(12) << (varies ? e.sobol_total(i) : kUndefined) << std::setw(12)
+          << (varies ? e.shapley(i) : kUndefined) << "\n";
         o.unsetf(std::ios::fixed);
       }
     }

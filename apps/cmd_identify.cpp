@@ -3,6 +3,7 @@
 #include <ostream>
 
 #include "apps/cli.hpp"
+#include "apps/format.hpp"
 #include "apps/config_flight.hpp"
 #include "apps/io.hpp"
 #include "shaping/identify.hpp"
@@ -47,6 +48,7 @@ Runner setup(CLI::App& sub) {
                  "FFT length factor over the record (power of two above; default 8)");
 
   return [opt](const Context& ctx) {
+    if (!opt->spectrum_path.empty()) check_output_file("--spectrum", opt->spectrum_path);
     dynamics::FlightScenario s = flight_scenario(ctx, opt->flight);
     if (opt->mass) s.plant.payload_mass = *opt->mass;
     if (opt->length) s.plant.cable_length = *opt->length;
@@ -66,8 +68,8 @@ Runner setup(CLI::App& sub) {
                                        opt->window_end.value_or(s.options.duration)};
     if (!std::isfinite(window.t_start) || window.t_start < 0.0 ||
         !(window.t_end > window.t_start)) {
-      throw UsageError("--window-start = " + std::to_string(window.t_start) +
-                       ": expected 0 <= start < end = " + std::to_string(window.t_end) + " s");
+      throw UsageError("--window-start = " + fmt(window.t_start) +
+                       ": expected 0 <= start < end = " + fmt(window.t_end) + " s");
     }
     s.options.trace_interval = 0.01;
     const auto result =

@@ -8,6 +8,7 @@
 #include <ostream>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 #include "apps/cli.hpp"
 #include "apps/config_uq.hpp"
@@ -22,6 +23,10 @@ namespace gsashape::app {
 namespace {
 
 constexpr std::size_t kShownFailures = 5;
+
+// Runs above this many flights get a time and memory estimate on stderr
+// before they start (a pilot flight times one): ~1 minute on 2 cores.
+constexpr std::size_t kEstimateAboveFlights = 20000;
 
 struct Options {
   std::optional<long long> samples, seed;
@@ -55,10 +60,13 @@ Runner setup(CLI::App& sub) {
   return [opt](const Context& ctx) {
     const auto& mc = ctx.config.get<McConfig>();
     const long long samples = opt->samples.value_or(mc.samples);
-    if (samples < 0) {  // not representable in the library's count; the rest it checks
-      throw UsageError("--samples = " + std::to_string(samples) +
+    // A value from the file is named by its key, one from the flag by the flag.
+    const std::string samples_field = opt->samples ? "--samples" : "mc.samples";
+    if (samples < 2) {  // the library's own check, under the right name
+      throw UsageError(samples_field + " = " + std::to_string(samples) +
                        ": expected a base sample size of at least 2");
     }
+    check_mc_fits(samples_field, samples);
     const long long seed = opt->seed.value_or(mc.seed);
     if (seed < 0) {
       throw UsageError("--seed = " + std::to_string(seed) + ": expected a non-negative integer");
@@ -84,7 +92,31 @@ Runner setup(CLI::App& sub) {
       throw UsageError(std::string("--") + e.what());
     }
     const dynamics::FlightScenario flight = flight_scenario(ctx, opt->flight);
+    flight.plant.validate();
     const std::size_t flights = uq::model_runs(so.samples, inputs.dimension(), so.shapley);
+    if (flights > kEstimateAboveFlights) {
+      // Say what a large run costs before starting it: one pilot flight at
+      // the inputs' means times the flights over the threads.
+      const uq::Model pilot = design::flight_model(flight, inputs.names());
+      Eigen::VectorXd centre(static_cast<Eigen::Index>(inputs.dimension()));
+      for (std::size_t i = 0; i < inputs.dimension(); ++i) {
+        centre[static_cast<Eigen::Index>(i)] = inputs.marginal(i).mean();
+      }
+      const auto t0 = std::chrono::steady_clock::now();
+      try {
+        pilot(centre);
+      } catch (const std::exception&) {
+        // The run reports failed flights itself; the estimate is only advice.
+      }
+      const double one =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const unsigned threads =
+          opt->threads != 0 ? opt->threads : std::max(1u, std::thread::hardware_concurrency());
+      ctx.err << "gsashape: mc: " << flights << " flights, estimated "
+              << human_seconds(one * static_cast<double>(flights) / threads) << " on " << threads
+              << " threads, ~" << human_bytes(static_cast<double>(samples) * kMcBytesPerBaseSample)
+              << " of memory\n";
+    }
 
     std::unique_ptr<FileBatchCache> cache;
     if (!opt->cache.empty()) {

@@ -70,6 +70,7 @@ struct Options {
   std::string out = "paper-out";
   std::optional<long> mc_samples, grid, max_evaluations;
   bool quick = false;
+  unsigned threads = 0;
 };
 
 Cell opt_num(double v, int p = 4) { return std::isnan(v) ? Cell{} : Cell::num(v, p); }
@@ -186,6 +187,7 @@ PaperRuns run_paper(const Context& ctx, const Options& opt, long mc_samples, lon
   }
   if (opt.max_evaluations) base.config.max_evaluations = *opt.max_evaluations;
   base.print_text = false;
+  base.threads = opt.threads;
   p.nodes = base.config.nodes;
   DesignRequest shapley = base;
   shapley.shapley_limits = {"L:alpha:0.85"};
@@ -206,7 +208,8 @@ PaperRuns run_paper(const Context& ctx, const Options& opt, long mc_samples, lon
   p.seqs = {dynamics::ImpulseSequence{}};
   p.seqs.insert(p.seqs.end(), p.ours.begin(), p.ours.end());
   for (std::size_t i = 0; i < 4; ++i) {
-    p.mc.push_back(mc_statistics(ctx, model, p.inputs, p.seqs[i], kLabels[i], mc_samples, seed));
+    p.mc.push_back(mc_statistics(ctx, model, p.inputs, p.seqs[i], kLabels[i], mc_samples, seed,
+                                 opt.threads));
     p.pce.push_back(p.standard->table.at(i).second);  // same order: none, nonrobust, robust, minimax
   }
   p.mc.push_back(*p.standard->check);
@@ -364,10 +367,13 @@ void print_text(std::ostream& o, const Options& opt, const PaperRuns& p,
 int run(const Context& ctx, const Options& opt) {
   const auto t_start = std::chrono::steady_clock::now();
   require_gnuplot();  // the report needs it: fail before the long run
+  check_output_dir("--out", opt.out);
   const long mc_samples = opt.mc_samples.value_or(opt.quick ? 16 : kDefaultMcSamples);
   if (mc_samples < 2) {
     throw UsageError("--mc-samples = " + std::to_string(mc_samples) + ": expected >= 2");
   }
+  check_mc_fits("--mc-samples", mc_samples);
+  if (opt.grid) check_report_grid("--grid", *opt.grid);
   const long seed = static_cast<long>(ctx.config.get<McConfig>().seed);
   PaperRuns p = run_paper(ctx, opt, mc_samples, seed);
   std::vector<Table> tables = paper_tables(ctx, p, mc_samples, seed);
@@ -380,6 +386,7 @@ int run(const Context& ctx, const Options& opt) {
   ro.mc_seed = seed;
   ro.pce_nodes = p.nodes;
   ro.grid = opt.grid.value_or(opt.quick ? 4 : 15);
+  ro.threads = opt.threads;
   ReportResult report =
       write_report(ctx, report_input(p, opt, tables, mc_samples, seed), ro, opt.out);
   p.timings["report_s"] = seconds_since(t0);
@@ -394,7 +401,9 @@ int run(const Context& ctx, const Options& opt) {
   nlohmann::json jt = nlohmann::json::object();
   for (const auto& t : tables) jt[t.id] = t.json();
   j["paper_tables"] = jt;
-  write_file_atomic((std::filesystem::path(opt.out) / "results.json").string(), j.dump(2) + "\n");
+  write_file_atomic((std::filesystem::path(report.staged->path()) / "results.json").string(),
+                    j.dump(2) + "\n");
+  report.staged->commit();
   if (ctx.json) {
     ctx.out << j.dump(2) << "\n";
   } else {
@@ -414,6 +423,7 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--grid", opt->grid, "Heat-map points per input (default 15)");
   sub.add_option("--max-evaluations", opt->max_evaluations,
                  "Estimator evaluations of each design (default [design] max_evaluations, 300)");
+  sub.add_option("--threads", opt->threads, "Worker threads of the flights (default 0 = all cores)");
   sub.add_flag("--quick", opt->quick,
                "A much smaller run for smoke tests: 4x4 PCE grid, 8 design evaluations, "
                "N = 16, 4x4 heat maps; the numbers are not meaningful");

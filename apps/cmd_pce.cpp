@@ -4,11 +4,13 @@
 #include <chrono>
 #include <cmath>
 #include <iomanip>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <ostream>
 
 #include "apps/cli.hpp"
+#include "apps/format.hpp"
 #include "apps/config_surrogate.hpp"
 #include "apps/config_uq.hpp"
 #include "shaping/design/flight_model.hpp"
@@ -17,6 +19,7 @@
 #include "apps/progress.hpp"
 #include "apps/stats_json.hpp"
 #include "surrogate/fit.hpp"
+#include "surrogate/index_set.hpp"
 #include "uq/batch.hpp"
 #include "uq/design.hpp"
 
@@ -24,6 +27,10 @@ namespace gsashape::app {
 namespace {
 
 constexpr std::size_t kShownFailures = 5;
+
+// Most flights of a regression design: 1e6 runs x 66 terms (degree 10) is a
+// 530 MB regression matrix, and ~3 h of flights on 2 cores.
+constexpr long kMaxPceRuns = 1000000;
 
 struct Options {
   std::optional<long> nodes, samples, degree, seed;
@@ -70,7 +77,7 @@ PcePlan plan_of(const Options& opt, const PceConfig& cfg) {
   }
   p.qnorm = opt.qnorm.value_or(cfg.qnorm);
   if (!(p.qnorm > 0.0 && p.qnorm <= 1.0)) {
-    throw UsageError("--qnorm = " + std::to_string(p.qnorm) + ": expected 0 < q <= 1");
+    throw UsageError("--qnorm = " + fmt(p.qnorm) + ": expected 0 < q <= 1");
   }
   p.seed = opt.seed.value_or(static_cast<long>(kDefaultMcSeed));
   if (p.seed < 0) throw UsageError("--seed = " + std::to_string(p.seed) + ": expected >= 0");
@@ -111,6 +118,11 @@ PcePoints points_of(const Options& opt, const PceConfig& cfg, PcePlan& p,
                        ": expected at least 4 flights with --design");
     }
     p.samples = *opt.samples;
+    if (p.samples > kMaxPceRuns) {
+      throw UsageError("--samples = " + std::to_string(p.samples) + ": expected at most " +
+                       std::to_string(kMaxPceRuns) + " flights (the regression matrix holds " +
+                       "every run times every term)");
+    }
     const Eigen::MatrixXd u =
         uq::make_design(p.kind, static_cast<std::size_t>(p.samples), inputs.dimension(),
                         static_cast<std::uint64_t>(p.seed));
@@ -149,10 +161,14 @@ std::vector<OutputReport> pce_reports(const std::vector<surrogate::OutputFit>& f
       r.std_ci = uq::Interval{std::max(0.0, r.std - band), r.std + band};
     }
     r.inputs = inputs.names();
+    // A constant output has no variance to share out: its indices are
+    // undefined (NaN, JSON null), as Monte Carlo reports them, not 0.
+    const bool varies = e.variance() > 0.0;
+    constexpr double kUndefined = std::numeric_limits<double>::quiet_NaN();
     for (std::size_t i = 0; i < inputs.dimension(); ++i) {
-      r.sobol_first.push_back(e.sobol_first(i));
-      r.sobol_total.push_back(e.sobol_total(i));
-      r.shapley.push_back(e.shapley(i));
+      r.sobol_first.push_back(varies ? e.sobol_first(i) : kUndefined);
+      r.sobol_total.push_back(varies ? e.sobol_total(i) : kUndefined);
+      r.shapley.push_back(varies ? e.shapley(i) : kUndefined);
     }
     reports.push_back(std::move(r));
   }
@@ -220,7 +236,7 @@ nlohmann::json pce_json(const PcePlan& p, const PceRun& run, Eigen::Index flight
                    {"design", p.design_name},
                    {"method", p.method_text},
                    {"qnorm", p.qnorm},
-                   {"ci_method", "surrogate error band: +- sqrt(loo_error * variance)"},
+                   {"ci_method", "leave-one-out error band: +- sqrt(loo_error * variance)"},
                    {"evaluated", batch.evaluated},
                    {"failed", batch.failures.size()},
                    {"wall_time_s", run.wall},
@@ -261,8 +277,9 @@ void print_pce(std::ostream& o, const PcePlan& p, const PceRun& run, Eigen::Inde
       << " terms, LOO error " << std::setprecision(3) << run.fits[k].loo_error << "\n";
   }
   o << "\n";
-  print_outputs(o, reports, 0.0);
-  o << "\nbands: the surrogate's error, +- sqrt(loo_error * variance), not a sampling CI.\n";
+  print_outputs(o, reports, "LOO band");
+  o << "\nLOO bands: the surrogate's leave-one-out error, +- sqrt(loo_error * variance), not a "
+       "sampling CI.\n";
 }
 
 // --method multi-element: the adaptive piecewise PCE (apps/pce_multi_element).
@@ -288,6 +305,19 @@ int run(const Context& ctx, const Options& opt) {
   const dynamics::FlightScenario flight = flight_scenario(ctx, opt.flight);
   const std::vector<surrogate::OrthonormalFamily> families = surrogate::families_of(inputs);
   const PcePoints pts = points_of(opt, cfg, p, inputs, families);
+  if (!p.grid && p.degree >= 0) {
+    // More candidate terms than runs: the regression is underdetermined and
+    // its indices come out arbitrary (S_first 0, S_total 1). Say so.
+    const std::size_t terms = surrogate::MultiIndexSet::hyperbolic(
+                                  inputs.dimension(), static_cast<unsigned>(p.degree), p.qnorm)
+                                  .size();
+    if (terms > static_cast<std::size_t>(pts.x.rows())) {
+      ctx.err << "gsashape: warning: --degree " << p.degree << " has " << terms
+              << " candidate terms for " << pts.x.rows()
+              << " flights: the fit is underdetermined and its indices are unreliable "
+                 "(use fewer terms than flights, or omit --degree)\n";
+    }
+  }
   const PceRun fitted = fly_and_fit(ctx, opt, p, pts, flight, inputs, families);
   const std::vector<OutputReport> reports = pce_reports(fitted.fits, inputs);
   if (ctx.json) {

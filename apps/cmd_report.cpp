@@ -22,6 +22,7 @@ struct Options {
   std::string out = "report-out";
   std::string design, mass, length, modes, title;
   std::optional<long> grid, mc_samples, pce_nodes, seed;
+  unsigned threads = 0;
 };
 
 // Field access into a design result with one-line errors naming file and field.
@@ -201,13 +202,26 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--pce-nodes", opt->pce_nodes, "PCE Gauss points per input (default 10)");
   sub.add_option("--seed", opt->seed, "Monte Carlo seed, one for every shaper (default 20251214)");
   sub.add_option("--title", opt->title, "Report title");
+  sub.add_option("--threads", opt->threads, "Worker threads of the flights (default 0 = all cores)");
 
   return [opt](const Context& ctx) {
+    check_output_dir("--out", opt->out);  // before the identification flight
     ReportOptions ro;
-    if (opt->grid) ro.grid = *opt->grid;
-    if (opt->mc_samples) ro.mc_samples = *opt->mc_samples;
-    if (opt->pce_nodes) ro.pce_nodes = *opt->pce_nodes;
+    ro.threads = opt->threads;
+    if (opt->grid) ro.grid = check_report_grid("--grid", *opt->grid);
+    if (opt->mc_samples) {
+      ro.mc_samples = *opt->mc_samples;
+      if (ro.mc_samples >= 2) check_mc_fits("--mc-samples", ro.mc_samples);
+    }
+    if (opt->pce_nodes) {
+      ro.pce_nodes = *opt->pce_nodes;
+      if (ro.pce_nodes > kMaxReportPceNodes) {
+        throw UsageError("--pce-nodes = " + std::to_string(ro.pce_nodes) + ": expected 2 .. " +
+                         std::to_string(kMaxReportPceNodes));
+      }
+    }
     if (opt->seed) ro.mc_seed = *opt->seed;
+    validate_report_options(ro);  // before the identification flight
     ReportInput in{
         flight_scenario(ctx),       uncertain_inputs(ctx, opt->mass, opt->length), {}, {}, {}, {}, {},
         nlohmann::json::object()};
@@ -274,6 +288,7 @@ Runner setup(CLI::App& sub) {
     if (!opt->title.empty()) ro.title = opt->title;
 
     const ReportResult r = write_report(ctx, in, ro, opt->out);
+    r.staged->commit();
     const std::string index = (std::filesystem::path(opt->out) / "index.html").string();
     if (ctx.json) {
       nlohmann::json j = r.json;

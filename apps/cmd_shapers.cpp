@@ -6,6 +6,7 @@
 
 #include "apps/cli.hpp"
 #include "apps/config_flight.hpp"
+#include "apps/format.hpp"
 #include "apps/io.hpp"
 #include "apps/modes.hpp"
 #include "shaping/analysis.hpp"
@@ -68,16 +69,20 @@ Runner setup(CLI::App& sub) {
                  "Also analyse this shaper file {\"times\", \"amplitudes\"} at the modes");
 
   return [opt](const Context& ctx) {
+    if (!opt->out_dir.empty()) check_output_dir("--out", opt->out_dir);
     if (!std::isfinite(opt->tolerance) || !(opt->tolerance > 0.0)) {
-      throw UsageError("--tolerance = " + std::to_string(opt->tolerance) +
-                       ": expected a vibration > 0 %");
+      throw UsageError("--tolerance = " + fmt(opt->tolerance) + ": expected a vibration > 0 %");
+    }
+    // The EI shaper's own range (0, 0.25] as the flag's percent.
+    if (!std::isfinite(opt->ei_vtol) || !(opt->ei_vtol > 0.0 && opt->ei_vtol <= 25.0)) {
+      throw UsageError("--ei-vtol = " + fmt(opt->ei_vtol) + ": expected 0 < V <= 25 %");
     }
     const auto [lo, hi] = parse_bounds("--minimax-band", opt->minimax_band);
     const shaping::MinimaxBand band{lo, hi};
     band.validate();
     std::optional<shaping::Shaper> analyzed;
     if (!opt->analyze.empty()) {
-      const ShaperFile f = read_shaper_file(opt->analyze);
+      const ShaperFile f = read_shaper_file(opt->analyze, "--analyze");
       try {
         analyzed = shaping::Shaper(f.times, f.amplitudes);
       } catch (const std::invalid_argument& e) {

@@ -7,10 +7,15 @@
 
 #include "apps/cli.hpp"
 #include "apps/config_flight.hpp"
+#include "apps/format.hpp"
 #include "apps/io.hpp"
 
 namespace gsashape::app {
 namespace {
+
+// Most points a trace may hold: ~100 B each in memory and ~150 B of CSV, so
+// 1e6 points (a 15 s flight sampled every 15 us) stay near 250 MB.
+constexpr double kMaxTracePoints = 1e6;
 
 struct Options {
   std::optional<double> mass, length;
@@ -46,10 +51,19 @@ Runner setup(CLI::App& sub) {
     dynamics::FlightScenario s = flight_scenario(ctx, opt->flight);
     if (opt->mass) s.plant.payload_mass = *opt->mass;
     if (opt->length) s.plant.cable_length = *opt->length;
+    if (!(opt->trace_interval > 0.0) || !std::isfinite(opt->trace_interval)) {
+      throw UsageError("--trace-interval = " + fmt(opt->trace_interval) +
+                       ": expected a finite value > 0");
+    }
     if (!opt->trace_path.empty()) {
-      if (!(opt->trace_interval > 0.0) || !std::isfinite(opt->trace_interval)) {
-        throw UsageError("--trace-interval = " + std::to_string(opt->trace_interval) +
-                         ": expected a finite value > 0");
+      check_output_file("--trace", opt->trace_path);
+      const double points = s.options.duration / opt->trace_interval;
+      if (points > kMaxTracePoints) {
+        throw UsageError("--trace-interval = " + fmt(opt->trace_interval) + ": " +
+                         fmt(std::ceil(points)) + " trace points for a " +
+                         fmt(s.options.duration) + " s flight: expected at most " +
+                         fmt(kMaxTracePoints) + " (an interval >= " +
+                         fmt(s.options.duration / kMaxTracePoints) + " s)");
       }
       s.options.trace_interval = opt->trace_interval;
     }

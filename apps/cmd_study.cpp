@@ -363,6 +363,7 @@ std::vector<NamedShaper> study_shapers(const Context& ctx, const Options& o,
       } catch (const std::invalid_argument& e) {
         throw UsageError("--shaper-file " + f + ": " + e.what());
       }
+      check_shaper_in_flight("--shaper-file " + f, seq, base.options.duration);
       shapers.push_back({fs::path(f).stem().string(), seq});
     }
     return shapers;
@@ -551,8 +552,10 @@ nlohmann::json study_shaper(const Context& ctx, const Options& o, study::StudyOp
     sweeps = kink_sweeps(setup, inputs, sweep_points, o.threads);
     totals.flights += sweep_points + (sweep_points + 1) / 2;
   }
+  // The cache counts every flight it answered, the reference's included (the
+  // study's own count misses those: most of a resumed study's flights).
   totals.evaluated += res.evaluated;
-  totals.cached += res.cached;
+  totals.cached += cache ? cache->hits() : res.cached;
   const auto checks = study::check_target(res.rows, design::flight_outputs().size());
   bool met = false;
   nlohmann::json j{{"name", sh.name},
@@ -572,6 +575,9 @@ nlohmann::json study_shaper(const Context& ctx, const Options& o, study::StudyOp
 }
 
 int run(const Context& ctx, const Options& o) {
+  // Every output path before any flight.
+  if (!o.out.empty()) check_output_dir("--out", o.out);
+  if (!o.figures.empty()) check_output_dir("--figures", o.figures);
   const uq::JointDistribution inputs = uncertain_inputs(ctx, o.mass, o.length);
   const study::StudyOptions so = study_options(o, inputs);
   FlightFlags ff;

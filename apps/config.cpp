@@ -1,11 +1,13 @@
 #include "apps/config.hpp"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include <toml++/toml.h>
 
 #include "apps/cli.hpp"
+#include "apps/io.hpp"
 
 namespace gsashape::app {
 namespace {
@@ -26,6 +28,8 @@ std::string node_text(const toml::node& node) {
   if (const auto nl = text.find('\n'); nl != std::string::npos) text = text.substr(0, nl) + " ...";
   return text;
 }
+
+std::string first_line(const std::string& text) { return text.substr(0, text.find('\n')); }
 
 [[noreturn]] void wrong_type(const std::string& key, const toml::node& node, const char* expected) {
   throw UsageError("config: key '" + key + "' = " + node_text(node) + ": expected " + expected);
@@ -120,6 +124,11 @@ void ConfigTable::get(std::string_view key, long& value) const {
 void ConfigTable::get(std::string_view key, int& value) const {
   long wide = value;
   get(key, wide);
+  if (wide < std::numeric_limits<int>::min() || wide > std::numeric_limits<int>::max()) {
+    throw UsageError("config: key '" + full_key(key) + "' = " + std::to_string(wide) +
+                     ": expected an integer within +-" +
+                     std::to_string(std::numeric_limits<int>::max()));
+  }
   value = static_cast<int>(wide);
 }
 
@@ -138,6 +147,11 @@ void ConfigTable::get(std::string_view key, std::string& value) const {
   const toml::node* node = lookup(table_, key);
   if (node == nullptr) return;
   if (!node->is_string()) wrong_type(full_key(key), *node, "a string");
+  // An empty string must not silently mean the default (the keys whose empty
+  // value has a meaning are read as such before this check).
+  if (node->as_string()->get().empty() && !value.empty()) {
+    wrong_type(full_key(key), *node, "a non-empty string (omit the key for the default)");
+  }
   value = node->as_string()->get();
 }
 
@@ -215,13 +229,17 @@ std::string AppConfig::effective_toml(const std::string& path) {
 }
 
 AppConfig AppConfig::load(const std::string& path) {
+  return parse(read_file("--config", path), path);
+}
+
+AppConfig AppConfig::parse(std::string_view text, const std::string& path) {
   toml::table root;
   try {
-    root = toml::parse_file(path);
+    root = toml::parse(text, path);
   } catch (const toml::parse_error& e) {
     const auto& where = e.source().begin;
     throw UsageError("config: " + path + ":" + std::to_string(where.line) + ":" +
-                     std::to_string(where.column) + ": " + std::string(e.description()));
+                     std::to_string(where.column) + ": " + first_line(std::string(e.description())));
   }
   AppConfig config;
   std::set<std::string> known;

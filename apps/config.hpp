@@ -63,6 +63,9 @@ class AppConfig {
   /// Parses `path` and applies every registered section reader.
   /// @throws UsageError for a missing or malformed file, an unknown key or a wrong type.
   static AppConfig load(const std::string& path);
+  /// Parses TOML `text` (named `path` in messages) as load() does a file.
+  /// @throws UsageError as load().
+  static AppConfig parse(std::string_view text, const std::string& path);
 
   /// Every registered key with its value: the defaults, overridden by the
   /// file at `path` when given (which load() has already validated).

@@ -1,5 +1,6 @@
 #include "apps/config_flight.hpp"
 
+#include "apps/format.hpp"
 #include "apps/io.hpp"
 
 namespace gsashape::app {
@@ -92,6 +93,16 @@ void add_flight_flags(CLI::App& sub, FlightFlags& flags) {
                  "Shaper JSON {\"times\": [...], \"amplitudes\": [...]} (default: unshaped)");
 }
 
+void check_shaper_in_flight(const std::string& field, const dynamics::ImpulseSequence& shaper,
+                            double duration) {
+  // An impulse at or after the end is never applied: its residual would read 0.
+  if (!shaper.times.empty() && !(shaper.times.back() < duration)) {
+    throw UsageError(field + ": shaper.times[" + std::to_string(shaper.times.size() - 1) +
+                     "] = " + fmt(shaper.times.back()) + " s: expected < the flight's " +
+                     fmt(duration) + " s (an impulse after the end is never applied)");
+  }
+}
+
 dynamics::FlightScenario flight_scenario(const Context& ctx) {
   dynamics::FlightScenario s;
   s.plant = ctx.config.get<dynamics::PlantParams>();
@@ -122,6 +133,7 @@ dynamics::FlightScenario flight_scenario(const Context& ctx, const FlightFlags& 
   // not an error.
   s.controller.validate();
   s.options.validate();
+  check_shaper_in_flight("--shaper-file " + flags.shaper_file, s.shaper, s.options.duration);
   return s;
 }
 

@@ -19,6 +19,11 @@ struct FlightFlags {
 };
 void add_flight_flags(CLI::App& sub, FlightFlags& flags);
 
+/// Rejects a shaper whose last impulse is at or after the flight's end.
+/// @throws UsageError naming `field`.
+void check_shaper_in_flight(const std::string& field, const dynamics::ImpulseSequence& shaper,
+                            double duration);
+
 /// The scenario from the config alone (defaults: spec §1-§4).
 dynamics::FlightScenario flight_scenario(const Context& ctx);
 /// The scenario from the config, then the flags; validates the controller, the

@@ -1,6 +1,7 @@
 #include "apps/config_surrogate.hpp"
 
 #include <cmath>
+#include <cstdint>
 
 #include "apps/cli.hpp"
 #include "apps/config.hpp"
@@ -20,6 +21,11 @@ void read_pce(const ConfigTable& t, PceConfig& c) {
 const ConfigSection<PceConfig> kPce{"pce", &read_pce};
 
 constexpr const char* kFormat = "gsashape-pce/1";
+
+// Bounds of a model file, far above any fit gsashape makes (degree <= 60,
+// a few thousand terms) and low enough that evaluating it stays cheap.
+constexpr std::uint64_t kMaxModelDegree = 200;
+constexpr std::size_t kMaxModelTerms = 100000;
 
 nlohmann::json family_json(const surrogate::OrthonormalFamily& f) {
   using K = surrogate::OrthonormalFamily::Kind;
@@ -131,6 +137,31 @@ SavedModel model_from_json(const nlohmann::json& j, const std::string& source) {
   for (std::size_t k = 0; k < j["outputs"].size(); ++k) {
     const auto& o = j["outputs"][k];
     const std::string key = "outputs[" + std::to_string(k) + "]";
+    if (!o.is_object()) throw fail(key, "an object");
+    // Checked before any conversion: nlohmann turns -1 into an unsigned 4294967295.
+    if (o.contains("degree") && !(o["degree"].is_number_unsigned() &&
+                                  o["degree"].get<std::uint64_t>() <= kMaxModelDegree)) {
+      throw fail(key + ".degree = " + o["degree"].dump(),
+                 "an integer 0 .. " + std::to_string(kMaxModelDegree));
+    }
+    if (o.contains("indices") && o["indices"].is_array()) {
+      if (o["indices"].size() > kMaxModelTerms) {
+        throw fail(key + ".indices", "at most " + std::to_string(kMaxModelTerms) + " terms");
+      }
+      for (std::size_t t = 0; t < o["indices"].size(); ++t) {
+        const auto& alpha = o["indices"][t];
+        const std::string at = key + ".indices[" + std::to_string(t) + "]";
+        if (!alpha.is_array() || alpha.size() != d) {
+          throw fail(at, "an array of " + std::to_string(d) + " non-negative integers");
+        }
+        for (std::size_t i = 0; i < d; ++i) {
+          if (!alpha[i].is_number_unsigned() || alpha[i].get<std::uint64_t>() > kMaxModelDegree) {
+            throw fail(at + "[" + std::to_string(i) + "] = " + alpha[i].dump(),
+                       "an integer 0 .. " + std::to_string(kMaxModelDegree));
+          }
+        }
+      }
+    }
     try {
       std::vector<surrogate::MultiIndex> idx =
           o.at("indices").get<std::vector<surrogate::MultiIndex>>();

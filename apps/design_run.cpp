@@ -1,6 +1,8 @@
 #include "apps/design_run.hpp"
 
 #include <cmath>
+#include <functional>
+#include <limits>
 #include <iomanip>
 #include <numbers>
 #include <memory>
@@ -18,6 +20,70 @@
 #include "shaping/design/optimizer.hpp"
 
 namespace gsashape::app {
+
+void validate_design_config(const DesignConfig& c,
+                            const std::function<std::string(const char*, const char*)>& name) {
+  auto n = [&](const char* key, const char* flag) { return name(key, flag); };
+  if (c.impulses < 2 || c.impulses > kMaxDesignImpulses) {
+    throw UsageError(n("impulses", "--impulses") + " = " + std::to_string(c.impulses) +
+                     ": expected 2 .. " + std::to_string(kMaxDesignImpulses) +
+                     " (each impulse adds two optimiser parameters)");
+  }
+  if (c.estimator != "auto" && c.estimator != "multi-element" && c.estimator != "quadrature" &&
+      c.estimator != "pce" && c.estimator != "mc") {
+    throw UsageError(n("estimator", "--estimator") + " = \"" + c.estimator +
+                     "\": expected auto, pce, quadrature, multi-element or mc");
+  }
+  if (c.nodes < 2 || c.nodes > kMaxDesignNodes) {
+    throw UsageError(n("nodes", "--nodes") + " = " + std::to_string(c.nodes) + ": expected 2 .. " +
+                     std::to_string(kMaxDesignNodes));
+  }
+  if (c.degree < 0) {
+    throw UsageError(n("degree", "--degree") + " = " + std::to_string(c.degree) +
+                     ": expected >= 0 (0 = nodes - 1)");
+  }
+  if (c.mc_samples < 2) {
+    throw UsageError(n("mc_samples", "--samples") + " = " + std::to_string(c.mc_samples) +
+                     ": expected >= 2");
+  }
+  check_mc_fits(n("mc_samples", "--samples"), c.mc_samples);
+  if (c.check_flights < 0 || (c.check_flights > 0 && c.check_flights < 8)) {
+    throw UsageError(n("check_flights", "--check-flights") + " = " +
+                     std::to_string(c.check_flights) + ": expected 0 (skip) or >= 8");
+  }
+  check_mc_fits(n("check_flights", "--check-flights"), c.check_flights / 4);
+  if (c.max_evaluations < 1 || c.max_evaluations > std::numeric_limits<int>::max()) {
+    throw UsageError(n("max_evaluations", "--max-evaluations") + " = " +
+                     std::to_string(c.max_evaluations) + ": expected 1 .. " +
+                     std::to_string(std::numeric_limits<int>::max()));
+  }
+  if (c.random_starts < 0 || c.random_starts > kMaxRandomStarts) {
+    throw UsageError(n("random_starts", "--random-starts") + " = " +
+                     std::to_string(c.random_starts) + ": expected 0 .. " +
+                     std::to_string(kMaxRandomStarts));
+  }
+  if (c.seed < 0) {
+    throw UsageError(n("seed", "--seed") + " = " + std::to_string(c.seed) + ": expected >= 0");
+  }
+  if (c.check != "quadrature" && c.check != "mc" && c.check != "none") {
+    throw UsageError(n("check", "--check") + " = \"" + c.check +
+                     "\": expected quadrature, mc or none");
+  }
+  if (!std::isfinite(c.duration) || c.duration < 0.0) {
+    throw UsageError(n("duration", "--duration") + " = " + fmt(c.duration) +
+                     ": expected a time > 0 s (0 = the robust shaper's)");
+  }
+  if (!std::isfinite(c.max_duration) || c.max_duration < 0.0) {
+    throw UsageError(n("max_duration", "--max-duration") + " = " + fmt(c.max_duration) +
+                     ": expected a time > 0 s");
+  }
+  if (c.max_duration > 0.0 && !c.free_duration) {
+    throw UsageError(n("max_duration", "--max-duration") + " = " + fmt(c.max_duration) +
+                     ": expected a free duration with it (" +
+                     n("free_duration", "--duration free") + ")");
+  }
+}
+
 namespace {
 
 void read_design(const ConfigTable& t, DesignConfig& c) {
@@ -40,6 +106,7 @@ void read_design(const ConfigTable& t, DesignConfig& c) {
   t.get("check_flights", c.check_flights);
   t.get("check", c.check);
   t.get("modes", c.modes);
+  validate_design_config(c, [&t](const char* key, const char*) { return t.full_key(key); });
 }
 const ConfigSection<DesignConfig> kDesignSection{"design", &read_design};
 
@@ -98,16 +165,17 @@ design::StatisticRef parse_statistic(const std::string& field, const std::string
 }
 
 // "mean:alpha,mean:beta" or "1*mean:alpha,0.5*std:beta"
-std::vector<design::ObjectiveTerm> parse_objective(const std::string& text) {
+std::vector<design::ObjectiveTerm> parse_objective(const std::string& field,
+                                                   const std::string& text) {
   std::vector<design::ObjectiveTerm> terms;
   for (const auto& item : split(text, ',')) {
     design::ObjectiveTerm t;
     std::string stat = item;
     if (const auto star = item.find('*'); star != std::string::npos) {
-      t.weight = parse_double("--objective weight", item.substr(0, star));
+      t.weight = parse_double(field + " weight", item.substr(0, star));
       stat = item.substr(star + 1);
     }
-    t.statistic = parse_statistic("--objective", stat);
+    t.statistic = parse_statistic(field, stat);
     terms.push_back(t);
   }
   return terms;
@@ -181,25 +249,12 @@ namespace {
 // The design settings and flags as a library spec. @throws UsageError.
 design::DesignSpec design_spec(const Context& ctx, const DesignRequest& request) {
   const DesignConfig& c = request.config;
-  if (c.impulses < 2) {
-    throw UsageError("--impulses = " + std::to_string(c.impulses) + ": expected >= 2");
-  }
-  if (c.estimator != "auto" && c.estimator != "multi-element" && c.estimator != "quadrature" &&
-      c.estimator != "pce" && c.estimator != "mc") {
-    throw UsageError("--estimator = \"" + c.estimator +
-                     "\": expected auto, pce, quadrature, multi-element or mc");
-  }
-  if (c.nodes < 2) throw UsageError("--nodes = " + std::to_string(c.nodes) + ": expected >= 2");
-  if (c.mc_samples < 2) {
-    throw UsageError("--samples = " + std::to_string(c.mc_samples) + ": expected >= 2");
-  }
-  if (c.check_flights < 0 || (c.check_flights > 0 && c.check_flights < 8)) {
-    throw UsageError("--check-flights = " + std::to_string(c.check_flights) +
-                     ": expected 0 (skip) or >= 8");
-  }
+  // The config's values were checked under their keys when it was read; what
+  // is wrong now came from a flag.
+  validate_design_config(c, [](const char*, const char* flag) { return std::string(flag); });
   design::DesignSpec spec;
   spec.problem.impulses = static_cast<std::size_t>(c.impulses);
-  spec.problem.objective = parse_objective(c.objective);
+  spec.problem.objective = parse_objective("--objective", c.objective);
   for (const auto& s : c.constraints)
     spec.problem.constraints.push_back(parse_constraint("design.constraints", s));
   for (const auto& s : request.constraints)
@@ -221,11 +276,9 @@ design::DesignSpec design_spec(const Context& ctx, const DesignRequest& request)
   spec.estimator.mc_samples = static_cast<std::size_t>(c.mc_samples);
   spec.estimator.seed = static_cast<std::uint64_t>(c.seed);
   spec.check_flights = static_cast<std::size_t>(c.check_flights);
-  if (c.check != "quadrature" && c.check != "mc" && c.check != "none") {
-    throw UsageError("--check = \"" + c.check + "\": expected quadrature, mc or none");
-  }
   spec.check = c.check_flights == 0 ? "none" : c.check;
   spec.comparison = request.comparison;
+  spec.threads = request.threads;
 
   // Modes come from the configured nominal flight, whatever --horizon the
   // design flights use: identification needs the full swing record.
@@ -240,9 +293,14 @@ design::DesignSpec design_spec(const Context& ctx, const DesignRequest& request)
       c.start == "nonrobust") {
     spec.start = c.start;
   } else {
-    const ShaperFile f = read_shaper_file(c.start);
+    const ShaperFile f = read_shaper_file(c.start, "--start");
     dynamics::ImpulseSequence start{f.times, f.amplitudes};
-    start.validate();
+    try {
+      start.validate();
+    } catch (const std::invalid_argument& e) {
+      throw UsageError("--start " + c.start + ": " + e.what());
+    }
+    check_shaper_in_flight("--start " + c.start, start, spec.scenario.options.duration);
     spec.start_shaper = start;
   }
   return spec;
@@ -445,7 +503,10 @@ DesignOutcome run_design(const Context& ctx, const DesignRequest& request) {
     throw UsageError(e.what());
   }
   if (progress) progress->finish();
-  if (!run.report) throw ComputationError(run.failure);
+  if (!run.report) {
+    throw ComputationError(run.failure.empty() ? "the design stopped without a result"
+                                               : run.failure);
+  }
   const design::DesignReport& rep = *run.report;
   nlohmann::json j = report_json(rep, request.config, spec.inputs);
   if (!rep.consistent) {

@@ -2,6 +2,7 @@
 // The GSA design pipeline behind `gsashape design` and `gsashape paper`:
 // modes -> classic shapers -> start and t_f -> estimator -> NLopt ->
 // independent check (quadrature or Monte Carlo) -> classic shapers under the same bounds.
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -35,6 +36,22 @@ struct DesignConfig {
   std::string modes;           ///< "f:zeta,..."; empty = identified from the nominal flight
 };
 
+/// Most impulses of a designed shaper: each adds a time and an amplitude to
+/// the optimiser, and a gradient costs one estimate per parameter, so the
+/// default 300-estimate budget moves at most ~150 parameters (75 impulses);
+/// 64 keeps a margin. The paper's shapers have 9.
+inline constexpr long kMaxDesignImpulses = 64;
+/// Most PCE Gauss points per input (nodes^2 flights per estimate).
+inline constexpr long kMaxDesignNodes = 64;
+/// Most extra random starts (each runs its own trust region).
+inline constexpr long kMaxRandomStarts = 64;
+
+/// Checks every [design] setting; `name(key, flag)` gives the name to report
+/// (the config key when reading the file, the flag for command-line values).
+/// @throws UsageError naming the key or flag, the value and what was expected.
+void validate_design_config(const DesignConfig& c,
+                            const std::function<std::string(const char*, const char*)>& name);
+
 /// A design request: the [design] settings plus what only flags give.
 struct DesignRequest {
   DesignConfig config;
@@ -43,6 +60,7 @@ struct DesignRequest {
   std::vector<std::string> shapley_limits;  ///< "INPUT:OUTPUT:MAX"
   std::optional<double> horizon, rtol, atol;
   bool comparison = true;  ///< also estimate none/nonrobust/robust/minimax
+  unsigned threads = 0;    ///< worker threads of the flights; 0 = all cores
   bool print_text = true;  ///< print the readable report on ctx.out (when !ctx.json)
 };
 

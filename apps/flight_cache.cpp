@@ -140,6 +140,7 @@ std::optional<Eigen::VectorXd> FileBatchCache::lookup(const Eigen::VectorXd& x) 
   std::lock_guard lock(mutex_);
   const auto it = map_.find(bytes_key(x));
   if (it == map_.end()) return std::nullopt;
+  ++hits_;
   return it->second;
 }
 

@@ -36,6 +36,12 @@ class FileBatchCache : public uq::BatchCache {
 
   std::size_t loaded() const { return loaded_; }       ///< samples read at open
   bool dropped_torn_line() const { return dropped_; }  ///< a torn last line was cut
+  /// Lookups answered from the cache so far: every flight it saved, whichever
+  /// part of a study (reference, estimators) asked.
+  std::size_t hits() const {
+    std::lock_guard lock(mutex_);
+    return hits_;
+  }
 
  private:
   std::string path_;
@@ -45,6 +51,7 @@ class FileBatchCache : public uq::BatchCache {
   std::unordered_map<std::string, Eigen::VectorXd> map_;
   std::size_t loaded_ = 0;
   bool dropped_ = false;
+  mutable std::size_t hits_ = 0;  // guarded by mutex_
 };
 
 /// A key of everything in `setup` that changes a flight's result, except the

@@ -1,5 +1,6 @@
 #include "apps/format.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
@@ -7,10 +8,12 @@
 namespace gsashape::app {
 
 std::string fmt(double x) {
-  if (!std::isfinite(x)) return "nan";
-  std::ostringstream o;
-  o << std::setprecision(17) << x;
-  return o.str();
+  if (!std::isfinite(x)) return "nan";  // gnuplot data files read "nan" as missing
+  // Shortest decimal that reads back to the same double: "0.6", not
+  // "0.59999999999999998"; exact, so a value can be found in its file.
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, res.ptr);
 }
 
 nlohmann::json number(double x) {

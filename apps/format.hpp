@@ -10,7 +10,7 @@
 
 namespace gsashape::app {
 
-/// A number at full precision (17 significant digits, round-trips); "nan" when not finite.
+/// A number as the shortest decimal that round-trips ("0.6"); "nan" when not finite.
 std::string fmt(double x);
 
 /// A number with `decimals` digits after the point, for tables a person reads.

@@ -1,8 +1,14 @@
 #pragma once
 // File input and output for the subcommands. Libraries never touch files;
-// every read and write goes through here. Writes are atomic: the content goes
-// to a temporary file beside the target, which is then renamed over it, so a
-// crash never leaves a half-written output.
+// every read and write goes through here.
+//
+// Writes never destroy what is there by accident: a symlink is followed and
+// its target written; a special file (a device such as /dev/null, a FIFO) is
+// written in place, never replaced; a regular file is written to a temporary
+// file in the target's own directory and renamed over it, so a crash leaves
+// either the old content or the new, never half of it. Every command checks
+// its output paths before any work (check_output_file, check_output_dir).
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -10,26 +16,90 @@
 
 namespace gsashape::app {
 
-/// Writes `content` to `path` atomically (temporary name, then rename).
-/// @throws UsageError if the directory is not writable.
+/// Largest input file read whole [bytes]: far above any config, shaper, model
+/// or run table (a 1e6-run CSV is ~50 MB), small enough to hold in memory.
+inline constexpr std::size_t kMaxInputFileBytes = std::size_t{256} << 20;
+
+/// Most impulses a shaper file may hold. The shaped reference and the shaper
+/// analysis cost grows with n^2 (20,000 impulses: ~4 s per flight), so 10,000
+/// keeps one flight near a second; printed shapers have tens.
+inline constexpr std::size_t kMaxShaperImpulses = 10000;
+
+/// Amplitude sums within this of 1 are accepted with a warning and
+/// renormalised: a shaper typed from a 4-decimal table (9 entries, each off
+/// by <= 5e-5) sums within 4.5e-4 of 1. The library itself accepts 1e-9.
+inline constexpr double kShaperSumRenormalise = 1e-3;
+
+/// Checks, before any work, that `path` can be written as a file: not empty,
+/// not a directory, in an existing directory. @throws UsageError naming `field`.
+void check_output_file(const std::string& field, const std::string& path);
+
+/// Checks, before any work, that `path` can be created or replaced as a
+/// directory: not empty, not an existing non-directory, with an existing parent.
+/// @throws UsageError naming `field`.
+void check_output_dir(const std::string& field, const std::string& path);
+
+/// Writes `content` to `path` (see the file comment: symlinks followed, special
+/// files in place, regular files by temporary file and rename).
+/// @throws UsageError if the path cannot be written (missing directory, a
+/// directory, no permission), OutputError (exit 1) if the write fails.
 void write_file_atomic(const std::string& path, const std::string& content);
 
-/// Reads a whole text file. @throws UsageError naming `field` and the path.
+/// A directory built under a temporary name beside its target and swapped in
+/// whole by commit(): a failed run leaves the old directory untouched, and a
+/// rerun never mixes old and new files. The temporary tree is removed unless
+/// committed.
+class StagedDir {
+ public:
+  /// Checks `target` (check_output_dir) and creates the temporary directory.
+  /// @throws UsageError naming `field`.
+  StagedDir(const std::string& field, const std::string& target);
+  ~StagedDir();
+  StagedDir(const StagedDir&) = delete;
+  StagedDir& operator=(const StagedDir&) = delete;
+  /// Where to write now.
+  const std::string& path() const { return tmp_; }
+  /// Replaces the target by the staged directory (the old one is removed).
+  /// @throws OutputError if the swap fails (the old directory is kept).
+  void commit();
+
+ private:
+  std::string field_, target_, tmp_;
+  bool committed_ = false;
+};
+
+/// Reads a whole text file. @throws UsageError naming `field` and the path
+/// (missing, a directory, unreadable, larger than kMaxInputFileBytes).
 std::string read_file(const std::string& field, const std::string& path);
 
-/// Parses JSON text read from `path`. @throws UsageError with the parser's position.
+/// Parses JSON text; `where` names the source in messages ("--model = \"m.json\"").
+/// @throws UsageError with the byte of a syntax error, or the field of a number
+/// out of the double range.
+nlohmann::json parse_json_text(const std::string& where, const std::string& text);
+
+/// Parses JSON text read from `path`. @throws UsageError as parse_json_text.
 nlohmann::json read_json_file(const std::string& field, const std::string& path);
 
 /// An impulse sequence as read from {"times": [...], "amplitudes": [...]}.
 struct ShaperFile {
   std::vector<double> times;       ///< [s]
   std::vector<double> amplitudes;  ///< dimensionless, sum 1
+  /// The amplitudes' sum as read, when it was off by more than 1e-9 but within
+  /// kShaperSumRenormalise and the amplitudes were divided by it; else 1.
+  double renormalised_from = 1.0;
 };
 
-/// Reads and checks a shaper file (numbers only, equal lengths, non-empty).
-/// Physical validation (sum to 1, ordering) is the library's and also throws.
-/// @throws UsageError naming the file and the field.
-ShaperFile read_shaper_file(const std::string& path);
+/// Checks a parsed shaper document (numbers only, equal lengths, non-empty, at
+/// most kMaxShaperImpulses) and renormalises a sum within kShaperSumRenormalise.
+/// Physical validation (ordering, the sum) is the library's and also throws.
+/// @throws UsageError naming `field`, the source and the key.
+ShaperFile shaper_from_json(const nlohmann::json& j, const std::string& field,
+                            const std::string& source);
+
+/// Reads and checks a shaper file (shaper_from_json), printing a one-line
+/// warning on stderr when it renormalised the amplitudes.
+/// @throws UsageError naming `field` (the flag that gave the file) and the key.
+ShaperFile read_shaper_file(const std::string& path, const std::string& field = "--shaper-file");
 
 /// {"times": [...], "amplitudes": [...]} for a shaper.
 nlohmann::json shaper_json(const std::vector<double>& times, const std::vector<double>& amplitudes);
@@ -43,11 +113,14 @@ struct CsvTable {
   std::string source;  ///< the path, for messages
 };
 
-/// Reads a CSV of numbers. @throws UsageError on a ragged row, a non-number
-/// (naming line and column) or NaN.
+/// Parses CSV text from `source`. @throws UsageError on an empty or duplicate
+/// header, a ragged row, a non-number (naming line and column) or NaN.
+CsvTable parse_csv(const std::string& field, const std::string& text, const std::string& source);
+
+/// Reads a CSV of numbers (parse_csv of the file).
 CsvTable read_csv(const std::string& field, const std::string& path);
 
-/// Builds CSV text from columns and rows (full double precision).
+/// Builds CSV text from columns and rows (shortest round-trip decimals).
 std::string csv_text(const std::vector<std::string>& columns,
                      const std::vector<std::vector<double>>& rows);
 

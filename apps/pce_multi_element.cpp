@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/design_run.hpp"
+#include "apps/format.hpp"
 #include "shaping/design/estimator.hpp"
 #include "shaping/design/flight_model.hpp"
 
@@ -18,7 +19,7 @@ int run_multi_element_pce(const Context& ctx, const MultiElementRequest& r) {
                      ": expected >= 8 flights for the adaptive multi-element PCE");
   }
   if (!(r.tolerance > 0.0)) {
-    throw UsageError("--tolerance = " + std::to_string(r.tolerance) +
+    throw UsageError("--tolerance = " + fmt(r.tolerance) +
                      ": expected a relative mean-square error > 0");
   }
   surrogate::AdaptiveMultiElementOptions mo;

@@ -78,14 +78,22 @@ nlohmann::json outputs_json(const std::vector<OutputReport>& reports) {
 void print_outputs(std::ostream& out, const std::vector<OutputReport>& reports, double confidence) {
   std::ostringstream label;
   label << std::lround(confidence * 100) << "% CI";
+  print_outputs(out, reports, label.str());
+}
+
+void print_outputs(std::ostream& out, const std::vector<OutputReport>& reports,
+                   const std::string& interval_label) {
   auto with_ci = [](double v, const std::optional<uq::Interval>& c) {
     std::ostringstream s;
+    // Undefined (an index of a zero-variance output) reads "nan", as in
+    // every command, never "-nan".
+    if (!std::isfinite(v)) return std::string("nan");
     s << std::fixed << std::setprecision(4) << v;
     if (c) s << " [" << c->lo << ", " << c->hi << "]";
     return s.str();
   };
-  out << std::left << std::setw(18) << "output" << std::setw(32) << ("mean [" + label.str() + "]")
-      << "std [" << label.str() << "]\n";
+  out << std::left << std::setw(18) << "output" << std::setw(32) << ("mean [" + interval_label + "]")
+      << "std [" << interval_label << "]\n";
   for (const auto& r : reports) {
     out << std::setw(18) << r.name << std::setw(32) << with_ci(r.mean, r.mean_ci)
         << with_ci(r.std, r.std_ci) << "\n";

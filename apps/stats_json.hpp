@@ -47,5 +47,8 @@ nlohmann::json outputs_json(const std::vector<OutputReport>& reports);
 /// An aligned text table of the same content, for the non-JSON mode.
 /// `confidence` labels the intervals (e.g. 0.95 -> "95% CI").
 void print_outputs(std::ostream& out, const std::vector<OutputReport>& reports, double confidence);
+/// The same with the intervals' label given (e.g. "LOO band" for a surrogate's error band).
+void print_outputs(std::ostream& out, const std::vector<OutputReport>& reports,
+                   const std::string& interval_label);
 
 }  // namespace gsashape::app

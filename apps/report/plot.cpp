@@ -1,6 +1,9 @@
 #include "apps/report/plot.hpp"
 
+#include <sys/wait.h>
+
 #include <cstdlib>
+#include <iostream>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -73,9 +76,19 @@ void run_gnuplot(const std::string& dir, const std::string& name, const std::str
   std::error_code ec;
   const bool written = fs::exists(out_path, ec) && fs::file_size(out_path, ec) > 0;
   if (rc != 0 || !written) {
-    throw ComputationError(
-        "gnuplot " + script_rel + ": " +
-        (rc != 0 ? first_error_line((fs::path(dir) / log_rel).string()) : "wrote no " + output));
+    // gnuplot's own words first, as it printed them: they name the line.
+    std::ifstream log(fs::path(dir) / log_rel);
+    for (std::string line; std::getline(log, line);) std::cerr << "gnuplot: " << line << "\n";
+    std::string why = "wrote no " + output;
+    if (rc != 0) {
+      const std::string first = first_error_line((fs::path(dir) / log_rel).string());
+      why = first != "no message"
+                ? first
+                : (WIFEXITED(rc) ? "exited with status " + std::to_string(WEXITSTATUS(rc))
+                                 : std::string("was killed by a signal")) +
+                      " and printed nothing";
+    }
+    throw ComputationError("gnuplot " + script_rel + ": " + why);
   }
   // An empty log is noise in the report directory.
   if (fs::file_size(fs::path(dir) / log_rel, ec) == 0) fs::remove(fs::path(dir) / log_rel, ec);

@@ -60,10 +60,18 @@ const std::pair<const char*, const char*> kFlagOfField[] = {
 
 }  // namespace
 
+long check_report_grid(const std::string& field, long grid) {
+  if (grid < 2 || grid > kMaxReportGrid) {
+    throw UsageError(field + " = " + std::to_string(grid) + ": expected 2 .. " +
+                     std::to_string(kMaxReportGrid) + " points per input (grid^2 flights)");
+  }
+  return grid;
+}
+
 design::Estimate mc_statistics(const Context& ctx, const design::ShapedModel& model,
                                const uq::JointDistribution& inputs,
                                const dynamics::ImpulseSequence& shaper, const std::string& label,
-                               long samples, long seed) {
+                               long samples, long seed, unsigned threads) {
   if (samples < 2) {
     throw UsageError("--mc-samples = " + std::to_string(samples) + ": expected >= 2");
   }
@@ -71,6 +79,7 @@ design::Estimate mc_statistics(const Context& ctx, const design::ShapedModel& mo
               static_cast<long>(uq::model_runs(static_cast<std::size_t>(samples),
                                                inputs.dimension(), true)));
   uq::BatchOptions batch;
+  batch.threads = threads;
   batch.progress = [&pm](std::size_t done, std::size_t) { pm.update(static_cast<long>(done)); };
   design::Estimate e = design::mc_statistics(model, inputs, shaper,
                                              static_cast<std::size_t>(samples),
@@ -83,8 +92,7 @@ design::Estimate mc_statistics(const Context& ctx, const design::ShapedModel& mo
   return e;
 }
 
-ReportResult write_report(const Context& ctx, const ReportInput& in, const ReportOptions& opt,
-                          const std::string& dir) {
+void validate_report_options(const ReportOptions& opt) {
   try {
     opt.validate();
   } catch (const std::invalid_argument& e) {
@@ -96,6 +104,11 @@ ReportResult write_report(const Context& ctx, const ReportInput& in, const Repor
     }
     throw UsageError("report: " + what);
   }
+}
+
+ReportResult write_report(const Context& ctx, const ReportInput& in, const ReportOptions& opt,
+                          const std::string& dir) {
+  validate_report_options(opt);
   if (in.shapers.empty()) throw UsageError("report: no shapers to show");
   if (!in.given.empty() && in.given.size() != in.shapers.size()) {
     throw UsageError("report: given statistics do not match the shapers");
@@ -104,9 +117,12 @@ ReportResult write_report(const Context& ctx, const ReportInput& in, const Repor
     throw UsageError("report inputs: expected two (mass, length)");
   }
   require_gnuplot();  // before any flight: fail fast
+  // Built under a temporary name and swapped in whole by the caller's
+  // commit(): a failure leaves the old report, a rerun never mixes files.
+  auto staged = std::make_shared<StagedDir>("--out", dir);
   std::error_code ec;
-  fs::create_directories(fs::path(dir) / "data", ec);
-  fs::create_directories(fs::path(dir) / "figures", ec);
+  fs::create_directories(fs::path(staged->path()) / "data", ec);
+  fs::create_directories(fs::path(staged->path()) / "figures", ec);
   if (ec) throw UsageError("--out = \"" + dir + "\": cannot create the directory: " + ec.message());
 
   StageProgress lines(ctx.err, ctx.progress);
@@ -118,7 +134,7 @@ ReportResult write_report(const Context& ctx, const ReportInput& in, const Repor
   lines.finish();
   if (!data.ok()) throw ComputationError(data.message);
 
-  report::ReportDir out{dir, in.lead_tables, {}};
+  report::ReportDir out{staged->path(), in.lead_tables, {}};
   report::modes_section(out, in, data);
   report::shapers_section(out, in, data);
   report::nominal_section(out, in, data);
@@ -127,6 +143,7 @@ ReportResult write_report(const Context& ctx, const ReportInput& in, const Repor
   out.tables.push_back(heat.table);
 
   ReportResult result;
+  result.staged = staged;
   result.json = report::write_page(out, in, opt, statistics, heat);
   result.tables = std::move(out.tables);
   for (const auto& s : data.statistics) {

@@ -11,12 +11,14 @@
 //
 // One file per section under apps/report/ (modes, shapers, nominal,
 // heatmaps, statistics, page), the tables in table.hpp, gnuplot in plot.hpp.
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "apps/cli.hpp"
 #include "apps/config_uq.hpp"
+#include "apps/io.hpp"
 #include "apps/modes.hpp"
 #include "apps/report/table.hpp"
 #include "shaping/design/estimator.hpp"
@@ -47,24 +49,42 @@ struct ReportInput {
 
 /// What write_report computed, for the caller's own tables.
 struct ReportResult {
+  /// The report directory, built under a temporary name: add files to
+  /// staged->path(), then staged->commit() swaps it in for DIR (the temporary
+  /// tree is removed if it is never committed).
+  std::shared_ptr<StagedDir> staged;
   nlohmann::json json;        ///< report.json
   std::vector<Table> tables;  ///< every table written (lead tables first)
   /// Per shaper, in input order.
   std::vector<design::Estimate> mc, pce;
 };
 
-/// Flies everything the report needs, draws the figures and writes DIR.
+/// Flies everything the report needs, draws the figures and writes them to a
+/// staged DIR (ReportResult::staged; the caller commits it).
 /// Progress on ctx.err when ctx.progress.
 /// @throws UsageError for bad options or an unwritable DIR, ComputationError
 /// when gnuplot is missing or a flight or an estimate fails.
 ReportResult write_report(const Context& ctx, const ReportInput& input,
                           const ReportOptions& options, const std::string& dir);
 
+/// Most heat-map points per input: grid^2 flights per shaper, 40,000 at 200
+/// (minutes per shaper on 2 cores; the default is 15).
+inline constexpr long kMaxReportGrid = 200;
+/// Most PCE Gauss points per input of the report's statistics (nodes^2 flights).
+inline constexpr long kMaxReportPceNodes = 64;
+
+/// The library's check of the options, its message under the flags' names.
+/// @throws UsageError.
+void validate_report_options(const ReportOptions& options);
+
+/// Returns `grid` if 2 <= grid <= kMaxReportGrid. @throws UsageError naming `field`.
+long check_report_grid(const std::string& field, long grid);
+
 /// design::mc_statistics with a progress line on ctx.err.
 /// @throws UsageError for samples < 2, ComputationError if flights fail.
 design::Estimate mc_statistics(const Context& ctx, const design::ShapedModel& model,
                                const uq::JointDistribution& inputs,
                                const dynamics::ImpulseSequence& shaper, const std::string& label,
-                               long samples, long seed);
+                               long samples, long seed, unsigned threads = 0);
 
 }  // namespace gsashape::app

@@ -50,14 +50,18 @@ std::unique_ptr<Estimator> make_estimator(const DesignSpec& spec, const ShapedMo
     }
     surrogate::AdaptiveMultiElementOptions mo;
     mo.max_flights = e.max_flights;
-    return std::make_unique<MultiElementEstimator>(model, spec.inputs, start, mo);
+    uq::BatchOptions batch;
+    batch.threads = spec.threads;
+    return std::make_unique<MultiElementEstimator>(model, spec.inputs, start, mo, batch);
   }
   if (e.kind == "quadrature") {
     if (!quantiles.empty()) {
       throw std::invalid_argument("estimator = quadrature: quantile statistics need "
                                   "--estimator pce or mc");
     }
-    return std::make_unique<QuadratureEstimator>(model, spec.inputs, e.quadrature);
+    QuadratureOptions qo = e.quadrature;
+    qo.batch.threads = spec.threads;
+    return std::make_unique<QuadratureEstimator>(model, spec.inputs, qo);
   }
   if (e.kind == "pce") {
     PceEstimatorOptions po;
@@ -65,11 +69,13 @@ std::unique_ptr<Estimator> make_estimator(const DesignSpec& spec, const ShapedMo
     po.degree = e.degree;
     po.seed = e.seed;
     po.quantiles = quantiles;
+    po.batch.threads = spec.threads;
     return std::make_unique<PceEstimator>(model, spec.inputs, po);
   }
   uq::SensitivityOptions so;
   so.samples = e.mc_samples;
   so.seed = e.seed;
+  so.batch.threads = spec.threads;
   return std::make_unique<McEstimator>(model, spec.inputs, so, quantiles);
 }
 
@@ -93,12 +99,15 @@ std::string check_design(const DesignSpec& spec, const ShapedModel& model,
     report_stage(spec, check_kind + " check", 0, 1);
     Estimate e;
     if (check_kind == "quadrature") {
-      const QuadratureEstimator q(model, spec.inputs, spec.check_quadrature);
+      QuadratureOptions qo = spec.check_quadrature;
+      qo.batch.threads = spec.threads;
+      const QuadratureEstimator q(model, spec.inputs, qo);
       e = q.estimate(shaper);
     } else {
       uq::SensitivityOptions so;
       so.samples = spec.check_flights / (std::size_t{1} << spec.inputs.dimension());
       so.seed = kCheckSeed;
+      so.batch.threads = spec.threads;
       const McEstimator mc(model, spec.inputs, so, quantiles);
       e = mc.estimate(shaper);
     }
@@ -271,8 +280,10 @@ DesignRun run_design(const DesignSpec& spec) {
                                   "design points (pce), not " + estimator->name());
     }
     report_stage(spec, "superposition responses", 0, 1);
+    SuperpositionOptions sp = spec.superposition;
+    sp.batch.threads = spec.threads;
     cheap = std::make_unique<SuperpositionModel>(spec.scenario, spec.inputs.names(),
-                                                 nodes->design(), spec.superposition);
+                                                 nodes->design(), sp);
     report_stage(spec, "superposition responses", 1, 1);
     oo.cheap_model = cheap.get();
     oo.algorithm = algorithm;

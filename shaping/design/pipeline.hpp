@@ -72,6 +72,9 @@ struct DesignSpec {
   /// The trust region's cheap model (used when the estimator is on fixed nodes).
   SuperpositionOptions superposition;
   bool comparison = true;  ///< also estimate none/nonrobust/robust/minimax
+  /// Worker threads of every batch of flights (0 = all cores); results do not
+  /// depend on it.
+  unsigned threads = 0;
   StageProgress progress;  ///< optional
   /// @throws std::invalid_argument naming the field.
   void validate() const;

@@ -21,8 +21,10 @@ constexpr double kSpectrumFmax = 3.0;                  // [Hz] shown of the spec
 constexpr double kIdentificationTrace = 0.01;          // [s] sampling of the identification flight
 
 // Binds a stage name to the report's progress (or to nothing).
-uq::BatchOptions batch_for(const ReportProgress& progress, const std::string& stage) {
+uq::BatchOptions batch_for(const ReportProgress& progress, const std::string& stage,
+                           unsigned threads) {
   uq::BatchOptions b;
+  b.threads = threads;
   if (progress) {
     b.progress = [&progress, stage](std::size_t done, std::size_t total) {
       progress(stage, done, total);
@@ -92,6 +94,7 @@ void fly_nominal(const dynamics::FlightScenario& flight, const std::vector<Repor
 }
 
 void fly_grid(const ShapedModel& model, const std::vector<ReportShaper>& shapers, long n,
+              unsigned threads,
               const ReportProgress& progress, ReportData& data) {
   GridFlights& g = data.grid;
   g.n = n;
@@ -112,7 +115,7 @@ void fly_grid(const ShapedModel& model, const std::vector<ReportShaper>& shapers
     return model(shapers[static_cast<std::size_t>(x[0])].shaper, ml);
   };
   const uq::BatchResult r =
-      uq::evaluate_batch(grid_model, points, batch_for(progress, "heat-map flights"));
+      uq::evaluate_batch(grid_model, points, batch_for(progress, "heat-map flights", threads));
   if (!r.ok()) {
     data.message = "heat-map flight " + std::to_string(r.failures.front().index) + ": " +
                    r.failures.front().message;
@@ -170,7 +173,7 @@ void estimate_all(const ShapedModel& model, const uq::JointDistribution& inputs,
     s.mc = mc_statistics(model, inputs, shapers[i].shaper,
                          static_cast<std::size_t>(opt.mc_samples),
                          static_cast<std::uint64_t>(opt.mc_seed),
-                         batch_for(progress, "Monte Carlo " + shapers[i].label));
+                         batch_for(progress, "Monte Carlo " + shapers[i].label, opt.threads));
     if (!s.mc.ok()) {
       data.message = "Monte Carlo (" + shapers[i].label + "): " +
                      (!s.mc.failures.empty() ? s.mc.failures.front().message : s.mc.message);
@@ -181,7 +184,7 @@ void estimate_all(const ShapedModel& model, const uq::JointDistribution& inputs,
   if (need_pce.empty()) return;
   PceEstimatorOptions po;
   po.nodes = static_cast<unsigned>(opt.pce_nodes);
-  po.batch = batch_for(progress, "PCE flights");
+  po.batch = batch_for(progress, "PCE flights", opt.threads);
   const PceEstimator est(model, inputs, po);
   std::vector<dynamics::ImpulseSequence> list;
   for (std::size_t i : need_pce) list.push_back(shapers[i].shaper);
@@ -265,7 +268,7 @@ ReportData build_report_data(const dynamics::FlightScenario& flight,
   fly_nominal(flight, shapers, options.trace_interval, progress, data);
   if (!data.ok()) return data;
   const ShapedModel model = shaped_flight_model(flight, inputs.names());
-  fly_grid(model, shapers, options.grid, progress, data);
+  fly_grid(model, shapers, options.grid, options.threads, progress, data);
   if (!data.ok()) return data;
   estimate_all(model, inputs, shapers, given, options, progress, data);
   return data;

@@ -42,6 +42,7 @@ struct ReportDataOptions {
   long mc_seed = 20251214;     ///< one seed for every shaper (common random numbers)
   long pce_nodes = 10;         ///< PCE Gauss points per input
   double trace_interval = 0.02;  ///< [s] sampling of the nominal traces
+  unsigned threads = 0;          ///< workers of every batch of flights; 0 = all cores
   /// @throws std::invalid_argument naming "grid", "mc_samples", "mc_seed" or "pce_nodes"
   /// (each expected >= 2, the seed >= 0) or "trace_interval" (unless > 0).
   void validate() const;
