@@ -10,6 +10,7 @@
 #include <iostream>
 #include <memory>
 #include <new>
+#include <sstream>
 #include <vector>
 
 #ifndef GSASHAPE_VERSION
@@ -110,8 +111,9 @@ std::string conversion_message(const std::string& what, CLI::App& app) {
     // "1e4" is a number, just not an integer literal: say how to write it.
     char* end = nullptr;
     const double v = std::strtod(value.c_str(), &end);
-    if (end != value.c_str() && *end == '\0' && std::isfinite(v) && v == std::floor(v) &&
-        std::abs(v) < 9.2e18) {
+    const bool literal = value.find_first_of(".eE") != std::string::npos;
+    if (literal && end != value.c_str() && *end == '\0' && std::isfinite(v) && v == std::floor(v) &&
+        v >= (type == "UINT" ? 0.0 : -9.2e18) && v < 9.2e18) {
       expected += " written in digits (" + std::to_string(static_cast<long long>(v)) + ")";
     }
   } else if (type == "FLOAT") {
@@ -124,15 +126,20 @@ std::string conversion_message(const std::string& what, CLI::App& app) {
 std::string extras_message(const std::string& what, CLI::App& app) {
   const auto colon = what.find(": ");
   if (colon == std::string::npos) return what;
-  const std::string word = what.substr(colon + 2, what.find(' ', colon + 2) - colon - 2);
+  // CLI11 lists the extras last first ("0.5 --mas"): find the one that is a flag.
+  std::string flag;
+  std::istringstream words(what.substr(colon + 2));
+  for (std::string w; words >> w;) {
+    if (w.rfind("--", 0) == 0) flag = w.substr(0, w.find('='));
+  }
+  if (flag.empty()) return what;
   for (CLI::App* sub : app.get_subcommands({})) {
     if (!sub->parsed()) continue;
     std::vector<std::string> names;
     for (const CLI::Option* o : sub->get_options()) {
       for (const auto& n : o->get_lnames()) names.push_back("--" + n);
     }
-    const std::string flag = word.substr(0, word.find('='));
-    const std::string guess = flag.rfind("--", 0) == 0 ? nearest(flag, names) : "";
+    const std::string guess = nearest(flag, names);
     if (!guess.empty()) {
       return "unknown flag '" + flag + "' for '" + sub->get_name() + "': did you mean '" + guess +
              "'?";

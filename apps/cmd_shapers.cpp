@@ -98,7 +98,7 @@ Runner setup(CLI::App& sub) {
       dynamics::FlightScenario s = flight_scenario(ctx, opt->flight);
       if (opt->mass) s.plant.payload_mass = *opt->mass;
       if (opt->length) s.plant.cable_length = *opt->length;
-      s.plant.validate();
+      validate_plant(s.plant, opt->mass.has_value(), opt->length.has_value());
       IdentifiedModes id = identify_nominal_modes(ctx, s);
       modes = std::move(id.modes);
       source = id.source;

@@ -67,7 +67,7 @@ Runner setup(CLI::App& sub) {
       }
       s.options.trace_interval = opt->trace_interval;
     }
-    s.plant.validate();
+    validate_plant(s.plant, opt->mass.has_value(), opt->length.has_value());
     const auto reference = s.reference();
 
     const auto start = std::chrono::steady_clock::now();

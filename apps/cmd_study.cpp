@@ -589,6 +589,9 @@ int run(const Context& ctx, const Options& o) {
   base.plant.validate();
   std::string modes_source;
   const std::vector<NamedShaper> shapers = study_shapers(ctx, o, base, &modes_source);
+  if (!o.cache.empty()) {  // each shaper's cache file, before the first shaper's flights
+    for (const auto& sh : shapers) check_output_file("--cache", o.cache + "." + sh.name);
+  }
   if (!o.out.empty()) {
     std::error_code ec;
     fs::create_directories(o.out, ec);

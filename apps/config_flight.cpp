@@ -1,10 +1,25 @@
 #include "apps/config_flight.hpp"
 
+#include <initializer_list>
+#include <string>
+#include <utility>
+
 #include "apps/format.hpp"
 #include "apps/io.hpp"
 
 namespace gsashape::app {
 namespace {
+
+// A library message about a field a flag set, under the flag's name: the user
+// typed --duration, not flight.duration. An empty flag keeps the field.
+std::string flag_named(const std::string& what,
+                       std::initializer_list<std::pair<const char*, const char*>> fields) {
+  for (const auto& [field, flag] : fields) {
+    const std::string f = field;
+    if (*flag != '\0' && what.rfind(f + " ", 0) == 0) return flag + what.substr(f.size());
+  }
+  return what;
+}
 
 void read_plant(const ConfigTable& t, dynamics::PlantParams& p) {
   t.get("uav_mass", p.uav_mass);
@@ -93,6 +108,15 @@ void add_flight_flags(CLI::App& sub, FlightFlags& flags) {
                  "Shaper JSON {\"times\": [...], \"amplitudes\": [...]} (default: unshaped)");
 }
 
+void validate_plant(const dynamics::PlantParams& plant, bool mass_flag, bool length_flag) {
+  try {
+    plant.validate();
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(flag_named(e.what(), {{"plant.payload_mass", mass_flag ? "--mass" : ""},
+                                           {"plant.cable_length", length_flag ? "--length" : ""}}));
+  }
+}
+
 void check_shaper_in_flight(const std::string& field, const dynamics::ImpulseSequence& shaper,
                             double duration) {
   // An impulse at or after the end is never applied: its residual would read 0.
@@ -132,7 +156,13 @@ dynamics::FlightScenario flight_scenario(const Context& ctx, const FlightFlags& 
   // --length) have been applied: a bad config value that a flag overrides is
   // not an error.
   s.controller.validate();
-  s.options.validate();
+  try {
+    s.options.validate();
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(flag_named(e.what(), {{"flight.duration", flags.duration ? "--duration" : ""},
+                                           {"integrator.rtol", flags.rtol ? "--rtol" : ""},
+                                           {"integrator.atol", flags.atol ? "--atol" : ""}}));
+  }
   check_shaper_in_flight("--shaper-file " + flags.shaper_file, s.shaper, s.options.duration);
   return s;
 }

@@ -19,6 +19,10 @@ struct FlightFlags {
 };
 void add_flight_flags(CLI::App& sub, FlightFlags& flags);
 
+/// plant.validate(), its message naming --mass or --length when that flag set the field.
+/// @throws UsageError.
+void validate_plant(const dynamics::PlantParams& plant, bool mass_flag, bool length_flag);
+
 /// Rejects a shaper whose last impulse is at or after the flight's end.
 /// @throws UsageError naming `field`.
 void check_shaper_in_flight(const std::string& field, const dynamics::ImpulseSequence& shaper,

@@ -254,3 +254,12 @@ TEST_CASE("study counts every flight it took from the cache", "[apps][reliabilit
   CHECK(again.json()["evaluated"].get<long>() == 0);
   CHECK(again.json()["cached"].get<long>() >= reference + first.json()["evaluated"].get<long>());
 }
+
+TEST_CASE("an infeasible design exits 1 and says so on stderr", "[apps][reliability][design]") {
+  const auto r = run_cli(
+      "design --constraint 'std:alpha<=0.0001' --check none --max-evaluations 4 --nodes 3 "
+      "--random-starts 0 --start robust --no-comparison --horizon 8 --json");
+  CHECK(r.exit_code == 1);
+  CHECK(r.err.find("design infeasible") != std::string::npos);
+  CHECK(r.json()["feasible"] == false);
+}
