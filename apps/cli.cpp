@@ -80,8 +80,9 @@ std::string nearest(const std::string& word, const std::vector<std::string>& nam
 void reject_empty_values(CLI::App& sub) {
   const CLI::Validator non_empty(
       [](std::string& value) {
-        return value.empty() ? std::string("empty value: expected a value (omit the flag for "
-                                            "the default)")
+        return value.empty() ? std::string(
+                                   "empty value: expected a value (omit the flag for "
+                                   "the default)")
                              : std::string();
       },
       "");
@@ -160,7 +161,9 @@ double parse_double(const std::string& field, const std::string& text) {
   } catch (const std::exception&) {
     used = 0;
   }
-  if (used == 0 || used != text.size() || !std::isfinite(value)) {
+  // Decimal only: strtod would also take hexadecimal ("0x10" = 16).
+  const bool hex = text.find_first_of("xX") != std::string::npos;
+  if (used == 0 || used != text.size() || !std::isfinite(value) || hex) {
     throw UsageError(field + " = \"" + text + "\": expected a finite number");
   }
   return value;

@@ -80,7 +80,8 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--horizon", opt->horizon, "Flight horizon T_f [s] (default 15)");
   sub.add_option("--rtol", opt->rtol, "Integrator relative tolerance");
   sub.add_option("--atol", opt->atol, "Integrator absolute tolerance");
-  sub.add_option("--threads", opt->threads, "Worker threads of the flights (default 0 = all cores)");
+  sub.add_option("--threads", opt->threads,
+                 "Worker threads of the flights (default 0 = all cores)");
   sub.add_flag("--no-comparison", opt->no_comparison,
                "Skip the table of the classic shapers under the same bounds");
 
@@ -106,8 +107,7 @@ Runner setup(CLI::App& sub) {
     if (!opt->modes.empty()) c.modes = opt->modes;
     if (opt->max_duration) {
       if (!(*opt->max_duration > 0.0) || !std::isfinite(*opt->max_duration)) {
-        throw UsageError("--max-duration = " + fmt(*opt->max_duration) +
-                         ": expected a time > 0 s");
+        throw UsageError("--max-duration = " + fmt(*opt->max_duration) + ": expected a time > 0 s");
       }
       if (opt->duration != "free" && !c.free_duration) {
         throw UsageError("--max-duration = " + fmt(*opt->max_duration) +

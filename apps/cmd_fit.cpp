@@ -16,6 +16,7 @@
 #include "apps/distribution_spec.hpp"
 #include "apps/format.hpp"
 #include "apps/io.hpp"
+#include "apps/stats_json.hpp"
 #include "surrogate/fit.hpp"
 #include "surrogate/grid_match.hpp"
 
@@ -113,7 +114,7 @@ nlohmann::json fit_json(const Options& opt, const std::vector<std::string>& name
     const auto& e = *fits[k].expansion;
     // A constant output has no variance to share out: its indices are
     // undefined (null), as Monte Carlo reports them, not 0.
-    const bool varies = e.variance() > 0.0;
+    const bool varies = has_variance(e.variance(), e.mean());
     const nlohmann::json undefined = undefined_indices(names);
     j["outputs"][opt.outputs[k]] = {
         {"mean", e.mean()},
@@ -121,12 +122,12 @@ nlohmann::json fit_json(const Options& opt, const std::vector<std::string>& name
         {"sobol_first", varies ? indices_json(e.sobol_first(), names) : undefined},
         {"sobol_total", varies ? indices_json(e.sobol_total(), names) : undefined},
         {"shapley", varies ? indices_json(e.shapley(), names) : undefined},
-                                    {"loo_error", fits[k].loo_error},
-                                    {"empirical_error", fits[k].empirical_error},
-                                    {"degree", degrees[k]},
-                                    {"terms", e.basis().size()},
-                                    {"condition", fits[k].report.condition},
-                                    {"solver", surrogate::to_string(fits[k].report.backend)}};
+        {"loo_error", fits[k].loo_error},
+        {"empirical_error", fits[k].empirical_error},
+        {"degree", degrees[k]},
+        {"terms", e.basis().size()},
+        {"condition", fits[k].report.condition},
+        {"solver", surrogate::to_string(fits[k].report.backend)}};
   }
   if (!opt.save.empty()) j["saved"] = opt.save;
   return j;
@@ -269,7 +270,8 @@ Runner setup(CLI::App& sub) {
         << "  " << std::left << std::setw(16) << "input" << std::right << std::setw(12)
         << "sobol_first" << std::setw(12) << "sobol_total" << std::setw(12) << "shapley"
         << "\n";
-      const bool varies = e.variance() > 0.0;  // else the indices are undefined: "nan"
+      // Else the indices are undefined: printed "nan".
+      const bool varies = has_variance(e.variance(), e.mean());
       constexpr double kUndefined = std::numeric_limits<double>::quiet_NaN();
       for (std::size_t i = 0; i < names.size(); ++i) {
         o << "  " << std::left << std::setw(16) << names[i] << std::right << std::fixed

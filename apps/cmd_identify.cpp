@@ -3,8 +3,8 @@
 #include <ostream>
 
 #include "apps/cli.hpp"
-#include "apps/format.hpp"
 #include "apps/config_flight.hpp"
+#include "apps/format.hpp"
 #include "apps/io.hpp"
 #include "shaping/identify.hpp"
 

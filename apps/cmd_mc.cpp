@@ -11,12 +11,12 @@
 #include <thread>
 
 #include "apps/cli.hpp"
+#include "apps/config_flight.hpp"
 #include "apps/config_uq.hpp"
 #include "apps/flight_cache.hpp"
-#include "shaping/design/flight_model.hpp"
-#include "apps/config_flight.hpp"
 #include "apps/progress.hpp"
 #include "apps/stats_json.hpp"
+#include "shaping/design/flight_model.hpp"
 #include "uq/sensitivity.hpp"
 
 namespace gsashape::app {
@@ -25,8 +25,9 @@ namespace {
 constexpr std::size_t kShownFailures = 5;
 
 // Runs above this many flights get a time and memory estimate on stderr
-// before they start (a pilot flight times one): ~1 minute on 2 cores.
-constexpr std::size_t kEstimateAboveFlights = 20000;
+// before they start (a pilot flight times one): ~1 minute on 2 cores, above
+// the default run (40,000 flights, ~25 s).
+constexpr std::size_t kEstimateAboveFlights = 100000;
 
 struct Options {
   std::optional<long long> samples, seed;
@@ -94,6 +95,19 @@ Runner setup(CLI::App& sub) {
     const dynamics::FlightScenario flight = flight_scenario(ctx, opt->flight);
     flight.plant.validate();
     const std::size_t flights = uq::model_runs(so.samples, inputs.dimension(), so.shapley);
+    std::unique_ptr<FileBatchCache> cache;
+    if (!opt->cache.empty()) {
+      // The key covers the flight setup, the inputs' laws and the design, so a
+      // cache is never reused for a different study.
+      std::string study = flight_setup_key(flight);
+      for (std::size_t i = 0; i < inputs.dimension(); ++i) {
+        study += inputs.names()[i] + "=" + inputs.marginal(i).describe() + ";";
+      }
+      cache = std::make_unique<FileBatchCache>(opt->cache, fnv1a_hex(study), inputs.dimension(),
+                                               design::flight_outputs().size());
+      so.batch.cache = cache.get();
+    }
+
     if (flights > kEstimateAboveFlights) {
       // Say what a large run costs before starting it: one pilot flight at
       // the inputs' means times the flights over the threads.
@@ -116,19 +130,6 @@ Runner setup(CLI::App& sub) {
               << human_seconds(one * static_cast<double>(flights) / threads) << " on " << threads
               << " threads, ~" << human_bytes(static_cast<double>(samples) * kMcBytesPerBaseSample)
               << " of memory\n";
-    }
-
-    std::unique_ptr<FileBatchCache> cache;
-    if (!opt->cache.empty()) {
-      // The key covers the flight setup, the inputs' laws and the design, so a
-      // cache is never reused for a different study.
-      std::string study = flight_setup_key(flight);
-      for (std::size_t i = 0; i < inputs.dimension(); ++i) {
-        study += inputs.names()[i] + "=" + inputs.marginal(i).describe() + ";";
-      }
-      cache = std::make_unique<FileBatchCache>(opt->cache, fnv1a_hex(study), inputs.dimension(),
-                                               design::flight_outputs().size());
-      so.batch.cache = cache.get();
     }
 
     Progress progress(ctx.err, ctx.progress, "flights", static_cast<long>(flights));

@@ -208,8 +208,8 @@ PaperRuns run_paper(const Context& ctx, const Options& opt, long mc_samples, lon
   p.seqs = {dynamics::ImpulseSequence{}};
   p.seqs.insert(p.seqs.end(), p.ours.begin(), p.ours.end());
   for (std::size_t i = 0; i < 4; ++i) {
-    p.mc.push_back(mc_statistics(ctx, model, p.inputs, p.seqs[i], kLabels[i], mc_samples, seed,
-                                 opt.threads));
+    p.mc.push_back(
+        mc_statistics(ctx, model, p.inputs, p.seqs[i], kLabels[i], mc_samples, seed, opt.threads));
     p.pce.push_back(p.standard->table.at(i).second);  // same order: none, nonrobust, robust, minimax
   }
   p.mc.push_back(*p.standard->check);
@@ -423,7 +423,8 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--grid", opt->grid, "Heat-map points per input (default 15)");
   sub.add_option("--max-evaluations", opt->max_evaluations,
                  "Estimator evaluations of each design (default [design] max_evaluations, 300)");
-  sub.add_option("--threads", opt->threads, "Worker threads of the flights (default 0 = all cores)");
+  sub.add_option("--threads", opt->threads,
+                 "Worker threads of the flights (default 0 = all cores)");
   sub.add_flag("--quick", opt->quick,
                "A much smaller run for smoke tests: 4x4 PCE grid, 8 design evaluations, "
                "N = 16, 4x4 heat maps; the numbers are not meaningful");

@@ -10,14 +10,14 @@
 #include <ostream>
 
 #include "apps/cli.hpp"
-#include "apps/format.hpp"
+#include "apps/config_flight.hpp"
 #include "apps/config_surrogate.hpp"
 #include "apps/config_uq.hpp"
-#include "shaping/design/flight_model.hpp"
-#include "apps/config_flight.hpp"
+#include "apps/format.hpp"
 #include "apps/pce_multi_element.hpp"
 #include "apps/progress.hpp"
 #include "apps/stats_json.hpp"
+#include "shaping/design/flight_model.hpp"
 #include "surrogate/fit.hpp"
 #include "surrogate/index_set.hpp"
 #include "uq/batch.hpp"
@@ -163,7 +163,7 @@ std::vector<OutputReport> pce_reports(const std::vector<surrogate::OutputFit>& f
     r.inputs = inputs.names();
     // A constant output has no variance to share out: its indices are
     // undefined (NaN, JSON null), as Monte Carlo reports them, not 0.
-    const bool varies = e.variance() > 0.0;
+    const bool varies = has_variance(e.variance(), e.mean());
     constexpr double kUndefined = std::numeric_limits<double>::quiet_NaN();
     for (std::size_t i = 0; i < inputs.dimension(); ++i) {
       r.sobol_first.push_back(varies ? e.sobol_first(i) : kUndefined);

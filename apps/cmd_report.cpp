@@ -202,7 +202,8 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--pce-nodes", opt->pce_nodes, "PCE Gauss points per input (default 10)");
   sub.add_option("--seed", opt->seed, "Monte Carlo seed, one for every shaper (default 20251214)");
   sub.add_option("--title", opt->title, "Report title");
-  sub.add_option("--threads", opt->threads, "Worker threads of the flights (default 0 = all cores)");
+  sub.add_option("--threads", opt->threads,
+                 "Worker threads of the flights (default 0 = all cores)");
 
   return [opt](const Context& ctx) {
     check_output_dir("--out", opt->out);  // before the identification flight

@@ -60,10 +60,9 @@ Runner setup(CLI::App& sub) {
       const double points = s.options.duration / opt->trace_interval;
       if (points > kMaxTracePoints) {
         throw UsageError("--trace-interval = " + fmt(opt->trace_interval) + ": " +
-                         fmt(std::ceil(points)) + " trace points for a " +
-                         fmt(s.options.duration) + " s flight: expected at most " +
-                         fmt(kMaxTracePoints) + " (an interval >= " +
-                         fmt(s.options.duration / kMaxTracePoints) + " s)");
+                         fmt(std::ceil(points)) + " trace points for a " + fmt(s.options.duration) +
+                         " s flight: expected at most " + fmt(kMaxTracePoints) +
+                         " (an interval >= " + fmt(s.options.duration / kMaxTracePoints) + " s)");
       }
       s.options.trace_interval = opt->trace_interval;
     }

@@ -1,10 +1,10 @@
 #include "apps/config.hpp"
 
+#include <toml++/toml.h>
+
 #include <cmath>
 #include <limits>
 #include <sstream>
-
-#include <toml++/toml.h>
 
 #include "apps/cli.hpp"
 #include "apps/io.hpp"
@@ -239,7 +239,8 @@ AppConfig AppConfig::parse(std::string_view text, const std::string& path) {
   } catch (const toml::parse_error& e) {
     const auto& where = e.source().begin;
     throw UsageError("config: " + path + ":" + std::to_string(where.line) + ":" +
-                     std::to_string(where.column) + ": " + first_line(std::string(e.description())));
+                     std::to_string(where.column) + ": " +
+                     first_line(std::string(e.description())));
   }
   AppConfig config;
   std::set<std::string> known;

@@ -102,8 +102,8 @@ void check_mc_fits(const std::string& field, long long samples) {
     const auto fits = static_cast<long long>(have / kMcBytesPerBaseSample);
     throw UsageError(field + " = " + std::to_string(samples) + ": needs ~" + human_bytes(need) +
                      " of memory, " + human_bytes(have) + " available: expected at most " +
-                     std::to_string(fits) + " base samples (" +
-                     fmt(kMcBytesPerBaseSample) + " B each)");
+                     std::to_string(fits) + " base samples (" + fmt(kMcBytesPerBaseSample) +
+                     " B each)");
   }
 }
 

@@ -2,22 +2,22 @@
 
 #include <cmath>
 #include <functional>
-#include <limits>
 #include <iomanip>
-#include <numbers>
+#include <limits>
 #include <memory>
+#include <numbers>
 #include <ostream>
 
+#include "apps/config_flight.hpp"
 #include "apps/config_uq.hpp"
 #include "apps/format.hpp"
-#include "shaping/design/flight_model.hpp"
-#include "apps/config_flight.hpp"
 #include "apps/io.hpp"
 #include "apps/modes.hpp"
 #include "apps/progress.hpp"
 #include "apps/stats_json.hpp"
-#include "shaping/design/pipeline.hpp"
+#include "shaping/design/flight_model.hpp"
 #include "shaping/design/optimizer.hpp"
+#include "shaping/design/pipeline.hpp"
 
 namespace gsashape::app {
 

@@ -37,7 +37,8 @@ fs::path resolve_symlinks(const std::string& field, const std::string& path) {
     std::error_code ec;
     if (!fs::is_symlink(fs::symlink_status(p, ec))) return p;
     const fs::path link = fs::read_symlink(p, ec);
-    if (ec) throw UsageError(field + " = " + quoted(path) + ": unreadable symlink: " + ec.message());
+    if (ec)
+      throw UsageError(field + " = " + quoted(path) + ": unreadable symlink: " + ec.message());
     p = link.is_absolute() ? link : p.parent_path() / link;
   }
   throw UsageError(field + " = " + quoted(path) + ": expected a path, got a symlink loop");
@@ -73,7 +74,8 @@ void check_output_file(const std::string& field, const std::string& path) {
   }
   if (fs::exists(st)) {
     if (::access(target.c_str(), W_OK) != 0) {
-      throw UsageError(field + " = " + quoted(path) + ": expected a writable file: " + errno_text());
+      throw UsageError(field + " = " + quoted(path) +
+                       ": expected a writable file: " + errno_text());
     }
     if (!fs::is_regular_file(st)) return;  // a device or FIFO is written in place
   }
@@ -132,9 +134,9 @@ void write_file_atomic(const std::string& path, const std::string& content) {
   // Same directory as the target, so the rename cannot cross file systems and
   // stays atomic; pid and a counter keep concurrent writers apart.
   static std::atomic<unsigned> counter{0};
-  const fs::path tmp = target.parent_path() /
-                       ("." + target.filename().string() + ".tmp." + std::to_string(::getpid()) +
-                        "." + std::to_string(counter++));
+  const fs::path tmp =
+      target.parent_path() / ("." + target.filename().string() + ".tmp." +
+                              std::to_string(::getpid()) + "." + std::to_string(counter++));
   // 0666 & ~umask, as a plain create would give; an existing file keeps its mode.
   mode_t mode = 0666;
   if (fs::exists(st)) mode = static_cast<mode_t>(st.permissions()) & 07777;
@@ -203,8 +205,8 @@ void StagedDir::commit() {
   const std::string old = tmp_ + ".old";
   fs::remove_all(old, ec);
   if (::rename(target_.c_str(), old.c_str()) != 0) {
-    throw OutputError(field_ + " = \"" + target_ + "\": cannot move the old directory: " +
-                             errno_text());
+    throw OutputError(field_ + " = \"" + target_ +
+                      "\": cannot move the old directory: " + errno_text());
   }
   if (::rename(tmp_.c_str(), target_.c_str()) != 0) {
     const std::string why = errno_text();
@@ -332,7 +334,8 @@ std::vector<double> number_array(const nlohmann::json& j, const std::string& whe
   }
   if (a.size() > kMaxShaperImpulses) {
     throw UsageError(field + " has " + std::to_string(a.size()) + " entries: expected at most " +
-                     std::to_string(kMaxShaperImpulses) + " impulses (the flight's cost grows "
+                     std::to_string(kMaxShaperImpulses) +
+                     " impulses (the flight's cost grows "
                      "with their square)");
   }
   std::vector<double> out;
@@ -454,7 +457,8 @@ CsvTable parse_csv(const std::string& field, const std::string& text, const std:
     }
     table.rows.push_back(std::move(row));
   }
-  if (table.columns.empty()) throw UsageError(field + " = " + quoted(path) + ": expected a header row");
+  if (table.columns.empty())
+    throw UsageError(field + " = " + quoted(path) + ": expected a header row");
   return table;
 }
 

@@ -9,10 +9,9 @@
 // either the old content or the new, never half of it. Every command checks
 // its output paths before any work (check_output_file, check_output_dir).
 #include <cstddef>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace gsashape::app {
 

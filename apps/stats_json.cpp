@@ -1,12 +1,13 @@
 #include "apps/stats_json.hpp"
 
-#include "apps/format.hpp"
-
 #include <cmath>
 #include <iomanip>
+#include <limits>
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
+
+#include "apps/format.hpp"
 
 namespace gsashape::app {
 std::vector<OutputReport> output_reports(const uq::SensitivityResult& result,
@@ -46,6 +47,12 @@ std::vector<OutputReport> output_reports(const uq::SensitivityResult& result,
     reports.push_back(std::move(r));
   }
   return reports;
+}
+
+bool has_variance(double variance, double mean) {
+  constexpr double kRounding = 64 * std::numeric_limits<double>::epsilon();
+  const double floor = kRounding * std::abs(mean);
+  return variance > floor * floor && variance > 0.0;
 }
 
 nlohmann::json outputs_json(const std::vector<OutputReport>& reports) {
@@ -92,8 +99,8 @@ void print_outputs(std::ostream& out, const std::vector<OutputReport>& reports,
     if (c) s << " [" << c->lo << ", " << c->hi << "]";
     return s.str();
   };
-  out << std::left << std::setw(18) << "output" << std::setw(32) << ("mean [" + interval_label + "]")
-      << "std [" << interval_label << "]\n";
+  out << std::left << std::setw(18) << "output" << std::setw(32)
+      << ("mean [" + interval_label + "]") << "std [" << interval_label << "]\n";
   for (const auto& r : reports) {
     out << std::setw(18) << r.name << std::setw(32) << with_ci(r.mean, r.mean_ci)
         << with_ci(r.std, r.std_ci) << "\n";

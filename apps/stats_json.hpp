@@ -35,6 +35,12 @@ struct OutputReport {
   std::vector<Quantile> quantiles;
 };
 
+/// Whether an output varies enough for its indices to mean something: a
+/// variance above rounding of its mean, (64 eps |mean|)^2 (a fit of a constant
+/// leaves coefficients of a few eps |mean|). Below it, Sobol indices and
+/// Shapley effects are undefined (NaN, JSON null), in every command.
+bool has_variance(double variance, double mean);
+
 /// Reports from a Monte Carlo sensitivity result.
 /// @throws std::invalid_argument if the name counts do not match the result.
 std::vector<OutputReport> output_reports(const uq::SensitivityResult& result,

@@ -94,8 +94,7 @@ void fly_nominal(const dynamics::FlightScenario& flight, const std::vector<Repor
 }
 
 void fly_grid(const ShapedModel& model, const std::vector<ReportShaper>& shapers, long n,
-              unsigned threads,
-              const ReportProgress& progress, ReportData& data) {
+              unsigned threads, const ReportProgress& progress, ReportData& data) {
   GridFlights& g = data.grid;
   g.n = n;
   const std::size_t ns = shapers.size(), per = static_cast<std::size_t>(n * n);
@@ -170,8 +169,7 @@ void estimate_all(const ShapedModel& model, const uq::JointDistribution& inputs,
       s.mc_note = g->mc_note;
       continue;
     }
-    s.mc = mc_statistics(model, inputs, shapers[i].shaper,
-                         static_cast<std::size_t>(opt.mc_samples),
+    s.mc = mc_statistics(model, inputs, shapers[i].shaper, static_cast<std::size_t>(opt.mc_samples),
                          static_cast<std::uint64_t>(opt.mc_seed),
                          batch_for(progress, "Monte Carlo " + shapers[i].label, opt.threads));
     if (!s.mc.ok()) {

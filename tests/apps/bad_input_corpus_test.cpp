@@ -12,6 +12,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <catch2/catch.hpp>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -19,8 +20,6 @@
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <catch2/catch.hpp>
 
 #include "cli_support.hpp"
 
@@ -66,7 +65,8 @@ std::map<std::string, std::string> snapshot(const std::string& dir) {
       std::ifstream in(e.path(), std::ios::binary);
       std::ostringstream c;
       c << in.rdbuf();
-      v += " " + c.str();
+      v += ' ';
+      v += c.str();
     }
     s[fs::relative(e.path(), dir).string()] = v;
   }
@@ -82,8 +82,8 @@ Outcome run_in(const std::string& dir, const std::string& args) {
   const char* bin = std::getenv("GSASHAPE_BIN");
   REQUIRE(bin != nullptr);
   const std::string io = gsashape::test::temp_dir("corpus-io");
-  const std::string cmd = "cd '" + dir + "' && " + bin + " " + args + " >" + io + "/out 2>" + io +
-                          "/err </dev/null";
+  const std::string cmd =
+      "cd '" + dir + "' && " + bin + " " + args + " >" + io + "/out 2>" + io + "/err </dev/null";
   const int status = std::system(cmd.c_str());
   Outcome o;
   o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -242,28 +242,35 @@ TEST_CASE("bad flags of every command exit 2 naming the flag", "[apps][corpus]")
       {"fit --input x1=uniform:0:1 --output y", "--data"},
       {"fit --data {d}/r.csv --input x1=uniform:0:1 --input x2=uniform:0:1 --output y "
        "--method foo",
-       "--method", {{"r.csv", kRuns}}},
+       "--method",
+       {{"r.csv", kRuns}}},
       {"fit --data {d}/r.csv --input x1 --output y", "--input", {{"r.csv", kRuns}}},
       {"fit --data {d}/r.csv --input =uniform:0:1 --output y", "--input", {{"r.csv", kRuns}}},
       {"fit --data {d}/r.csv --input x1=foo:0:1 --output y", "--input x1", {{"r.csv", kRuns}}},
       {"fit --data {d}/r.csv --input x1=uniform:0:1 --input x1=uniform:0:2 --output y",
-       "given twice", {{"r.csv", kRuns}}},
-      {"fit --data {d}/r.csv --input x1=uniform:0:1 --output y --output y", "--output = y",
+       "given twice",
        {{"r.csv", kRuns}}},
-      {"fit --data {d}/r.csv --input x1=uniform:0:1 --output x1", "--output = x1",
+      {"fit --data {d}/r.csv --input x1=uniform:0:1 --output y --output y",
+       "--output = y",
+       {{"r.csv", kRuns}}},
+      {"fit --data {d}/r.csv --input x1=uniform:0:1 --output x1",
+       "--output = x1",
        {{"r.csv", kRuns}}},
       {"fit --data {d}/r.csv --input x1=uniform:0:1 --output z", "column 'z'", {{"r.csv", kRuns}}},
-      {"fit --data {d}/r.csv --input x1=uniform:0:1 --output y --qnorm 0", "--qnorm",
+      {"fit --data {d}/r.csv --input x1=uniform:0:1 --output y --qnorm 0",
+       "--qnorm",
        {{"r.csv", kRuns}}},
-      {"fit --data {d}/r.csv --input x1=uniform:0:1 --output y --degree 99", "--degree",
+      {"fit --data {d}/r.csv --input x1=uniform:0:1 --output y --degree 99",
+       "--degree",
        {{"r.csv", kRuns}}},
-      {"fit --data {d}/r.csv --input x1=uniform:0:1 --output y --solver foo", "--solver",
+      {"fit --data {d}/r.csv --input x1=uniform:0:1 --output y --solver foo",
+       "--solver",
        {{"r.csv", kRuns}}},
-      {"fit --data {d}/r.csv --input x1=uniform:0:0.5 --output y", "column x1",
-       {{"r.csv", kRuns}}},
+      {"fit --data {d}/r.csv --input x1=uniform:0:0.5 --output y", "column x1", {{"r.csv", kRuns}}},
       {"fit --data {d}/r.csv --input x1=uniform:0:1 --input x2=uniform:0:1 --output y "
        "--method projection",
-       "--method = projection", {{"r.csv", kRuns}}},
+       "--method = projection",
+       {{"r.csv", kRuns}}},
       {"report --grid 1", "--grid"},
       {"report --grid 100000", "--grid"},
       {"report --mc-samples 1", "--mc-samples"},
@@ -351,8 +358,8 @@ TEST_CASE("bad config files exit 2 naming the key", "[apps][corpus]") {
 
 TEST_CASE("bad CSV run tables exit 2 naming the line and column", "[apps][corpus]") {
   auto csv = [](const std::string& text, const std::string& field) {
-    return BadInput{"fit --data {d}/r.csv --input x1=uniform:0:1 --output y", field,
-                    {{"r.csv", text}}};
+    return BadInput{
+        "fit --data {d}/r.csv --input x1=uniform:0:1 --output y", field, {{"r.csv", text}}};
   };
   check_corpus({
       {"fit --data {d}/missing.csv --input x1=uniform:0:1 --output y", "--data"},
@@ -372,11 +379,14 @@ TEST_CASE("bad CSV run tables exit 2 naming the line and column", "[apps][corpus
       csv("x1,y\n0.1,0x10\n", "r.csv:2 column 'y'"),
       csv("x1,y\n0.2,1\n1.5,2\n", "column x1"),
       csv("x2,y\n0.2,1\n", "column 'x1'"),
-      {"eval --model {d}/m.json --data {d}/p.csv", "column 'x'",
+      {"eval --model {d}/m.json --data {d}/p.csv",
+       "column 'x'",
        {{"m.json", kModel}, {"p.csv", "z\n0.5\n"}}},
-      {"eval --model {d}/m.json --data {d}/p.csv", "column x",
+      {"eval --model {d}/m.json --data {d}/p.csv",
+       "column x",
        {{"m.json", kModel}, {"p.csv", "x\n1.5\n"}}},
-      {"eval --model {d}/m.json --data {d}/p.csv", "p.csv:2 column 'x'",
+      {"eval --model {d}/m.json --data {d}/p.csv",
+       "p.csv:2 column 'x'",
        {{"m.json", kModel}, {"p.csv", "x\nfoo\n"}}},
   });
 }
@@ -387,11 +397,15 @@ TEST_CASE("bad JSON shaper, model and design files exit 2 naming file and field"
     return BadInput{"simulate --shaper-file {d}/s.json", field, {{"s.json", text}}};
   };
   auto model = [](const std::string& text, const std::string& field) {
-    return BadInput{"eval --model {d}/m.json --data {d}/p.csv", field,
+    return BadInput{"eval --model {d}/m.json --data {d}/p.csv",
+                    field,
                     {{"m.json", text}, {"p.csv", "x\n0.5\n"}}};
   };
   std::string many = R"({"times": [)";
-  for (int i = 0; i < 10001; ++i) many += (i ? "," : "") + std::to_string(i * 1e-4);
+  for (int i = 0; i < 10001; ++i) {
+    if (i > 0) many += ',';
+    many += std::to_string(i * 1e-4);
+  }
   many += R"(], "amplitudes": [1]})";
   check_corpus({
       {"simulate --shaper-file {d}/missing.json", "--shaper-file"},
@@ -439,7 +453,8 @@ TEST_CASE("bad JSON shaper, model and design files exit 2 naming file and field"
       model(replace_all(kModel, "[[0], [1]]", "[[0], [1.5]]"), "outputs[0].indices[1][0]"),
       model(replace_all(kModel, "[[0], [1]]", "[[0], [1, 2]]"), "outputs[0].indices[1]"),
       model(replace_all(kModel, "\"degree\": 1", "\"degree\": -1"), "outputs[0].degree = -1"),
-      model(replace_all(kModel, "[1.0, 0.5]", "[1.0, 1e999]"), "field 'outputs[0].coefficients[1]'"),
+      model(replace_all(kModel, "[1.0, 0.5]", "[1.0, 1e999]"),
+            "field 'outputs[0].coefficients[1]'"),
       model(replace_all(kModel, "[1.0, 0.5]", "[1.0]"), "outputs[0].coefficients"),
       model(replace_all(kModel, "[1.0, 0.5]", "[1.0, \"a\"]"), "outputs[0]"),
       model(replace_all(kModel, "\"outputs\": [", "\"outputs\": [5, "), "outputs[0]"),
@@ -449,7 +464,8 @@ TEST_CASE("bad JSON shaper, model and design files exit 2 naming file and field"
       {"report --design {d}/r.json", "--design", {{"r.json", "{"}}},
       {"report --design {d}/r.json", "--design", {{"r.json", "[]"}}},
       {"report --design {d}/r.json", "\"shaper\"", {{"r.json", "{}"}}},
-      {"report --design {d}/r.json", "field 'shaper.times[0]'",
+      {"report --design {d}/r.json",
+       "field 'shaper.times[0]'",
        {{"r.json", R"({"shaper": {"times": [1e999], "amplitudes": [1]}})"}}},
       {"report --design {d}/r.json --mass 0.5:1", "--mass", {{"r.json", "{}"}}},
   });
@@ -471,13 +487,17 @@ TEST_CASE("bad output paths exit 2 before any work and touch nothing", "[apps][c
       {"design --out {d}/nodir/r.json", "--out = \""},
       {"design --out {d}/sub", "expected a file, got a directory"},
       {"design --out {d}/keep.csv --impulses 1", "--impulses"},
-      {"fit --data {d}/r.csv --input x1=uniform:0:1 --output y --save {d}/nodir/m.json", "--save",
+      {"fit --data {d}/r.csv --input x1=uniform:0:1 --output y --save {d}/nodir/m.json",
+       "--save",
        {{"r.csv", kRuns}}},
-      {"fit --data {d}/r.csv --input x1=uniform:0:1 --output y --save {d}/sub", "--save",
+      {"fit --data {d}/r.csv --input x1=uniform:0:1 --output y --save {d}/sub",
+       "--save",
        {{"r.csv", kRuns}}},
-      {"eval --model {d}/m.json --data {d}/p.csv --out {d}/nodir/o.csv", "--out",
+      {"eval --model {d}/m.json --data {d}/p.csv --out {d}/nodir/o.csv",
+       "--out",
        {{"m.json", kModel}, {"p.csv", "x\n0.5\n"}}},
-      {"eval --model {d}/m.json --data {d}/p.csv --out {d}/sub", "--out",
+      {"eval --model {d}/m.json --data {d}/p.csv --out {d}/sub",
+       "--out",
        {{"m.json", kModel}, {"p.csv", "x\n0.5\n"}}},
       {"report --out {d}/keep.csv", "--out"},
       {"report --out {d}/nodir/rep", "--out"},

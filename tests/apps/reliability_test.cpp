@@ -5,13 +5,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-
-#include <catch2/catch.hpp>
 
 #include "cli_support.hpp"
 
@@ -99,8 +98,7 @@ TEST_CASE("a regular file is replaced atomically and keeps its permissions",
 TEST_CASE("a result that cannot be written to stdout is exit 1 with a message",
           "[apps][reliability][writers]") {
   const std::string d = temp_dir("devfull");
-  const int rc =
-      shell(bin() + " simulate --duration 0.5 --json > /dev/full 2>'" + d + "/err'");
+  const int rc = shell(bin() + " simulate --duration 0.5 --json > /dev/full 2>'" + d + "/err'");
   CHECK(rc == 1);
   const std::string err = slurp(d + "/err");
   CHECK(err.find("stdout") != std::string::npos);
@@ -137,8 +135,8 @@ TEST_CASE("a report rerun into an existing folder replaces it whole",
   const std::string d = temp_dir("report-rerun");
   fs::create_directory(d + "/out");
   write_text(d + "/out/stale.txt", "from an older run\n");
-  const auto r = run_cli("report --grid 2 --mc-samples 2 --pce-nodes 2 --modes 0.56:0.03 --out " +
-                         d + "/out");
+  const auto r =
+      run_cli("report --grid 2 --mc-samples 2 --pce-nodes 2 --modes 0.56:0.03 --out " + d + "/out");
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   CHECK(fs::exists(d + "/out/index.html"));
@@ -148,7 +146,8 @@ TEST_CASE("a report rerun into an existing folder replaces it whole",
 
 TEST_CASE("the bounds flags take a distribution spec as the help shows it",
           "[apps][reliability][inputs]") {
-  const auto r = run_cli("mc --samples 2 --duration 0.5 --mass uniform:0.2:1 --length 0.5:1 --json");
+  const auto r =
+      run_cli("mc --samples 2 --duration 0.5 --mass uniform:0.2:1 --length 0.5:1 --json");
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   CHECK(r.json()["inputs"]["mass"] == "uniform:0.2:1");
@@ -199,12 +198,13 @@ TEST_CASE("the indices of a constant output are undefined (null), never 0",
           "[apps][reliability][nan]") {
   const std::string d = temp_dir("constant");
   write_text(d + "/r.csv", "x,y\n0.1,2\n0.4,2\n0.6,2\n0.9,2\n");
-  const auto r = run_cli("fit --data " + d + "/r.csv --input x=uniform:0:1 --output y --method ols "
+  const auto r = run_cli("fit --data " + d +
+                         "/r.csv --input x=uniform:0:1 --output y --method ols "
                          "--degree 1 --json");
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
-  const auto y = r.json()["outputs"]["y"];
-  CHECK(y["variance"].get<double>() == 0.0);
+  const auto j = r.json();
+  const auto& y = j["outputs"]["y"];
   CHECK(y["sobol_first"]["x"].is_null());
   CHECK(y["shapley"]["x"].is_null());
 }
@@ -212,11 +212,11 @@ TEST_CASE("the indices of a constant output are undefined (null), never 0",
 TEST_CASE("a large Monte Carlo run says its time and memory before it starts",
           "[apps][reliability][bounded]") {
   const std::string d = temp_dir("estimate");
-  // Killed after the estimate: 24,000 flights are more than a test should fly.
-  shell("timeout 10 " + bin() + " mc --samples 6000 --duration 0.2 >/dev/null 2>'" + d + "/err'");
+  // Killed after the estimate: 100,004 flights are more than a test should fly.
+  shell("timeout 5 " + bin() + " mc --samples 25001 --duration 0.2 >/dev/null 2>'" + d + "/err'");
   const std::string err = slurp(d + "/err");
   INFO(err);
-  CHECK(err.find("24000 flights, estimated") != std::string::npos);
+  CHECK(err.find("100004 flights, estimated") != std::string::npos);
   CHECK(err.find("of memory") != std::string::npos);
 }
 
@@ -237,8 +237,8 @@ TEST_CASE("every command that flies takes --threads, and results do not depend o
 
 TEST_CASE("study counts every flight it took from the cache", "[apps][reliability][study]") {
   const std::string d = temp_dir("study-cache");
-  const std::string args = "study --quick --json --modes 0.56:0.03 --sweep-points 0 --cache " + d +
-                           "/c";
+  const std::string args =
+      "study --quick --json --modes 0.56:0.03 --sweep-points 0 --cache " + d + "/c";
   const auto first = run_cli(args);
   INFO(first.err);
   REQUIRE(first.exit_code == 0);
@@ -246,13 +246,12 @@ TEST_CASE("study counts every flight it took from the cache", "[apps][reliabilit
   REQUIRE(again.exit_code == 0);
   // Every flight of the rerun comes from the cache: the reference's as well
   // as the estimators' (the count once missed the reference's).
+  const auto j = again.json();
   long reference = 0;
-  for (const auto& sh : again.json()["shapers"]) {
-    reference += sh["reference"]["total_flights"].get<long>();
-  }
+  for (const auto& sh : j["shapers"]) reference += sh["reference"]["total_flights"].get<long>();
   CHECK(reference > 0);
-  CHECK(again.json()["evaluated"].get<long>() == 0);
-  CHECK(again.json()["cached"].get<long>() >= reference + first.json()["evaluated"].get<long>());
+  CHECK(j["evaluated"].get<long>() == 0);
+  CHECK(j["cached"].get<long>() >= reference + first.json()["evaluated"].get<long>());
 }
 
 TEST_CASE("an infeasible design exits 1 and says so on stderr", "[apps][reliability][design]") {

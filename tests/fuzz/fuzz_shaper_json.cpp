@@ -8,7 +8,8 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {
-    const auto j = gsashape::app::parse_json_text("--shaper-file", gsashape::fuzz::text_of(data, size));
+    const auto j =
+        gsashape::app::parse_json_text("--shaper-file", gsashape::fuzz::text_of(data, size));
     const auto f = gsashape::app::shaper_from_json(j, "--shaper-file", "f.json");
     if (f.times.size() != f.amplitudes.size() || f.times.empty()) __builtin_trap();
     gsashape::dynamics::ImpulseSequence s{f.times, f.amplitudes};
