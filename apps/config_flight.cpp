@@ -10,13 +10,16 @@
 namespace gsashape::app {
 namespace {
 
-// A library message about a field a flag set, under the flag's name: the user
-// typed --duration, not flight.duration. An empty flag keeps the field.
+// A library message about a field a flag set, under the flag's name (the user
+// typed --duration, not flight.duration), with the field in parentheses: the
+// config key of the same setting. An empty flag keeps the message as it is.
 std::string flag_named(const std::string& what,
                        std::initializer_list<std::pair<const char*, const char*>> fields) {
   for (const auto& [field, flag] : fields) {
     const std::string f = field;
-    if (*flag != '\0' && what.rfind(f + " ", 0) == 0) return flag + what.substr(f.size());
+    if (*flag != '\0' && what.rfind(f + " ", 0) == 0) {
+      return std::string(flag) + " (" + f + ")" + what.substr(f.size());
+    }
   }
   return what;
 }
