@@ -42,6 +42,10 @@ struct DesignFile {
   }
   std::vector<double> numbers(const nlohmann::json& v, const std::string& field) const {
     if (!v.is_array() || v.empty()) fail(field, "is not a non-empty array of numbers");
+    if (v.size() > kMaxShaperImpulses) {
+      fail(field, "has " + std::to_string(v.size()) + " entries: expected at most " +
+                      std::to_string(kMaxShaperImpulses) + " impulses");
+    }
     std::vector<double> out;
     for (const auto& x : v) {
       if (!x.is_number()) fail(field, "holds a non-number: expected numbers");

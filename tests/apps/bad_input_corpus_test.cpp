@@ -468,6 +468,7 @@ TEST_CASE("bad JSON shaper, model and design files exit 2 naming file and field"
        "field 'shaper.times[0]'",
        {{"r.json", R"({"shaper": {"times": [1e999], "amplitudes": [1]}})"}}},
       {"report --design {d}/r.json --mass 0.5:1", "--mass", {{"r.json", "{}"}}},
+      {"report --design {d}/r.json", "at most 10000", {{"r.json", "{\"shaper\": " + many + "}"}}},
   });
 }
 
