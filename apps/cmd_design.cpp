@@ -25,7 +25,9 @@ struct Options {
 
 Runner setup(CLI::App& sub) {
   auto opt = std::make_shared<Options>();
-  sub.add_option("--mass", opt->mass, "Payload mass bounds LO:HI [kg], uniform (default 0.2:1)");
+  sub.add_option("--mass", opt->mass,
+                 "Payload mass bounds LO:HI [kg], uniform, or a spec such as lognormal:MU:SIGMA "
+                 "(default 0.2:1)");
   sub.add_option("--length", opt->length,
                  "Cable length bounds LO:HI [m], uniform (default 0.2:1.8)");
   sub.add_option("--impulses", opt->impulses, "Number of impulses N (default 9)");

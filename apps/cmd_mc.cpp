@@ -46,8 +46,8 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--seed", opt->seed, "Seed of the design (default 20251214; [mc] seed)");
   sub.add_option("--design", opt->design, "Sampling design: mc, lhs or sobol (default mc)");
   sub.add_option("--mass", opt->mass,
-                 "Payload mass bounds LO:HI [kg], uniform (default [uncertainty] mass, "
-                 "uniform:0.2:1)");
+                 "Payload mass bounds LO:HI [kg], uniform, or a spec such as lognormal:MU:SIGMA "
+                 "(default [uncertainty] mass, uniform:0.2:1)");
   sub.add_option("--length", opt->length,
                  "Cable length bounds LO:HI [m], uniform (default [uncertainty] length, "
                  "uniform:0.2:1.8)");

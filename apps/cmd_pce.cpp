@@ -358,7 +358,9 @@ Runner setup(CLI::App& sub) {
                  "(default 1e-4)");
   sub.add_option("--qnorm", opt->qnorm, "Hyperbolic truncation q in (0, 1] (default 1)");
   sub.add_option("--solver", opt->solver, "Least-squares QR: auto | householder | colpiv | spqr");
-  sub.add_option("--mass", opt->mass, "Payload mass bounds LO:HI [kg], uniform (default 0.2:1)");
+  sub.add_option("--mass", opt->mass,
+                 "Payload mass bounds LO:HI [kg], uniform, or a spec such as lognormal:MU:SIGMA "
+                 "(default 0.2:1)");
   sub.add_option("--length", opt->length,
                  "Cable length bounds LO:HI [m], uniform (default 0.2:1.8)");
   sub.add_option("--seed", opt->seed, "Seed of the regression design (default 20251214)");
