@@ -84,7 +84,10 @@ SavedModel model_from_json(const nlohmann::json& j, const std::string& source) {
   auto fail = [&](const std::string& key, const std::string& what) -> UsageError {
     return UsageError(source + ": " + key + ": expected " + what);
   };
-  if (!j.is_object() || j.value("format", std::string()) != kFormat) {
+  // Type first: value() throws a raw type_error for a "format" that is not a
+  // string (found by tests/fuzz/fuzz_model_json).
+  if (!j.is_object() || !j.contains("format") || !j["format"].is_string() ||
+      j["format"].get<std::string>() != kFormat) {
     throw fail("format", std::string("\"") + kFormat + "\"");
   }
   SavedModel m;

@@ -444,6 +444,10 @@ TEST_CASE("bad JSON shaper, model and design files exit 2 naming file and field"
       model("{", "malformed JSON"),
       model("{}", "format"),
       model(R"({"format": "gsashape-pce/2"})", "format"),
+      // Regression (fuzz_model_json): a non-string "format" was a raw
+      // nlohmann type_error, exit 1 "internal error".
+      model(R"({"format": "gsashape-pce/1", "format": [{"name": "g"}]})", "format"),
+      model(R"({"format": 1})", "format"),
       model(R"({"format": "gsashape-pce/1"})", "inputs"),
       model(R"({"format": "gsashape-pce/1", "inputs": []})", "inputs"),
       model(R"({"format": "gsashape-pce/1", "inputs": [{"name": "x"}]})", "inputs[0]"),
