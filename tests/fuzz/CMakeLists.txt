@@ -7,6 +7,10 @@ set(app ${PROJECT_SOURCE_DIR}/apps)
 add_library(gsashape_fuzz_parsers STATIC
   ${app}/cli.cpp ${app}/config.cpp ${app}/config_flight.cpp ${app}/config_uq.cpp
   ${app}/config_surrogate.cpp ${app}/distribution_spec.cpp ${app}/format.cpp ${app}/io.cpp)
+# With MPI support (apps/parallel.cpp), the writers ask is_output_rank().
+if(EXISTS ${app}/parallel.cpp)
+  target_sources(gsashape_fuzz_parsers PRIVATE ${app}/parallel.cpp)
+endif()
 target_include_directories(gsashape_fuzz_parsers PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(gsashape_fuzz_parsers PUBLIC
   gsashape::uq gsashape::dynamics gsashape::surrogate
