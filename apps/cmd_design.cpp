@@ -1,10 +1,12 @@
 // gsashape design: the surrogate-driven GSA shaper optimiser (spec §6, the
 // paper's eq. 9), its independent check (quadrature or Monte Carlo), and the classic shapers
 // under the same bounds for comparison. The pipeline is apps/design_run.cpp.
+#include <cmath>
 #include <ostream>
 
 #include "apps/cli.hpp"
 #include "apps/design_run.hpp"
+#include "apps/format.hpp"
 #include "apps/io.hpp"
 
 namespace gsashape::app {
@@ -18,11 +20,14 @@ struct Options {
   std::vector<std::string> shapley_limits, constraints;
   std::optional<double> max_duration, horizon, rtol, atol, loop_tolerance;
   bool no_comparison = false;
+  unsigned threads = 0;
 };
 
 Runner setup(CLI::App& sub) {
   auto opt = std::make_shared<Options>();
-  sub.add_option("--mass", opt->mass, "Payload mass bounds LO:HI [kg], uniform (default 0.2:1)");
+  sub.add_option("--mass", opt->mass,
+                 "Payload mass bounds LO:HI [kg], uniform, or a spec such as lognormal:MU:SIGMA "
+                 "(default 0.2:1)");
   sub.add_option("--length", opt->length,
                  "Cable length bounds LO:HI [m], uniform (default 0.2:1.8)");
   sub.add_option("--impulses", opt->impulses, "Number of impulses N (default 9)");
@@ -81,10 +86,14 @@ Runner setup(CLI::App& sub) {
                  "Integrator rtol and atol of the flights inside the optimisation loop "
                  "(default 1e-6; never tighter than --rtol/--atol); the reported statistics, "
                  "the check and the comparison fly at --rtol/--atol. 0 = the same in the loop");
+  sub.add_option("--threads", opt->threads,
+                 "Worker threads of the flights (default 0 = all cores)");
   sub.add_flag("--no-comparison", opt->no_comparison,
                "Skip the table of the classic shapers under the same bounds");
 
   return [opt](const Context& ctx) {
+    // Before the optimisation: a bad --out must not lose its result.
+    if (!opt->out.empty()) check_output_file("--out", opt->out);
     DesignRequest request;
     DesignConfig& c = request.config;
     c = ctx.config.get<DesignConfig>();
@@ -103,12 +112,26 @@ Runner setup(CLI::App& sub) {
     if (!opt->start.empty()) c.start = opt->start;
     if (!opt->check.empty()) c.check = opt->check;
     if (!opt->modes.empty()) c.modes = opt->modes;
-    if (opt->max_duration) c.max_duration = *opt->max_duration;
+    if (opt->max_duration) {
+      if (!(*opt->max_duration > 0.0) || !std::isfinite(*opt->max_duration)) {
+        throw UsageError("--max-duration = " + fmt(*opt->max_duration) + ": expected a time > 0 s");
+      }
+      if (opt->duration != "free" && !c.free_duration) {
+        throw UsageError("--max-duration = " + fmt(*opt->max_duration) +
+                         ": expected --duration free with it (a fixed t_f has no upper bound)");
+      }
+      c.max_duration = *opt->max_duration;
+    }
     if (opt->duration == "free") {
       c.free_duration = true;
     } else if (!opt->duration.empty()) {
       c.duration = parse_double("--duration", opt->duration);
       c.free_duration = false;
+      if (opt->max_duration) {
+        throw UsageError("--max-duration = " + fmt(*opt->max_duration) +
+                         ": expected --duration free with it (a fixed t_f has no upper bound)");
+      }
+      c.max_duration = 0.0;  // the config's bound of a free t_f does not apply
       if (!(c.duration > 0.0)) {
         throw UsageError("--duration = " + opt->duration + ": expected a time > 0 s or 'free'");
       }
@@ -121,6 +144,7 @@ Runner setup(CLI::App& sub) {
     request.rtol = opt->rtol;
     request.atol = opt->atol;
     request.comparison = !opt->no_comparison;
+    request.threads = opt->threads;
     const DesignOutcome outcome = run_design(ctx, request);
     if (!opt->out.empty()) write_file_atomic(opt->out, outcome.result.dump(2) + "\n");
     if (ctx.json) ctx.out << outcome.result.dump(2) << "\n";

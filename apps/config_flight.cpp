@@ -1,5 +1,10 @@
 #include "apps/config_flight.hpp"
 
+#include <initializer_list>
+#include <string>
+#include <utility>
+
+#include "apps/format.hpp"
 #include "apps/io.hpp"
 
 namespace gsashape::app {
@@ -20,6 +25,18 @@ void read_choice(const ConfigTable& t, std::string_view key, Enum& value, Parse 
     throw UsageError("config: key '" + t.full_key(key) + "' = \"" + name + "\"" +
                      (expected == std::string::npos ? ": " + what : what.substr(expected)));
   }
+// A library message about a field a flag set, under the flag's name (the user
+// typed --duration, not flight.duration), with the field in parentheses: the
+// config key of the same setting. An empty flag keeps the message as it is.
+std::string flag_named(const std::string& what,
+                       std::initializer_list<std::pair<const char*, const char*>> fields) {
+  for (const auto& [field, flag] : fields) {
+    const std::string f = field;
+    if (*flag != '\0' && what.rfind(f + " ", 0) == 0) {
+      return std::string(flag) + " (" + f + ")" + what.substr(f.size());
+    }
+  }
+  return what;
 }
 
 void read_plant(const ConfigTable& t, dynamics::PlantParams& p) {
@@ -112,6 +129,25 @@ void add_flight_flags(CLI::App& sub, FlightFlags& flags) {
                  "Shaper JSON {\"times\": [...], \"amplitudes\": [...]} (default: unshaped)");
 }
 
+void validate_plant(const dynamics::PlantParams& plant, bool mass_flag, bool length_flag) {
+  try {
+    plant.validate();
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(flag_named(e.what(), {{"plant.payload_mass", mass_flag ? "--mass" : ""},
+                                           {"plant.cable_length", length_flag ? "--length" : ""}}));
+  }
+}
+
+void check_shaper_in_flight(const std::string& field, const dynamics::ImpulseSequence& shaper,
+                            double duration) {
+  // An impulse at or after the end is never applied: its residual would read 0.
+  if (!shaper.times.empty() && !(shaper.times.back() < duration)) {
+    throw UsageError(field + ": shaper.times[" + std::to_string(shaper.times.size() - 1) +
+                     "] = " + fmt(shaper.times.back()) + " s: expected < the flight's " +
+                     fmt(duration) + " s (an impulse after the end is never applied)");
+  }
+}
+
 dynamics::FlightScenario flight_scenario(const Context& ctx) {
   dynamics::FlightScenario s;
   s.plant = ctx.config.get<dynamics::PlantParams>();
@@ -141,7 +177,14 @@ dynamics::FlightScenario flight_scenario(const Context& ctx, const FlightFlags& 
   // --length) have been applied: a bad config value that a flag overrides is
   // not an error.
   s.controller.validate();
-  s.options.validate();
+  try {
+    s.options.validate();
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(flag_named(e.what(), {{"flight.duration", flags.duration ? "--duration" : ""},
+                                           {"integrator.rtol", flags.rtol ? "--rtol" : ""},
+                                           {"integrator.atol", flags.atol ? "--atol" : ""}}));
+  }
+  check_shaper_in_flight("--shaper-file " + flags.shaper_file, s.shaper, s.options.duration);
   return s;
 }
 

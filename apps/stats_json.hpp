@@ -35,6 +35,12 @@ struct OutputReport {
   std::vector<Quantile> quantiles;
 };
 
+/// Whether an output varies enough for its indices to mean something: a
+/// variance above rounding of its mean, (64 eps |mean|)^2 (a fit of a constant
+/// leaves coefficients of a few eps |mean|). Below it, Sobol indices and
+/// Shapley effects are undefined (NaN, JSON null), in every command.
+bool has_variance(double variance, double mean);
+
 /// Reports from a Monte Carlo sensitivity result.
 /// @throws std::invalid_argument if the name counts do not match the result.
 std::vector<OutputReport> output_reports(const uq::SensitivityResult& result,
@@ -47,5 +53,8 @@ nlohmann::json outputs_json(const std::vector<OutputReport>& reports);
 /// An aligned text table of the same content, for the non-JSON mode.
 /// `confidence` labels the intervals (e.g. 0.95 -> "95% CI").
 void print_outputs(std::ostream& out, const std::vector<OutputReport>& reports, double confidence);
+/// The same with the intervals' label given (e.g. "LOO band" for a surrogate's error band).
+void print_outputs(std::ostream& out, const std::vector<OutputReport>& reports,
+                   const std::string& interval_label);
 
 }  // namespace gsashape::app

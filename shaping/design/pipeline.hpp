@@ -82,6 +82,9 @@ struct DesignSpec {
   /// (the multi-element estimator always uses them: it would adapt twice).
   double loop_tolerance = 1e-6;
   bool comparison = true;  ///< also estimate none/nonrobust/robust/minimax
+  /// Worker threads of every batch of flights (0 = all cores); results do not
+  /// depend on it.
+  unsigned threads = 0;
   StageProgress progress;  ///< optional
   /// @throws std::invalid_argument naming the field.
   void validate() const;
