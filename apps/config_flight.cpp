@@ -25,6 +25,8 @@ void read_choice(const ConfigTable& t, std::string_view key, Enum& value, Parse 
     throw UsageError("config: key '" + t.full_key(key) + "' = \"" + name + "\"" +
                      (expected == std::string::npos ? ": " + what : what.substr(expected)));
   }
+}
+
 // A library message about a field a flag set, under the flag's name (the user
 // typed --duration, not flight.duration), with the field in parentheses: the
 // config key of the same setting. An empty flag keeps the message as it is.
