@@ -36,6 +36,26 @@ struct Fixture {
   }
 };
 
+// The 3 x 3 PCE on the fixture's flights, its superposition model, and trust-region
+// options from the fixture's start.
+struct Setup {
+  explicit Setup(const Fixture& f)
+      : estimator(gs::shaped_flight_model(f.scenario, f.inputs.names()), f.inputs, pce_options()),
+        cheap(f.scenario, f.inputs.names(), estimator.design()) {
+    options.algorithm = gs::DesignAlgorithm::kTrustRegion;
+    options.cheap_model = &cheap;
+    options.starts = {f.start};
+  }
+  static gs::PceEstimatorOptions pce_options() {
+    gs::PceEstimatorOptions po;
+    po.nodes = 3;
+    return po;
+  }
+  const gs::PceEstimator estimator;
+  const gs::SuperpositionModel cheap;
+  gs::OptimizerOptions options;
+};
+
 }  // namespace
 
 TEST_CASE("the trust region improves on its start within the budget", "[shaping][trust_region]") {
@@ -76,14 +96,9 @@ TEST_CASE("the trust region improves on its start within the budget", "[shaping]
 
 TEST_CASE("multi-start progress counts every start's estimate once", "[shaping][trust_region]") {
   Fixture f;
-  gs::PceEstimatorOptions po;
-  po.nodes = 3;
-  const gs::PceEstimator estimator(gs::shaped_flight_model(f.scenario, f.inputs.names()), f.inputs, po);
-  const gs::SuperpositionModel cheap(f.scenario, f.inputs.names(), estimator.design());
-  gs::OptimizerOptions oo;
-  oo.algorithm = gs::DesignAlgorithm::kTrustRegion;
-  oo.cheap_model = &cheap;
-  oo.starts = {f.start};
+  Setup setup(f);
+  const auto& estimator = setup.estimator;
+  auto& oo = setup.options;
   oo.random_starts = 2;  // three starts flown in one batch, then their three cheap steps
   oo.max_evaluations = 12;
   std::vector<int> seen;
