@@ -13,7 +13,7 @@ namespace gsashape::app {
 namespace {
 
 struct Options {
-  std::string mass, length;
+  UncertainFlags uncertain;
   std::optional<long> impulses, nodes, degree, samples, max_evaluations, random_starts, seed,
       check_flights;
   std::string duration, objective, estimator, algorithm, start, modes, out, check;
@@ -25,11 +25,7 @@ struct Options {
 
 Runner setup(CLI::App& sub) {
   auto opt = std::make_shared<Options>();
-  sub.add_option("--mass", opt->mass,
-                 "Payload mass bounds LO:HI [kg], uniform, or a spec such as lognormal:MU:SIGMA "
-                 "(default 0.2:1)");
-  sub.add_option("--length", opt->length,
-                 "Cable length bounds LO:HI [m], uniform (default 0.2:1.8)");
+  add_uncertain_flags(sub, opt->uncertain);
   sub.add_option("--impulses", opt->impulses, "Number of impulses N (default 9)");
   sub.add_option("--duration", opt->duration,
                  "Shaper duration t_f [s], or 'free' (default: the robust shaper's duration)");
@@ -136,8 +132,7 @@ Runner setup(CLI::App& sub) {
         throw UsageError("--duration = " + opt->duration + ": expected a time > 0 s or 'free'");
       }
     }
-    request.mass_bounds = opt->mass;
-    request.length_bounds = opt->length;
+    request.uncertain = opt->uncertain;
     request.constraints = opt->constraints;
     request.shapley_limits = opt->shapley_limits;
     request.horizon = opt->horizon;

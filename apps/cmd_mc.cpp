@@ -32,25 +32,38 @@ constexpr std::size_t kEstimateAboveFlights = 100000;
 struct Options {
   std::optional<long long> samples, seed;
   std::optional<std::string> design;
-  std::string mass, length, cache;
+  UncertainFlags uncertain;
+  std::string cache;
   unsigned threads = 0;
   double confidence = 0.95;
+  bool no_shapley = false;
   FlightFlags flight;
 };
+
+// What each family of indices costs at this N: the pick-freeze design of
+// first and total indices, and the closed indices of every subset Shapley needs.
+nlohmann::json flight_cost_json(std::size_t n, std::size_t dimension, bool shapley) {
+  nlohmann::json j{{"sobol_first_total", uq::model_runs(n, dimension, false)},
+                   {"sobol_first_total_formula", "N (d + 2)"}};
+  if (shapley) {
+    j["shapley"] = uq::model_runs(n, dimension, true);
+    j["shapley_formula"] = "N 2^d (all closed indices; first and total come with it)";
+  }
+  return j;
+}
 
 Runner setup(CLI::App& sub) {
   auto opt = std::make_shared<Options>();
   sub.add_option("--samples", opt->samples,
                  "Base sample size N (default 10000, as in the paper; [mc] samples). "
-                 "Flights: 4N (the pick-freeze design A, B, A_B^mass, A_B^length)");
+                 "Flights for d inputs: N 2^d with Shapley effects (4N for mass and length: "
+                 "A, B, A_B^mass, A_B^length), N (d + 2) with --no-shapley");
   sub.add_option("--seed", opt->seed, "Seed of the design (default 20251214; [mc] seed)");
   sub.add_option("--design", opt->design, "Sampling design: mc, lhs or sobol (default mc)");
-  sub.add_option("--mass", opt->mass,
-                 "Payload mass bounds LO:HI [kg], uniform, or a spec such as lognormal:MU:SIGMA "
-                 "(default [uncertainty] mass, uniform:0.2:1)");
-  sub.add_option("--length", opt->length,
-                 "Cable length bounds LO:HI [m], uniform (default [uncertainty] length, "
-                 "uniform:0.2:1.8)");
+  add_uncertain_flags(sub, opt->uncertain);
+  sub.add_flag("--no-shapley", opt->no_shapley,
+               "First and total Sobol indices only, N (d + 2) flights instead of N 2^d (the same "
+               "for two inputs; 8N instead of 64N for six)");
   sub.add_option("--cache", opt->cache,
                  "Append finished flights to this file and reuse them: a killed run resumes");
   sub.add_option("--threads", opt->threads, "Worker threads (default 0 = all cores)");
@@ -67,7 +80,6 @@ Runner setup(CLI::App& sub) {
       throw UsageError(samples_field + " = " + std::to_string(samples) +
                        ": expected a base sample size of at least 2");
     }
-    check_mc_fits(samples_field, samples);
     const long long seed = opt->seed.value_or(mc.seed);
     if (seed < 0) {
       throw UsageError("--seed = " + std::to_string(seed) + ": expected a non-negative integer");
@@ -79,19 +91,22 @@ Runner setup(CLI::App& sub) {
     } catch (const std::invalid_argument&) {
       throw UsageError("--design = \"" + design_text + "\": expected one of mc, lhs, sobol");
     }
-    const uq::JointDistribution inputs = uncertain_inputs(ctx, opt->mass, opt->length);
+    const uq::JointDistribution inputs = uncertain_inputs(ctx, opt->uncertain);
     uq::SensitivityOptions so;
     so.samples = static_cast<std::size_t>(samples);
     so.seed = static_cast<std::uint64_t>(seed);
     so.design = design;
     so.confidence = opt->confidence;
-    so.shapley = true;
+    so.shapley = !opt->no_shapley;
     so.batch.threads = opt->threads;
     try {  // the library's field names are the flags' ("samples = 1: expected ...")
       so.validate(inputs.dimension());
     } catch (const std::invalid_argument& e) {
       throw UsageError(std::string("--") + e.what());
     }
+    const std::size_t blocks = uq::model_runs(1, inputs.dimension(), so.shapley);
+    const double bytes_per_sample = mc_bytes_per_base_sample(inputs.dimension(), blocks);
+    check_mc_fits(samples_field, samples, bytes_per_sample);
     const dynamics::FlightScenario flight = flight_scenario(ctx, opt->flight);
     flight.plant.validate();
     const std::size_t flights = uq::model_runs(so.samples, inputs.dimension(), so.shapley);
@@ -128,7 +143,7 @@ Runner setup(CLI::App& sub) {
           opt->threads != 0 ? opt->threads : std::max(1u, std::thread::hardware_concurrency());
       ctx.err << "gsashape: mc: " << flights << " flights, estimated "
               << human_seconds(one * static_cast<double>(flights) / threads) << " on " << threads
-              << " threads, ~" << human_bytes(static_cast<double>(samples) * kMcBytesPerBaseSample)
+              << " threads, ~" << human_bytes(static_cast<double>(samples) * bytes_per_sample)
               << " of memory\n";
     }
 
@@ -165,6 +180,8 @@ Runner setup(CLI::App& sub) {
                        {"failed", r.failures.size()},
                        {"wall_time_s", wall},
                        {"inputs", nlohmann::json::object()},
+                       {"flight_cost", flight_cost_json(r.base_samples, inputs.dimension(),
+                                                        so.shapley)},
                        {"outputs", outputs_json(reports)}};
       for (std::size_t i = 0; i < inputs.dimension(); ++i) {
         j["inputs"][inputs.names()[i]] = inputs.marginal(i).describe();

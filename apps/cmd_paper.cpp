@@ -183,7 +183,7 @@ std::vector<dynamics::ImpulseSequence> classic(const std::vector<shaping::Mode>&
 }
 
 PaperRuns run_paper(const Context& ctx, const Options& opt, long mc_samples, long seed) {
-  PaperRuns p{flight_scenario(ctx), uncertain_inputs(ctx, "", ""), {}, {}, {}, {}, 0, {}, {},
+  PaperRuns p{flight_scenario(ctx), uncertain_inputs(ctx, UncertainFlags{}), {}, {}, {}, {}, 0, {}, {},
               {}, {}, nlohmann::json::object()};
   // 1. Identification.
   auto t0 = std::chrono::steady_clock::now();

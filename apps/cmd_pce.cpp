@@ -32,12 +32,21 @@ constexpr std::size_t kShownFailures = 5;
 // 530 MB regression matrix, and ~3 h of flights on 2 cores.
 constexpr long kMaxPceRuns = 1000000;
 
+// Without --nodes or --design, the tensor grid is used while it has at most this
+// many flights (8^3 = 512 for three inputs; about 2 s of flights on 2 cores at 2 ms
+// each); beyond it, a Sobol' design with sparse regression (LARS, corrected LOO):
+// 8^d grows too fast for more inputs (262,144 flights for six).
+constexpr long kMaxAutoGridFlights = 1000;
+// Flights of that automatic design per input: six inputs get 300, which the six-input
+// example (docs/uncertain-inputs.md) shows is enough for Shapley effects within 0.02.
+constexpr long kAutoSamplesPerInput = 50;
+
 struct Options {
   std::optional<long> nodes, samples, degree, seed;
   std::optional<std::string> design, method, solver;
   std::optional<double> qnorm, tolerance;
   std::optional<long> max_flights;
-  std::string mass, length;
+  UncertainFlags uncertain;
   unsigned threads = 0;
   FlightFlags flight;
 };
@@ -51,10 +60,23 @@ struct PcePlan {
   double qnorm = 1.0;
   long seed = 0, nodes = 0, samples = 0, degree = -1;
   uq::DesignKind kind = uq::DesignKind::kSobol;
+  std::string choice;  ///< why the automatic choice fell on a design; empty when chosen by flags
 };
 
-PcePlan plan_of(const Options& opt, const PceConfig& cfg) {
+PcePlan plan_of(Options& opt, const PceConfig& cfg, std::size_t dimension) {
   PcePlan p;
+  if (!opt.design && !opt.nodes && !opt.samples) {
+    const double grid = std::pow(static_cast<double>(cfg.nodes), static_cast<double>(dimension));
+    if (grid > static_cast<double>(kMaxAutoGridFlights)) {
+      opt.design = "sobol";
+      opt.samples = kAutoSamplesPerInput * static_cast<long>(dimension);
+      if (!opt.method && cfg.method.empty()) opt.method = "lars";
+      p.choice = "tensor grid of " + std::to_string(cfg.nodes) + "^" + std::to_string(dimension) +
+                 " = " + fmt(grid) + " flights is over " + std::to_string(kMaxAutoGridFlights) +
+                 ": Sobol' design of " + std::to_string(*opt.samples) + " flights (" +
+                 std::to_string(kAutoSamplesPerInput) + " per input) with " + *opt.method;
+    }
+  }
   p.grid = !opt.design.has_value();
   if (p.grid && opt.samples) {
     throw UsageError("--samples = " + std::to_string(*opt.samples) +
@@ -176,6 +198,7 @@ std::vector<OutputReport> pce_reports(const std::vector<surrogate::OutputFit>& f
 }
 
 struct PceRun {
+  std::size_t dimension = 0;
   uq::BatchResult batch;
   double wall = 0.0;
   std::vector<surrogate::OutputFit> fits;
@@ -187,6 +210,7 @@ PceRun fly_and_fit(const Context& ctx, const Options& opt, const PcePlan& p, con
                    const dynamics::FlightScenario& flight, const uq::JointDistribution& inputs,
                    const std::vector<surrogate::OrthonormalFamily>& families) {
   PceRun out;
+  out.dimension = inputs.dimension();
   Progress progress(ctx.err, ctx.progress, "flights", static_cast<long>(pts.x.rows()));
   uq::BatchOptions bo;
   bo.threads = opt.threads;
@@ -243,6 +267,7 @@ nlohmann::json pce_json(const PcePlan& p, const PceRun& run, Eigen::Index flight
                    {"inputs", nlohmann::json::object()},
                    {"outputs", outputs_json(reports)}};
   if (p.grid) j["nodes"] = p.nodes;
+  if (!p.choice.empty()) j["automatic_choice"] = p.choice;
   for (std::size_t i = 0; i < inputs.dimension(); ++i) {
     j["inputs"][inputs.names()[i]] = inputs.marginal(i).describe();
   }
@@ -266,11 +291,12 @@ nlohmann::json pce_json(const PcePlan& p, const PceRun& run, Eigen::Index flight
 void print_pce(std::ostream& o, const PcePlan& p, const PceRun& run, Eigen::Index flights,
                const std::vector<OutputReport>& reports) {
   o << "PCE: " << flights << " flights ("
-    << (p.grid ? std::to_string(p.nodes) + "x" + std::to_string(p.nodes) + " tensor Gauss grid"
+    << (p.grid ? std::to_string(p.nodes) + "^" + std::to_string(run.dimension) + " tensor Gauss grid"
                : p.design_name + " design, seed " + std::to_string(p.seed))
     << "), method " << p.method_text << ", " << std::fixed << std::setprecision(1) << run.wall
     << " s\n";
   o.unsetf(std::ios::fixed);
+  if (!p.choice.empty()) o << "automatic choice: " << p.choice << "\n";
   const auto& names = design::flight_outputs();
   for (std::size_t k = 0; k < run.fits.size(); ++k) {
     o << names[k] << ": degree " << run.degrees[k] << ", " << run.fits[k].expansion->basis().size()
@@ -284,7 +310,7 @@ void print_pce(std::ostream& o, const PcePlan& p, const PceRun& run, Eigen::Inde
 
 // --method multi-element: the adaptive piecewise PCE (apps/pce_multi_element).
 int run_multi_element(const Context& ctx, const Options& opt) {
-  MultiElementRequest me{uncertain_inputs(ctx, opt.mass, opt.length),
+  MultiElementRequest me{uncertain_inputs(ctx, opt.uncertain),
                          flight_scenario(ctx, opt.flight)};
   me.flight.plant.validate();
   if (opt.max_flights) me.max_flights = *opt.max_flights;
@@ -300,11 +326,12 @@ int run(const Context& ctx, const Options& opt) {
   if (opt.max_flights || opt.tolerance) {
     throw UsageError("--max-flights/--tolerance: expected --method multi-element with them");
   }
-  PcePlan p = plan_of(opt, cfg);
-  const uq::JointDistribution inputs = uncertain_inputs(ctx, opt.mass, opt.length);
+  const uq::JointDistribution inputs = uncertain_inputs(ctx, opt.uncertain);
+  Options chosen = opt;
+  PcePlan p = plan_of(chosen, cfg, inputs.dimension());
   const dynamics::FlightScenario flight = flight_scenario(ctx, opt.flight);
   const std::vector<surrogate::OrthonormalFamily> families = surrogate::families_of(inputs);
-  const PcePoints pts = points_of(opt, cfg, p, inputs, families);
+  const PcePoints pts = points_of(chosen, cfg, p, inputs, families);
   if (!p.grid && p.degree >= 0) {
     // More candidate terms than runs: the regression is underdetermined and
     // its indices come out arbitrary (S_first 0, S_total 1). Say so.
@@ -340,7 +367,9 @@ int run(const Context& ctx, const Options& opt) {
 Runner setup(CLI::App& sub) {
   auto opt = std::make_shared<Options>();
   sub.add_option("--nodes", opt->nodes,
-                 "Tensor Gauss grid: N points per input, N^2 flights (default 8; [pce] nodes)");
+                 "Tensor Gauss grid: N points per input, N^d flights for d inputs (default 8; [pce] "
+                 "nodes; without --nodes or --design, more than 1000 grid flights switch to a "
+                 "Sobol' design of 50 d flights with lars)");
   sub.add_option("--design", opt->design,
                  "Regression design instead of the grid: sobol, lhs or mc (with --samples)");
   sub.add_option("--samples", opt->samples, "Flights of the regression design");
@@ -358,11 +387,7 @@ Runner setup(CLI::App& sub) {
                  "(default 1e-4)");
   sub.add_option("--qnorm", opt->qnorm, "Hyperbolic truncation q in (0, 1] (default 1)");
   sub.add_option("--solver", opt->solver, "Least-squares QR: auto | householder | colpiv | spqr");
-  sub.add_option("--mass", opt->mass,
-                 "Payload mass bounds LO:HI [kg], uniform, or a spec such as lognormal:MU:SIGMA "
-                 "(default 0.2:1)");
-  sub.add_option("--length", opt->length,
-                 "Cable length bounds LO:HI [m], uniform (default 0.2:1.8)");
+  add_uncertain_flags(sub, opt->uncertain);
   sub.add_option("--seed", opt->seed, "Seed of the regression design (default 20251214)");
   sub.add_option("--threads", opt->threads, "Worker threads (default 0 = all cores)");
   add_flight_flags(sub, opt->flight);

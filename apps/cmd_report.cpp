@@ -6,6 +6,7 @@
 #include <ostream>
 
 #include "apps/cli.hpp"
+#include "dynamics/scenario.hpp"
 #include "apps/config_uq.hpp"
 #include "apps/design_run.hpp"
 #include "apps/distribution_spec.hpp"
@@ -20,7 +21,8 @@ namespace {
 
 struct Options {
   std::string out = "report-out";
-  std::string design, mass, length, modes, title;
+  std::string design, modes, title;
+  UncertainFlags uncertain;
   std::optional<long> grid, mc_samples, pce_nodes, seed;
   unsigned threads = 0;
 };
@@ -193,10 +195,7 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--design", opt->design,
                  "A result of `gsashape design --out FILE`: report its shaper against the "
                  "classic ones on its own bounds and modes");
-  sub.add_option("--mass", opt->mass,
-                 "Payload mass bounds LO:HI [kg], uniform (not with --design)");
-  sub.add_option("--length", opt->length,
-                 "Cable length bounds LO:HI [m], uniform (not with --design)");
+  add_uncertain_flags(sub, opt->uncertain);  // not with --design, which has its own
   sub.add_option("--modes", opt->modes,
                  "Modes f:zeta,... of the classic shapers (default: identified, or the design's)");
   sub.add_option("--grid", opt->grid,
@@ -228,27 +227,40 @@ Runner setup(CLI::App& sub) {
     if (opt->seed) ro.mc_seed = *opt->seed;
     validate_report_options(ro);  // before the identification flight
     ReportInput in{
-        flight_scenario(ctx),       uncertain_inputs(ctx, opt->mass, opt->length), {}, {}, {}, {}, {},
+        flight_scenario(ctx),       uncertain_inputs(ctx, opt->uncertain), {}, {}, {}, {}, {},
         nlohmann::json::object()};
     in.flight.plant.validate();
     std::optional<DesignFile> design;
     if (!opt->design.empty()) {
-      if (!opt->mass.empty() || !opt->length.empty()) {
+      if (!opt->uncertain.mass.empty() || !opt->uncertain.length.empty() ||
+          !opt->uncertain.uncertain.empty()) {
         throw UsageError(
-            "--mass/--length: expected none with --design (the design's bounds are "
+            "--mass/--length/--uncertain: expected none with --design (the design's inputs are "
             "used)");
       }
       design = DesignFile{opt->design, read_json_file("--design", opt->design)};
       if (!design->j.is_object()) design->fail("(top level)", "is not a JSON object");
       const auto gsa = read_shaper(*design, design->j, "shaper");
       const auto& inputs = design->at(design->j, "inputs", "inputs");
-      const std::string mass =
-          design->text(design->at(inputs, kMassInput, "inputs.mass"), "inputs.mass");
-      const std::string length =
-          design->text(design->at(inputs, kLengthInput, "inputs.length"), "inputs.length");
-      in.inputs = uq::JointDistribution({kMassInput, kLengthInput},
-                                        {parse_distribution("--design inputs.mass", mass),
-                                         parse_distribution("--design inputs.length", length)});
+      // Mass and length first, as every command orders them, then the others by key.
+      std::vector<std::string> names{kMassInput, kLengthInput};
+      if (inputs.is_object()) {
+        for (const auto& [key, value] : inputs.items()) {
+          if (key != kMassInput && key != kLengthInput) names.push_back(key);
+        }
+      }
+      std::vector<uq::Distribution> marginals;
+      for (const auto& name : names) {
+        const std::string field = "inputs." + name;
+        const std::string spec = design->text(design->at(inputs, name, field), field);
+        try {
+          dynamics::canonical_parameter(name);
+        } catch (const std::invalid_argument& e) {
+          design->fail(field, e.what());
+        }
+        marginals.push_back(parse_distribution("--design " + field, spec));
+      }
+      in.inputs = uq::JointDistribution(names, marginals);
       if (opt->modes.empty() && design->j.contains("modes")) {
         const auto& jm = design->j["modes"];
         if (!jm.is_array() || jm.empty()) design->fail("modes", "is not a non-empty array");

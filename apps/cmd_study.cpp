@@ -578,7 +578,7 @@ int run(const Context& ctx, const Options& o) {
   // Every output path before any flight.
   if (!o.out.empty()) check_output_dir("--out", o.out);
   if (!o.figures.empty()) check_output_dir("--figures", o.figures);
-  const uq::JointDistribution inputs = uncertain_inputs(ctx, o.mass, o.length);
+  const uq::JointDistribution inputs = uncertain_inputs(ctx, UncertainFlags{o.mass, o.length, {}});
   const study::StudyOptions so = study_options(o, inputs);
   FlightFlags ff;
   ff.duration = o.duration;

@@ -188,6 +188,33 @@ void ConfigTable::get(std::string_view key, std::vector<std::string>& value) con
   value = std::move(out);
 }
 
+namespace {
+void string_leaves_of(const toml::table& table, const std::string& prefix,
+                      const ConfigTable& owner,
+                      std::vector<std::pair<std::string, std::string>>& out) {
+  for (const auto& [key, node] : table) {
+    const std::string path = prefix.empty() ? std::string(key.str())
+                                            : prefix + "." + std::string(key.str());
+    if (const auto* sub = node.as_table()) {
+      string_leaves_of(*sub, path, owner, out);
+    } else if (!node.is_string() || node.as_string()->get().empty()) {
+      wrong_type(owner.full_key(path), node, "a non-empty string");
+    } else {
+      out.emplace_back(path, node.as_string()->get());
+    }
+  }
+}
+}  // namespace
+
+std::vector<std::pair<std::string, std::string>> ConfigTable::string_leaves() const {
+  std::vector<std::pair<std::string, std::string>> out;
+  if (table_ != nullptr) string_leaves_of(*table_, "", *this, out);
+  if (known_) {
+    for (const auto& [key, value] : out) known_->insert(full_key(key));
+  }
+  return out;
+}
+
 ConfigTable ConfigTable::table(std::string_view key) const {
   const toml::node* node = lookup(table_, key);
   if (node != nullptr && !node->is_table()) {

@@ -13,6 +13,7 @@
 #include <string>
 #include <string_view>
 #include <typeindex>
+#include <utility>
 #include <vector>
 
 namespace toml {
@@ -40,6 +41,11 @@ class ConfigTable {
   void get(std::string_view key, std::string& value) const;
   void get(std::string_view key, std::vector<double>& value) const;
   void get(std::string_view key, std::vector<std::string>& value) const;
+  /// Every leaf of this table, nested tables flattened with dots ("plant.uav_mass"
+  /// for `plant.uav_mass = ...` or `"plant.uav_mass" = ...`), in key order (TOML tables are sorted), each
+  /// recorded as known: for a table whose keys are data (the [uncertainty] inputs).
+  /// @throws UsageError naming the key when a leaf is not a non-empty string.
+  std::vector<std::pair<std::string, std::string>> string_leaves() const;
   /// The nested table `key` (possibly absent: then every get() is a no-op).
   ConfigTable table(std::string_view key) const;
   /// "plant.mass" for key "mass" of table "plant": for error messages.

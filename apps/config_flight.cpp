@@ -113,6 +113,11 @@ void read_reference(const ConfigTable& t, dynamics::Mission& r) {
   r.target = read_vector(t, "target", r.target);
   r.velocity = read_vector(t, "velocity", r.velocity);
   t.get("pulse_duration", r.pulse_duration);
+  t.get("scale", r.scale);
+  if (!(r.scale > 0.0)) {
+    throw UsageError("config: key '" + t.full_key("scale") + "' = " + fmt(r.scale) +
+                     ": expected a factor > 0 of the step (target - start) or pulse velocity");
+  }
 }
 
 const ConfigSection<dynamics::PlantParams> kPlant{"plant", &read_plant};

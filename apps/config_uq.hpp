@@ -1,16 +1,21 @@
 #pragma once
-// The [uncertainty] and [mc] config sections, and the uncertain inputs
-// (payload mass, cable length) every study command uses.
+// The [uncertainty] and [mc] config sections, and the uncertain inputs every
+// study command uses: payload mass and cable length always, and any other
+// numeric model parameter by its config key.
 //
 //   [uncertainty]
 //   mass = "uniform:0.2:1"      # payload mass m [kg], a distribution spec
 //   length = "uniform:0.2:1.8"  # cable length L [m]
+//   "plant.uav_mass" = "uniform:0.9:1.1"   # any numeric plant.*, controller.*
+//   "controller.xy.kpv" = "uniform:0.72:1.08"  # or reference.* key
 //   [mc]
 //   samples = 10000             # base sample size N
 //   seed = 20251214
 //   design = "mc"               # mc | lhs | sobol
 #include <cstdint>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "apps/cli.hpp"
 #include "uq/design.hpp"
@@ -26,6 +31,9 @@ inline constexpr const char* kLengthInput = "length";
 struct UncertaintyConfig {
   std::string mass = "uniform:0.2:1";
   std::string length = "uniform:0.2:1.8";
+  /// Further inputs: (parameter name as dynamics::canonical_parameter gives it, spec), in key
+  /// order.
+  std::vector<std::pair<std::string, std::string>> more;
 };
 
 /// The default Monte Carlo seed: the date this estimator was written, fixed so
@@ -56,16 +64,36 @@ std::string human_bytes(double bytes);
 /// "3.2 s", "4.1 min", "2.3 h", "9.1 days".
 std::string human_seconds(double seconds);
 
+/// Memory of a pick-freeze study per base sample [bytes] for `dimension` inputs,
+/// `blocks` design blocks (uq::model_runs / N) and two outputs: the blocks' flight
+/// inputs and outputs, the unit design, the estimators' working vectors, doubled for
+/// the batch evaluator's bookkeeping; never below kMcBytesPerBaseSample.
+double mc_bytes_per_base_sample(std::size_t dimension, std::size_t blocks);
+
 /// Refuses a Monte Carlo base size whose estimate cannot fit in memory.
 /// @throws UsageError naming `field`, the memory it needs and the largest N that fits.
-void check_mc_fits(const std::string& field, long long samples);
+void check_mc_fits(const std::string& field, long long samples,
+                   double bytes_per_sample = kMcBytesPerBaseSample);
 
-/// The joint distribution of (mass, length) from [uncertainty], overridden by
-/// bounds flags when non-empty: "LO:HI" (uniform on them) or any distribution
-/// spec ("uniform:LO:HI", "normal:MU:SIGMA", ...). Both distributions
-/// must live on positive values (a flight needs m > 0 and L > 0).
-/// @throws UsageError naming the config key or the flag.
-uq::JointDistribution uncertain_inputs(const Context& ctx, const std::string& mass_bounds,
-                                       const std::string& length_bounds);
+/// The flags that choose the uncertain inputs, shared by every study command.
+struct UncertainFlags {
+  std::string mass, length;            ///< --mass, --length: "LO:HI" or a spec; empty: config
+  std::vector<std::string> uncertain;  ///< --uncertain KEY=DIST, in the order given
+};
+
+/// Adds --mass, --length and the repeatable --uncertain KEY=DIST to `sub`.
+void add_uncertain_flags(CLI::App& sub, UncertainFlags& flags);
+
+/// The joint distribution of the uncertain inputs: mass and length first (from
+/// [uncertainty], overridden by --mass/--length: "LO:HI", uniform on them, or any
+/// distribution spec "uniform:LO:HI", "normal:MU:SIGMA", ...), then the other
+/// [uncertainty] keys in key order, then --uncertain KEY=DIST in the order given (a
+/// flag for a key the config already has replaces its distribution). Inputs are
+/// named by dynamics::canonical_parameter ("mass", "length", "plant.uav_mass", ...).
+/// Mass and length must live on positive values; every other input's support must
+/// keep its parameter valid (e.g. gains >= 0).
+/// @throws UsageError naming the flag or config key, the value and what was expected:
+///         an unknown or non-numeric key, the same parameter twice, a bad distribution.
+uq::JointDistribution uncertain_inputs(const Context& ctx, const UncertainFlags& flags);
 
 }  // namespace gsashape::app

@@ -116,22 +116,28 @@ void read_design(const ConfigTable& t, DesignConfig& c) {
 const ConfigSection<DesignConfig> kDesignSection{"design", &read_design};
 
 const std::vector<std::string>& kOutputs = design::flight_outputs();
-const std::vector<std::string> kInputs = {kMassInput, kLengthInput};
-
 std::size_t output_index(const std::string& field, const std::string& s) {
   if (s == "alpha" || s == "range_alpha_deg" || s == "a") return 0;
   if (s == "beta" || s == "range_beta_deg" || s == "b") return 1;
   throw UsageError(field + " output = \"" + s + "\": expected alpha or beta");
 }
 
-std::size_t input_index(const std::string& field, const std::string& s) {
-  if (s == "m" || s == "mass") return 0;
-  if (s == "L" || s == "l" || s == "length") return 1;
-  throw UsageError(field + " input = \"" + s + "\": expected mass (m) or length (L)");
+// An input by its name (m and L are short for mass and length), among `inputs`.
+std::size_t input_index(const std::string& field, const std::string& s,
+                        const std::vector<std::string>& inputs) {
+  const std::string name = s == "m" ? kMassInput : (s == "L" || s == "l") ? kLengthInput : s;
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    if (inputs[i] == name) return i;
+  }
+  std::string choices;
+  for (const auto& n : inputs) choices += (choices.empty() ? "" : ", ") + n;
+  throw UsageError(field + " input = \"" + s + "\": expected one of the uncertain inputs (" +
+                   choices + "; m and L for mass and length)");
 }
 
 // "mean:alpha", "std:beta", "q0.9:alpha", "shapley:length:alpha", ...
-design::StatisticRef parse_statistic(const std::string& field, const std::string& text) {
+design::StatisticRef parse_statistic(const std::string& field, const std::string& text,
+                                     const std::vector<std::string>& inputs) {
   using K = design::StatisticRef::Kind;
   const auto parts = split(text, ':');
   design::StatisticRef r;
@@ -164,14 +170,15 @@ design::StatisticRef parse_statistic(const std::string& field, const std::string
     throw UsageError(field + " kind = \"" + kind +
                      "\": expected mean, std, variance, qP, sobol_first, sobol_total or shapley");
   }
-  if (indexed) r.input = input_index(field, parts[1]);
+  if (indexed) r.input = input_index(field, parts[1], inputs);
   r.output = output_index(field, parts.back());
   return r;
 }
 
 // "mean:alpha,mean:beta" or "1*mean:alpha,0.5*std:beta"
 std::vector<design::ObjectiveTerm> parse_objective(const std::string& field,
-                                                   const std::string& text) {
+                                                   const std::string& text,
+                                                   const std::vector<std::string>& inputs) {
   std::vector<design::ObjectiveTerm> terms;
   for (const auto& item : split(text, ',')) {
     design::ObjectiveTerm t;
@@ -180,40 +187,43 @@ std::vector<design::ObjectiveTerm> parse_objective(const std::string& field,
       t.weight = parse_double(field + " weight", item.substr(0, star));
       stat = item.substr(star + 1);
     }
-    t.statistic = parse_statistic(field, stat);
+    t.statistic = parse_statistic(field, stat, inputs);
     terms.push_back(t);
   }
   return terms;
 }
 
 // "shapley:length:alpha<=0.85"
-design::DesignConstraint parse_constraint(const std::string& field, const std::string& text) {
+design::DesignConstraint parse_constraint(const std::string& field, const std::string& text,
+                                          const std::vector<std::string>& inputs) {
   const auto le = text.find("<="), ge = text.find(">=");
   if ((le == std::string::npos) == (ge == std::string::npos)) {
     throw UsageError(field + " = \"" + text + "\": expected STATISTIC<=LIMIT or STATISTIC>=LIMIT");
   }
   const auto pos = le != std::string::npos ? le : ge;
   design::DesignConstraint c;
-  c.statistic = parse_statistic(field, text.substr(0, pos));
+  c.statistic = parse_statistic(field, text.substr(0, pos), inputs);
   c.upper = le != std::string::npos;
   c.limit = parse_double(field + " limit", text.substr(pos + 2));
-  c.name = design::describe(c.statistic, kInputs, kOutputs) + (c.upper ? " <= " : " >= ") +
+  c.name = design::describe(c.statistic, inputs, kOutputs) + (c.upper ? " <= " : " >= ") +
            text.substr(pos + 2);
   return c;
 }
 
 // "L:alpha:0.85" -> shapley(length, range_alpha_deg) <= 0.85
-design::DesignConstraint parse_shapley_limit(const std::string& text) {
+design::DesignConstraint parse_shapley_limit(const std::string& text,
+                                             const std::vector<std::string>& inputs) {
   const auto parts = split(text, ':');
   if (parts.size() != 3) {
     throw UsageError("--shapley-limit = \"" + text +
                      "\": expected INPUT:OUTPUT:MAX, e.g. L:alpha:0.85");
   }
   return parse_constraint("--shapley-limit",
-                          "shapley:" + parts[0] + ":" + parts[1] + "<=" + parts[2]);
+                          "shapley:" + parts[0] + ":" + parts[1] + "<=" + parts[2], inputs);
 }
 
-std::vector<OutputReport> reports_of(const design::Estimate& e) {
+std::vector<OutputReport> reports_of(const design::Estimate& e,
+                                     const std::vector<std::string>& inputs) {
   std::vector<OutputReport> out;
   for (std::size_t k = 0; k < e.outputs.size(); ++k) {
     const auto& s = e.outputs[k];
@@ -223,7 +233,7 @@ std::vector<OutputReport> reports_of(const design::Estimate& e) {
     r.std = s.std;
     r.mean_ci = s.mean_ci;
     r.std_ci = s.std_ci;
-    r.inputs = kInputs;
+    r.inputs = inputs;
     r.sobol_first = s.sobol_first;
     r.sobol_total = s.sobol_total;
     r.shapley = s.shapley;
@@ -237,8 +247,8 @@ std::vector<OutputReport> reports_of(const design::Estimate& e) {
 
 }  // namespace
 
-nlohmann::json estimate_json(const design::Estimate& e) {
-  nlohmann::json j = outputs_json(reports_of(e));
+nlohmann::json estimate_json(const design::Estimate& e, const std::vector<std::string>& inputs) {
+  nlohmann::json j = outputs_json(reports_of(e, inputs));
   for (std::size_t k = 0; k < e.outputs.size(); ++k) {
     if (std::isfinite(e.outputs[k].loo_error)) {
       j[kOutputs[k]]["loo_error"] = e.outputs[k].loo_error;
@@ -258,14 +268,16 @@ design::DesignSpec design_spec(const Context& ctx, const DesignRequest& request)
   // is wrong now came from a flag.
   validate_design_config(c, [](const char*, const char* flag) { return std::string(flag); });
   design::DesignSpec spec;
+  spec.inputs = uncertain_inputs(ctx, request.uncertain);
+  const std::vector<std::string>& names = spec.inputs.names();
   spec.problem.impulses = static_cast<std::size_t>(c.impulses);
-  spec.problem.objective = parse_objective("--objective", c.objective);
+  spec.problem.objective = parse_objective("--objective", c.objective, names);
   for (const auto& s : c.constraints)
-    spec.problem.constraints.push_back(parse_constraint("design.constraints", s));
+    spec.problem.constraints.push_back(parse_constraint("design.constraints", s, names));
   for (const auto& s : request.constraints)
-    spec.problem.constraints.push_back(parse_constraint("--constraint", s));
+    spec.problem.constraints.push_back(parse_constraint("--constraint", s, names));
   for (const auto& s : request.shapley_limits)
-    spec.problem.constraints.push_back(parse_shapley_limit(s));
+    spec.problem.constraints.push_back(parse_shapley_limit(s, names));
   spec.duration = c.duration;
   spec.free_duration = c.free_duration;
   spec.max_duration = c.max_duration;
@@ -293,7 +305,6 @@ design::DesignSpec design_spec(const Context& ctx, const DesignRequest& request)
   if (request.horizon) spec.scenario.options.duration = *request.horizon;
   if (request.rtol) spec.scenario.options.integrator.rtol = *request.rtol;
   if (request.atol) spec.scenario.options.integrator.atol = *request.atol;
-  spec.inputs = uncertain_inputs(ctx, request.mass_bounds, request.length_bounds);
   if (!c.modes.empty()) spec.modes = parse_mode_list("--modes", c.modes);
   if (c.start == "classic" || c.start == "robust" || c.start == "minimax" ||
       c.start == "nonrobust") {
@@ -343,6 +354,7 @@ nlohmann::json report_json(const design::DesignReport& rep, const DesignConfig& 
   for (const auto& m : rep.modes) {
     jmodes.push_back({{"frequency_hz", m.frequency_hz}, {"damping_ratio", m.damping_ratio}});
   }
+  const std::vector<std::string> names = inputs.names();
   nlohmann::json jinputs = nlohmann::json::object();
   for (std::size_t i = 0; i < inputs.dimension(); ++i) {
     jinputs[inputs.names()[i]] = inputs.marginal(i).describe();
@@ -381,7 +393,7 @@ nlohmann::json report_json(const design::DesignReport& rep, const DesignConfig& 
       {"surrogate",
        {{"estimator", rep.estimator},
         {"flights", rep.flights_per_evaluation},
-        {"outputs", estimate_json(result.estimate)}}},
+        {"outputs", estimate_json(result.estimate, names)}}},
       {"constraints", constraints_json(rep.constraints)},
   };
   if (rep.check) {
@@ -398,7 +410,7 @@ nlohmann::json report_json(const design::DesignReport& rep, const DesignConfig& 
     j["check"] = {{"estimator", rep.check_kind},
                   {"flights", rep.check_flights},
                   {"objective", design::objective_value(rep.problem, *rep.check)},
-                  {"outputs", estimate_json(*rep.check)}};
+                  {"outputs", estimate_json(*rep.check, names)}};
     if (rep.check_kind == "mc") j["check"]["seed"] = design::kCheckSeed;
     j["agreement"] = agreement;
     j["surrogate_consistent"] = rep.consistent;
@@ -407,7 +419,7 @@ nlohmann::json report_json(const design::DesignReport& rep, const DesignConfig& 
     nlohmann::json comparison = nlohmann::json::object();
     for (std::size_t i = 0; i + 1 < rep.table.size(); ++i) {
       const auto& [name, e] = rep.table[i];
-      comparison[name] = estimate_json(e);
+      comparison[name] = estimate_json(e, names);
       comparison[name]["shaper"] =
           shaper_json(rep.table_shapers[i].times, rep.table_shapers[i].amplitudes);
     }

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "apps/cli.hpp"
+#include "apps/config_uq.hpp"
 #include "shaping/design/optimizer.hpp"
 
 namespace gsashape::app {
@@ -58,7 +59,7 @@ void validate_design_config(const DesignConfig& c,
 /// A design request: the [design] settings plus what only flags give.
 struct DesignRequest {
   DesignConfig config;
-  std::string mass_bounds, length_bounds;   ///< "LO:HI" (uniform) or empty: [uncertainty]
+  UncertainFlags uncertain;                 ///< --mass, --length, --uncertain (empty: config)
   std::vector<std::string> constraints;     ///< "STATISTIC<=LIMIT", added to config.constraints
   std::vector<std::string> shapley_limits;  ///< "INPUT:OUTPUT:MAX"
   std::optional<double> horizon, rtol, atol;
@@ -86,6 +87,6 @@ DesignOutcome run_design(const Context& ctx, const DesignRequest& request);
 
 /// The "outputs" JSON shape (as `gsashape mc`) of an estimate, plus
 /// loo_error, degree and terms for a PCE.
-nlohmann::json estimate_json(const design::Estimate& e);
+nlohmann::json estimate_json(const design::Estimate& e, const std::vector<std::string>& inputs);
 
 }  // namespace gsashape::app

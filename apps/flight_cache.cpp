@@ -194,6 +194,8 @@ std::string flight_setup_key(const dynamics::FlightScenario& s) {
     for (int j = 0; j < 3; ++j) add((*v)(j));
   }
   add(s.mission.pulse_duration);
+  // Only when set, so caches written before the key existed stay valid.
+  if (s.mission.scale != 1.0) add(s.mission.scale);
   k += "shaper:";
   for (double v : s.shaper.times) add(v);
   k += ';';

@@ -71,7 +71,7 @@ int run_multi_element_pce(const Context& ctx, const MultiElementRequest& r) {
                      {"wall_time_s", wall},
                      {"inputs", nlohmann::json::object()},
                      {"elements", elements},
-                     {"outputs", estimate_json(e)}};
+                     {"outputs", estimate_json(e, r.inputs.names())}};
     for (std::size_t i = 0; i < r.inputs.dimension(); ++i) {
       j["inputs"][r.inputs.names()[i]] = r.inputs.marginal(i).describe();
     }

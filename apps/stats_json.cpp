@@ -1,5 +1,7 @@
 #include "apps/stats_json.hpp"
 
+#include <algorithm>
+
 #include <cmath>
 #include <iomanip>
 #include <limits>
@@ -115,8 +117,15 @@ void print_outputs(std::ostream& out, const std::vector<OutputReport>& reports,
     }
     out << "\n";
   }
+  // Wide enough for the longest input name (config keys such as controller.roll_pitch.kp).
+  int input_width = 8;
+  for (const auto& r : reports) {
+    for (const auto& name : r.inputs) {
+      input_width = std::max(input_width, static_cast<int>(name.size()) + 2);
+    }
+  }
   out << "\n"
-      << std::setw(18) << "output" << std::setw(8) << "input" << std::setw(28) << "Sobol first"
+      << std::setw(18) << "output" << std::setw(input_width) << "input" << std::setw(28) << "Sobol first"
       << std::setw(28) << "Sobol total"
       << "Shapley\n";
   auto cell = [&](const std::vector<double>& v, const std::vector<uq::Interval>& c, std::size_t i) {
@@ -125,7 +134,8 @@ void print_outputs(std::ostream& out, const std::vector<OutputReport>& reports,
   };
   for (const auto& r : reports) {
     for (std::size_t i = 0; i < r.inputs.size(); ++i) {
-      out << std::setw(18) << (i == 0 ? r.name : "") << std::setw(8) << r.inputs[i] << std::setw(28)
+      out << std::setw(18) << (i == 0 ? r.name : "") << std::setw(input_width) << r.inputs[i]
+          << std::setw(28)
           << cell(r.sobol_first, r.sobol_first_ci, i) << std::setw(28)
           << cell(r.sobol_total, r.sobol_total_ci, i) << cell(r.shapley, r.shapley_ci, i) << "\n";
     }

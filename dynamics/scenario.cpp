@@ -1,6 +1,9 @@
 #include "dynamics/scenario.hpp"
 
+#include <cmath>
 #include <stdexcept>
+
+#include "dynamics/format.hpp"
 
 namespace gsashape::dynamics {
 
@@ -48,11 +51,17 @@ void apply_reading(const ModelReading& reading, PlantParams& plant, ControllerPa
 }
 
 Reference FlightScenario::reference() const {
-  if (mission.kind == Mission::Kind::kVelocityPulse) {
-    return Reference::velocity_pulse(mission.velocity, mission.pulse_duration, mission.start, 0.0,
-                                     shaper);
+  const double k = mission.scale;
+  if (!(std::isfinite(k) && k > 0.0)) {
+    throw std::invalid_argument("reference.scale = " + detail::fmt(k) +
+                                ": expected a finite factor > 0");
   }
-  return Reference::step(mission.start, mission.target, 0.0, shaper);
+  if (mission.kind == Mission::Kind::kVelocityPulse) {
+    return Reference::velocity_pulse(k * mission.velocity, mission.pulse_duration, mission.start,
+                                     0.0, shaper);
+  }
+  return Reference::step(mission.start, mission.start + k * (mission.target - mission.start), 0.0,
+                         shaper);
 }
 
 FlightScenario FlightScenario::with_shaper(ImpulseSequence s) const {
@@ -69,31 +78,105 @@ void FlightScenario::validate() const {
 }
 
 namespace {
+
+using Access = double& (*)(FlightScenario&);
+
+// One uncertain-parameter key: its name (the config key gsashape config prints, or the classic
+// short name) and where it lives in the scenario.
 struct Key {
   const char* name;
-  double PlantParams::*field;
+  Access field;
+  bool moves_reference;  ///< the mission's reference must be rebuilt after setting it
 };
+
+#define GSASHAPE_KEY(name, member) \
+  {name, [](FlightScenario& s) -> double& { return s.member; }, false}
+#define GSASHAPE_MISSION_KEY(name, member) \
+  {name, [](FlightScenario& s) -> double& { return s.member; }, true}
+#define GSASHAPE_AXIS_KEYS(axis)                                                            \
+  GSASHAPE_KEY("controller." #axis ".kp", controller.axis.kp),                              \
+      GSASHAPE_KEY("controller." #axis ".kpv", controller.axis.kpv),                        \
+      GSASHAPE_KEY("controller." #axis ".kiv", controller.axis.kiv),                        \
+      GSASHAPE_KEY("controller." #axis ".kdv", controller.axis.kdv)
+
 // The classic pair first: their short names are the ones every report uses.
-constexpr Key kKeys[] = {
-    {"mass", &PlantParams::payload_mass},
-    {"length", &PlantParams::cable_length},
-    {"plant.uav_mass", &PlantParams::uav_mass},
-    {"plant.ixx", &PlantParams::ixx},
-    {"plant.iyy", &PlantParams::iyy},
-    {"plant.izz", &PlantParams::izz},
-    {"plant.arm", &PlantParams::arm},
-    {"plant.gravity", &PlantParams::gravity},
-    {"plant.payload_mass", &PlantParams::payload_mass},
-    {"plant.cable_length", &PlantParams::cable_length},
+const Key kKeys[] = {
+    GSASHAPE_KEY("mass", plant.payload_mass),
+    GSASHAPE_KEY("length", plant.cable_length),
+    GSASHAPE_KEY("plant.uav_mass", plant.uav_mass),
+    GSASHAPE_KEY("plant.ixx", plant.ixx),
+    GSASHAPE_KEY("plant.iyy", plant.iyy),
+    GSASHAPE_KEY("plant.izz", plant.izz),
+    GSASHAPE_KEY("plant.arm", plant.arm),
+    GSASHAPE_KEY("plant.gravity", plant.gravity),
+    GSASHAPE_KEY("plant.payload_mass", plant.payload_mass),
+    GSASHAPE_KEY("plant.cable_length", plant.cable_length),
+    GSASHAPE_AXIS_KEYS(xy),
+    GSASHAPE_AXIS_KEYS(z),
+    GSASHAPE_AXIS_KEYS(roll_pitch),
+    GSASHAPE_AXIS_KEYS(yaw),
+    GSASHAPE_KEY("controller.derivative_filter", controller.derivative_filter),
+    GSASHAPE_KEY("controller.nominal_payload_mass", controller.nominal_payload_mass),
+    GSASHAPE_MISSION_KEY("reference.start.x", mission.start.x()),
+    GSASHAPE_MISSION_KEY("reference.start.y", mission.start.y()),
+    GSASHAPE_MISSION_KEY("reference.start.z", mission.start.z()),
+    GSASHAPE_MISSION_KEY("reference.target.x", mission.target.x()),
+    GSASHAPE_MISSION_KEY("reference.target.y", mission.target.y()),
+    GSASHAPE_MISSION_KEY("reference.target.z", mission.target.z()),
+    GSASHAPE_MISSION_KEY("reference.velocity.x", mission.velocity.x()),
+    GSASHAPE_MISSION_KEY("reference.velocity.y", mission.velocity.y()),
+    GSASHAPE_MISSION_KEY("reference.velocity.z", mission.velocity.z()),
+    GSASHAPE_MISSION_KEY("reference.pulse_duration", mission.pulse_duration),
+    GSASHAPE_MISSION_KEY("reference.scale", mission.scale),
 };
+
+#undef GSASHAPE_AXIS_KEYS
+#undef GSASHAPE_MISSION_KEY
+#undef GSASHAPE_KEY
+
+// Keys gsashape config prints that are settings but not numbers, or numbers that are not model
+// parameters: named in the error so that a user learns why they are refused.
+constexpr const char* kNotNumeric[] = {"plant.swing_angles", "plant.actuation",
+                                       "controller.enabled", "controller.attitude_setpoint",
+                                       "reference.kind"};
+
+const Key* find_key(std::string_view name) {
+  for (const auto& k : kKeys) {
+    if (name == k.name) return &k;
+  }
+  return nullptr;
+}
+
+const Key& key_of(std::string_view name) {
+  if (const Key* k = find_key(name)) return *k;
+  for (const char* n : kNotNumeric) {
+    if (name == n) {
+      throw std::invalid_argument("input = \"" + std::string(name) +
+                                  "\": expected a numeric model parameter (this setting is a "
+                                  "choice, not a number)");
+    }
+  }
+  throw std::invalid_argument("input = \"" + std::string(name) +
+                              "\": expected mass, length or a numeric plant.*, controller.* or "
+                              "reference.* key (gsashape config lists them)");
+}
+
 }  // namespace
 
 double& scenario_parameter(FlightScenario& scenario, std::string_view name) {
+  return key_of(name).field(scenario);
+}
+
+bool parameter_moves_reference(std::string_view name) { return key_of(name).moves_reference; }
+
+std::string canonical_parameter(std::string_view name) {
+  // Two keys are the same parameter when they reach the same field.
+  FlightScenario probe;
+  const double* field = &key_of(name).field(probe);
   for (const auto& k : kKeys) {
-    if (name == k.name) return scenario.plant.*k.field;
+    if (&k.field(probe) == field) return k.name;
   }
-  throw std::invalid_argument("input = \"" + std::string(name) +
-                              "\": expected mass, length or a plant.* key");
+  return std::string(name);
 }
 
 std::vector<std::string> scenario_parameter_names() {
@@ -109,8 +192,15 @@ FlightResult fly_at(FlightScenario scenario, const Reference& reference,
     throw std::invalid_argument("input values = " + std::to_string(values.size()) +
                                 ": expected one per input (" + std::to_string(names.size()) + ")");
   }
+  bool rebuild = false;
   for (std::size_t i = 0; i < names.size(); ++i) {
-    scenario_parameter(scenario, names[i]) = values(static_cast<Eigen::Index>(i));
+    const Key& k = key_of(names[i]);
+    k.field(scenario) = values(static_cast<Eigen::Index>(i));
+    rebuild = rebuild || k.moves_reference;
+  }
+  if (rebuild) {
+    return simulate_flight(scenario.plant, scenario.controller, scenario.reference(),
+                           scenario.options);
   }
   return simulate_flight(scenario.plant, scenario.controller, reference, scenario.options);
 }

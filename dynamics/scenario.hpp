@@ -21,6 +21,9 @@ struct Mission {
   Eigen::Vector3d target{2.0, 4.0, 10.0};   ///< pf [m] (step)
   Eigen::Vector3d velocity{5.0, 0.0, 0.0};  ///< [m/s] (velocity pulse)
   double pulse_duration = 5.0;              ///< [s] (velocity pulse)
+  /// Scales the step (target - start) or the pulse's velocity [-]: one number for "the step
+  /// distance" as an uncertain input (reference.scale).
+  double scale = 1.0;
 };
 
 /// "step" or "velocity_pulse". @throws std::invalid_argument naming "reference.kind".
@@ -37,7 +40,8 @@ struct FlightScenario {
   ImpulseSequence shaper;
 
   /// The mission shaped by `shaper`.
-  /// @throws std::invalid_argument for an invalid shaper or mission.
+  /// @throws std::invalid_argument for an invalid shaper or mission (e.g. "reference.scale =
+  /// 0: expected a finite factor > 0").
   Reference reference() const;
   /// The same scenario with another shaper.
   FlightScenario with_shaper(ImpulseSequence s) const;
@@ -64,16 +68,32 @@ std::vector<std::string> model_reading_names();
 /// Sets the reading's three settings in `plant` and `controller`, leaving every other field.
 void apply_reading(const ModelReading& reading, PlantParams& plant, ControllerParams& controller);
 
-/// The plant parameter a study may make uncertain, by name: "mass" (payload
+/// The model parameter a study may make uncertain, by name: "mass" (payload
 /// mass m [kg]) and "length" (cable length L [m]) as the classic pair, and every
-/// numeric plant field by its config key ("plant.uav_mass", ...).
-/// @throws std::invalid_argument naming "input" for an unknown name.
+/// numeric setting by the config key `gsashape config` prints: plant.* (e.g.
+/// "plant.uav_mass" [kg]), controller.* (e.g. "controller.xy.kpv" [1/s],
+/// "controller.nominal_payload_mass" [kg]) and the mission's components
+/// "reference.{start,target,velocity}.{x,y,z}" [m or m/s],
+/// "reference.pulse_duration" [s] and "reference.scale" [-].
+/// @throws std::invalid_argument naming "input" for an unknown name, or for a
+/// setting that is a choice rather than a number (plant.actuation, ...).
 double& scenario_parameter(FlightScenario& scenario, std::string_view name);
+
+/// True when setting `name` changes the mission, so that the reference must be
+/// rebuilt per flight (reference.* keys). @throws as scenario_parameter().
+bool parameter_moves_reference(std::string_view name);
+
+/// The one name of the parameter `name` reaches: "mass" for plant.payload_mass,
+/// "length" for plant.cable_length, `name` itself otherwise; two inputs with the
+/// same canonical name are the same parameter. @throws as scenario_parameter().
+std::string canonical_parameter(std::string_view name);
 
 /// Every name scenario_parameter() accepts, in a fixed order.
 std::vector<std::string> scenario_parameter_names();
 
-/// Flies the scenario with the named parameters set to `values` (one per name).
+/// Flies the scenario with the named parameters set to `values` (one per name),
+/// on `reference`, or on the mission's reference rebuilt from the new values when
+/// a name moves it (parameter_moves_reference()).
 /// @throws std::invalid_argument naming "input" for an unknown name or a size mismatch.
 FlightResult fly_at(FlightScenario scenario, const Reference& reference,
                     const std::vector<std::string>& names,

@@ -128,8 +128,8 @@ Design run(const py::object& config, const py::object& progress, const py::objec
                    "= " + number_text(c.duration) + ": expected a time > 0 s or 'free'");
     }
   }
-  request.mass_bounds = bounds_of(mass, "mass");
-  request.length_bounds = bounds_of(length, "length");
+  request.uncertain.mass = bounds_of(mass, "mass");
+  request.uncertain.length = bounds_of(length, "length");
   request.constraints = std::move(constraints);
   request.shapley_limits = std::move(shapley_limits);
   request.horizon = horizon;

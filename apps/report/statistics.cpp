@@ -183,7 +183,7 @@ nlohmann::json statistics_section(ReportDir& out, const ReportInput& in,
   for (std::size_t i = 0; i < in.shapers.size(); ++i) {
     const auto& s = stats[i];
     nlohmann::json js{
-        {"label", in.shapers[i].label}, {"mc", estimate_json(s.mc)}, {"pce", estimate_json(s.pce)}};
+        {"label", in.shapers[i].label}, {"mc", estimate_json(s.mc, in.inputs.names())}, {"pce", estimate_json(s.pce, in.inputs.names())}};
     js["mc"]["flights"] = s.mc.flights;
     js["mc"]["source"] = s.mc_note;
     js["pce"]["flights"] = s.pce.flights;

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "dynamics/format.hpp"
+#include "dynamics/scenario.hpp"
 #include "shaping/design/flight_model.hpp"
 #include "shaping/identify.hpp"
 
@@ -329,11 +330,23 @@ DesignRun run_design(const DesignSpec& spec) {
   const long budget = oo.max_evaluations;
   std::unique_ptr<SuperpositionModel> cheap;
   const auto* nodes = dynamic_cast<const NodeEstimator*>(estimator.get());
-  const DesignAlgorithm algorithm = resolve_algorithm(oo.algorithm, rep.problem, nodes != nullptr);
+  // The superposition model scales one small step's response, so it cannot follow an
+  // input that moves the mission itself (reference.*): those designs fly every evaluation.
+  const auto& names = spec.inputs.names();
+  const bool mission_fixed = std::none_of(names.begin(), names.end(), [](const std::string& n) {
+    return dynamics::parameter_moves_reference(n);
+  });
+  const DesignAlgorithm algorithm =
+      resolve_algorithm(oo.algorithm, rep.problem, nodes != nullptr && mission_fixed);
   if (algorithm == DesignAlgorithm::kTrustRegion) {
     if (nodes == nullptr) {
       throw std::invalid_argument("algorithm = trust-region: expected an estimator on fixed "
                                   "design points (pce), not " + estimator->name());
+    }
+    if (!mission_fixed) {
+      throw std::invalid_argument("algorithm = trust-region: expected plant or controller "
+                                  "inputs only (its superposition model cannot vary the "
+                                  "mission's reference.* keys)");
     }
     report_stage(spec, "superposition responses", 0, 1);
     SuperpositionOptions sp = spec.superposition;

@@ -1,0 +1,183 @@
+// Uncertain inputs by configuration key (--uncertain KEY=DIST, [uncertainty]):
+// naming, flight counts, exact invariants of the estimators in d inputs, and bad
+// input. Tiny studies (2-s flights, a few base samples) keep this fast.
+#include <cmath>
+#include <string>
+
+#include "cli_support.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using Catch::Matchers::Contains;
+using gsashape::test::run_cli;
+using gsashape::test::temp_dir;
+using gsashape::test::write_text;
+
+const std::string kMc = "mc --samples 8 --duration 2 --json";
+const std::string kUav = " --uncertain plant.uav_mass=uniform:0.9:1.1";
+const std::string kGain = " --uncertain controller.xy.kpv=uniform:0.72:1.08";
+
+// Shapley effects and first/total indices sum to one within rounding of a
+// sum of d numbers in [0, 1] (PCE: exact up to floating point).
+constexpr double kSumTolerance = 1e-12;
+
+TEST_CASE("mc --uncertain names each input by its key and flies N 2^d flights", "[uncertain]") {
+  const auto r = run_cli(kMc + kUav + kGain);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto j = r.json();
+  CHECK(j.at("inputs").size() == 4);
+  CHECK(j.at("inputs").at("mass") == "uniform:0.2:1");
+  CHECK(j.at("inputs").at("length") == "uniform:0.2:1.8");
+  CHECK(j.at("inputs").at("plant.uav_mass") == "uniform:0.9:1.1");
+  CHECK(j.at("inputs").at("controller.xy.kpv") == "uniform:0.72:1.08");
+  CHECK(j.at("flights") == 8 * 16);  // N 2^d, d = 4
+  CHECK(j.at("flight_cost").at("shapley") == 8 * 16);
+  CHECK(j.at("flight_cost").at("sobol_first_total") == 8 * 6);  // N (d + 2)
+  const auto& sh = j.at("outputs").at("range_alpha_deg").at("shapley");
+  REQUIRE(sh.size() == 4);
+  double sum = 0.0;
+  for (const auto& [name, v] : sh.items()) sum += v.get<double>();
+  // The closed-index Shapley combination sums to exactly V / V (one) by construction.
+  CHECK(std::abs(sum - 1.0) <= kSumTolerance);
+}
+
+TEST_CASE("mc --no-shapley flies N (d + 2) flights and reports no Shapley effects",
+          "[uncertain]") {
+  const auto r = run_cli(kMc + kUav + kGain + " --no-shapley");
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto j = r.json();
+  CHECK(j.at("flights") == 8 * 6);
+  CHECK_FALSE(j.at("flight_cost").contains("shapley"));
+  CHECK_FALSE(j.at("outputs").at("range_alpha_deg").contains("shapley"));
+  CHECK(j.at("outputs").at("range_alpha_deg").at("sobol_total").size() == 4);
+}
+
+TEST_CASE("an input the flight does not depend on gets a total index of exactly zero",
+          "[uncertain]") {
+  // The velocity of a velocity-pulse mission does nothing in the default step
+  // mission: f(A) and f(A_B^i) are the same flights bit for bit, so Jansen's
+  // total index, mean((f(A) - f(A_B^i))^2) / 2V, is exactly 0.
+  const auto r = run_cli(kMc + " --uncertain reference.velocity.x=uniform:4:6");
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto j = r.json();
+  for (const char* out : {"range_alpha_deg", "range_beta_deg"}) {
+    INFO(out);
+    CHECK(j.at("outputs").at(out).at("sobol_total").at("reference.velocity.x") == 0.0);
+  }
+}
+
+TEST_CASE("the two classic inputs by key, flag or config give the same numbers", "[uncertain]") {
+  const auto plain = run_cli(kMc + " --mass 0.3:0.9");
+  const auto by_key = run_cli(kMc + " --uncertain plant.payload_mass=uniform:0.3:0.9");
+  const auto by_short = run_cli(kMc + " --uncertain mass=uniform:0.3:0.9");
+  REQUIRE(plain.exit_code == 0);
+  REQUIRE(by_key.exit_code == 0);
+  REQUIRE(by_short.exit_code == 0);
+  auto strip = [](nlohmann::json j) {
+    j.erase("wall_time_s");
+    return j;
+  };
+  CHECK(strip(by_key.json()) == strip(plain.json()));
+  CHECK(strip(by_short.json()) == strip(plain.json()));
+
+  const std::string dir = temp_dir("uncertain-config");
+  write_text(dir + "/u.toml",
+             "[uncertainty]\n\"plant.uav_mass\" = \"uniform:0.9:1.1\"\n"
+             "controller.xy.kpv = \"uniform:0.72:1.08\"\n");
+  const auto from_config = run_cli(kMc + " --config " + dir + "/u.toml");
+  const auto from_flags = run_cli(kMc + kGain + kUav);
+  INFO(from_config.err);
+  REQUIRE(from_config.exit_code == 0);
+  REQUIRE(from_flags.exit_code == 0);
+  // Config keys come in key order (controller.* before plant.*); flags in the
+  // order given, here the same.
+  CHECK(strip(from_config.json()) == strip(from_flags.json()));
+  // A flag replaces the config's distribution of the same key.
+  const auto replaced =
+      run_cli(kMc + " --config " + dir + "/u.toml --uncertain plant.uav_mass=uniform:0.8:1.2");
+  REQUIRE(replaced.exit_code == 0);
+  CHECK(replaced.json().at("inputs").at("plant.uav_mass") == "uniform:0.8:1.2");
+}
+
+TEST_CASE("pce switches to a sparse design when the tensor grid is unaffordable, and says so",
+          "[uncertain]") {
+  // Five inputs: 8^5 = 32768 grid flights > 1000, so a Sobol' design of 50 d = 250 flights
+  // with LARS. Exact PCE indices: Shapley effects sum to one and are non-negative.
+  const auto r = run_cli("pce --duration 2 --json" + kUav + kGain +
+                         " --uncertain reference.scale=uniform:0.75:1.25");
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto j = r.json();
+  CHECK(j.at("flights") == 250);
+  CHECK(j.at("design") == "sobol");
+  CHECK(j.at("method") == "lars");
+  CHECK_THAT(j.at("automatic_choice").get<std::string>(), Contains("8^5"));
+  for (const char* out : {"range_alpha_deg", "range_beta_deg"}) {
+    INFO(out);
+    double sum = 0.0;
+    for (const auto& [name, v] : j.at("outputs").at(out).at("shapley").items()) {
+      CHECK(v.get<double>() >= 0.0);
+      sum += v.get<double>();
+    }
+    CHECK(std::abs(sum - 1.0) <= kSumTolerance);
+  }
+  // With the grid asked for, or two inputs, nothing is chosen for the user.
+  const auto two = run_cli("pce --duration 2 --json");
+  REQUIRE(two.exit_code == 0);
+  CHECK_FALSE(two.json().contains("automatic_choice"));
+  CHECK(two.json().at("flights") == 64);
+}
+
+TEST_CASE("bad uncertain inputs exit 2 naming the key, the value and what was expected",
+          "[uncertain]") {
+  struct Case {
+    std::string args, message;
+  };
+  const std::string dir = temp_dir("uncertain-bad");
+  write_text(dir + "/twice.toml",
+             "[uncertainty]\n\"plant.payload_mass\" = \"uniform:0.3:1\"\n");
+  write_text(dir + "/number.toml", "[uncertainty]\n\"plant.uav_mass\" = 1.0\n");
+  write_text(dir + "/unknown.toml", "[uncertainty]\n\"plant.wings\" = \"uniform:1:2\"\n");
+  const Case cases[] = {
+      {"mc --uncertain plant.wings=uniform:1:2",
+       "--uncertain = \"plant.wings\": expected mass, length or a numeric"},
+      {"mc --uncertain plant.actuation=uniform:0:1",
+       "--uncertain = \"plant.actuation\": expected a numeric model parameter"},
+      {"pce --uncertain integrator.rtol=uniform:1e-9:1e-8",
+       "--uncertain = \"integrator.rtol\": expected"},
+      {"mc --uncertain plant.uav_mass", "--uncertain = \"plant.uav_mass\": expected KEY=DIST"},
+      {"mc --uncertain =uniform:0:1", "--uncertain = \"=uniform:0:1\": expected KEY=DIST"},
+      {"mc" + kUav + kUav, "expected each parameter once (plant.uav_mass is already set by"},
+      {"mc --mass 0.3:0.9 --uncertain plant.payload_mass=uniform:0.3:1",
+       "expected each parameter once (mass is already set by --mass)"},
+      {"mc --uncertain plant.uav_mass=uniform:1.1:0.9",
+       "--uncertain plant.uav_mass = \"uniform:1.1:0.9\""},
+      {"mc --uncertain controller.xy.kp=normal:1:0.1",
+       "expected a distribution whose support keeps controller.xy.kp valid"},
+      {"mc --uncertain reference.scale=uniform:-1:1",
+       "expected a distribution whose support keeps reference.scale valid"},
+      {"mc --config " + dir + "/twice.toml",
+       "config: key 'uncertainty.plant.payload_mass': expected each parameter once"},
+      {"mc --config " + dir + "/number.toml",
+       "config: key 'uncertainty.plant.uav_mass' = 1.0: expected a non-empty string"},
+      {"mc --config " + dir + "/unknown.toml",
+       "config: key 'uncertainty.plant.wings': expected mass, length or a numeric"},
+      {"design --uncertain plant.uav_mass=uniform:0.9:1.1 --constraint "
+       "'shapley:plant.ixx:alpha<=0.3'",
+       "input = \"plant.ixx\": expected one of the uncertain inputs (mass, length, "
+       "plant.uav_mass;"},
+  };
+  for (const auto& c : cases) {
+    const auto r = run_cli(c.args + " --duration 2");
+    INFO(c.args << "\n" << r.err);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.err, Contains(c.message));
+    CHECK(r.err.find('\n') == r.err.size() - 1);  // one line
+  }
+}
+
+}  // namespace
