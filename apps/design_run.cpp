@@ -382,6 +382,7 @@ nlohmann::json report_json(const design::DesignReport& rep, const DesignConfig& 
       {"design_flights", result.flights},
       {"wall_time_s", result.wall_time_s},
       {"estimator", rep.estimator},
+      {"automatic_choices", rep.choices},
       {"flights_per_evaluation", rep.flights_per_evaluation},
       {"algorithm", design::to_string(result.algorithm)},
       {"objective", {{"expression", c.objective}, {"value", result.objective}}},
@@ -451,8 +452,12 @@ void print_report(std::ostream& o, const design::DesignReport& rep, const Design
   const design::DesignResult& result = rep.result;
   o << "GSA shaper design (" << rep.estimator << ", " << rep.flights_per_evaluation
     << " flights per evaluation, " << design::to_string(result.algorithm) << ")\n";
-  o << "inputs: mass " << inputs.marginal(0).describe() << ", length "
-    << inputs.marginal(1).describe() << "\n";
+  o << "inputs:";
+  for (std::size_t i = 0; i < inputs.dimension(); ++i) {
+    o << (i ? ", " : " ") << inputs.names()[i] << " " << inputs.marginal(i).describe();
+  }
+  o << "\n";
+  for (const auto& choice : rep.choices) o << "automatic choice: " << choice << "\n";
   o << "status: " << result.status << (result.feasible ? "" : " (INFEASIBLE)") << "\n";
   o << "evaluations " << result.evaluations << ", flights " << result.flights << " (+"
     << rep.check_flights << " check), wall time " << fixed(result.wall_time_s, 1) << " s\n";
@@ -471,22 +476,35 @@ void print_report(std::ostream& o, const design::DesignReport& rep, const Design
   for (double t : result.shaper.times) o << " " << fixed(t);
   o << "\n  A    :";
   for (double a : result.shaper.amplitudes) o << " " << fixed(a);
+  // Moments, then the Shapley effects with one column per input (d may be large).
+  std::vector<std::pair<std::string, const design::Estimate*>> rows;
+  for (const auto& [name, e] : rep.table) rows.emplace_back(name + " (" + rep.estimator + ")", &e);
+  if (rep.check) rows.emplace_back("gsa (" + rep.check_kind + ")", &*rep.check);
+  auto short_name = [](const std::string& out) { return out.substr(6, out.find("_deg") - 6); };
   o << "\n\n" << std::left << std::setw(18) << "shaper";
-  for (const auto& name : kOutputs) {
-    o << std::setw(10) << ("mu " + name.substr(6, name.find("_deg") - 6)) << std::setw(10)
-      << "sigma" << std::setw(10) << "Sh_mass" << std::setw(10) << "Sh_length";
+  for (const auto& name : kOutputs) o << std::setw(10) << ("mu " + short_name(name)) << std::setw(10) << "sigma";
+  o << "\n";
+  for (const auto& [name, e] : rows) {
+    o << std::setw(18) << name;
+    for (const auto& s : e->outputs) o << std::setw(10) << fixed(s.mean) << std::setw(10) << fixed(s.std);
+    o << "\n";
+  }
+  std::vector<int> width;
+  o << "\n" << std::setw(18) << "Shapley effects" << std::setw(8) << "output";
+  for (const auto& input : inputs.names()) {
+    width.push_back(std::max(10, static_cast<int>(input.size()) + 2));
+    o << std::setw(width.back()) << input;
   }
   o << "\n";
-  auto row = [&](const std::string& name, const design::Estimate& e) {
-    o << std::setw(18) << name;
-    for (const auto& s : e.outputs) {
-      o << std::setw(10) << fixed(s.mean) << std::setw(10) << fixed(s.std) << std::setw(10)
-        << fixed(s.shapley[0]) << std::setw(10) << fixed(s.shapley[1]);
+  for (const auto& [name, e] : rows) {
+    for (std::size_t k = 0; k < e->outputs.size(); ++k) {
+      o << std::setw(18) << (k == 0 ? name : "") << std::setw(8) << short_name(kOutputs[k]);
+      for (std::size_t i = 0; i < e->outputs[k].shapley.size() && i < width.size(); ++i) {
+        o << std::setw(width[i]) << fixed(e->outputs[k].shapley[i]);
+      }
+      o << "\n";
     }
-    o << "\n";
-  };
-  for (const auto& [name, e] : rep.table) row(name + " (" + rep.estimator + ")", e);
-  if (rep.check) row("gsa (" + rep.check_kind + ")", *rep.check);
+  }
   o << std::right;
   if (!rep.problem.constraints.empty()) o << "\nconstraints:\n";
   for (const auto& jc : constraints) {

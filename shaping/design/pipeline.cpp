@@ -26,10 +26,23 @@ std::vector<double> quantiles_of(const DesignProblem& problem) {
   return q;
 }
 
+// Flights of a tensor rule of `per_input` points per input in d inputs.
+double tensor_flights(double per_input, std::size_t d) {
+  return std::pow(per_input, static_cast<double>(d));
+}
+
+std::string tensor_text(double per_input, std::size_t d) {
+  return dynamics::detail::fmt(per_input) + "^" + std::to_string(d) + " = " +
+         dynamics::detail::fmt(tensor_flights(per_input, d)) + " flights";
+}
+
 std::unique_ptr<Estimator> make_estimator(const DesignSpec& spec, const ShapedModel& model,
                                           const std::vector<double>& quantiles,
-                                          const dynamics::ImpulseSequence& start) {
+                                          const dynamics::ImpulseSequence& start,
+                                          std::vector<std::string>* choices = nullptr) {
   const auto& e = spec.estimator;
+  const std::size_t d = spec.inputs.dimension();
+  const double quadrature_per_input = static_cast<double>(e.quadrature.panels * e.quadrature.points);
   if (e.kind == "auto") {
     // Measured on the paper's problem (docs/benchmarks.md): the 10 x 10 PCE is
     // the better estimator of means, but its Shapley effects are off by
@@ -43,8 +56,13 @@ std::unique_ptr<Estimator> make_estimator(const DesignSpec& spec, const ShapedMo
                 c.statistic.kind == StatisticRef::Kind::kSobolTotal;
     }
     DesignSpec resolved = spec;
-    resolved.estimator.kind = indices && quantiles.empty() ? "quadrature" : "pce";
-    return make_estimator(resolved, model, quantiles, start);
+    const bool rule_affordable = tensor_flights(quadrature_per_input, d) <= kMaxTensorFlights;
+    resolved.estimator.kind = indices && quantiles.empty() && rule_affordable ? "quadrature" : "pce";
+    if (indices && quantiles.empty() && !rule_affordable && choices != nullptr) {
+      choices->push_back("estimator: pce, not quadrature (its rule has " +
+                         tensor_text(quadrature_per_input, d) + ")");
+    }
+    return make_estimator(resolved, model, quantiles, start, choices);
   }
   if (e.kind == "multi-element") {
     if (!quantiles.empty()) {
@@ -62,6 +80,11 @@ std::unique_ptr<Estimator> make_estimator(const DesignSpec& spec, const ShapedMo
       throw std::invalid_argument("estimator = quadrature: quantile statistics need "
                                   "--estimator pce or mc");
     }
+    if (tensor_flights(quadrature_per_input, d) > kMaxTensorFlights) {
+      throw std::invalid_argument("estimator = quadrature: its rule has " +
+                                  tensor_text(quadrature_per_input, d) + " per estimate for " +
+                                  std::to_string(d) + " inputs: expected pce, multi-element or mc");
+    }
     QuadratureOptions qo = e.quadrature;
     qo.batch.threads = spec.threads;
     return std::make_unique<QuadratureEstimator>(model, spec.inputs, qo);
@@ -69,6 +92,15 @@ std::unique_ptr<Estimator> make_estimator(const DesignSpec& spec, const ShapedMo
   if (e.kind == "pce") {
     PceEstimatorOptions po;
     po.nodes = e.nodes;
+    if (tensor_flights(e.nodes, d) > kMaxTensorFlights) {
+      po.nodes = 0;
+      po.samples = e.regression_runs_per_input * d;
+      if (choices != nullptr) {
+        choices->push_back("estimator: pce by regression on a Sobol' design of " +
+                           std::to_string(po.samples) + " flights (the grid has " +
+                           tensor_text(e.nodes, d) + ")");
+      }
+    }
     po.degree = e.degree;
     po.seed = e.seed;
     po.quantiles = quantiles;
@@ -120,8 +152,18 @@ std::string check_design(const DesignSpec& spec, const ShapedModel& model,
   // design's, or a fresh pick-freeze design with its own seed (2^d flights
   // per base sample). A quadrature rule has no quantiles: a check of
   // quantile statistics is by MC.
+  const double check_per_input =
+      static_cast<double>(spec.check_quadrature.panels * spec.check_quadrature.points);
+  const bool check_rule_affordable =
+      tensor_flights(check_per_input, spec.inputs.dimension()) <= kMaxTensorFlights;
   const std::string check_kind =
-      spec.check == "quadrature" && !quantiles.empty() ? std::string("mc") : spec.check;
+      spec.check == "quadrature" && (!quantiles.empty() || !check_rule_affordable)
+          ? std::string("mc")
+          : spec.check;
+  if (spec.check == "quadrature" && !check_rule_affordable) {
+    rep.choices.push_back("check: mc, not quadrature (its rule has " +
+                          tensor_text(check_per_input, spec.inputs.dimension()) + ")");
+  }
   auto run_check = [&](const dynamics::ImpulseSequence& shaper) {
     report_stage(spec, check_kind + " check", 0, 1);
     Estimate e;
@@ -230,6 +272,10 @@ void EstimatorSettings::validate() const {
   if (mc_samples < 2) {
     throw std::invalid_argument("mc_samples = " + std::to_string(mc_samples) + ": expected >= 2");
   }
+  if (regression_runs_per_input < 2) {
+    throw std::invalid_argument("regression_runs_per_input = " +
+                                std::to_string(regression_runs_per_input) + ": expected >= 2");
+  }
 }
 
 void DesignSpec::validate() const {
@@ -316,7 +362,8 @@ DesignRun run_design(const DesignSpec& spec) {
   const auto loop_model = loose_loop ? shaped_flight_model(loop_scenario, spec.inputs.names()) : model;
   if (loose_loop) rep.loop_tolerance = loop_scenario.options.integrator.rtol;
   report_stage(spec, "estimator set-up", 0, 1);
-  const auto estimator = make_estimator(spec, loop_model, quantiles, oo.starts.front());
+  const auto estimator =
+      make_estimator(spec, loop_model, quantiles, oo.starts.front(), &rep.choices);
   const auto final_owned =
       loose_loop ? make_estimator(spec, model, quantiles, oo.starts.front()) : nullptr;
   const Estimator& final_estimator = loose_loop ? *final_owned : *estimator;

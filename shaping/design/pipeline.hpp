@@ -32,11 +32,21 @@ struct EstimatorSettings {
   QuadratureOptions quadrature{3, 4, {}};
   unsigned nodes = 10;         ///< PCE Gauss points per input
   unsigned degree = 0;         ///< PCE total degree; 0 = nodes - 1
+  /// Runs per input of the PCE's Sobol' regression design, used instead of the grid
+  /// when nodes^d exceeds kMaxTensorFlights (300 runs for six inputs).
+  std::size_t regression_runs_per_input = 50;
   std::size_t mc_samples = 2500;  ///< MC base size N (4N flights per evaluation for 2 inputs)
   std::uint64_t seed = 1;
   /// @throws std::invalid_argument naming "estimator", "nodes" or "mc_samples".
   void validate() const;
 };
+
+/// Most flights of a tensor rule the design builds by itself: the PCE grid
+/// (nodes^d), the quadrature estimator's and the quadrature check's composite
+/// rules ((panels x points)^d). Two inputs stay far below (100, 144, 256); from
+/// three or four inputs on, the "auto" choices turn to regression and Monte Carlo,
+/// and the report says so (DesignReport::choices).
+inline constexpr double kMaxTensorFlights = 500.0;
 
 /// Progress of a stage: (stage name, done, total).
 using StageProgress = std::function<void(const std::string&, long, long)>;
@@ -110,6 +120,9 @@ struct DesignReport {
   std::vector<std::pair<std::string, Estimate>> table;
   std::vector<dynamics::ImpulseSequence> table_shapers;  ///< in table order
   std::string check_kind;  ///< "quadrature" or "mc" when a check ran
+  /// Choices made for the user because a tensor rule was unaffordable (e.g. "check: mc,
+  /// the quadrature rule has 16^6 = 16777216 flights"); empty for two inputs.
+  std::vector<std::string> choices;
   /// Re-optimisations with constraint limits moved by the bias the check measured
   /// (the surrogate met a constraint the check did not).
   struct BiasCorrection {

@@ -15,7 +15,7 @@ using gsashape::test::temp_dir;
 using gsashape::test::write_text;
 
 const std::string kMc = "mc --samples 8 --duration 2 --json";
-const std::string kUav = " --uncertain plant.uav_mass=uniform:0.9:1.1";
+const std::string kUav = " --uncertain plant.uav_mass=uniform:2.7:3.3";
 const std::string kGain = " --uncertain controller.xy.kpv=uniform:0.72:1.08";
 
 // Shapley effects and first/total indices sum to one within rounding of a
@@ -30,7 +30,7 @@ TEST_CASE("mc --uncertain names each input by its key and flies N 2^d flights", 
   CHECK(j.at("inputs").size() == 4);
   CHECK(j.at("inputs").at("mass") == "uniform:0.2:1");
   CHECK(j.at("inputs").at("length") == "uniform:0.2:1.8");
-  CHECK(j.at("inputs").at("plant.uav_mass") == "uniform:0.9:1.1");
+  CHECK(j.at("inputs").at("plant.uav_mass") == "uniform:2.7:3.3");
   CHECK(j.at("inputs").at("controller.xy.kpv") == "uniform:0.72:1.08");
   CHECK(j.at("flights") == 8 * 16);  // N 2^d, d = 4
   CHECK(j.at("flight_cost").at("shapley") == 8 * 16);
@@ -86,7 +86,7 @@ TEST_CASE("the two classic inputs by key, flag or config give the same numbers",
 
   const std::string dir = temp_dir("uncertain-config");
   write_text(dir + "/u.toml",
-             "[uncertainty]\n\"plant.uav_mass\" = \"uniform:0.9:1.1\"\n"
+             "[uncertainty]\n\"plant.uav_mass\" = \"uniform:2.7:3.3\"\n"
              "controller.xy.kpv = \"uniform:0.72:1.08\"\n");
   const auto from_config = run_cli(kMc + " --config " + dir + "/u.toml");
   const auto from_flags = run_cli(kMc + kGain + kUav);
@@ -130,6 +130,32 @@ TEST_CASE("pce switches to a sparse design when the tensor grid is unaffordable,
   REQUIRE(two.exit_code == 0);
   CHECK_FALSE(two.json().contains("automatic_choice"));
   CHECK(two.json().at("flights") == 64);
+}
+
+TEST_CASE("design on three inputs: a constraint names any input, and the grids it cannot afford "
+          "are replaced, said in the result", "[uncertain]") {
+  // A 12^3 quadrature rule (the estimator a Shapley constraint gets for two inputs),
+  // 10^3 grid nodes and a 16^3 check rule are all over the design's 500-flight tensor
+  // limit: regression on 150 Sobol' flights (50 per input), and a Monte Carlo check.
+  const auto r = run_cli(
+      "design --max-evaluations 3 --check-flights 64 --horizon 4 --no-comparison "
+      "--modes 0.5615:0.0318,0.5619:0.0278 --json" +
+      kUav + " --constraint 'shapley:plant.uav_mass:alpha<=0.9'");
+  INFO(r.err);
+  REQUIRE((r.exit_code == 0 || r.exit_code == 1));  // 3 evaluations cannot converge
+  const auto j = r.json();
+  CHECK(j.at("inputs").size() == 3);
+  const auto& choices = j.at("automatic_choices");
+  REQUIRE(choices.size() == 3);
+  CHECK_THAT(choices[0].get<std::string>(), Contains("pce, not quadrature (its rule has 12^3"));
+  CHECK_THAT(choices[1].get<std::string>(), Contains("Sobol' design of 150 flights"));
+  CHECK_THAT(choices[2].get<std::string>(), Contains("check: mc"));
+  CHECK(j.at("flights_per_evaluation") == 150);
+  CHECK(j.at("check").at("estimator") == "mc");
+  CHECK_THAT(j.at("constraints").at(0).at("name").get<std::string>(),
+             Contains("plant.uav_mass"));
+  CHECK(j.at("surrogate").at("outputs").at("range_alpha_deg").at("shapley").contains(
+      "plant.uav_mass"));
 }
 
 TEST_CASE("bad uncertain inputs exit 2 naming the key, the value and what was expected",
