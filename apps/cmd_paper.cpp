@@ -185,6 +185,12 @@ std::vector<dynamics::ImpulseSequence> classic(const std::vector<shaping::Mode>&
 PaperRuns run_paper(const Context& ctx, const Options& opt, long mc_samples, long seed) {
   PaperRuns p{flight_scenario(ctx), uncertain_inputs(ctx, UncertainFlags{}), {}, {}, {}, {}, 0, {}, {},
               {}, {}, nlohmann::json::object()};
+  if (p.inputs.dimension() != 2) {
+    // The paper's tables compare index by index with its two inputs.
+    throw UsageError("[uncertainty] has " + std::to_string(p.inputs.dimension()) +
+                     " inputs: expected mass and length only for the paper's problem (mc, pce, "
+                     "design and report take any number)");
+  }
   // 1. Identification.
   auto t0 = std::chrono::steady_clock::now();
   p.flight.plant.validate();

@@ -29,3 +29,11 @@ gsashape_set_warnings(bench_adaptive_me)
 add_executable(bench_gradients bench_gradients.cpp)
 target_link_libraries(bench_gradients PRIVATE gsashape::design gsashape::shaping gsashape::dynamics)
 gsashape_set_warnings(bench_gradients)
+
+# The six-input example's quadrature reference (issue 15, docs/uncertain-inputs.md):
+# composite Gauss in mass and length, Gauss in the four smooth inputs.
+add_executable(six_input_reference six_input_reference.cpp)
+target_link_libraries(six_input_reference PRIVATE gsashape::design gsashape::surrogate
+                                                  gsashape::dynamics gsashape::uq
+                                                  nlohmann_json::nlohmann_json)
+gsashape_set_warnings(six_input_reference)
