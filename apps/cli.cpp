@@ -153,6 +153,13 @@ std::string extras_message(const std::string& what, CLI::App& app) {
 
 CommandRegistrar::CommandRegistrar(CommandSpec spec) { registry().push_back(std::move(spec)); }
 
+void warn_deprecated(const Context& ctx, bool used, const std::string& old_name,
+                     const std::string& new_name) {
+  if (!used) return;
+  ctx.err << "gsashape: warning: " << old_name << " is deprecated: use " << new_name
+          << " (the old name goes in the next release)\n";
+}
+
 double parse_double(const std::string& field, const std::string& text) {
   std::size_t used = 0;
   double value = 0.0;

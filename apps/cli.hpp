@@ -77,6 +77,22 @@ std::pair<double, double> parse_bounds(const std::string& field, const std::stri
 /// Parses a finite double for `field`; throws UsageError naming field and text.
 double parse_double(const std::string& field, const std::string& text);
 
+/// A renamed flag's old name, kept for one release: `old_name` (e.g. "--duration") writes
+/// the same `value` as `renamed`, is listed under "Deprecated" in --help, excludes `renamed`
+/// (both given is a usage error) and sets `used`, so the command can warn_deprecated().
+template <class T>
+void add_deprecated_alias(CLI::App& sub, const std::string& old_name, CLI::Option* renamed,
+                          T& value, bool& used) {
+  sub.add_option(old_name, value, "Deprecated: use " + renamed->get_name())
+      ->group("Deprecated")
+      ->excludes(renamed)
+      ->each([&used](const std::string&) { used = true; });
+}
+
+/// "gsashape: warning: --duration is deprecated: use --horizon (...)" on ctx.err, when `used`.
+void warn_deprecated(const Context& ctx, bool used, const std::string& old_name,
+                     const std::string& new_name);
+
 /// Runs the whole program; main() is just `return gsashape::app::run(argc, argv);`.
 int run(int argc, char** argv);
 

@@ -19,6 +19,7 @@ struct Options {
   std::string duration, objective, estimator, algorithm, start, modes, out, check;
   std::vector<std::string> shapley_limits, constraints;
   std::optional<double> max_duration, horizon, rtol, atol, loop_tolerance;
+  bool duration_alias = false;  ///< t_f came as the deprecated --duration
   bool no_comparison = false;
   unsigned threads = 0;
 };
@@ -27,8 +28,10 @@ Runner setup(CLI::App& sub) {
   auto opt = std::make_shared<Options>();
   add_uncertain_flags(sub, opt->uncertain);
   sub.add_option("--impulses", opt->impulses, "Number of impulses N (default 9)");
-  sub.add_option("--duration", opt->duration,
-                 "Shaper duration t_f [s], or 'free' (default: the robust shaper's duration)");
+  auto* shaper_duration = sub.add_option(
+      "--shaper-duration", opt->duration,
+      "Shaper duration t_f [s], or 'free' (default: the robust shaper's duration)");
+  add_deprecated_alias(sub, "--duration", shaper_duration, opt->duration, opt->duration_alias);
   sub.add_option("--max-duration", opt->max_duration,
                  "Upper bound of a free t_f [s] (default twice the robust duration)");
   sub.add_option("--objective", opt->objective,
@@ -88,6 +91,8 @@ Runner setup(CLI::App& sub) {
                "Skip the table of the classic shapers under the same bounds");
 
   return [opt](const Context& ctx) {
+    warn_deprecated(ctx, opt->duration_alias, "--duration", "--shaper-duration");
+    const std::string duration_flag = opt->duration_alias ? "--duration" : "--shaper-duration";
     // Before the optimisation: a bad --out must not lose its result.
     if (!opt->out.empty()) check_output_file("--out", opt->out);
     DesignRequest request;
@@ -114,22 +119,22 @@ Runner setup(CLI::App& sub) {
       }
       if (opt->duration != "free" && !c.free_duration) {
         throw UsageError("--max-duration = " + fmt(*opt->max_duration) +
-                         ": expected --duration free with it (a fixed t_f has no upper bound)");
+                         ": expected --shaper-duration free with it (a fixed t_f has no upper bound)");
       }
       c.max_duration = *opt->max_duration;
     }
     if (opt->duration == "free") {
       c.free_duration = true;
     } else if (!opt->duration.empty()) {
-      c.duration = parse_double("--duration", opt->duration);
+      c.duration = parse_double(duration_flag, opt->duration);
       c.free_duration = false;
       if (opt->max_duration) {
         throw UsageError("--max-duration = " + fmt(*opt->max_duration) +
-                         ": expected --duration free with it (a fixed t_f has no upper bound)");
+                         ": expected --shaper-duration free with it (a fixed t_f has no upper bound)");
       }
       c.max_duration = 0.0;  // the config's bound of a free t_f does not apply
       if (!(c.duration > 0.0)) {
-        throw UsageError("--duration = " + opt->duration + ": expected a time > 0 s or 'free'");
+        throw UsageError(duration_flag + " = " + opt->duration + ": expected a time > 0 s or 'free'");
       }
     }
     request.uncertain = opt->uncertain;

@@ -58,6 +58,7 @@ struct Options {
   unsigned threads = 0;
   bool quick = false;
   std::optional<double> duration, rtol, atol;
+  bool duration_alias = false;
 };
 
 struct NamedShaper {
@@ -582,6 +583,7 @@ int run(const Context& ctx, const Options& o) {
   const study::StudyOptions so = study_options(o, inputs);
   FlightFlags ff;
   ff.duration = o.duration;
+  ff.duration_alias = o.duration_alias;
   ff.rtol = o.rtol;
   ff.atol = o.atol;
   if (o.quick && !o.duration) ff.duration = 2.0;
@@ -669,7 +671,8 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--figures", opt->figures, "Write the figures to DIR instead (needs --out)");
   sub.add_option("--threads", opt->threads, "Worker threads (default 0 = all cores)");
   sub.add_flag("--quick", opt->quick, "A tiny study for tests (seconds)");
-  sub.add_option("--duration", opt->duration, "Flight horizon T_f [s] (default 15)");
+  auto* horizon = sub.add_option("--horizon", opt->duration, "Flight horizon T_f [s] (default 15)");
+  add_deprecated_alias(sub, "--duration", horizon, opt->duration, opt->duration_alias);
   sub.add_option("--rtol", opt->rtol, "Integrator relative tolerance");
   sub.add_option("--atol", opt->atol, "Integrator absolute tolerance");
 

@@ -129,7 +129,9 @@ const ConfigSection<dynamics::Mission> kReference{"reference", &read_reference};
 }  // namespace
 
 void add_flight_flags(CLI::App& sub, FlightFlags& flags) {
-  sub.add_option("--duration", flags.duration, "Flight horizon T_f [s] (default 15)");
+  auto* horizon =
+      sub.add_option("--horizon", flags.duration, "Flight horizon T_f [s] (default 15; [flight] duration)");
+  add_deprecated_alias(sub, "--duration", horizon, flags.duration, flags.duration_alias);
   sub.add_option("--rtol", flags.rtol, "Integrator relative tolerance (default 2e-9: R within 1e-6 deg, 18x margin)");
   sub.add_option("--atol", flags.atol, "Integrator absolute tolerance (default 2e-9)");
   sub.add_option("--shaper-file", flags.shaper_file,
@@ -167,6 +169,7 @@ dynamics::FlightScenario flight_scenario(const Context& ctx) {
 
 dynamics::FlightScenario flight_scenario(const Context& ctx, const FlightFlags& flags) {
   dynamics::FlightScenario s = flight_scenario(ctx);
+  warn_deprecated(ctx, flags.duration_alias, "--duration", "--horizon");
   if (flags.duration) s.options.duration = *flags.duration;
   if (flags.rtol) s.options.integrator.rtol = *flags.rtol;
   if (flags.atol) s.options.integrator.atol = *flags.atol;
@@ -187,7 +190,7 @@ dynamics::FlightScenario flight_scenario(const Context& ctx, const FlightFlags& 
   try {
     s.options.validate();
   } catch (const std::invalid_argument& e) {
-    throw UsageError(flag_named(e.what(), {{"flight.duration", flags.duration ? "--duration" : ""},
+    throw UsageError(flag_named(e.what(), {{"flight.duration", !flags.duration ? "" : flags.duration_alias ? "--duration" : "--horizon"},
                                            {"integrator.rtol", flags.rtol ? "--rtol" : ""},
                                            {"integrator.atol", flags.atol ? "--atol" : ""}}));
   }

@@ -12,10 +12,12 @@
 
 namespace gsashape::app {
 
-/// Flags shared by commands that fly: --duration, --rtol, --atol, --shaper-file.
+/// Flags shared by commands that fly: --horizon (deprecated alias --duration), --rtol,
+/// --atol, --shaper-file.
 struct FlightFlags {
-  std::optional<double> duration, rtol, atol;
+  std::optional<double> duration, rtol, atol;  ///< duration: the flight horizon T_f [s]
   std::string shaper_file;
+  bool duration_alias = false;  ///< the horizon came as --duration
 };
 void add_flight_flags(CLI::App& sub, FlightFlags& flags);
 

@@ -74,7 +74,7 @@ void validate_design_config(const DesignConfig& c,
                      "\": expected quadrature, mc or none");
   }
   if (!std::isfinite(c.duration) || c.duration < 0.0) {
-    throw UsageError(n("duration", "--duration") + " = " + fmt(c.duration) +
+    throw UsageError(n("duration", "--shaper-duration") + " = " + fmt(c.duration) +
                      ": expected a time > 0 s (0 = the robust shaper's)");
   }
   if (!std::isfinite(c.max_duration) || c.max_duration < 0.0) {
@@ -84,7 +84,7 @@ void validate_design_config(const DesignConfig& c,
   if (c.max_duration > 0.0 && !c.free_duration) {
     throw UsageError(n("max_duration", "--max-duration") + " = " + fmt(c.max_duration) +
                      ": expected a free duration with it (" +
-                     n("free_duration", "--duration free") + ")");
+                     n("free_duration", "--shaper-duration free") + ")");
   }
 }
 

@@ -47,15 +47,15 @@ TEST_CASE("design prints the result with every required key", "[apps][design]") 
   CHECK(j["check"]["flights"].get<int>() == 16);
   CHECK(j["check"]["estimator"].get<std::string>() == "mc");
   // The written file holds the same result and feeds simulate directly.
-  const auto s = run_cli("simulate --duration 4 --json --shaper-file " + dir + "/r.json");
+  const auto s = run_cli("simulate --horizon 4 --json --shaper-file " + dir + "/r.json");
   CHECK(s.exit_code == 0);
 }
 
 TEST_CASE("design rejects bad input with exit 2 naming the field", "[apps][design]") {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"--impulses 1", "--impulses"},
-      {"--duration -2", "--duration"},
-      {"--duration soon", "--duration"},
+      {"--shaper-duration -2", "--shaper-duration"},
+      {"--shaper-duration soon", "--shaper-duration"},
       {"--mass 1:0.2", "--mass"},
       {"--length 0.2", "--length"},
       {"--estimator fmincon", "--estimator"},

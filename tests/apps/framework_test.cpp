@@ -41,7 +41,7 @@ TEST_CASE("an unknown flag exits 2 with one line naming it", "[apps][framework]"
 TEST_CASE("a config file with a misspelt key exits 2 naming the key", "[apps][framework]") {
   const std::string dir = gsashape::test::temp_dir("config");
   gsashape::test::write_text(dir + "/c.toml", "[plant]\npayload_mas = 0.5\n");
-  const auto r = run_cli("simulate --duration 0.5 --config " + dir + "/c.toml");
+  const auto r = run_cli("simulate --horizon 0.5 --config " + dir + "/c.toml");
   CHECK(r.exit_code == 2);
   CHECK(one_line(r.err));
   CHECK(r.err.find("plant.payload_mas") != std::string::npos);
@@ -50,7 +50,7 @@ TEST_CASE("a config file with a misspelt key exits 2 naming the key", "[apps][fr
 TEST_CASE("a config file with a wrong type exits 2 naming the key", "[apps][framework]") {
   const std::string dir = gsashape::test::temp_dir("config");
   gsashape::test::write_text(dir + "/c.toml", "[plant]\npayload_mass = \"heavy\"\n");
-  const auto r = run_cli("simulate --duration 0.5 --config " + dir + "/c.toml");
+  const auto r = run_cli("simulate --horizon 0.5 --config " + dir + "/c.toml");
   CHECK(r.exit_code == 2);
   CHECK(one_line(r.err));
   CHECK(r.err.find("plant.payload_mass") != std::string::npos);
@@ -60,7 +60,7 @@ TEST_CASE("a config file with a wrong type exits 2 naming the key", "[apps][fram
 TEST_CASE("an unknown config section exits 2 naming it", "[apps][framework]") {
   const std::string dir = gsashape::test::temp_dir("config");
   gsashape::test::write_text(dir + "/c.toml", "[plnat]\npayload_mass = 0.5\n");
-  const auto r = run_cli("simulate --duration 0.5 --config " + dir + "/c.toml");
+  const auto r = run_cli("simulate --horizon 0.5 --config " + dir + "/c.toml");
   CHECK(r.exit_code == 2);
   CHECK(r.err.find("plnat.payload_mass") != std::string::npos);
 }
@@ -68,7 +68,7 @@ TEST_CASE("an unknown config section exits 2 naming it", "[apps][framework]") {
 TEST_CASE("a malformed config file exits 2 with its line", "[apps][framework]") {
   const std::string dir = gsashape::test::temp_dir("config");
   gsashape::test::write_text(dir + "/c.toml", "[plant\npayload_mass = 0.5\n");
-  const auto r = run_cli("simulate --duration 0.5 --config " + dir + "/c.toml");
+  const auto r = run_cli("simulate --horizon 0.5 --config " + dir + "/c.toml");
   CHECK(r.exit_code == 2);
   CHECK(one_line(r.err));
   CHECK(r.err.find("c.toml:1") != std::string::npos);
@@ -78,11 +78,11 @@ TEST_CASE("a config value is used and a flag overrides it", "[apps][framework]")
   const std::string dir = gsashape::test::temp_dir("config");
   gsashape::test::write_text(dir + "/c.toml", "[plant]\npayload_mass = -1.0\n");
   // The config's bad mass is rejected ...
-  const auto bad = run_cli("simulate --duration 0.5 --config " + dir + "/c.toml");
+  const auto bad = run_cli("simulate --horizon 0.5 --config " + dir + "/c.toml");
   CHECK(bad.exit_code == 2);
   CHECK(bad.err.find("payload_mass") != std::string::npos);
   // ... unless the flag overrides it.
-  const auto good = run_cli("simulate --duration 0.5 --mass 0.6 --json --config " + dir + "/c.toml");
+  const auto good = run_cli("simulate --horizon 0.5 --mass 0.6 --json --config " + dir + "/c.toml");
   CHECK(good.exit_code == 0);
 }
 
@@ -105,4 +105,29 @@ TEST_CASE("config prints every key, and its output is a valid config", "[apps][f
   REQUIRE(one.exit_code == 0);
   CHECK(one.json()["plant"]["cable_length"].get<double>() == 1.5);
   CHECK(one.json()["plant"]["payload_mass"].get<double>() == 0.6);
+}
+
+TEST_CASE("a renamed flag keeps its old name for one release, with a warning",
+          "[apps][framework]") {
+  // --duration was the flight horizon in simulate, mc, pce and study, and the shaper's
+  // t_f in design; both now have one name (--horizon, --shaper-duration).
+  const auto now = run_cli("simulate --horizon 1 --json");
+  const auto old = run_cli("simulate --duration 1 --json");
+  REQUIRE(now.exit_code == 0);
+  REQUIRE(old.exit_code == 0);
+  auto strip = [](nlohmann::json j) {
+    j.erase("wall_time_s");
+    return j;
+  };
+  CHECK(strip(old.json()) == strip(now.json()));
+  CHECK(now.err.empty());
+  CHECK(old.err ==
+        "gsashape: warning: --duration is deprecated: use --horizon (the old name goes in the "
+        "next release)\n");
+  const auto both = run_cli("simulate --duration 1 --horizon 2");
+  CHECK(both.exit_code == 2);
+  const auto design = run_cli("design --duration -1");
+  CHECK(design.exit_code == 2);
+  CHECK(design.err.find("--duration is deprecated: use --shaper-duration") != std::string::npos);
+  CHECK(design.err.find("--duration = -1") != std::string::npos);
 }

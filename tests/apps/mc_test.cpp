@@ -23,7 +23,7 @@ using gsashape::test::run_cli;
 using gsashape::test::temp_dir;
 using gsashape::test::write_text;
 
-const std::string kTiny = "mc --samples 8 --duration 2 --json";
+const std::string kTiny = "mc --samples 8 --horizon 2 --json";
 
 std::vector<std::string> read_lines(const std::string& path) {
   std::ifstream in(path);
@@ -101,7 +101,7 @@ TEST_CASE("mc --cache resumes a run killed halfway, with identical results", "[m
   CHECK(again.json().at("outputs") == full.json().at("outputs"));
 
   // A cache of another flight setup is refused.
-  const auto other = run_cli("mc --samples 8 --duration 3 --json --cache " + cache);
+  const auto other = run_cli("mc --samples 8 --horizon 3 --json --cache " + cache);
   CHECK(other.exit_code == 2);
   CHECK_THAT(other.err, Contains("different study"));
 
@@ -123,7 +123,7 @@ TEST_CASE("mc --cache resumes after the process is killed with SIGKILL", "[mc]")
   REQUIRE(bin != nullptr);
   const std::string dir = temp_dir("mc-kill");
   const std::string cache = dir + "/flights.cache";
-  const std::string args = "mc --samples 32 --duration 2 --json";
+  const std::string args = "mc --samples 32 --horizon 2 --json";
   const pid_t pid = ::fork();
   REQUIRE(pid >= 0);
   if (pid == 0) {
@@ -172,7 +172,7 @@ TEST_CASE("mc bad input exits 2 and names the field", "[mc]") {
   };
   for (const auto& c : cases) {
     INFO(c.args);
-    const auto r = run_cli("mc --duration 2 " + c.args);
+    const auto r = run_cli("mc --horizon 2 " + c.args);
     CHECK(r.exit_code == 2);
     CHECK_THAT(r.err, Contains(c.field));
   }
@@ -196,7 +196,7 @@ TEST_CASE("mc config sections are validated and name the key", "[mc]") {
     INFO(c.toml);
     const std::string path = dir + "/bad.toml";
     write_text(path, c.toml);
-    const auto r = run_cli("mc --duration 2 --samples 8 --config " + path);
+    const auto r = run_cli("mc --horizon 2 --samples 8 --config " + path);
     CHECK(r.exit_code == 2);
     CHECK_THAT(r.err, Contains(c.field));
   }
@@ -204,7 +204,7 @@ TEST_CASE("mc config sections are validated and name the key", "[mc]") {
   write_text(dir + "/ok.toml",
              "[uncertainty]\nmass = \"truncnormal:0.6:0.2:0.2:1\"\n[mc]\nsamples = 8\n"
              "design = \"sobol\"\nseed = 7\n");
-  const auto ok = run_cli("mc --duration 2 --json --config " + dir + "/ok.toml");
+  const auto ok = run_cli("mc --horizon 2 --json --config " + dir + "/ok.toml");
   INFO(ok.err);
   REQUIRE(ok.exit_code == 0);
   CHECK(ok.json().at("seed") == 7);

@@ -12,7 +12,7 @@ using gsashape::test::run_cli;
 
 TEST_CASE("pce --method multi-element adapts within its budget and lists its elements",
           "[apps][pce]") {
-  const auto r = run_cli("pce --method multi-element --max-flights 60 --duration 4 --json");
+  const auto r = run_cli("pce --method multi-element --max-flights 60 --horizon 4 --json");
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   const auto j = r.json();

@@ -30,7 +30,7 @@ void check_output_shape(const nlohmann::json& o) {
 }
 
 TEST_CASE("pce --json has the mc shape plus loo_error and degree", "[pce]") {
-  const auto r = run_cli("pce --nodes 3 --duration 2 --json");
+  const auto r = run_cli("pce --nodes 3 --horizon 2 --json");
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   const auto j = r.json();
@@ -46,7 +46,7 @@ TEST_CASE("pce --json has the mc shape plus loo_error and degree", "[pce]") {
 
 TEST_CASE("pce on a Sobol design by regression", "[pce]") {
   const auto r =
-      run_cli("pce --design sobol --samples 16 --degree 2 --method ols --duration 2 --json");
+      run_cli("pce --design sobol --samples 16 --degree 2 --method ols --horizon 2 --json");
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   const auto j = r.json();

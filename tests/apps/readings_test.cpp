@@ -37,7 +37,7 @@ TEST_CASE("a bad model variant exits 2 with one line naming the key, value and c
   for (const auto& c : cases) {
     INFO(c.toml);
     gsashape::test::write_text(dir + "/bad.toml", c.toml);
-    const auto r = run_cli("simulate --duration 0.1 --config " + dir + "/bad.toml");
+    const auto r = run_cli("simulate --horizon 0.1 --config " + dir + "/bad.toml");
     CHECK(r.exit_code == 2);
     CHECK(r.err.find("config: key '" + c.key + "' = " + c.value + ": expected") !=
           std::string::npos);

@@ -48,7 +48,7 @@ TEST_CASE("a write through a symlink updates its target and keeps the link",
   const std::string d = temp_dir("symlink");
   write_text(d + "/real.csv", "old\n");
   fs::create_symlink("real.csv", d + "/link.csv");
-  const auto r = run_cli("simulate --duration 0.5 --trace-interval 0.1 --trace " + d + "/link.csv");
+  const auto r = run_cli("simulate --horizon 0.5 --trace-interval 0.1 --trace " + d + "/link.csv");
   REQUIRE(r.exit_code == 0);
   CHECK(fs::is_symlink(d + "/link.csv"));
   CHECK(slurp(d + "/real.csv").rfind(kTraceHeader, 0) == 0);
@@ -57,13 +57,13 @@ TEST_CASE("a write through a symlink updates its target and keeps the link",
 
   // A dangling link is written through too: its target is created.
   fs::create_symlink("new.csv", d + "/dangling.csv");
-  REQUIRE(run_cli("simulate --duration 0.5 --trace " + d + "/dangling.csv").exit_code == 0);
+  REQUIRE(run_cli("simulate --horizon 0.5 --trace " + d + "/dangling.csv").exit_code == 0);
   CHECK(fs::is_symlink(d + "/dangling.csv"));
   CHECK(fs::is_regular_file(d + "/new.csv"));
 }
 
 TEST_CASE("special files are written in place, never replaced", "[apps][reliability][writers]") {
-  const auto r = run_cli("simulate --duration 0.5 --trace /dev/null");
+  const auto r = run_cli("simulate --horizon 0.5 --trace /dev/null");
   REQUIRE(r.exit_code == 0);
   struct stat st {};
   REQUIRE(::stat("/dev/null", &st) == 0);
@@ -74,7 +74,7 @@ TEST_CASE("special files are written in place, never replaced", "[apps][reliabil
   REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
   // A reader drains the FIFO while gsashape writes the trace into it.
   const int rc = shell("cat '" + fifo + "' > '" + d + "/got.csv' & " + bin() +
-                       " simulate --duration 0.5 --trace-interval 0.1 --trace '" + fifo +
+                       " simulate --horizon 0.5 --trace-interval 0.1 --trace '" + fifo +
                        "' >/dev/null 2>&1; s=$?; wait; exit $s");
   CHECK(rc == 0);
   REQUIRE(::lstat(fifo.c_str(), &st) == 0);
@@ -88,7 +88,7 @@ TEST_CASE("a regular file is replaced atomically and keeps its permissions",
   const std::string f = d + "/t.csv";
   write_text(f, "old\n");
   fs::permissions(f, fs::perms::owner_read | fs::perms::owner_write);
-  REQUIRE(run_cli("simulate --duration 0.5 --trace " + f).exit_code == 0);
+  REQUIRE(run_cli("simulate --horizon 0.5 --trace " + f).exit_code == 0);
   CHECK(slurp(f).rfind(kTraceHeader, 0) == 0);
   CHECK((fs::status(f).permissions() & fs::perms::all) ==
         (fs::perms::owner_read | fs::perms::owner_write));
@@ -98,7 +98,7 @@ TEST_CASE("a regular file is replaced atomically and keeps its permissions",
 TEST_CASE("a result that cannot be written to stdout is exit 1 with a message",
           "[apps][reliability][writers]") {
   const std::string d = temp_dir("devfull");
-  const int rc = shell(bin() + " simulate --duration 0.5 --json > /dev/full 2>'" + d + "/err'");
+  const int rc = shell(bin() + " simulate --horizon 0.5 --json > /dev/full 2>'" + d + "/err'");
   CHECK(rc == 1);
   const std::string err = slurp(d + "/err");
   CHECK(err.find("stdout") != std::string::npos);
@@ -147,7 +147,7 @@ TEST_CASE("a report rerun into an existing folder replaces it whole",
 TEST_CASE("the bounds flags take a distribution spec as the help shows it",
           "[apps][reliability][inputs]") {
   const auto r =
-      run_cli("mc --samples 2 --duration 0.5 --mass uniform:0.2:1 --length 0.5:1 --json");
+      run_cli("mc --samples 2 --horizon 0.5 --mass uniform:0.2:1 --length 0.5:1 --json");
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   CHECK(r.json()["inputs"]["mass"] == "uniform:0.2:1");
@@ -159,7 +159,7 @@ TEST_CASE("a shaper summing within 1e-3 of 1 is renormalised with a warning",
   const std::string d = temp_dir("renorm");
   // A 4-decimal table: sums to 0.9998.
   write_text(d + "/s.json", R"({"times": [0, 0.9], "amplitudes": [0.4999, 0.4999]})");
-  const auto r = run_cli("simulate --duration 1 --json --shaper-file " + d + "/s.json");
+  const auto r = run_cli("simulate --horizon 1 --json --shaper-file " + d + "/s.json");
   REQUIRE(r.exit_code == 0);
   CHECK(r.err.find("warning") != std::string::npos);
   CHECK(r.err.find("0.9998") != std::string::npos);
@@ -173,7 +173,7 @@ TEST_CASE("messages print numbers as the shortest decimal that round-trips",
           "[apps][reliability][messages]") {
   const std::string d = temp_dir("shortest");
   write_text(d + "/s.json", R"({"times": [0, 0.6], "amplitudes": [0.5, 0.5]})");
-  const auto r = run_cli("simulate --duration 0.6 --shaper-file " + d + "/s.json");
+  const auto r = run_cli("simulate --horizon 0.6 --shaper-file " + d + "/s.json");
   CHECK(r.exit_code == 2);
   CHECK(r.err.find("0.6 s") != std::string::npos);
   CHECK(r.err.find("0.5999") == std::string::npos);
@@ -184,11 +184,11 @@ TEST_CASE("messages print numbers as the shortest decimal that round-trips",
 
 TEST_CASE("pce warns when a regression has more terms than flights, and names its bands",
           "[apps][reliability][pce]") {
-  const auto r = run_cli("pce --design lhs --samples 20 --degree 50 --duration 0.5 --json");
+  const auto r = run_cli("pce --design lhs --samples 20 --degree 50 --horizon 0.5 --json");
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   CHECK(r.err.find("1326 candidate terms for 20 flights") != std::string::npos);
-  const auto text = run_cli("pce --nodes 3 --duration 0.5");
+  const auto text = run_cli("pce --nodes 3 --horizon 0.5");
   REQUIRE(text.exit_code == 0);
   CHECK(text.out.find("LOO band") != std::string::npos);
   CHECK(text.out.find("0% CI") == std::string::npos);
@@ -213,7 +213,7 @@ TEST_CASE("a large Monte Carlo run says its time and memory before it starts",
           "[apps][reliability][bounded]") {
   const std::string d = temp_dir("estimate");
   // Killed after the estimate: 100,004 flights are more than a test should fly.
-  shell("timeout 5 " + bin() + " mc --samples 25001 --duration 0.2 >/dev/null 2>'" + d + "/err'");
+  shell("timeout 5 " + bin() + " mc --samples 25001 --horizon 0.2 >/dev/null 2>'" + d + "/err'");
   const std::string err = slurp(d + "/err");
   INFO(err);
   CHECK(err.find("100004 flights, estimated") != std::string::npos);
@@ -228,8 +228,8 @@ TEST_CASE("every command that flies takes --threads, and results do not depend o
     const auto h = run_cli(std::string(command) + " --help");
     CHECK(h.out.find("--threads") != std::string::npos);
   }
-  const auto one = run_cli("pce --nodes 3 --duration 0.5 --threads 1 --json");
-  const auto two = run_cli("pce --nodes 3 --duration 0.5 --threads 2 --json");
+  const auto one = run_cli("pce --nodes 3 --horizon 0.5 --threads 1 --json");
+  const auto two = run_cli("pce --nodes 3 --horizon 0.5 --threads 2 --json");
   REQUIRE(one.exit_code == 0);
   REQUIRE(two.exit_code == 0);
   CHECK(one.json()["outputs"] == two.json()["outputs"]);

@@ -10,7 +10,7 @@ using gsashape::test::run_cli;
 using gsashape::test::write_text;
 
 TEST_CASE("simulate prints the observables", "[apps][simulate]") {
-  const auto r = run_cli("simulate --duration 3 --json");
+  const auto r = run_cli("simulate --horizon 3 --json");
   REQUIRE(r.exit_code == 0);
   const auto j = r.json();
   for (const char* key : {"range_alpha_deg", "range_beta_deg", "final_position", "max_tilt_deg",
@@ -25,7 +25,7 @@ TEST_CASE("simulate prints the observables", "[apps][simulate]") {
 
 TEST_CASE("simulate writes a trace with a header", "[apps][simulate]") {
   const std::string dir = gsashape::test::temp_dir("simulate");
-  const auto r = run_cli("simulate --duration 1 --trace " + dir + "/t.csv --trace-interval 0.1");
+  const auto r = run_cli("simulate --horizon 1 --trace " + dir + "/t.csv --trace-interval 0.1");
   REQUIRE(r.exit_code == 0);
   std::ifstream in(dir + "/t.csv");
   std::string header;
@@ -39,7 +39,7 @@ TEST_CASE("simulate writes a trace with a header", "[apps][simulate]") {
 TEST_CASE("a shaper file is flown, and a bad one exits 2 naming the field", "[apps][simulate]") {
   const std::string dir = gsashape::test::temp_dir("simulate");
   write_text(dir + "/zv.json", R"({"times": [0, 0.89], "amplitudes": [0.52, 0.48]})");
-  const auto ok = run_cli("simulate --duration 2 --json --shaper-file " + dir + "/zv.json");
+  const auto ok = run_cli("simulate --horizon 2 --json --shaper-file " + dir + "/zv.json");
   REQUIRE(ok.exit_code == 0);
   CHECK(ok.json()["shaper"]["times"].size() == 2);
 
@@ -56,7 +56,7 @@ TEST_CASE("a shaper file is flown, and a bad one exits 2 naming the field", "[ap
     const std::string f = dir + "/bad" + std::to_string(i) + ".json";
     write_text(f, files[i].first);
     INFO(files[i].first);
-    const auto r = run_cli("simulate --duration 1 --shaper-file " + f);
+    const auto r = run_cli("simulate --horizon 1 --shaper-file " + f);
     CHECK(r.exit_code == 2);
     CHECK(r.err.find(files[i].second) != std::string::npos);
     CHECK(r.err.find('\n') == r.err.size() - 1);
@@ -67,7 +67,7 @@ TEST_CASE("simulate rejects bad parameters with exit 2 naming the field", "[apps
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"--mass 0", "payload_mass"},     {"--mass -1", "payload_mass"},
       {"--length 0", "cable_length"},   {"--length -2", "cable_length"},
-      {"--mass nan", "mass"},           {"--duration -1", "duration"},
+      {"--mass nan", "mass"},           {"--horizon -1", "duration"},
       {"--rtol 0", "rtol"},             {"--trace-interval 0 --trace x.csv", "trace-interval"},
   };
   for (const auto& [args, field] : cases) {

@@ -14,7 +14,7 @@ using gsashape::test::run_cli;
 using gsashape::test::temp_dir;
 using gsashape::test::write_text;
 
-const std::string kMc = "mc --samples 8 --duration 2 --json";
+const std::string kMc = "mc --samples 8 --horizon 2 --json";
 const std::string kUav = " --uncertain plant.uav_mass=uniform:2.7:3.3";
 const std::string kGain = " --uncertain controller.xy.kpv=uniform:0.72:1.08";
 
@@ -107,7 +107,7 @@ TEST_CASE("pce switches to a sparse design when the tensor grid is unaffordable,
           "[uncertain]") {
   // Five inputs: 8^5 = 32768 grid flights > 1000, so a Sobol' design of 50 d = 250 flights
   // with LARS. Exact PCE indices: Shapley effects sum to one and are non-negative.
-  const auto r = run_cli("pce --duration 2 --json" + kUav + kGain +
+  const auto r = run_cli("pce --horizon 2 --json" + kUav + kGain +
                          " --uncertain reference.scale=uniform:0.75:1.25");
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
@@ -126,7 +126,7 @@ TEST_CASE("pce switches to a sparse design when the tensor grid is unaffordable,
     CHECK(std::abs(sum - 1.0) <= kSumTolerance);
   }
   // With the grid asked for, or two inputs, nothing is chosen for the user.
-  const auto two = run_cli("pce --duration 2 --json");
+  const auto two = run_cli("pce --horizon 2 --json");
   REQUIRE(two.exit_code == 0);
   CHECK_FALSE(two.json().contains("automatic_choice"));
   CHECK(two.json().at("flights") == 64);
@@ -198,7 +198,7 @@ TEST_CASE("bad uncertain inputs exit 2 naming the key, the value and what was ex
        "plant.uav_mass;"},
   };
   for (const auto& c : cases) {
-    const auto r = run_cli(c.args + " --duration 2");
+    const auto r = run_cli(c.args + " --horizon 2");
     INFO(c.args << "\n" << r.err);
     CHECK(r.exit_code == 2);
     CHECK_THAT(r.err, Contains(c.message));

@@ -14,7 +14,7 @@ def test_simulate_equals_the_program_bit_for_bit(cli, tmp_path):
     shaper = gsashape.zvd([(0.56294, 0.033), (0.49667, 0.0711)])
     shaper.save(tmp_path / "zvd.json")
     trace_csv = tmp_path / "trace.csv"
-    ref = cli("simulate", "--mass", "0.3", "--length", "1.5", "--duration", "8",
+    ref = cli("simulate", "--mass", "0.3", "--length", "1.5", "--horizon", "8",
               "--shaper-file", str(tmp_path / "zvd.json"), "--trace", str(trace_csv))
     f = gsashape.simulate(mass=0.3, length=1.5, shaper=shaper, duration=8)
     assert f.ok and f.status == ref["status"] == "success"

@@ -163,7 +163,7 @@ def test_pce_on_a_design_with_regression():
 
 
 def test_pce_of_the_flight_equals_the_program(cli):
-    ref = cli("pce", "--nodes", "3", "--duration", "6")
+    ref = cli("pce", "--nodes", "3", "--horizon", "6")
     model = gsashape.FlightModel(duration=6)
     inputs = {"mass": gsashape.Uniform(0.2, 1), "length": gsashape.Uniform(0.2, 1.8)}
     pces = gsashape.pce(model, inputs, nodes=3)

@@ -55,7 +55,7 @@ def test_bad_distribution_arguments_raise_value_error_naming_them():
 
 
 def test_mc_of_the_flight_equals_the_program_bit_for_bit(cli):
-    ref = cli("mc", "--samples", "12", "--seed", "7", "--duration", "6")
+    ref = cli("mc", "--samples", "12", "--seed", "7", "--horizon", "6")
     r = gsashape.mc(gsashape.FlightModel(duration=6), FLIGHT_INPUTS, samples=12, seed=7)
     assert r.model_runs == ref["flights"] and r.seed == ref["seed"] == 7
     assert list(r.outputs) == list(ref["outputs"])
