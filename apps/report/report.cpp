@@ -49,6 +49,24 @@ std::string colour(std::size_t i) {
 
 std::string fixed(double v, int p) { return Cell::num(v, p).format(); }
 
+std::string input_symbol(const std::string& name) {
+  if (name == kMassInput) return "m";
+  if (name == kLengthInput) return "L";
+  return name;
+}
+
+std::string input_axis_label(const std::string& name) {
+  if (name == kMassInput) return "payload mass m [kg]";
+  if (name == kLengthInput) return "cable length L [m]";
+  return name;
+}
+
+std::string input_column(const std::string& name) {
+  if (name == kMassInput) return "mass_kg";
+  if (name == kLengthInput) return "length_m";
+  return name;
+}
+
 }  // namespace report
 
 namespace {
@@ -113,8 +131,9 @@ ReportResult write_report(const Context& ctx, const ReportInput& in, const Repor
   if (!in.given.empty() && in.given.size() != in.shapers.size()) {
     throw UsageError("report: given statistics do not match the shapers");
   }
-  if (in.inputs.dimension() != 2) {
-    throw UsageError("report inputs: expected two (mass, length)");
+  const auto& names = in.inputs.names();
+  if (names.size() < 2 || names[0] != kMassInput || names[1] != kLengthInput) {
+    throw UsageError("report inputs: expected mass, length, then any other parameters");
   }
   require_gnuplot();  // before any flight: fail fast
   // Built under a temporary name and swapped in whole by the caller's
@@ -144,7 +163,7 @@ ReportResult write_report(const Context& ctx, const ReportInput& in, const Repor
 
   ReportResult result;
   result.staged = staged;
-  result.json = report::write_page(out, in, opt, statistics, heat);
+  result.json = report::write_page(out, in, opt, data, statistics, heat);
   result.tables = std::move(out.tables);
   for (const auto& s : data.statistics) {
     result.mc.push_back(s.mc);

@@ -70,7 +70,9 @@ ReportResult write_report(const Context& ctx, const ReportInput& input,
 /// Most heat-map points per input: grid^2 flights per shaper, 40,000 at 200
 /// (minutes per shaper on 2 cores; the default is 15).
 inline constexpr long kMaxReportGrid = 200;
-/// Most PCE Gauss points per input of the report's statistics (nodes^2 flights).
+/// Most PCE Gauss points per input of the report's statistics (nodes^d flights;
+/// for more than two inputs a Sobol' regression design past 500, see
+/// design::ReportDataOptions::pce_nodes).
 inline constexpr long kMaxReportPceNodes = 64;
 
 /// The library's check of the options, its message under the flags' names.

@@ -39,6 +39,14 @@ std::string colour(std::size_t i);
 /// v with p decimals.
 std::string fixed(double v, int p = 4);
 
+/// An input's symbol in column headers and legends: "m" (mass), "L" (length),
+/// else its config key (the two-input report's headers S_m, Sh_L, ... stay).
+std::string input_symbol(const std::string& name);
+/// An input as an axis label: "payload mass m [kg]", "cable length L [m]", else its key.
+std::string input_axis_label(const std::string& name);
+/// An input's CSV and JSON column: "mass_kg", "length_m", else its key.
+std::string input_column(const std::string& name);
+
 /// Swing modes: the identification spectrum and the modes table.
 void modes_section(ReportDir& out, const ReportInput& in, const design::ReportData& data);
 /// Shapers: impulses table and stems, sensitivity curves.
@@ -46,10 +54,15 @@ void shapers_section(ReportDir& out, const ReportInput& in, const design::Report
 /// Nominal flights: table, traces, flight path and swing figures.
 void nominal_section(ReportDir& out, const ReportInput& in, const design::ReportData& data);
 
-/// Heat maps over (m, L): the summary table, per-shaper grids and figures.
+/// Heat maps over two inputs (m, L for two): the summary table, per-shaper
+/// grids and figures.
 struct HeatMaps {
   Table table;
-  nlohmann::json json;
+  nlohmann::json json;  ///< report.json's "grid": per shaper, the grid's columns
+  /// report.json's "heatmaps": the axes, why, and every input's held value.
+  nlohmann::json axes;
+  std::string title;  ///< the section's title: "Heat maps over (m, L)" for two inputs
+  std::string html;   ///< a paragraph on the choice of axes (empty for two inputs)
   std::vector<Figure> figures;
 };
 HeatMaps heatmap_section(const ReportDir& out, const ReportInput& in,
@@ -62,6 +75,7 @@ nlohmann::json statistics_section(ReportDir& out, const ReportInput& in,
 
 /// report.json (returned and written) and index.html.
 nlohmann::json write_page(const ReportDir& out, const ReportInput& in, const ReportOptions& opt,
-                          const nlohmann::json& statistics, const HeatMaps& heat);
+                          const design::ReportData& data, const nlohmann::json& statistics,
+                          const HeatMaps& heat);
 
 }  // namespace gsashape::app::report

@@ -45,7 +45,7 @@ void sensitivity_figure(ReportDir& out, const ReportInput& in, const design::Rep
     for (std::size_t i = 0; i < ns; ++i) rows[p].push_back(c.vibration[i][p]);
   }
   out.write_csv("data/sensitivity.csv", cols, rows);
-  const auto& lb = data.grid.length;
+  const auto& lb = data.sensitivity.length;
   std::ostringstream gp;
   gp << gp_preamble("figures/sensitivity.png", 1000, 460)
      << "set title 'Residual vibration V(f) of a mode with ζ = " << fixed(c.damping_ratio)

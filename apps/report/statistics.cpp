@@ -1,5 +1,7 @@
-// Report section "Statistics over (m, L)": mean, standard deviation, Sobol
-// indices and Shapley effects of every shaper by Monte Carlo and by PCE.
+// Report section "Statistics": mean, standard deviation, Sobol indices and
+// Shapley effects of every shaper over every input, by Monte Carlo and by PCE.
+#include <iterator>
+#include <limits>
 #include <sstream>
 
 #include "apps/design_run.hpp"
@@ -38,25 +40,40 @@ Table statistics_table(const std::vector<ReportShaper>& shapers,
   return t;
 }
 
+// The index of input k, or an empty cell if the estimate has none (a given
+// estimate of fewer inputs).
+Cell index_cell(const std::vector<double>& v, std::size_t k) {
+  return k < v.size() ? Cell::num(v[k]) : Cell{};
+}
+
+double index_value(const std::vector<double>& v, std::size_t k) {
+  return k < v.size() ? v[k] : std::numeric_limits<double>::quiet_NaN();
+}
+
 Table index_table(const std::vector<ReportShaper>& shapers,
-                  const std::vector<ShaperStatistics>& stats) {
-  Table t{"indices",
-          "Sobol indices and Shapley effects of the swing ranges",
-          "S: first-order Sobol index, ST: total Sobol index, Sh: Shapley effect; m: "
-          "payload mass, L: cable length.",
-          {"shaper", "estimator", "output", "S_m", "S_L", "ST_m", "ST_L", "Sh_m", "Sh_L"},
-          {}};
+                  const std::vector<ShaperStatistics>& stats,
+                  const std::vector<std::string>& inputs) {
+  std::string note =
+      "S: first-order Sobol index, ST: total Sobol index, Sh: Shapley effect; m: "
+      "payload mass, L: cable length";
+  note += inputs.size() > 2 ? ", the others by their keys." : ".";
+  std::vector<std::string> columns{"shaper", "estimator", "output"};
+  for (const char* kind : {"S_", "ST_", "Sh_"}) {
+    for (const auto& name : inputs) columns.push_back(kind + input_symbol(name));
+  }
+  Table t{"indices", "Sobol indices and Shapley effects of the swing ranges", note, columns, {}};
   for (std::size_t i = 0; i < shapers.size(); ++i) {
     const std::pair<const char*, const design::Estimate*> both[] = {{"MC", &stats[i].mc},
                                                                      {"PCE", &stats[i].pce}};
     for (const auto& [name, e] : both) {
       for (std::size_t o = 0; o < 2; ++o) {
         const auto& s = e->outputs[o];
-        t.rows.push_back({Cell::str(shapers[i].label), Cell::str(name),
-                          Cell::str(output_label(o)), Cell::num(s.sobol_first[0]),
-                          Cell::num(s.sobol_first[1]), Cell::num(s.sobol_total[0]),
-                          Cell::num(s.sobol_total[1]), Cell::num(s.shapley[0]),
-                          Cell::num(s.shapley[1])});
+        std::vector<Cell> row{Cell::str(shapers[i].label), Cell::str(name),
+                              Cell::str(output_label(o))};
+        for (const auto* v : {&s.sobol_first, &s.sobol_total, &s.shapley}) {
+          for (std::size_t k = 0; k < inputs.size(); ++k) row.push_back(index_cell(*v, k));
+        }
+        t.rows.push_back(std::move(row));
       }
     }
   }
@@ -89,17 +106,25 @@ void write_moments(const ReportDir& out, const std::vector<ShaperStatistics>& st
   out.write_csv("data/moments.csv", cols, rows);
 }
 
-void write_indices(const ReportDir& out, const std::vector<ShaperStatistics>& stats) {
-  const std::vector<std::string> cols{"shaper_index", "S_m",  "ST_m", "Sh_m",    "Sh_m_pce",
-                                      "S_L",          "ST_L", "Sh_L", "Sh_L_pce"};
+// data/indices_{alpha,beta}.csv: per shaper, per input: S, ST, Sh by MC and Sh by PCE.
+void write_indices(const ReportDir& out, const std::vector<ShaperStatistics>& stats,
+                   const std::vector<std::string>& inputs) {
+  std::vector<std::string> cols{"shaper_index"};
+  for (const auto& name : inputs) {
+    const std::string x = input_symbol(name);
+    cols.insert(cols.end(), {"S_" + x, "ST_" + x, "Sh_" + x, "Sh_" + x + "_pce"});
+  }
   for (std::size_t o = 0; o < 2; ++o) {
     std::vector<std::vector<double>> rows;
     for (std::size_t i = 0; i < stats.size(); ++i) {
       const auto& s = stats[i].mc.outputs[o];
       const auto& p = stats[i].pce.outputs[o];
-      rows.push_back({static_cast<double>(i), s.sobol_first[0], s.sobol_total[0], s.shapley[0],
-                      p.shapley[0], s.sobol_first[1], s.sobol_total[1], s.shapley[1],
-                      p.shapley[1]});
+      std::vector<double> r{static_cast<double>(i)};
+      for (std::size_t k = 0; k < inputs.size(); ++k) {
+        r.insert(r.end(), {index_value(s.sobol_first, k), index_value(s.sobol_total, k),
+                           index_value(s.shapley, k), index_value(p.shapley, k)});
+      }
+      rows.push_back(std::move(r));
     }
     out.write_csv(o == 0 ? "data/indices_alpha.csv" : "data/indices_beta.csv", cols, rows);
   }
@@ -139,32 +164,56 @@ void moments_figure(ReportDir& out, const std::vector<ReportShaper>& shapers) {
             {"data/moments.csv"}});
 }
 
-void indices_figure(ReportDir& out, const std::vector<ReportShaper>& shapers) {
+// Four bars per input (S, ST, Sh by MC, Sh by PCE hatched) in 0.8 of each
+// shaper's slot: 0.1 wide for two inputs.
+void indices_figure(ReportDir& out, const std::vector<ReportShaper>& shapers,
+                    const std::vector<std::string>& inputs) {
+  const std::size_t bars = 4 * inputs.size();
+  const double width = 0.8 / static_cast<double>(bars);
   std::ostringstream gp;
   gp << gp_preamble("figures/indices.png", 1200, 780)
      << "set multiplot layout 2,1 title 'Sensitivity indices of the swing ranges (bars: Monte "
         "Carlo; hatched: Shapley effect by the PCE)'\n"
-     << xtics(shapers) << "set xrange [-0.6:" << shapers.size() - 0.4 << "]\nset yrange [-0.1:1.1]\n"
-     << "set ylabel 'index'\nset boxwidth 0.1\nset key outside right\n";
-  const char* names[8] = {"S_m", "ST_m", "Sh_m", "Sh_m (PCE)", "S_L", "ST_L", "Sh_L", "Sh_L (PCE)"};
-  const char* cols[8] = {"#F0E442", "#E69F00", "#D55E00", "#D55E00",
-                         "#56B4E9", "#0072B2", "#009E73", "#009E73"};
+     << xtics(shapers) << "set xrange [-0.6:" << shapers.size() - 0.4
+     << "]\nset yrange [-0.1:1.1]\n"
+     << "set ylabel 'index'\nset boxwidth " << width << "\nset key outside right\n";
+  // Mass and length in the two-input report's colours; any other input in one
+  // colour of its own, the kinds told apart by the fill.
+  const char* mass_length[2][4] = {{"#F0E442", "#E69F00", "#D55E00", "#D55E00"},
+                                   {"#56B4E9", "#0072B2", "#009E73", "#009E73"}};
+  const char* others[] = {"#CC79A7", "#000000", "#999999", "#882255", "#117733", "#44AA99"};
+  const char* suffix[4] = {"", "", "", " (PCE)"};
+  const char* kinds[4] = {"S_", "ST_", "Sh_", "Sh_"};
   for (int o = 0; o < 2; ++o) {
     gp << "set title '" << output_label(o) << "'\nplot ";
-    for (int k = 0; k < 8; ++k) {
-      const double off = -0.35 + 0.1 * k;
-      gp << (k ? ", " : "") << "'data/indices_" << (o == 0 ? "alpha" : "beta")
-         << ".csv' using ($1" << (off < 0 ? "" : "+") << off << "):" << k + 2 << " with boxes "
-         << ((k == 3 || k == 7) ? "fs pattern 4 border" : "fs solid 0.85 noborder") << " lc rgb '"
-         << cols[k] << "' title '" << names[k] << "'";
+    for (std::size_t k = 0; k < bars; ++k) {
+      const std::size_t input = k / 4, kind = k % 4;
+      const double off = -0.4 + width * (static_cast<double>(k) + 0.5);
+      const std::string colour =
+          input < 2 ? mass_length[input][kind] : others[(input - 2) % std::size(others)];
+      const char* fill = kind == 3   ? "fs pattern 4 border"
+                         : input < 2 ? "fs solid 0.85 noborder"
+                         : kind == 0 ? "fs solid 0.3 noborder"
+                         : kind == 1 ? "fs solid 0.6 noborder"
+                                     : "fs solid 0.85 noborder";
+      gp << (k ? ", " : "") << "'data/indices_" << (o == 0 ? "alpha" : "beta") << ".csv' using ($1"
+         << (off < 0 ? "" : "+") << off << "):" << k + 2 << " with boxes " << fill << " lc rgb '"
+         << colour << "' title "
+         << (input < 2
+                 ? "'" + std::string(kinds[kind]) + input_symbol(inputs[input]) + suffix[kind] + "'"
+                 : gp_quote(kinds[kind] + inputs[input] + suffix[kind]) + " noenhanced");
     }
     gp << "\n";
   }
   gp << "unset multiplot\n";
   out.draw("indices", gp.str(),
            {"figures/indices.png",
-            "First-order (S) and total (ST) Sobol indices and Shapley effects (Sh) of "
-            "payload mass m and cable length L, per shaper.",
+            inputs.size() == 2
+                ? "First-order (S) and total (ST) Sobol indices and Shapley effects (Sh) of "
+                  "payload mass m and cable length L, per shaper."
+                : "First-order (S) and total (ST) Sobol indices and Shapley effects (Sh) of "
+                  "every input (m: payload mass, L: cable length, the others by their keys), "
+                  "per shaper.",
             {"data/indices_alpha.csv", "data/indices_beta.csv"}});
 }
 
@@ -174,11 +223,11 @@ nlohmann::json statistics_section(ReportDir& out, const ReportInput& in,
                                   const design::ReportData& data) {
   const auto& stats = data.statistics;
   out.tables.push_back(statistics_table(in.shapers, stats));
-  out.tables.push_back(index_table(in.shapers, stats));
+  out.tables.push_back(index_table(in.shapers, stats, in.inputs.names()));
   write_moments(out, stats);
-  write_indices(out, stats);
+  write_indices(out, stats, in.inputs.names());
   moments_figure(out, in.shapers);
-  indices_figure(out, in.shapers);
+  indices_figure(out, in.shapers, in.inputs.names());
   nlohmann::json j = nlohmann::json::object();
   for (std::size_t i = 0; i < in.shapers.size(); ++i) {
     const auto& s = stats[i];

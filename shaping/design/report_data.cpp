@@ -2,11 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <numbers>
+#include <numeric>
 #include <stdexcept>
 
 #include "shaping/analysis.hpp"
 #include "shaping/design/flight_model.hpp"
+#include "shaping/design/pipeline.hpp"
 #include "shaping/shaper.hpp"
 #include "uq/batch.hpp"
 #include "uq/sensitivity.hpp"
@@ -19,6 +23,13 @@ constexpr int kCurvePoints = 500;
 constexpr double kCurveFmin = 0.05, kCurveFmax = 2.0;  // [Hz]
 constexpr double kSpectrumFmax = 3.0;                  // [Hz] shown of the spectrum
 constexpr double kIdentificationTrace = 0.01;          // [s] sampling of the identification flight
+
+// Three significant digits, for the sentences of ReportData::choices.
+std::string short_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
 
 // Binds a stage name to the report's progress (or to nothing).
 uq::BatchOptions batch_for(const ReportProgress& progress, const std::string& stage,
@@ -60,6 +71,7 @@ SensitivityCurves sensitivity(const std::vector<ReportShaper>& shapers,
                               const std::vector<shaping::Mode>& modes, const Bounds& length,
                               double gravity) {
   SensitivityCurves c;
+  c.length = length;
   c.damping_ratio = modes.empty() ? 0.0 : modes.front().damping_ratio;
   c.pendulum_lo_hz = std::sqrt(gravity / length.hi) / (2.0 * std::numbers::pi);
   c.pendulum_hi_hz = std::sqrt(gravity / length.lo) / (2.0 * std::numbers::pi);
@@ -93,25 +105,79 @@ void fly_nominal(const dynamics::FlightScenario& flight, const std::vector<Repor
   }
 }
 
+// The held values of every input, and the heat maps' axes: for two inputs
+// (mass, length) as always; else the two inputs that explain most of the
+// variance of the first shaper (the unshaped one in `gsashape report`) by its
+// PCE, whose Shapley effects are exact for the surrogate and sum to one, so
+// they compare across inputs without the Monte Carlo noise.
+void choose_axes(const dynamics::FlightScenario& flight, const uq::JointDistribution& inputs,
+                 const std::vector<ReportShaper>& shapers, ReportData& data) {
+  GridFlights& g = data.grid;
+  const std::size_t d = inputs.dimension();
+  const auto& names = inputs.names();
+  dynamics::FlightScenario scenario = flight;
+  for (std::size_t i = 0; i < d; ++i) {
+    const uq::Distribution& m = inputs.marginal(i);
+    const double v = dynamics::scenario_parameter(scenario, names[i]);
+    const bool inside = std::isfinite(v) && v >= m.lower() && v <= m.upper();
+    g.nominal.push_back(inside ? v : m.mean());
+    g.nominal_from_scenario.push_back(inside);
+  }
+  if (d == 2) {
+    g.axes = {0, 1};
+    g.choice = names[0] + " and " + names[1] + ": the only two inputs.";
+  } else {
+    const Estimate& pce = data.statistics.front().pce;
+    g.influence.assign(d, 0.0);
+    for (const auto& o : pce.outputs) {
+      for (std::size_t i = 0; i < d && i < o.shapley.size(); ++i) g.influence[i] += o.shapley[i];
+    }
+    // NaN (no variance) ranks last; ties keep the input order.
+    auto key = [&g](std::size_t i) {
+      return std::isnan(g.influence[i]) ? -std::numeric_limits<double>::infinity() : g.influence[i];
+    };
+    std::vector<std::size_t> order(d);
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::stable_sort(order.begin(), order.end(),
+                     [&key](std::size_t a, std::size_t b) { return key(a) > key(b); });
+    g.axes = {std::min(order[0], order[1]), std::max(order[0], order[1])};
+    const std::size_t third = order[2];
+    g.choice = names[g.axes[0]] + " and " + names[g.axes[1]] +
+               ": the two largest Shapley effects by the PCE of the first shaper, " +
+               shapers.front().label + ", summed over R_α and R_β (" +
+               short_number(g.influence[g.axes[0]]) + " and " +
+               short_number(g.influence[g.axes[1]]) + "; next: " + names[third] + ", " +
+               short_number(g.influence[third]) + "); the other input" +
+               (d == 3 ? " is" : "s are") + " held at nominal.";
+  }
+  g.x = plot_bounds(inputs.marginal(g.axes[0]));
+  g.y = plot_bounds(inputs.marginal(g.axes[1]));
+}
+
 void fly_grid(const ShapedModel& model, const std::vector<ReportShaper>& shapers, long n,
               unsigned threads, const ReportProgress& progress, ReportData& data) {
   GridFlights& g = data.grid;
   g.n = n;
   const std::size_t ns = shapers.size(), per = static_cast<std::size_t>(n * n);
-  Eigen::MatrixXd points(static_cast<Eigen::Index>(ns * per), 3);
+  const auto d = static_cast<Eigen::Index>(g.nominal.size());
+  const auto cx = static_cast<Eigen::Index>(1 + g.axes[0]);
+  const auto cy = static_cast<Eigen::Index>(1 + g.axes[1]);
+  // Columns: the shaper's index, then every input (the held ones at nominal).
+  Eigen::MatrixXd points(static_cast<Eigen::Index>(ns * per), 1 + d);
   for (std::size_t i = 0; i < ns; ++i) {
-    for (long a = 0; a < n; ++a) {    // length, outer (one scan line per L)
-      for (long b = 0; b < n; ++b) {  // mass, inner
+    for (long a = 0; a < n; ++a) {    // y, outer (one scan line per y)
+      for (long b = 0; b < n; ++b) {  // x, inner
         const auto row = static_cast<Eigen::Index>(i * per + a * n + b);
         points(row, 0) = static_cast<double>(i);
-        points(row, 1) = g.mass.lo + (g.mass.hi - g.mass.lo) * b / (n - 1);
-        points(row, 2) = g.length.lo + (g.length.hi - g.length.lo) * a / (n - 1);
+        for (Eigen::Index k = 0; k < d; ++k) points(row, 1 + k) = g.nominal[k];
+        points(row, cx) = g.x.lo + (g.x.hi - g.x.lo) * b / (n - 1);
+        points(row, cy) = g.y.lo + (g.y.hi - g.y.lo) * a / (n - 1);
       }
     }
   }
   const uq::Model grid_model = [&](const Eigen::Ref<const Eigen::VectorXd>& x) {
-    const Eigen::VectorXd ml = x.tail(2);
-    return model(shapers[static_cast<std::size_t>(x[0])].shaper, ml);
+    const Eigen::VectorXd values = x.tail(d);
+    return model(shapers[static_cast<std::size_t>(x[0])].shaper, values);
   };
   const uq::BatchResult r =
       uq::evaluate_batch(grid_model, points, batch_for(progress, "heat-map flights", threads));
@@ -134,7 +200,7 @@ void fly_grid(const ShapedModel& model, const std::vector<ReportShaper>& shapers
     for (std::size_t k = 0; k < per; ++k) {
       const auto at = static_cast<Eigen::Index>(i * per + k);
       const auto row = static_cast<Eigen::Index>(k);
-      rows.row(row) << points(at, 1), points(at, 2), r.outputs(at, 0), r.outputs(at, 1);
+      rows.row(row) << points(at, cx), points(at, cy), r.outputs(at, 0), r.outputs(at, 1);
       for (int o = 0; o < 2; ++o) {
         lo[o] = std::min(lo[o], r.outputs(at, o));
         hi[o] = std::max(hi[o], r.outputs(at, o));
@@ -182,6 +248,23 @@ void estimate_all(const ShapedModel& model, const uq::JointDistribution& inputs,
   if (need_pce.empty()) return;
   PceEstimatorOptions po;
   po.nodes = static_cast<unsigned>(opt.pce_nodes);
+  const std::size_t d = inputs.dimension();
+  const double grid_flights = std::pow(static_cast<double>(opt.pce_nodes), static_cast<double>(d));
+  std::string grid_text = std::to_string(opt.pce_nodes);
+  for (std::size_t k = 1; k < d; ++k) grid_text += "x" + std::to_string(opt.pce_nodes);
+  std::string note = grid_text + " Gauss grid";
+  // The tensor grid grows as nodes^d: past the design's limit, a Sobol'
+  // regression design of the design's size (pipeline.cpp, make_estimator).
+  // Two inputs keep their grid whatever its size (up to 64^2, as always asked for).
+  if (d > 2 && grid_flights > kMaxTensorFlights) {
+    po.nodes = 0;
+    po.samples = EstimatorSettings{}.regression_runs_per_input * d;
+    note = "Sobol' regression, " + std::to_string(po.samples) + " flights";
+    data.choices.push_back("PCE by regression on a Sobol' design of " + std::to_string(po.samples) +
+                           " flights per shaper (the " + grid_text + " Gauss grid has " +
+                           short_number(grid_flights) + " flights, over the limit of " +
+                           short_number(kMaxTensorFlights) + ")");
+  }
   po.batch = batch_for(progress, "PCE flights", opt.threads);
   const PceEstimator est(model, inputs, po);
   std::vector<dynamics::ImpulseSequence> list;
@@ -194,8 +277,7 @@ void estimate_all(const ShapedModel& model, const uq::JointDistribution& inputs,
       data.message = "PCE (" + shapers[need_pce[k]].label + "): " + s.pce.message;
       return;
     }
-    s.pce_note =
-        std::to_string(opt.pce_nodes) + "x" + std::to_string(opt.pce_nodes) + " Gauss grid";
+    s.pce_note = note;
   }
 }
 
@@ -253,22 +335,28 @@ ReportData build_report_data(const dynamics::FlightScenario& flight,
                                 " statistics]: expected none or one per shaper (" +
                                 std::to_string(shapers.size()) + ")");
   }
-  if (inputs.dimension() != 2) {
-    throw std::invalid_argument("inputs: " + std::to_string(inputs.dimension()) +
-                                ": expected two (mass, length)");
+  const auto& names = inputs.names();
+  if (names.size() < 2 || dynamics::canonical_parameter(names[0]) != "mass" ||
+      dynamics::canonical_parameter(names[1]) != "length") {
+    std::string list;
+    for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+    throw std::invalid_argument("inputs = (" + list +
+                                "): expected mass, length, then any other parameters");
   }
   ReportData data;
-  data.grid.mass = plot_bounds(inputs.marginal(0));
-  data.grid.length = plot_bounds(inputs.marginal(1));
   identify(flight, data);
   if (!data.ok()) return data;
-  data.sensitivity = sensitivity(shapers, modes, data.grid.length, flight.plant.gravity);
+  // The pendulum band needs the cable lengths, always input 1.
+  data.sensitivity =
+      sensitivity(shapers, modes, plot_bounds(inputs.marginal(1)), flight.plant.gravity);
   fly_nominal(flight, shapers, options.trace_interval, progress, data);
   if (!data.ok()) return data;
-  const ShapedModel model = shaped_flight_model(flight, inputs.names());
-  fly_grid(model, shapers, options.grid, options.threads, progress, data);
-  if (!data.ok()) return data;
+  const ShapedModel model = shaped_flight_model(flight, names);
+  // Statistics first: for more than two inputs they choose the heat maps' axes.
   estimate_all(model, inputs, shapers, given, options, progress, data);
+  if (!data.ok()) return data;
+  choose_axes(flight, inputs, shapers, data);
+  fly_grid(model, shapers, options.grid, options.threads, progress, data);
   return data;
 }
 

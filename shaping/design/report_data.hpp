@@ -1,9 +1,10 @@
 #pragma once
 // Every number of the shaper report (`gsashape report`, `gsashape paper`),
 // computed: the identification flight and its spectrum, the sensitivity
-// curves of the shapers, their nominal flights, a grid of flights over the
-// two uncertain inputs for the heat maps, and Monte Carlo and PCE statistics
-// of every shaper. Plain values; the tables, figures and HTML are apps/'s.
+// curves of the shapers, their nominal flights, a grid of flights over two of
+// the uncertain inputs for the heat maps (the others held at a nominal value),
+// and Monte Carlo and PCE statistics of every shaper over all of them. Plain
+// values; the tables, figures and HTML are apps/'s.
 //
 // Failed flights are reported in ReportData::message (the first failure, with
 // the flight named), never thrown.
@@ -40,7 +41,11 @@ struct ReportDataOptions {
   long grid = 15;              ///< heat-map points per input (grid x grid flights per shaper)
   long mc_samples = 500;       ///< MC base N (4N flights) for shapers without given MC
   long mc_seed = 20251214;     ///< one seed for every shaper (common random numbers)
-  long pce_nodes = 10;         ///< PCE Gauss points per input
+  /// PCE Gauss points per input; for more than two inputs, when pce_nodes^d
+  /// exceeds kMaxTensorFlights (pipeline.hpp: 500), the PCE is fitted by
+  /// regression on a Sobol' design of 50 d flights instead, as the design's
+  /// estimator is (said in ReportData::choices).
+  long pce_nodes = 10;
   double trace_interval = 0.02;  ///< [s] sampling of the nominal traces
   unsigned threads = 0;          ///< workers of every batch of flights; 0 = all cores
   /// @throws std::invalid_argument naming "grid", "mc_samples", "mc_seed" or "pce_nodes"
@@ -69,13 +74,27 @@ struct SensitivityCurves {
   std::vector<std::vector<double>> vibration;  ///< per shaper, per frequency
   /// The simple-pendulum band sqrt(g / L) / 2 pi over the plotted cable lengths.
   double pendulum_lo_hz = 0.0, pendulum_hi_hz = 0.0;
+  Bounds length;  ///< [m] the plotted cable lengths (plot_bounds of the "length" input)
 };
 
-/// Flights on an n x n grid over (mass, length) for every shaper.
+/// Flights on an n x n grid over two of the inputs for every shaper, the
+/// others held at `nominal`.
 struct GridFlights {
   long n = 0;
-  Bounds mass, length;
-  /// Per shaper: rows (mass, length, R_α, R_β), length outer, mass inner.
+  /// Indices into the inputs of the x and y axes, x < y: (mass, length) for two
+  /// inputs, else the two with the largest Shapley effects (see `choice`).
+  std::array<std::size_t, 2> axes{0, 1};
+  Bounds x, y;  ///< plot_bounds of the axes' inputs
+  /// Per input: the value it is held at off the axes: the flight scenario's
+  /// own value (dynamics::scenario_parameter) if inside the input's support,
+  /// else the input's mean.
+  std::vector<double> nominal;
+  std::vector<bool> nominal_from_scenario;  ///< per input: false = the mean
+  /// Per input: the Shapley effects by PCE of the first shaper, summed over
+  /// both outputs, that chose the axes (empty for two inputs).
+  std::vector<double> influence;
+  std::string choice;  ///< one sentence: which axes and why
+  /// Per shaper: rows (x, y, R_α, R_β), y outer, x inner.
   std::vector<Eigen::MatrixXd> rows;
   /// Per shaper and output (R_α, R_β): min, max and even-weight mean over the grid.
   std::vector<std::array<double, 2>> min, max, mean;
@@ -89,6 +108,8 @@ struct ShaperStatistics {
 };
 
 struct ReportData {
+  /// Choices made for the inputs' number (the PCE's design), one sentence each.
+  std::vector<std::string> choices;
   IdentificationData identification;
   SensitivityCurves sensitivity;
   std::vector<dynamics::FlightResult> nominal;  ///< per shaper, traced
@@ -103,9 +124,11 @@ using ReportProgress =
     std::function<void(const std::string& stage, std::size_t done, std::size_t total)>;
 
 /// Everything the report shows for `shapers` flown in `flight` over `inputs`
-/// (two: mass, length), the classic shapers built from `modes`.
+/// (mass, length, then any other scenario parameters), the classic shapers
+/// built from `modes`.
 /// @throws std::invalid_argument as ReportDataOptions::validate, for no shapers,
-/// for `given` neither empty nor one per shaper, or for inputs other than two.
+/// for `given` neither empty nor one per shaper, or for inputs that do not
+/// start with mass and length.
 ReportData build_report_data(const dynamics::FlightScenario& flight,
                              const uq::JointDistribution& inputs,
                              const std::vector<shaping::Mode>& modes,

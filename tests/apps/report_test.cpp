@@ -139,6 +139,103 @@ TEST_CASE("report writes index.html, report.json, every figure and CSV", "[apps]
   CHECK(nlohmann::json::parse(slurp(fs::path(dir) / "report.json"))["tables"] == j["tables"]);
 }
 
+TEST_CASE("report over three inputs: a column per input, the heat-map axes chosen and stated",
+          "[apps][report]") {
+  const std::string dir = gsashape::test::temp_dir("report-three") + "/out";
+  const auto r = run_cli(
+      "report --grid 3 --mc-samples 4 --pce-nodes 3 --uncertain plant.uav_mass=uniform:2.7:3.3 "
+      "--json --out " +
+      dir);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto j = r.json();
+  const std::vector<std::string> names{"mass", "length", "plant.uav_mass"};
+  CHECK(j["input_order"] == names);
+  REQUIRE(j["inputs"].size() == 3);
+  CHECK(j["inputs"]["plant.uav_mass"] == "uniform:2.7:3.3");
+  // The index table: S, ST and Sh for each of the three inputs.
+  const nlohmann::json* indices = nullptr;
+  for (const auto& t : j["tables"])
+    if (t["id"] == "indices") indices = &t;
+  REQUIRE(indices != nullptr);
+  const std::vector<std::string> columns{"shaper", "estimator", "output",
+                                         "S_m",    "S_L",       "S_plant.uav_mass",
+                                         "ST_m",   "ST_L",      "ST_plant.uav_mass",
+                                         "Sh_m",   "Sh_L",      "Sh_plant.uav_mass"};
+  CHECK((*indices)["columns"] == columns);
+  CHECK((*indices)["rows"].size() == 4 * 2 * 2);  // shapers x (MC, PCE) x outputs
+  // Flights: MC N 2^3 per shaper (Shapley needs every subset), PCE 3^3 on its grid.
+  CHECK(j["flights_per_shaper"]["monte_carlo"] == 32);
+  CHECK(j["flights_per_shaper"]["pce"] == 27);
+  CHECK(j["flights_per_shaper"]["pce_source"] == "3x3x3 Gauss grid");
+  for (const char* s : {"none", "nonrobust", "robust", "minimax"}) {
+    INFO(s);
+    CHECK(j["statistics"][s]["mc"]["flights"] == 32);
+    // PCE Shapley effects of each output share out its variance: they sum to 1.
+    for (const char* o : {"range_alpha_deg", "range_beta_deg"}) {
+      INFO(o);
+      const auto& sh = j["statistics"][s]["pce"][o]["shapley"];
+      REQUIRE(sh.size() == 3);
+      double sum = 0.0;
+      for (const auto& name : names) sum += sh[name].get<double>();
+      CHECK(std::abs(sum - 1.0) <= 1e-12);
+    }
+  }
+  // The heat-map axes: two distinct inputs in input order, the two largest
+  // summed Shapley effects of the unshaped flight by PCE; the third held.
+  const auto& h = j["heatmaps"];
+  REQUIRE(h["axes"].size() == 2);
+  const std::string ax = h["axes"][0], ay = h["axes"][1];
+  const auto pos = [&names](const std::string& n) {
+    return std::find(names.begin(), names.end(), n) - names.begin();
+  };
+  CHECK(pos(ax) < pos(ay));
+  CHECK(pos(ay) < 3);
+  std::string held;
+  for (const auto& n : names)
+    if (n != ax && n != ay) held = n;
+  REQUIRE(!held.empty());
+  double influence_sum = 0.0;
+  for (const auto& n : names) {
+    INFO(n);
+    const double v = h["shapley_sum_pce"][n].get<double>();
+    double expected = 0.0;
+    for (const char* o : {"range_alpha_deg", "range_beta_deg"})
+      expected += j["statistics"]["none"]["pce"][o]["shapley"][n].get<double>();
+    CHECK(v == expected);
+    influence_sum += v;
+  }
+  CHECK(std::abs(influence_sum - 2.0) <= 2e-12);
+  CHECK(h["shapley_sum_pce"][ax].get<double>() >= h["shapley_sum_pce"][held].get<double>());
+  CHECK(h["shapley_sum_pce"][ay].get<double>() >= h["shapley_sum_pce"][held].get<double>());
+  const std::string choice = h["choice"];
+  CHECK(choice.find(ax + " and " + ay) == 0);
+  CHECK(choice.find("Shapley") != std::string::npos);
+  CHECK(h["nominal"][held]["axis"] == false);
+  CHECK(h["nominal"][ax]["axis"] == true);
+  // The held values: the scenario's own (inside every support here).
+  CHECK(h["nominal"]["plant.uav_mass"]["value"] == 3.0);
+  CHECK(h["nominal"]["plant.uav_mass"]["source"] == "flight scenario");
+  // The grid spans the axes' supports, n x n flights per shaper.
+  const auto& g = j["grid"]["none"];
+  const std::string cx = ax == "mass" ? "mass_kg" : ax == "length" ? "length_m" : ax;
+  REQUIRE(g[cx].size() == 9);
+  CHECK(g["range_alpha_deg"].size() == 9);
+  // The page says it all: every input, the axes and why, the flights.
+  const std::string html = slurp(fs::path(dir) / "index.html");
+  CHECK(html.find("<code>plant.uav_mass</code> ~ uniform:2.7:3.3 (nominal 3.0000") !=
+        std::string::npos);
+  CHECK(html.find("Heat maps over (" + ax + ", " + ay + ")") != std::string::npos);
+  CHECK(html.find("Axes: " + ax + " and " + ay) != std::string::npos);
+  CHECK(html.find("N 2^3 = 32 flights per shaper") != std::string::npos);
+  CHECK(html.find("Sh_plant.uav_mass") != std::string::npos);
+  check_targets(html, dir);
+  const std::string csv = slurp(fs::path(dir) / "data/indices_alpha.csv");
+  CHECK(csv.rfind("shaper_index,S_m,ST_m,Sh_m,Sh_m_pce,S_L,ST_L,Sh_L,Sh_L_pce,S_plant.uav_mass,"
+                  "ST_plant.uav_mass,Sh_plant.uav_mass,Sh_plant.uav_mass_pce\n",
+                  0) == 0);
+}
+
 TEST_CASE("report --design summarises a design result on its own bounds", "[apps][report]") {
   const std::string tmp = gsashape::test::temp_dir("report-design");
   // The fields report reads from a `gsashape design --out` result.
