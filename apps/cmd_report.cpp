@@ -1,6 +1,7 @@
 // gsashape report: a self-contained HTML report (figures by gnuplot, every
 // number also as JSON and CSV) of the classic shapers over the uncertain
-// (m, L), or of a `gsashape design` result for the user's own bounds.
+// inputs (mass, length and any --uncertain parameters), or of a `gsashape
+// design` result for the user's own bounds.
 #include <filesystem>
 #include <optional>
 #include <ostream>
@@ -78,8 +79,9 @@ dynamics::ImpulseSequence read_shaper(const DesignFile& f, const nlohmann::json&
   return seq;
 }
 
-// Tables from the design result's own numbers (its estimator and its check).
-std::vector<Table> design_tables(const DesignFile& f) {
+// Tables from the design result's own numbers (its estimator and its check),
+// one Shapley column per input (Sh_m, Sh_L, then the others by key).
+std::vector<Table> design_tables(const DesignFile& f, const std::vector<std::string>& inputs) {
   const auto& j = f.j;
   std::vector<Table> out;
   Table run{"design_run", "Design run", "From " + f.path + ".", {"item", "value"}, {}};
@@ -114,12 +116,20 @@ std::vector<Table> design_tables(const DesignFile& f) {
   }
   out.push_back(run);
 
+  std::vector<std::string> columns{"shaper", "estimator"};
+  for (const char* o : {"R_α", "R_β"}) {
+    columns.push_back(std::string("μ(") + o + ")");
+    columns.push_back(std::string("σ(") + o + ")");
+    for (const auto& name : inputs) {
+      const std::string x = name == kMassInput ? "m" : name == kLengthInput ? "L" : name;
+      columns.push_back("Sh_" + x + "(" + o + ")");
+    }
+  }
   Table stats{"design_statistics",
               "The design's own statistics [deg]",
               "As computed by gsashape design: its estimator for every shaper, and the "
               "independent check (quadrature or Monte Carlo) of the designed shaper.",
-              {"shaper", "estimator", "μ(R_α)", "σ(R_α)", "Sh_m(R_α)", "Sh_L(R_α)", "μ(R_β)",
-               "σ(R_β)", "Sh_m(R_β)", "Sh_L(R_β)"},
+              columns,
               {}};
   auto row = [&](const std::string& name, const std::string& estimator,
                  const nlohmann::json& outputs) {
@@ -130,7 +140,7 @@ std::vector<Table> design_tables(const DesignFile& f) {
       auto get = [&](const char* k) {
         return s.contains(k) && s[k].is_number() ? Cell::num(s[k].get<double>()) : Cell{};
       };
-      auto sh = [&](const char* input) {
+      auto sh = [&](const std::string& input) {
         return s.contains("shapley") && s["shapley"].is_object() && s["shapley"].contains(input) &&
                        s["shapley"][input].is_number()
                    ? Cell::num(s["shapley"][input].get<double>())
@@ -138,8 +148,7 @@ std::vector<Table> design_tables(const DesignFile& f) {
       };
       r.push_back(get("mean"));
       r.push_back(get("std"));
-      r.push_back(sh("mass"));
-      r.push_back(sh("length"));
+      for (const auto& name : inputs) r.push_back(sh(name));
     }
     stats.rows.push_back(r);
   };
@@ -199,10 +208,14 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--modes", opt->modes,
                  "Modes f:zeta,... of the classic shapers (default: identified, or the design's)");
   sub.add_option("--grid", opt->grid,
-                 "Heat-map points per input (default 15: 225 flights per shaper)");
+                 "Heat-map points per axis (default 15: 225 flights per shaper); the axes are "
+                 "mass and length, or with more inputs the two largest Shapley effects");
   sub.add_option("--mc-samples", opt->mc_samples,
-                 "Monte Carlo base size N per shaper (4N flights; default 500)");
-  sub.add_option("--pce-nodes", opt->pce_nodes, "PCE Gauss points per input (default 10)");
+                 "Monte Carlo base size N per shaper (N 2^d flights for d inputs: 4N for two; "
+                 "default 500)");
+  sub.add_option("--pce-nodes", opt->pce_nodes,
+                 "PCE Gauss points per input (default 10; nodes^d flights; for three or more "
+                 "inputs a Sobol' regression design of 50 d flights when that exceeds 500)");
   sub.add_option("--seed", opt->seed, "Monte Carlo seed, one for every shaper (default 20251214)");
   sub.add_option("--title", opt->title, "Report title");
   sub.add_option("--threads", opt->threads,
@@ -282,7 +295,7 @@ Runner setup(CLI::App& sub) {
         in.modes.source = "from " + opt->design;
       }
       in.shapers.push_back({"design", "GSA design", gsa});
-      in.lead_tables = design_tables(*design);
+      in.lead_tables = design_tables(*design, names);
       in.lead_html = "<p>Design result: <code>" + html_escape(opt->design) +
                      "</code>. Its shaper is flown here against the classic shapers built from "
                      "the same modes, on the same bounds.</p>\n";
@@ -322,7 +335,8 @@ Runner setup(CLI::App& sub) {
 
 const CommandRegistrar kReg{
     {"report",
-     "Write an HTML report with figures (gnuplot), JSON and CSV of the shapers over (m, L)",
+     "Write an HTML report with figures (gnuplot), JSON and CSV of the shapers over the "
+     "uncertain inputs",
      "Examples:\n"
      "  gsashape report --out report/                  # classic shapers, default bounds\n"
      "  gsashape design --mass 0.5:2 --out result.json && gsashape report --design result.json\n"

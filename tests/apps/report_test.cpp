@@ -268,6 +268,37 @@ TEST_CASE("report --design summarises a design result on its own bounds", "[apps
   CHECK(non_empty_file(fs::path(dir) / "figures/heatmap_design.png"));
 }
 
+TEST_CASE("report --design of three inputs: the design's Shapley column for each",
+          "[apps][report]") {
+  const std::string tmp = gsashape::test::temp_dir("report-design-three");
+  gsashape::test::write_text(tmp + "/r.json", R"({
+    "shaper": {"times": [0, 0.9, 1.8], "amplitudes": [0.25, 0.5, 0.25]},
+    "inputs": {"mass": "uniform:0.4:0.8", "length": "uniform:0.8:1.2",
+               "plant.uav_mass": "uniform:2.5:2.9"},
+    "modes": [{"frequency_hz": 0.5615, "damping_ratio": 0.0318}],
+    "estimator": "pce",
+    "comparison": {"none": {"range_alpha_deg": {"mean": 1, "std": 0.5, "shapley":
+                   {"mass": 0.25, "length": 0.5, "plant.uav_mass": 0.125}}}}})");
+  const auto r = run_cli("report --grid 3 --mc-samples 4 --pce-nodes 3 --json --design " + tmp +
+                         "/r.json --out " + tmp + "/out");
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto j = r.json();
+  CHECK(j["input_order"] == std::vector<std::string>{"mass", "length", "plant.uav_mass"});
+  const nlohmann::json* stats = nullptr;
+  for (const auto& t : j["tables"])
+    if (t["id"] == "design_statistics") stats = &t;
+  REQUIRE(stats != nullptr);
+  const auto& cols = (*stats)["columns"];
+  REQUIRE(cols.size() == 2 + 2 * (2 + 3));
+  CHECK(cols[4] == "Sh_m(R_α)");
+  CHECK(cols[6] == "Sh_plant.uav_mass(R_α)");
+  CHECK(cols[11] == "Sh_plant.uav_mass(R_β)");
+  CHECK((*stats)["rows"][0][6] == 0.125);
+  // 2.9 kg < the scenario's 3 kg: held at the mean.
+  CHECK(j["heatmaps"]["nominal"]["plant.uav_mass"]["value"] == 2.7);
+}
+
 TEST_CASE("report rejects bad input with exit 2 naming the file or field", "[apps][report]") {
   const std::string tmp = gsashape::test::temp_dir("report-bad");
   gsashape::test::write_text(tmp + "/malformed.json", "{\"shaper\": [1, 2");
