@@ -70,15 +70,16 @@ def mc_halfwidths(ref):
 
 
 def inside_ci(ref, mc):
-    """Whether every reference value lies in the Monte Carlo run's 95 % interval."""
-    ok = True
+    """How many reference values lie inside the Monte Carlo run's 95 % intervals, of how many
+    (mean, std and every Shapley effect of both outputs): about 95 % should."""
+    inside = total = 0
     for o in OUTPUTS:
         r, m = ref["outputs"][o], mc["outputs"][o]
-        ok &= m["mean_ci"][0] <= r["mean"] <= m["mean_ci"][1]
-        ok &= m["std_ci"][0] <= r["std"] <= m["std_ci"][1]
-        for k, (lo, hi) in m["shapley_ci"].items():
-            ok &= lo <= r["shapley"][k] <= hi
-    return ok
+        pairs = [(m["mean_ci"], r["mean"]), (m["std_ci"], r["std"])]
+        pairs += [(ci, r["shapley"][k]) for k, ci in m["shapley_ci"].items()]
+        inside += sum(lo <= v <= hi for (lo, hi), v in pairs)
+        total += len(pairs)
+    return inside, total
 
 
 def main():
@@ -138,7 +139,7 @@ def main():
         row(s, "mc-ref", mc_ref, compare(mc_ref, ref), t_mc)
         print(f"{'':8} {'':10} {'':8} {'±%.4f' % hw[0]:>9} {'±%.2f%%' % (100 * hw[1]):>7} "
               f"{'±%.2f%%' % (100 * hw[2]):>7}  (its 95 % half-widths; reference inside: "
-              f"{inside_ci(ref, mc_ref)})")
+              f"{inside_ci(ref, mc_ref)[0]} of {inside_ci(ref, mc_ref)[1]})")
         case = {"reference": ref, "reference_error": {"shapley": err[0], "mean_rel": err[1],
                                                       "std_rel": err[2]},
                 "mc_reference": {"flights": mc_ref["flights"], "halfwidths": hw,
