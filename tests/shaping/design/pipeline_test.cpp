@@ -67,3 +67,51 @@ TEST_CASE("loop tolerance 0 flies the loop at the scenario's tolerance") {
   // No restatement: flights are the loop's alone (evaluations x 9 nodes, plus none extra).
   CHECK(r.flights == static_cast<std::size_t>(r.evaluations) * 9);
 }
+
+TEST_CASE("three inputs: the PCE grid over the tensor limit becomes Sobol' regression, the "
+          "quadrature check Monte Carlo, and both are reported") {
+  auto spec = tiny_spec(0.0);
+  spec.estimator.nodes = 8;  // 8^3 = 512 > kMaxTensorFlights = 500; 8^2 = 64 is not
+  spec.inputs = uq::JointDistribution(
+      {"mass", "length", "plant.uav_mass"},
+      {uq::Distribution::uniform(0.2, 1.0), uq::Distribution::uniform(0.2, 1.8),
+       uq::Distribution::uniform(2.7, 3.3)});
+  spec.check = "quadrature";
+  spec.check_flights = 64;
+  spec.optimizer.max_evaluations = 2;
+  const auto run = design::run_design(spec);
+  INFO(run.failure);
+  REQUIRE(run.report);
+  const auto& rep = *run.report;
+  REQUIRE(rep.choices.size() == 2);
+  CHECK(rep.choices[0].find("regression on a Sobol' design of 150 flights") != std::string::npos);
+  CHECK(rep.choices[1].find("check: mc") != std::string::npos);
+  CHECK(rep.flights_per_evaluation == 150);  // 50 per input
+  CHECK(rep.check_kind == "mc");
+  // Two inputs under the same settings choose nothing.
+  auto two = tiny_spec(0.0);
+  two.estimator.nodes = 8;
+  two.optimizer.max_evaluations = 2;
+  const auto run2 = design::run_design(two);
+  REQUIRE(run2.report);
+  CHECK(run2.report->choices.empty());
+  CHECK(run2.report->flights_per_evaluation == 64);
+}
+
+TEST_CASE("an input that moves the mission rules out the superposition model") {
+  auto spec = tiny_spec(0.0);
+  spec.inputs = uq::JointDistribution(
+      {"mass", "length", "reference.scale"},
+      {uq::Distribution::uniform(0.2, 1.0), uq::Distribution::uniform(0.2, 1.8),
+       uq::Distribution::uniform(0.75, 1.25)});
+  spec.estimator.nodes = 3;
+  spec.optimizer.max_evaluations = 2;
+  const auto run = design::run_design(spec);
+  REQUIRE(run.report);
+  // auto: the trust region on fixed nodes unless an input moves the reference.
+  CHECK(run.report->result.algorithm != design::DesignAlgorithm::kTrustRegion);
+  CHECK(run.report->cheap_flights == 0);
+  spec.optimizer.algorithm = design::DesignAlgorithm::kTrustRegion;
+  CHECK_THROWS_WITH(design::run_design(spec),
+                    Catch::Matchers::Contains("cannot vary the mission's reference.* keys"));
+}
