@@ -580,6 +580,12 @@ int run(const Context& ctx, const Options& o) {
   if (!o.out.empty()) check_output_dir("--out", o.out);
   if (!o.figures.empty()) check_output_dir("--figures", o.figures);
   const uq::JointDistribution inputs = uncertain_inputs(ctx, UncertainFlags{o.mass, o.length, {}});
+  if (inputs.dimension() != 2) {
+    // The study's quadrature reference and kink sweeps are over (mass, length) today.
+    throw UsageError("[uncertainty] has " + std::to_string(inputs.dimension()) +
+                     " inputs: expected mass and length only for the study (mc, pce, design and "
+                     "report take any number)");
+  }
   const study::StudyOptions so = study_options(o, inputs);
   FlightFlags ff;
   ff.duration = o.duration;

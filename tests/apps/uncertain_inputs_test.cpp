@@ -207,3 +207,15 @@ TEST_CASE("bad uncertain inputs exit 2 naming the key, the value and what was ex
 }
 
 }  // namespace
+
+TEST_CASE("paper and study refuse inputs beyond mass and length, saying which commands take them",
+          "[uncertain]") {
+  const std::string dir = temp_dir("uncertain-two-only");
+  write_text(dir + "/u.toml", "[uncertainty]\n\"plant.uav_mass\" = \"uniform:2.7:3.3\"\n");
+  for (const char* cmd : {"study --quick", "paper --quick"}) {
+    const auto r = run_cli(std::string(cmd) + " --config " + dir + "/u.toml --out " + dir + "/o");
+    INFO(cmd << "\n" << r.err);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.err, Contains("[uncertainty] has 3 inputs: expected mass and length only"));
+  }
+}
