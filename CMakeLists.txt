@@ -14,6 +14,7 @@ option(GSASHAPE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanit
 option(GSASHAPE_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(GSASHAPE_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 option(GSASHAPE_BUILD_APPS "Build the gsashape command-line program" ON)
+option(GSASHAPE_PCH "Precompiled headers (Eigen, CLI11, nlohmann/json, Catch2, the standard library) for the multi-source targets: a faster build" ON)
 option(GSASHAPE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only; a separate build)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")

@@ -24,6 +24,11 @@ target_compile_definitions(gsashape_appcore PRIVATE GSASHAPE_VERSION="${PROJECT_
 # The Python module is a shared object.
 set_target_properties(gsashape_appcore PROPERTIES POSITION_INDEPENDENT_CODE ON)
 gsashape_set_warnings(gsashape_appcore)
+# CLI11 and nlohmann/json are most of each apps source's compile time (parsed,
+# and much of them instantiated, in every one): precompiled once per target.
+set(GSASHAPE_PCH_APPS ${GSASHAPE_PCH_STD} <Eigen/Core> <nlohmann/json.hpp> <CLI/CLI.hpp>
+    CACHE INTERNAL "apps' precompiled headers")
+gsashape_precompile(gsashape_appcore ${GSASHAPE_PCH_APPS})
 # With the MPI executor (GSASHAPE_MPI, gsashape::mpi), apps' writers ask
 # is_output_rank() in these shared objects: MPI belongs on them, not on the
 # program alone, or the program would silently lose it. The module links it
@@ -37,4 +42,5 @@ add_executable(gsashape ${app_program_sources})
 target_link_libraries(gsashape PRIVATE gsashape_appcore)
 target_compile_definitions(gsashape PRIVATE GSASHAPE_VERSION="${PROJECT_VERSION}")
 gsashape_set_warnings(gsashape)
+gsashape_precompile(gsashape ${GSASHAPE_PCH_APPS})
 install(TARGETS gsashape RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

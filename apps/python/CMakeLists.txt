@@ -11,6 +11,10 @@ set_target_properties(gsashape_python PROPERTIES
 target_link_libraries(gsashape_python PRIVATE gsashape_appcore)
 target_compile_definitions(gsashape_python PRIVATE GSASHAPE_VERSION="${PROJECT_VERSION}")
 gsashape_set_warnings(gsashape_python)
+# pybind11 first: it includes Python.h, which must precede the standard headers.
+gsashape_precompile(gsashape_python <pybind11/pybind11.h> <pybind11/numpy.h> <pybind11/stl.h>
+                    <pybind11/operators.h>
+                    ${GSASHAPE_PCH_APPS})
 
 # Install into the interpreter's package directory under the prefix:
 # Python3_SITEARCH relative to the interpreter's own prefix (Debian:

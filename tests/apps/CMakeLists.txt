@@ -2,7 +2,7 @@
 # check exit codes, messages and JSON shapes. One file per subcommand.
 file(GLOB app_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp")
 gsashape_add_test(NAME test_apps SOURCES ${app_tests} cli_support.cpp
-                  LIBS nlohmann_json::nlohmann_json)
+                  LIBS nlohmann_json::nlohmann_json PCH <nlohmann/json.hpp>)
 target_include_directories(test_apps PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_dependencies(test_apps gsashape)
 target_compile_definitions(test_apps PRIVATE GSASHAPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -15,6 +15,8 @@ target_include_directories(gsashape_fuzz_parsers PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(gsashape_fuzz_parsers PUBLIC
   gsashape::uq gsashape::dynamics gsashape::surrogate
   CLI11::CLI11 nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus Threads::Threads)
+gsashape_precompile(gsashape_fuzz_parsers ${GSASHAPE_PCH_STD} <Eigen/Core> <nlohmann/json.hpp>
+                    <CLI/CLI.hpp>)
 
 foreach(target fuzz_config_toml fuzz_csv fuzz_shaper_json fuzz_model_json fuzz_distribution)
   add_executable(${target} ${target}.cpp)
