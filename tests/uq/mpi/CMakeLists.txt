@@ -33,6 +33,14 @@ foreach(ranks 1 2 3)
                      -P ${CMAKE_CURRENT_SOURCE_DIR}/compare_cli.cmake)
     set_tests_properties(mpi:${name}_json_identical_at_${ranks}_ranks
                          PROPERTIES TIMEOUT 600 PROCESSORS ${ranks})
+    # Under the sanitizers (scripts/test: ctest -LE sanitizer-duplicate) the
+    # command line runs at 2 ranks only: the MPI paths at 1 and 3 ranks are the
+    # executor's (mpi:executor_ranks_1..3, which stay), and the commands' own
+    # code is the same at every rank count. The Release build runs all three.
+    if(NOT ranks EQUAL 2)
+      set_tests_properties(mpi:${name}_json_identical_at_${ranks}_ranks
+                           PROPERTIES LABELS sanitizer-duplicate)
+    endif()
   endforeach()
 endforeach()
 add_test(NAME mpi:killed_rank_fails_and_keeps_the_cache
