@@ -47,6 +47,14 @@ add_test(NAME mpi:killed_rank_fails_and_keeps_the_cache
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/kill_rank.sh $<TARGET_FILE:gsashape>
                  ${CMAKE_CURRENT_BINARY_DIR}/kill-rank ${GSASHAPE_MPIRUN})
 set_tests_properties(mpi:killed_rank_fails_and_keeps_the_cache PROPERTIES TIMEOUT 300 PROCESSORS 2)
+# Under the sanitizers, 200 samples (800 flights) instead of 500 (2,000): the
+# kill still comes after 200 cached flights, mid-run, and the threaded rerun
+# of the rest at one thread was most of the test's time (207 s under ASan on a
+# loaded machine).
+if(GSASHAPE_SANITIZE)
+  set_property(TEST mpi:killed_rank_fails_and_keeps_the_cache APPEND PROPERTY ENVIRONMENT
+               "KILL_RANK_SAMPLES=200")
+endif()
 
 add_test(NAME mpi:bad_input_exits_2_with_one_message
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_input.sh $<TARGET_FILE:gsashape> ${GSASHAPE_MPIRUN})

@@ -7,14 +7,18 @@ set -u
 bin=$1 work=$2
 shift 2
 rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
-args=(mc --samples 500 --seed 11 --threads 1 --cache run.cache --json)
+# KILL_RANK_SAMPLES (default 500) base samples of 4 flights each (two inputs);
+# the sanitizer build asks for fewer (tests/uq/mpi/CMakeLists.txt).
+samples=${KILL_RANK_SAMPLES:-500}
+flights=$((4 * samples))
+args=(mc --samples "$samples" --seed 11 --threads 1 --cache run.cache --json)
 
 "$@" -np 2 "$bin" "${args[@]}" > out.json 2> err.txt &
 launcher=$!
 # Rank 1 is the gsashape process whose environment says so.
 victim=""
 for _ in $(seq 1 600); do
-  for p in $(pgrep -f "$bin mc --samples 500" || true); do
+  for p in $(pgrep -f "$bin mc --samples $samples " || true); do
     if tr '\0' '\n' < /proc/"$p"/environ 2>/dev/null | grep -qx 'OMPI_COMM_WORLD_RANK=1'; then
       victim=$p
     fi
@@ -35,7 +39,7 @@ grep -q "was flying samples" err.txt || { echo "FAIL: no message naming the samp
 kept=$(( $(wc -l < run.cache) - 1 ))
 echo "flights kept in the cache: $kept"
 [ "$kept" -gt 200 ] || { echo "FAIL: the cache lost the finished flights"; fail=1; }
-[ "$kept" -lt 2000 ] || { echo "FAIL: the kill was not mid-run"; fail=1; }
+[ "$kept" -lt "$flights" ] || { echo "FAIL: the kill was not mid-run"; fail=1; }
 # A threaded rerun resumes from the cache and completes.
 "$bin" "${args[@]}" > resumed.json 2> resumed.err || { echo "FAIL: resume failed"; cat resumed.err; fail=1; }
 grep -q "\"cached\": *$kept" resumed.json || { echo "FAIL: the rerun did not reuse $kept flights"; fail=1; }
