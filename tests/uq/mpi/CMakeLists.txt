@@ -33,12 +33,28 @@ foreach(ranks 1 2 3)
                      -P ${CMAKE_CURRENT_SOURCE_DIR}/compare_cli.cmake)
     set_tests_properties(mpi:${name}_json_identical_at_${ranks}_ranks
                          PROPERTIES TIMEOUT 600 PROCESSORS ${ranks})
+    # Under the sanitizers (scripts/test: ctest -LE sanitizer-duplicate) the
+    # command line runs at 2 ranks only: the MPI paths at 1 and 3 ranks are the
+    # executor's (mpi:executor_ranks_1..3, which stay), and the commands' own
+    # code is the same at every rank count. The Release build runs all three.
+    if(NOT ranks EQUAL 2)
+      set_tests_properties(mpi:${name}_json_identical_at_${ranks}_ranks
+                           PROPERTIES LABELS sanitizer-duplicate)
+    endif()
   endforeach()
 endforeach()
 add_test(NAME mpi:killed_rank_fails_and_keeps_the_cache
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/kill_rank.sh $<TARGET_FILE:gsashape>
                  ${CMAKE_CURRENT_BINARY_DIR}/kill-rank ${GSASHAPE_MPIRUN})
 set_tests_properties(mpi:killed_rank_fails_and_keeps_the_cache PROPERTIES TIMEOUT 300 PROCESSORS 2)
+# Under the sanitizers, 200 samples (800 flights) instead of 500 (2,000): the
+# kill still comes after 200 cached flights, mid-run, and the threaded rerun
+# of the rest at one thread was most of the test's time (207 s under ASan on a
+# loaded machine).
+if(GSASHAPE_SANITIZE)
+  set_property(TEST mpi:killed_rank_fails_and_keeps_the_cache APPEND PROPERTY ENVIRONMENT
+               "KILL_RANK_SAMPLES=200")
+endif()
 
 add_test(NAME mpi:bad_input_exits_2_with_one_message
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_input.sh $<TARGET_FILE:gsashape> ${GSASHAPE_MPIRUN})
