@@ -155,7 +155,7 @@ void add_uncertain_flags(CLI::App& sub, UncertainFlags& flags) {
                  "Another uncertain input, KEY=DIST (repeatable): any numeric model setting that "
                  "`gsashape config` prints (plant.uav_mass, controller.xy.kpv, "
                  "reference.target.x, ...) with a distribution spec, e.g. "
-                 "plant.uav_mass=uniform:0.9:1.1")
+                 "plant.uav_mass=uniform:2.7:3.3 (3 kg +- 10 %)")
       ->take_all();
 }
 
@@ -218,7 +218,7 @@ uq::JointDistribution uncertain_inputs(const Context& ctx, const UncertainFlags&
     const auto eq = text.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == text.size()) {
       throw UsageError("--uncertain = \"" + text +
-                       "\": expected KEY=DIST, e.g. plant.uav_mass=uniform:0.9:1.1");
+                       "\": expected KEY=DIST, e.g. plant.uav_mass=uniform:2.7:3.3");
     }
     const std::string key = text.substr(0, eq);
     set(canonical_or_throw("--uncertain", key), "--uncertain " + key, text.substr(eq + 1));

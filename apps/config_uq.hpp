@@ -6,7 +6,7 @@
 //   [uncertainty]
 //   mass = "uniform:0.2:1"      # payload mass m [kg], a distribution spec
 //   length = "uniform:0.2:1.8"  # cable length L [m]
-//   "plant.uav_mass" = "uniform:0.9:1.1"   # any numeric plant.*, controller.*
+//   "plant.uav_mass" = "uniform:2.7:3.3"   # any numeric plant.*, controller.*
 //   "controller.xy.kpv" = "uniform:0.72:1.08"  # or reference.* key
 //   [mc]
 //   samples = 10000             # base sample size N

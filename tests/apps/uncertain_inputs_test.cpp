@@ -192,7 +192,7 @@ TEST_CASE("bad uncertain inputs exit 2 naming the key, the value and what was ex
        "config: key 'uncertainty.plant.uav_mass' = 1.0: expected a non-empty string"},
       {"mc --config " + dir + "/unknown.toml",
        "config: key 'uncertainty.plant.wings': expected mass, length or a numeric"},
-      {"design --uncertain plant.uav_mass=uniform:0.9:1.1 --constraint "
+      {"design --uncertain plant.uav_mass=uniform:2.7:3.3 --constraint "
        "'shapley:plant.ixx:alpha<=0.3'",
        "input = \"plant.ixx\": expected one of the uncertain inputs (mass, length, "
        "plant.uav_mass;"},
