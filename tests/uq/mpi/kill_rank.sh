@@ -28,6 +28,9 @@ for _ in $(seq 1 600); do
   sleep 0.05
 done
 [ -n "$victim" ] || { echo "FAIL: no rank 1 found"; kill "$launcher"; exit 1; }
+# What the cache held when the rank died: none of it may be lost. (Rank 0 writes
+# finished chunks whole, so the count may stay exactly there after the kill.)
+before=$(( $(wc -l < run.cache) - 1 ))
 kill -9 "$victim"
 wait "$launcher"
 rc=$?
@@ -38,7 +41,8 @@ fail=0
 grep -q "was flying samples" err.txt || { echo "FAIL: no message naming the samples in flight"; fail=1; }
 kept=$(( $(wc -l < run.cache) - 1 ))
 echo "flights kept in the cache: $kept"
-[ "$kept" -gt 200 ] || { echo "FAIL: the cache lost the finished flights"; fail=1; }
+[ "$kept" -ge "$before" ] && [ "$kept" -ge 200 ] ||
+  { echo "FAIL: the cache lost finished flights ($before before the kill)"; fail=1; }
 [ "$kept" -lt "$flights" ] || { echo "FAIL: the kill was not mid-run"; fail=1; }
 # A threaded rerun resumes from the cache and completes.
 "$bin" "${args[@]}" > resumed.json 2> resumed.err || { echo "FAIL: resume failed"; cat resumed.err; fail=1; }
