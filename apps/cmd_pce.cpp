@@ -74,7 +74,8 @@ PcePlan plan_of(Options& opt, const PceConfig& cfg, std::size_t dimension) {
       p.choice = "tensor grid of " + std::to_string(cfg.nodes) + "^" + std::to_string(dimension) +
                  " = " + fmt(grid) + " flights is over " + std::to_string(kMaxAutoGridFlights) +
                  ": Sobol' design of " + std::to_string(*opt.samples) + " flights (" +
-                 std::to_string(kAutoSamplesPerInput) + " per input) with " + *opt.method;
+                 std::to_string(kAutoSamplesPerInput) + " per input) with " +
+                 opt.method.value_or(cfg.method);
     }
   }
   p.grid = !opt.design.has_value();
