@@ -57,4 +57,9 @@ CliResult run_cli(const std::string& args) {
   return r;
 }
 
+nlohmann::json without_wall_time(nlohmann::json j) {
+  j.erase("wall_time_s");
+  return j;
+}
+
 }  // namespace gsashape::test

@@ -18,6 +18,9 @@ struct CliResult {
 /// captures both streams. @throws std::runtime_error if GSASHAPE_BIN is unset.
 CliResult run_cli(const std::string& args);
 
+/// `j` without its "wall_time_s": for comparing two runs' results.
+nlohmann::json without_wall_time(nlohmann::json j);
+
 /// A fresh empty directory under the system temp dir, unique per call.
 std::string temp_dir(const std::string& tag);
 

@@ -5,6 +5,7 @@
 #include "cli_support.hpp"
 
 using gsashape::test::run_cli;
+using gsashape::test::without_wall_time;
 
 namespace {
 // An error message is one line: the text up to the first newline is all of it.
@@ -115,11 +116,7 @@ TEST_CASE("a renamed flag keeps its old name for one release, with a warning",
   const auto old = run_cli("simulate --duration 1 --json");
   REQUIRE(now.exit_code == 0);
   REQUIRE(old.exit_code == 0);
-  auto strip = [](nlohmann::json j) {
-    j.erase("wall_time_s");
-    return j;
-  };
-  CHECK(strip(old.json()) == strip(now.json()));
+  CHECK(without_wall_time(old.json()) == without_wall_time(now.json()));
   CHECK(now.err.empty());
   CHECK(old.err ==
         "gsashape: warning: --duration is deprecated: use --horizon (the old name goes in the "

@@ -11,6 +11,7 @@ namespace {
 
 using Catch::Matchers::Contains;
 using gsashape::test::run_cli;
+using gsashape::test::without_wall_time;
 using gsashape::test::temp_dir;
 using gsashape::test::write_text;
 
@@ -77,12 +78,8 @@ TEST_CASE("the two classic inputs by key, flag or config give the same numbers",
   REQUIRE(plain.exit_code == 0);
   REQUIRE(by_key.exit_code == 0);
   REQUIRE(by_short.exit_code == 0);
-  auto strip = [](nlohmann::json j) {
-    j.erase("wall_time_s");
-    return j;
-  };
-  CHECK(strip(by_key.json()) == strip(plain.json()));
-  CHECK(strip(by_short.json()) == strip(plain.json()));
+  CHECK(without_wall_time(by_key.json()) == without_wall_time(plain.json()));
+  CHECK(without_wall_time(by_short.json()) == without_wall_time(plain.json()));
 
   const std::string dir = temp_dir("uncertain-config");
   write_text(dir + "/u.toml",
@@ -95,7 +92,7 @@ TEST_CASE("the two classic inputs by key, flag or config give the same numbers",
   REQUIRE(from_flags.exit_code == 0);
   // Config keys come in key order (controller.* before plant.*); flags in the
   // order given, here the same.
-  CHECK(strip(from_config.json()) == strip(from_flags.json()));
+  CHECK(without_wall_time(from_config.json()) == without_wall_time(from_flags.json()));
   // A flag replaces the config's distribution of the same key.
   const auto replaced =
       run_cli(kMc + " --config " + dir + "/u.toml --uncertain plant.uav_mass=uniform:0.8:1.2");
