@@ -136,14 +136,15 @@ def main():
             "--samples", str(a.mc_reference_samples), "--seed", str(REFERENCE_SEED),
             "--cache", os.path.join(a.work, f"mcref-{s}.cache")])
         hw = mc_halfwidths(mc_ref)
+        inside = inside_ci(ref, mc_ref)
         row(s, "mc-ref", mc_ref, compare(mc_ref, ref), t_mc)
         print(f"{'':8} {'':10} {'':8} {'±%.4f' % hw[0]:>9} {'±%.2f%%' % (100 * hw[1]):>7} "
               f"{'±%.2f%%' % (100 * hw[2]):>7}  (its 95 % half-widths; reference inside: "
-              f"{inside_ci(ref, mc_ref)[0]} of {inside_ci(ref, mc_ref)[1]})")
+              f"{inside[0]} of {inside[1]})")
         case = {"reference": ref, "reference_error": {"shapley": err[0], "mean_rel": err[1],
                                                       "std_rel": err[2]},
                 "mc_reference": {"flights": mc_ref["flights"], "halfwidths": hw,
-                                 "reference_inside_ci": inside_ci(ref, mc_ref),
+                                 "reference_inside_ci": inside,
                                  "outputs": mc_ref["outputs"]},
                 "rows": []}
         for n in PCE_FLIGHTS:
