@@ -367,8 +367,10 @@ nlohmann::json report_json(const design::DesignReport& rep, const DesignConfig& 
       {"optimality", {{"kkt_residual", number_or_null(result.optimality)},
                       {"threshold", number_or_null(result.kkt_threshold)},
                       {"measure", "max |projected grad f + sum lambda grad g| per unit box "
-                                  "parameter (trust region); null without gradients"}}},
+                                  "parameter, least over the swing peaks' subdifferential at "
+                                  "radius 0.01 (trust region); null without gradients"}}},
       {"trust_region_iterations", result.iterations},
+      {"bundle_steps", result.bundle_steps},
       {"superposition_flights", rep.cheap_flights},
       {"loop_tolerance", rep.loop_tolerance},
       {"estimator_setup_flights", rep.setup_flights},

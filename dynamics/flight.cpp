@@ -19,9 +19,10 @@ using detail::fmt;
 struct Range {
   double lo = std::numeric_limits<double>::infinity();
   double hi = -std::numeric_limits<double>::infinity();
-  void add(double v) {
-    lo = std::min(lo, v);
-    hi = std::max(hi, v);
+  double t_lo = 0.0, t_hi = 0.0;  // where lo and hi were attained [s]
+  void add(double v, double t = 0.0) {
+    if (v < lo) lo = v, t_lo = t;
+    if (v > hi) hi = v, t_hi = t;
   }
   double width() const { return hi >= lo ? hi - lo : 0.0; }
 };
@@ -71,7 +72,7 @@ bool may_vanish(double d0, double d1, double s0, double s1, double h) {
 // on the dense output, bracketed on 8 sub-intervals and refined by Illinois.
 template <class Deriv, class Value>
 void add_interior_extremes(const Step& s, Deriv&& deriv, Value&& value, double d0, double d1,
-                           Range& range, Range* also) {
+                           Range& range, Range* also, std::vector<Extremum>* extremes = nullptr) {
   constexpr int kSub = 8;
   const double t0 = s.t0(), h = s.t1() - s.t0();
   double ta = t0, ga = d0;
@@ -81,23 +82,38 @@ void add_interior_extremes(const Step& s, Deriv&& deriv, Value&& value, double d
     if (ga * gb < 0.0) {
       const double tr = bracketed_root(deriv, ta, tb, ga, gb);
       const double v = value(tr);
-      range.add(v);
-      if (also) also->add(v);
+      range.add(v, tr);
+      if (also) also->add(v, tr);
+      if (extremes) extremes->push_back({tr, v * kRadToDeg, ga > 0.0 ? 1 : -1});
     }
     ta = tb;
     ga = gb;
   }
 }
 
-void scan_angle(const Step& s, int qi, Range& range, Range* residual) {
+void scan_angle(const Step& s, int qi, Range& range, Range* residual,
+                std::vector<Extremum>* extremes) {
   const int vi = kStateQd + qi;
   const double d0 = s.y0()[vi], d1 = s.y1()[vi];
-  range.add(s.y1()[qi]);
-  if (residual) residual->add(s.y1()[qi]), residual->add(s.y0()[qi]);
+  range.add(s.y1()[qi], s.t1());
+  if (residual) residual->add(s.y1()[qi], s.t1()), residual->add(s.y0()[qi], s.t0());
   if (!may_vanish(d0, d1, s.f0()[vi], s.f1()[vi], s.t1() - s.t0())) return;
   add_interior_extremes(
       s, [&](double t) { return s.component(vi, t); }, [&](double t) { return s.component(qi, t); },
-      d0, d1, range, residual);
+      d0, d1, range, residual, extremes);
+}
+
+// The candidates of the range in time order: the interior extremes, the start
+// and end values, and the points where the range's own lo and hi were attained
+// (a step end, when an extreme falls on one).
+void complete_extremes(std::vector<Extremum>& e, const Range& range, double t_end, double end_value) {
+  e.push_back({0.0, 0.0, 0});
+  e.push_back({t_end, end_value * kRadToDeg, 0});
+  for (const auto& [t, v] : {std::pair{range.t_lo, range.lo}, std::pair{range.t_hi, range.hi}}) {
+    const bool present = std::any_of(e.begin(), e.end(), [&](const Extremum& x) { return x.t == t; });
+    if (!present) e.push_back({t, v * kRadToDeg, 0});
+  }
+  std::sort(e.begin(), e.end(), [](const Extremum& a, const Extremum& b) { return a.t < b.t; });
 }
 
 // cos(tilt) = e3 · C e3 = cos φ cos θ and its time derivative.
@@ -270,8 +286,10 @@ FlightResult simulate_flight(const PlantParams& plant, const ControllerParams& c
 
   auto observer = [&](const Step& s) {
     const bool after = s.t0() >= t_residual;
-    scan_angle(s, kAlpha, alpha, after ? &alpha_res : nullptr);
-    scan_angle(s, kBeta, beta, after ? &beta_res : nullptr);
+    scan_angle(s, kAlpha, alpha, after ? &alpha_res : nullptr,
+               options.record_extremes ? &res.alpha_extremes : nullptr);
+    scan_angle(s, kBeta, beta, after ? &beta_res : nullptr,
+               options.record_extremes ? &res.beta_extremes : nullptr);
     scan_tilt(s, cos_tilt_range);
     while (tracing && next_sample < n_samples) {
       const double ts = std::min(T, next_sample * options.trace_interval);
@@ -299,6 +317,10 @@ FlightResult simulate_flight(const PlantParams& plant, const ControllerParams& c
     }
   }
 
+  if (options.record_extremes) {
+    complete_extremes(res.alpha_extremes, alpha, res.t_reached, x[kAlpha]);
+    complete_extremes(res.beta_extremes, beta, res.t_reached, x[kBeta]);
+  }
   res.alpha_min_deg = alpha.lo * kRadToDeg;
   res.alpha_max_deg = alpha.hi * kRadToDeg;
   res.beta_min_deg = beta.lo * kRadToDeg;

@@ -64,6 +64,13 @@ struct Trace {
   std::size_t size() const { return t.size(); }
 };
 
+/// A point of a swing angle's record: time [s] and value [deg].
+struct Extremum {
+  double t = 0.0;
+  double value_deg = 0.0;
+  int kind = 0;  ///< +1 a local maximum, -1 a local minimum, 0 an end or step point
+};
+
 struct FlightOptions {
   double duration = 15.0;  ///< T_f [s]
   IntegratorOptions integrator;
@@ -71,6 +78,9 @@ struct FlightOptions {
   /// Optional: called after every accepted step with its interval [t0, t1] and the state
   /// at t1. Must be thread-safe if flights run in parallel with the same options.
   std::function<void(double t0, double t1, const State& x1)> on_step;
+  /// Records every local extremum of α and β in FlightResult (for the design's
+  /// stationarity test, which needs the peaks that compete for the range's max and min).
+  bool record_extremes = false;
 
   /// @throws std::invalid_argument naming the field ("flight.duration = -1: expected a finite
   ///         value > 0", "flight.trace_interval ...", or the integrator's fields).
@@ -92,6 +102,10 @@ struct FlightResult {
   double residual_alpha_deg = 0.0, residual_beta_deg = 0.0;
   long steps = 0, rejected_steps = 0, rhs_evaluations = 0;
   Trace trace;  ///< empty unless FlightOptions::trace_interval > 0
+  /// With FlightOptions::record_extremes: every interior extremum of α (β) located on the
+  /// dense output, the values at t = 0 and t_reached, and the points where the range's
+  /// min and max were attained, in time order. Their max − min is range_alpha_deg.
+  std::vector<Extremum> alpha_extremes, beta_extremes;
 };
 
 /// Flies the reference from the all-zero state for options.duration seconds,

@@ -147,8 +147,13 @@ NodeEstimator::NodeEstimator(ShapedModel model, uq::JointDistribution inputs,
     : model_(std::move(model)), inputs_(std::move(inputs)), batch_(std::move(batch)) {}
 
 NodeEstimator::Runs NodeEstimator::fly(const std::vector<dynamics::ImpulseSequence>& shapers) const {
+  return fly(shapers, model_);
+}
+
+NodeEstimator::Runs NodeEstimator::fly(const std::vector<dynamics::ImpulseSequence>& shapers,
+                                       const ShapedModel& model) const {
   const Eigen::MatrixXd& points = design();
-  const auto batch = fly_all(model_, shapers, points, batch_);
+  const auto batch = fly_all(model, shapers, points, batch_);
   const Eigen::Index n = points.rows();
   Runs runs;
   for (std::size_t s = 0; s < shapers.size(); ++s) {

@@ -97,6 +97,10 @@ class NodeEstimator : public Estimator {
     std::vector<std::vector<uq::SampleFailure>> failed;  ///< per shaper
   };
   Runs fly(const std::vector<dynamics::ImpulseSequence>& shapers) const;
+  /// Same, with another model at the same points (e.g. one that also returns
+  /// the peaks behind each range, shaped_peaks_model()); its outputs may have
+  /// more columns than this estimator's.
+  Runs fly(const std::vector<dynamics::ImpulseSequence>& shapers, const ShapedModel& model) const;
 
   Estimate estimate(const dynamics::ImpulseSequence& shaper) const override;
   std::vector<Estimate> estimate_many(

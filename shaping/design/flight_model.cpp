@@ -1,5 +1,6 @@
 #include "shaping/design/flight_model.hpp"
 
+#include <algorithm>
 #include <memory>
 #include <stdexcept>
 
@@ -60,6 +61,45 @@ ShapedModel shaped_flight_model(const dynamics::FlightScenario& scenario,
                     const Eigen::Ref<const Eigen::VectorXd>& x) {
     const dynamics::FlightScenario shaped = s->with_shaper(shaper);
     return ranges(fly(shaped, shaped.reference(), *names, x));
+  };
+}
+
+ShapedModel shaped_peaks_model(const dynamics::FlightScenario& scenario,
+                               std::vector<std::string> inputs) {
+  check_inputs(inputs);
+  auto s = std::make_shared<dynamics::FlightScenario>(scenario);
+  s->options.record_extremes = true;
+  auto names = std::make_shared<const std::vector<std::string>>(std::move(inputs));
+  return [s, names](const dynamics::ImpulseSequence& shaper,
+                    const Eigen::Ref<const Eigen::VectorXd>& x) {
+    const dynamics::FlightScenario shaped = s->with_shaper(shaper);
+    const auto r = fly(shaped, shaped.reference(), *names, x);
+    constexpr std::size_t K = kPeakCandidates;
+    // Pads are (t, value) = (-1, 0): the batch evaluator takes a non-finite
+    // output for a failed flight.
+    Eigen::VectorXd y = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(2 + 8 * K));
+    for (Eigen::Index i = 2; i < y.size(); i += 2) y(i) = kNoPeak;
+    y.head<2>() = ranges(r);
+    Eigen::Index at = 2;
+    for (const auto* record : {&r.alpha_extremes, &r.beta_extremes}) {
+      for (const int side : {1, -1}) {
+        std::vector<dynamics::Extremum> c;
+        for (const auto& e : *record) {
+          if (e.kind == 0 || e.kind == side) c.push_back(e);
+        }
+        const std::size_t k = std::min(K, c.size());
+        std::partial_sort(c.begin(), c.begin() + static_cast<std::ptrdiff_t>(k), c.end(),
+                          [side](const dynamics::Extremum& a, const dynamics::Extremum& b) {
+                            return side * a.value_deg > side * b.value_deg;
+                          });
+        for (std::size_t j = 0; j < k; ++j) {
+          y(at + 2 * static_cast<Eigen::Index>(j)) = c[j].t;
+          y(at + 2 * static_cast<Eigen::Index>(j) + 1) = c[j].value_deg;
+        }
+        at += static_cast<Eigen::Index>(2 * K);
+      }
+    }
+    return y;
   };
 }
 

@@ -25,6 +25,24 @@ uq::Model flight_model(const dynamics::FlightScenario& scenario, std::vector<std
 ShapedModel shaped_flight_model(const dynamics::FlightScenario& scenario,
                                 std::vector<std::string> inputs);
 
+/// Candidates per side (max, min) of each swing angle in shaped_peaks_model().
+inline constexpr std::size_t kPeakCandidates = 6;
+/// The time [s] of a padding pair in shaped_peaks_model()'s outputs.
+inline constexpr double kNoPeak = -1.0;
+
+/// The shaped flight of shaped_flight_model() with, after (R_alpha, R_beta)
+/// [deg], a block per angle (alpha, then beta) of 4 kPeakCandidates numbers:
+/// kPeakCandidates pairs (t [s], value [deg]) of the largest points of the
+/// angle's record (dynamics::Extremum: local maxima and end points), largest
+/// first, then kPeakCandidates pairs of the smallest (local minima and end
+/// points), smallest first; a short record is padded with (kNoPeak, 0). The first
+/// pair of each side is the range's own max (min): R = value(max) - value(min).
+/// For the design's stationarity test: R is a max minus a min, and the peaks
+/// that compete for them give its one-sided gradients.
+/// @throws std::invalid_argument naming "input" for a name the scenario does not know.
+ShapedModel shaped_peaks_model(const dynamics::FlightScenario& scenario,
+                               std::vector<std::string> inputs);
+
 /// Output names of extremes_flight_model(), in order.
 const std::vector<std::string>& extremes_outputs();
 

@@ -120,6 +120,11 @@ struct OptimizerOptions {
   /// The cheap model of the trust region (not owned; its points must be the
   /// estimator's design points, in order). Null: no trust region.
   const SuperpositionModel* cheap_model = nullptr;
+  /// Trust region: the estimator's flights with the peaks behind each range
+  /// (shaped_peaks_model()). Given, the stationarity test also measures the
+  /// Clarke subdifferential of the ranges from the competing peaks (see
+  /// trust_region.hpp), at one more estimate per Jacobian. Empty: not measured.
+  ShapedModel peaks_model;
   /// Trust region: first-order optimality reached when the KKT residual
   /// (projected on the box and the active constraints, multipliers by least
   /// squares; the smallest convex combination of those at the recent centres,
@@ -164,6 +169,9 @@ struct DesignResult {
   /// First-order optimality measure at `shaper` (trust region: the KKT
   /// residual per unit parameter; NaN when the algorithm has no gradient).
   double optimality = std::numeric_limits<double>::quiet_NaN();
+  /// Trust region: steps taken along the peaks' descent direction where the
+  /// corrected model stalled at a kink (see trust_region.hpp).
+  int bundle_steps = 0;
   double kkt_threshold = std::numeric_limits<double>::quiet_NaN();  ///< converged if below
   int iterations = 0;  ///< trust-region iterations (centres tried)
   int evaluations = 0;      ///< estimator calls over all starts

@@ -402,6 +402,7 @@ DesignRun run_design(const DesignSpec& spec) {
                                                  nodes->design(), sp);
     report_stage(spec, "superposition responses", 1, 1);
     oo.cheap_model = cheap.get();
+    oo.peaks_model = shaped_peaks_model(loop_scenario, spec.inputs.names());
     oo.algorithm = algorithm;
   }
   oo.progress = [&spec, budget](int k, double, double) {

@@ -1,8 +1,11 @@
 #include "shaping/design/trust_region.hpp"
 
+#include "shaping/design/flight_model.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <future>
 #include <limits>
 #include <nlopt.hpp>
@@ -27,6 +30,8 @@ constexpr double kDirectionalStep = 1e-6;
 // bundle of the stationarity measure: a point is called stationary when no
 // descent direction survives at this scale, a hundredth of the box.
 constexpr double kBundleRadius = 1e-2;
+// Step lengths of a bundle step: 2, 1, 1/2, 1/4 of the radius (max norm).
+constexpr int kBundleTrials = 4;
 
 // Objective, constraint values and merit of one set of node outputs.
 struct Values {
@@ -46,13 +51,14 @@ struct Linearised {
 
 class Problem {
  public:
-  Problem(const DesignProblem& p, const NodeEstimator& e, const SuperpositionModel& cheap,
+  // `cheap` may be null for measurements without steps (stationarity_at).
+  Problem(const DesignProblem& p, const NodeEstimator& e, const SuperpositionModel* cheap,
           const OptimizerOptions& o)
       : problem(p), estimator(e), cheap(cheap), options(o), param(p) {}
 
   const DesignProblem& problem;
   const NodeEstimator& estimator;
-  const SuperpositionModel& cheap;
+  const SuperpositionModel* cheap;
   const OptimizerOptions& options;
   const ShaperParameterization param;
 
@@ -97,7 +103,7 @@ class Problem {
   // The cheap model's outputs at x, with dY/dx when asked.
   Linearised cheap_at(const std::vector<double>& x, bool derivatives) const {
     const auto shaper = param.to_shaper(x);
-    const auto ev = cheap.evaluate(shaper, derivatives);
+    const auto ev = cheap->evaluate(shaper, derivatives);
     Linearised out{ev.outputs, {}};
     if (!derivatives) return out;
     const Eigen::MatrixXd J = param.jacobian(x);
@@ -316,6 +322,253 @@ double bundle_measure(const std::vector<std::pair<std::vector<double>, Eigen::Ve
   return p.lpNorm<Eigen::Infinity>();
 }
 
+// The swing ranges' one-sided structure, measured directly: R = max_j P_j -
+// min_l Q_l over the peaks of each node's record, and each peak's value is
+// smooth in x (its time moves, its value follows by the envelope theorem). So
+// the Clarke subdifferential of R at x is conv{grad P_j} - conv{grad Q_l} over
+// the peaks that tie for the max (min), and the Goldstein one at radius rho
+// takes every peak that can overtake within rho: P_0 - P_j <= rho |grad P_j -
+// grad P_0|_1 (the box ball is a max-norm ball). Through the chain rule the
+// Lagrangian's subdifferential is the sum over nodes of W_ko times those sets,
+// W = dL/dY; the measure is the least projected residual of that sum, by
+// Frank-Wolfe over the product of simplices (one per node, output and side),
+// alternated with the multipliers' least squares.
+struct PeakSide {
+  std::vector<Eigen::VectorXd> grads;  // active candidates; [0] is the extreme itself
+};
+
+struct PeakFlights {
+  Eigen::MatrixXd centre;              // shaped_peaks_model rows at the centre
+  std::vector<Eigen::MatrixXd> probes;  // and at xc + h_i e_i
+  std::vector<double> steps;            // h_i
+};
+
+// Gradients of the candidates of one side (column `at` of the layout) at node r.
+PeakSide peak_side(const PeakFlights& pf, Eigen::Index r, Eigen::Index at, int side, double rho) {
+  constexpr double kMatchWindow = 0.05;  // [s]; a peak moves ~h |dt/dx| ~ 1e-3 s per probe
+  const std::size_t n = pf.probes.size();
+  PeakSide out;
+  std::vector<double> values;
+  for (std::size_t j = 0; j < kPeakCandidates; ++j) {
+    const double t = pf.centre(r, at + 2 * static_cast<Eigen::Index>(j));
+    const double v = pf.centre(r, at + 2 * static_cast<Eigen::Index>(j) + 1);
+    if (t == kNoPeak) break;
+    Eigen::VectorXd g(static_cast<Eigen::Index>(n));
+    bool matched = true;
+    for (std::size_t i = 0; i < n && matched; ++i) {
+      double best_dt = kMatchWindow, value = 0.0;
+      matched = false;
+      for (std::size_t q = 0; q < kPeakCandidates; ++q) {
+        const double tq = pf.probes[i](r, at + 2 * static_cast<Eigen::Index>(q));
+        if (tq == kNoPeak) break;
+        if (std::abs(tq - t) <= best_dt) {
+          best_dt = std::abs(tq - t);
+          value = pf.probes[i](r, at + 2 * static_cast<Eigen::Index>(q) + 1);
+          matched = true;
+        }
+      }
+      if (matched) g(static_cast<Eigen::Index>(i)) = (value - v) / pf.steps[i];
+    }
+    if (!matched) {
+      if (j == 0) return {};  // the extreme itself lost: no peak structure here
+      continue;
+    }
+    if (j > 0) {
+      const double gap = side * (values.front() - v);
+      if (gap > rho * (g - out.grads.front()).lpNorm<1>()) continue;
+    }
+    out.grads.push_back(std::move(g));
+    values.push_back(v);
+  }
+  return out;
+}
+
+Eigen::VectorXd projected(Eigen::VectorXd v, const std::vector<double>& x) {
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    if (x[static_cast<std::size_t>(i)] <= kOnBound) v(i) = std::min(v(i), 0.0);
+    if (x[static_cast<std::size_t>(i)] >= 1.0 - kOnBound) v(i) = std::max(v(i), 0.0);
+  }
+  return v;
+}
+
+// The measure (max norm of the least projected residual) and that residual,
+// whose negative is the descent direction of the Goldstein subdifferential;
+// chi is NaN when the node outputs are not the two ranges or a peak structure
+// is missing.
+struct PeakMeasure {
+  double chi = std::numeric_limits<double>::quiet_NaN();
+  Eigen::VectorXd residual;
+};
+
+PeakMeasure peak_measure(const Problem& p, const std::vector<double>& x, const Eigen::MatrixXd& Yc,
+                    const Values& vc, const PeakFlights& pf, double rho,
+                    std::vector<double> lambda) {
+  const PeakMeasure nan;
+  const Eigen::Index N = Yc.rows(), O = Yc.cols();
+  const std::size_t n = x.size(), m = p.problem.constraints.size();
+  if (O != 2 || pf.centre.cols() != static_cast<Eigen::Index>(2 + 8 * kPeakCandidates)) return nan;
+  // dL/dY entry by entry: central differences, exact for the mean (linear) and
+  // the variance (quadratic), O(h^2) for ratios.
+  const double h = kDirectionalStep * std::max(1.0, Yc.cwiseAbs().maxCoeff());
+  Eigen::MatrixXd Gf(N, O);
+  std::vector<Eigen::MatrixXd> Gg(m, Eigen::MatrixXd(N, O));
+  for (Eigen::Index r = 0; r < N; ++r) {
+    for (Eigen::Index o = 0; o < O; ++o) {
+      Eigen::MatrixXd up = Yc, dn = Yc;
+      up(r, o) += h;
+      dn(r, o) -= h;
+      const Values vu = p.values(up), vd = p.values(dn);
+      if (!vu.ok || !vd.ok) return nan;
+      Gf(r, o) = (vu.f - vd.f) / (2.0 * h);
+      for (std::size_t k = 0; k < m; ++k) {
+        const double sign = p.problem.constraints[k].upper ? 1.0 : -1.0;
+        Gg[k](r, o) = sign * (vu.c[k] - vd.c[k]) / (2.0 * h);
+      }
+    }
+  }
+  // Candidates per node, output and side.
+  struct Block {
+    Eigen::Index r, o;
+    PeakSide max, min;
+    std::size_t a = 0, b = 0;     // FW vertex of each side (for the LMO)
+    Eigen::VectorXd A, B;         // current convex combinations
+  };
+  std::vector<Block> blocks;
+  for (Eigen::Index r = 0; r < N; ++r) {
+    for (Eigen::Index o = 0; o < O; ++o) {
+      const Eigen::Index at = 2 + o * static_cast<Eigen::Index>(4 * kPeakCandidates);
+      Block b;
+      b.r = r;
+      b.o = o;
+      b.max = peak_side(pf, r, at, 1, rho);
+      b.min = peak_side(pf, r, at + static_cast<Eigen::Index>(2 * kPeakCandidates), -1, rho);
+      if (b.max.grads.empty() || b.min.grads.empty()) return nan;
+      b.A = b.max.grads.front();
+      b.B = b.min.grads.front();
+      blocks.push_back(std::move(b));
+    }
+  }
+  PeakMeasure best;
+  best.chi = std::numeric_limits<double>::infinity();
+  // 80 golden-section steps bracket the step to 0.618^80 ~ 2e-17 of its range.
+  constexpr int kRounds = 3, kIterations = 400, kLineSearch = 80;
+  for (int round = 0; round < kRounds; ++round) {
+    Eigen::MatrixXd W = Gf;
+    for (std::size_t k = 0; k < m; ++k) W += lambda[k] * Gg[k];
+    auto sum = [&](auto&& pick) {
+      Eigen::VectorXd v = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
+      for (const auto& b : blocks) v += W(b.r, b.o) * pick(b);
+      return v;
+    };
+    Eigen::VectorXd v = sum([](const Block& b) { return Eigen::VectorXd(b.A - b.B); });
+    for (int it = 0; it < kIterations; ++it) {
+      const Eigen::VectorXd P = projected(v, x);
+      for (auto& b : blocks) {
+        const double w = W(b.r, b.o);
+        auto pick = [&](const PeakSide& side, double sign) {
+          std::size_t arg = 0;
+          double lowest = std::numeric_limits<double>::infinity();
+          for (std::size_t j = 0; j < side.grads.size(); ++j) {
+            const double val = sign * w * side.grads[j].dot(P);
+            if (val < lowest) lowest = val, arg = j;
+          }
+          return arg;
+        };
+        b.a = pick(b.max, 1.0);
+        b.b = pick(b.min, -1.0);
+      }
+      const Eigen::VectorXd s =
+          sum([](const Block& b) { return Eigen::VectorXd(b.max.grads[b.a] - b.min.grads[b.b]); });
+      const Eigen::VectorXd d = s - v;
+      if (!(P.dot(-d) > 1e-14 * (1.0 + P.squaredNorm()))) break;  // FW gap closed
+      double lo = 0.0, hi = 1.0;
+      for (int ls = 0; ls < kLineSearch; ++ls) {
+        const double t1 = lo + (hi - lo) * 0.382, t2 = lo + (hi - lo) * 0.618;
+        if (projected(v + t1 * d, x).squaredNorm() < projected(v + t2 * d, x).squaredNorm()) {
+          hi = t2;
+        } else {
+          lo = t1;
+        }
+      }
+      const double t = 0.5 * (lo + hi);
+      v += t * d;
+      for (auto& b : blocks) {
+        b.A = (1.0 - t) * b.A + t * b.max.grads[b.a];
+        b.B = (1.0 - t) * b.B + t * b.min.grads[b.b];
+      }
+    }
+    // The multipliers for this selection, and the residual they leave.
+    std::vector<double> gf(n, 0.0);
+    std::vector<std::vector<double>> gg(m, std::vector<double>(n, 0.0));
+    for (const auto& b : blocks) {
+      const Eigen::VectorXd sel = b.A - b.B;
+      for (std::size_t i = 0; i < n; ++i) {
+        gf[i] += Gf(b.r, b.o) * sel(static_cast<Eigen::Index>(i));
+        for (std::size_t k = 0; k < m; ++k) gg[k][i] += Gg[k](b.r, b.o) * sel(static_cast<Eigen::Index>(i));
+      }
+    }
+    const Eigen::VectorXd res = kkt_residual(x, gf, gg, vc, p.problem, 1e-3, lambda);
+    if (res.lpNorm<Eigen::Infinity>() < best.chi) best = {res.lpNorm<Eigen::Infinity>(), res};
+    if (m == 0) break;  // no multipliers to alternate with
+  }
+  return best;
+}
+
+// The first-order measurements at a centre: the node Jacobian by forward
+// differences of full flights (n estimates in one batch; with the peaks model
+// the centre once more, for its peaks), the KKT residual of the forward
+// differences with its multipliers, and the peak measure.
+struct Measured {
+  std::string failure;  // empty on success
+  std::vector<Eigen::MatrixXd> D;
+  Eigen::VectorXd residual;
+  std::vector<double> lambda;
+  PeakMeasure peaks;
+};
+
+using FlyFn = std::function<NodeEstimator::Runs(const std::vector<std::vector<double>>&,
+                                                const ShapedModel&)>;
+
+Measured measure_at(const Problem& p, const std::vector<double>& xc, const Eigen::MatrixXd& Yc,
+                    const Values& vc, const ShapedModel& peaks_model, const FlyFn& fly) {
+  const std::size_t n = xc.size();
+  const double fd = p.options.fd_step;
+  std::vector<std::vector<double>> probes;
+  std::vector<double> steps;
+  for (std::size_t i = 0; i < n; ++i) {
+    auto xi = xc;
+    const double h = xi[i] + fd <= 1.0 ? fd : -fd;
+    xi[i] += h;
+    probes.push_back(xi);
+    steps.push_back(h);
+  }
+  // The centre with its peaks: the same flights, so its ranges are Yc's.
+  const bool peaks = static_cast<bool>(peaks_model);
+  if (peaks) probes.push_back(xc);
+  const auto runs = fly(probes, peaks_model);
+  Measured m;
+  for (std::size_t i = 0; i < probes.size(); ++i) {
+    if (!runs.failures[i].empty()) {
+      m.failure = "gradient flights: " + runs.failures[i];
+      return m;
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    m.D.push_back((runs.outputs[i].leftCols(Yc.cols()) - Yc) / steps[i]);
+  }
+  std::vector<double> gf;
+  std::vector<std::vector<double>> gg;
+  p.gradients(Yc, m.D, gf, gg);
+  m.residual = kkt_residual(xc, gf, gg, vc, p.problem, 1e-3, m.lambda);
+  if (peaks) {
+    const PeakFlights pf{runs.outputs[n],
+                         {runs.outputs.begin(), runs.outputs.begin() + static_cast<std::ptrdiff_t>(n)},
+                         steps};
+    m.peaks = peak_measure(p, xc, Yc, vc, pf, kBundleRadius, m.lambda);
+  }
+  return m;
+}
+
 }  // namespace
 
 namespace {
@@ -327,7 +580,7 @@ class TrustRegionRun {
                  const SuperpositionModel& cheap, const OptimizerOptions& options)
       : problem(problem),
         options(options),
-        p(problem, estimator, cheap, options),
+        p(problem, estimator, &cheap, options),
         n(p.param.size()),
         per(estimator.flights_per_estimate()),
         t_start(std::chrono::steady_clock::now()) {
@@ -335,7 +588,7 @@ class TrustRegionRun {
   }
 
   DesignResult run() {
-    if (!p.cheap.failure().empty()) return fail(p.cheap.failure());
+    if (!p.cheap->failure().empty()) return fail(p.cheap->failure());
     if (!multi_start()) return result;
     if (!iterate()) return result;
     return finish();
@@ -364,11 +617,55 @@ class TrustRegionRun {
 
   double merit(const Values& v) const { return v.f + mu * v.violation; }
 
+  // The residual of the peak measure at the last Jacobian's centre (empty: none).
+  Eigen::VectorXd descent;
+  bool need_jacobian = true;
+
+  // Where the corrected cheap model stalls at a kink, a step along the
+  // Goldstein descent direction (-descent, the least element of the sampled
+  // subdifferential) of a few lengths around the sampling radius, flown in one
+  // batch; the best is taken if it lowers the merit. True: moved (a new
+  // Jacobian is due).
+  bool bundle_step() {
+    const double vmax = descent.size() ? descent.lpNorm<Eigen::Infinity>() : 0.0;
+    if (!(vmax > 0.0) || used + kBundleTrials > options.max_evaluations) return false;
+    std::vector<std::vector<double>> trials;
+    for (int k = 0; k < kBundleTrials; ++k) {
+      const double t = kBundleRadius * std::ldexp(2.0, -k) / vmax;
+      std::vector<double> x = xc;
+      for (std::size_t i = 0; i < n; ++i) {
+        x[i] = std::clamp(xc[i] - t * descent(static_cast<Eigen::Index>(i)), 0.0, 1.0);
+      }
+      trials.push_back(std::move(x));
+    }
+    descent = Eigen::VectorXd();
+    const auto runs = fly(trials);
+    int arg = -1;
+    Values best_v;
+    for (int k = 0; k < kBundleTrials; ++k) {
+      const auto uk = static_cast<std::size_t>(k);
+      if (!runs.failures[uk].empty()) continue;
+      const Values v = p.values(runs.outputs[uk]);
+      if (!v.ok) continue;
+      note(v, used - kBundleTrials + k + 1);
+      if (merit(v) < (arg < 0 ? merit(vc) : merit(best_v))) arg = k, best_v = v;
+    }
+    if (arg < 0) return false;
+    xc = trials[static_cast<std::size_t>(arg)];
+    vc = best_v;
+    Yc = runs.outputs[static_cast<std::size_t>(arg)];
+    need_jacobian = true;
+    ++result.bundle_steps;
+    return true;
+  }
+
   // Full flights of several points in one batch.
-  NodeEstimator::Runs fly(const std::vector<std::vector<double>>& xs) {
+  NodeEstimator::Runs fly(const std::vector<std::vector<double>>& xs,
+                          const ShapedModel& model = {}) {
+    // (model empty: the estimator's own)
     std::vector<dynamics::ImpulseSequence> shapers;
     for (const auto& x : xs) shapers.push_back(p.param.to_shaper(x));
-    auto runs = p.estimator.fly(shapers);
+    auto runs = model ? p.estimator.fly(shapers, model) : p.estimator.fly(shapers);
     used += static_cast<int>(xs.size());
     result.flights += per * xs.size();
     return runs;
@@ -489,40 +786,28 @@ class TrustRegionRun {
     Corrected model{&p, xc, {}, {}, mu};
     bool exact_here = false;  // a finite-difference Jacobian was taken at this centre
     int broyden = 0;
-    bool need_jacobian = true;
     double phi_last_jacobian = std::numeric_limits<double>::quiet_NaN();
     while (true) {
       if (need_jacobian) {
-        if (used + static_cast<int>(n) > options.max_evaluations) {
+        if (used + static_cast<int>(n) + (options.peaks_model ? 1 : 0) > options.max_evaluations) {
           budget_hit = true;
           break;
         }
-        // Full Jacobian of the node outputs by forward differences, one batch.
-        std::vector<std::vector<double>> probes;
-        std::vector<double> steps;
-        for (std::size_t i = 0; i < n; ++i) {
-          auto xi = xc;
-          const double h = xi[i] + options.fd_step <= 1.0 ? options.fd_step : -options.fd_step;
-          xi[i] += h;
-          probes.push_back(xi);
-          steps.push_back(h);
+        const Measured m = measure_at(p, xc, Yc, vc, options.peaks_model,
+                                      [this](const auto& xs, const ShapedModel& model) {
+                                        return fly(xs, model);
+                                      });
+        if (!m.failure.empty()) {
+          fail(m.failure);
+          return false;
         }
-        const auto runs = fly(probes);
-        std::vector<Eigen::MatrixXd> Dfull;
-        for (std::size_t i = 0; i < n; ++i) {
-          if (!runs.failures[i].empty()) {
-        fail("gradient flights: " + runs.failures[i]);
-        return false;
-      }
-          Dfull.push_back((runs.outputs[i] - Yc) / steps[i]);
-        }
+        const std::vector<Eigen::MatrixXd>& Dfull = m.D;
+        const std::vector<double>& lambda = m.lambda;
         ++result.iterations;
-        std::vector<double> gf, lambda;
-        std::vector<std::vector<double>> gg;
-        p.gradients(Yc, Dfull, gf, gg);
-        const Eigen::VectorXd residual = kkt_residual(xc, gf, gg, vc, problem, 1e-3, lambda);
-        bundle.emplace_back(xc, residual);
-        chi = std::min(residual.lpNorm<Eigen::Infinity>(), bundle_measure(bundle, xc, kBundleRadius));
+        bundle.emplace_back(xc, m.residual);
+        chi = std::min(m.residual.lpNorm<Eigen::Infinity>(), bundle_measure(bundle, xc, kBundleRadius));
+        descent = std::isfinite(m.peaks.chi) ? m.peaks.residual : Eigen::VectorXd();
+        if (std::isfinite(m.peaks.chi)) chi = std::min(chi, m.peaks.chi);
         for (double l : lambda) mu = std::max(mu, 2.0 * l);
         if (std::getenv("GSASHAPE_DEBUG_TR")) {
           std::fprintf(stderr, "TR jacobian %d f %.6f chi %.4g radius %.3g used %d\n",
@@ -539,6 +824,7 @@ class TrustRegionRun {
         const double phi_now = merit(vc);
         if (std::isfinite(phi_last_jacobian) &&
             phi_last_jacobian - phi_now < options.stall_tolerance * (1.0 + std::abs(phi_now))) {
+          if (bundle_step()) continue;
           status = "stopped: the last trust-region cycle improved the merit by less than "
                    "stall_tolerance (KKT test not passed)";
           break;
@@ -612,6 +898,10 @@ class TrustRegionRun {
           radius = options.min_radius * 4.0;
           continue;
         }
+        if (bundle_step()) {
+          radius = options.initial_radius;
+          continue;
+        }
         status = "stopped: trust radius below min_radius before the KKT test passed";
         break;
       }
@@ -653,6 +943,34 @@ DesignResult optimize_trust_region(const DesignProblem& problem, const NodeEstim
                                 std::to_string(estimator.design().rows()));
   }
   return TrustRegionRun(problem, estimator, cheap, options).run();
+}
+
+Stationarity stationarity_at(const DesignProblem& problem, const NodeEstimator& estimator,
+                             const ShapedModel& peaks_model,
+                             const dynamics::ImpulseSequence& shaper,
+                             const OptimizerOptions& options) {
+  problem.validate();
+  options.validate();
+  const Problem p(problem, estimator, nullptr, options);
+  const std::vector<double> x = p.param.from_shaper(shaper);
+  auto fly = [&](const std::vector<std::vector<double>>& xs, const ShapedModel& model) {
+    std::vector<dynamics::ImpulseSequence> shapers;
+    for (const auto& xi : xs) shapers.push_back(p.param.to_shaper(xi));
+    return model ? estimator.fly(shapers, model) : estimator.fly(shapers);
+  };
+  const auto centre = fly({x}, {});
+  if (!centre.failures[0].empty()) throw std::runtime_error("stationarity: " + centre.failures[0]);
+  const Values v = p.values(centre.outputs[0]);
+  if (!v.ok) throw std::runtime_error("stationarity: " + v.estimate.message);
+  const Measured m = measure_at(p, x, centre.outputs[0], v, peaks_model, fly);
+  if (!m.failure.empty()) throw std::runtime_error("stationarity: " + m.failure);
+  Stationarity out;
+  out.objective = v.f;
+  out.kkt_residual = m.residual.lpNorm<Eigen::Infinity>();
+  out.peak_measure = m.peaks.chi;
+  out.threshold = options.kkt_tolerance * (1.0 + std::abs(v.f));
+  out.estimates = x.size() + 1 + (peaks_model ? 1 : 0);
+  return out;
 }
 
 }  // namespace gsashape::design

@@ -23,9 +23,19 @@
 //    a fresh Jacobian comes every few steps, or when the updated model stalls.
 // 3. At every Jacobian it stops converged when the KKT residual (projected on
 //    the box and the active constraints, multipliers by non-negative least
-//    squares; the least convex combination of the residuals at the centres
-//    within a hundredth of the box, since the objective has kinks) is below
-//    kkt_tolerance (1 + |f|) and the constraints hold; otherwise it stops,
+//    squares) is below kkt_tolerance (1 + |f|) and the constraints hold. Each
+//    range is a max minus a min over the swing's peaks, so the objective has
+//    kinks and at a minimum it sits on one; the residual tested is therefore
+//    the least one over the Goldstein subdifferential at radius 1e-2 (box
+//    units), measured two ways and the smaller taken: (a) convex combinations
+//    of the residuals at the centres within that radius (gradient sampling),
+//    and (b) with OptimizerOptions::peaks_model, the peaks themselves: every
+//    peak that can overtake a node's max (min) within the radius contributes
+//    its own forward-difference gradient (one more estimate per Jacobian),
+//    and Frank-Wolfe finds the least projected residual of the chain rule over
+//    those hulls. Where the corrected model stalls at a kink, a step along
+//    the negative of (b)'s residual (four lengths around the radius, one
+//    batch) moves the centre, and a new Jacobian follows. Otherwise it stops,
 //    not converged, when a whole cycle gains less than stall_tolerance, the
 //    radius falls below min_radius at an exact Jacobian, or the budget ends.
 // Gradients of the statistics with respect to Y are exact for the cheap
@@ -37,6 +47,29 @@
 #include "shaping/design/superposition.hpp"
 
 namespace gsashape::design {
+
+/// First-order stationarity of one shaper, measured as the trust region does
+/// at a Jacobian (see 3. above).
+struct Stationarity {
+  double objective = 0.0;  ///< by the estimator
+  /// Max-norm KKT residual of the forward-difference gradients [objective units
+  /// per unit box parameter].
+  double kkt_residual = 0.0;
+  /// The least residual over the peaks' subdifferential (NaN without a peaks model
+  /// or when a node's extreme has no matching peak in a probe).
+  double peak_measure = 0.0;
+  double threshold = 0.0;      ///< kkt_tolerance (1 + |objective|)
+  std::size_t estimates = 0;   ///< estimates flown
+};
+
+/// Flies `shaper` and its forward-difference probes (fd_step of `options`) at
+/// the estimator's points and measures its stationarity for `problem`.
+/// @throws std::invalid_argument for an invalid problem, options or shaper
+/// (ShaperParameterization::from_shaper); std::runtime_error if a flight fails.
+Stationarity stationarity_at(const DesignProblem& problem, const NodeEstimator& estimator,
+                             const ShapedModel& peaks_model,
+                             const dynamics::ImpulseSequence& shaper,
+                             const OptimizerOptions& options);
 
 /// @throws std::invalid_argument for an invalid problem or options, or if
 /// the cheap model's points differ from the estimator's design points.

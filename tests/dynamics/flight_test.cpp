@@ -349,3 +349,41 @@ TEST_CASE("flight: bad input throws naming the field", "[dynamics][flight]") {
              }),
              Contains("controller.xy.kp = nan"));
 }
+
+TEST_CASE("flight: the recorded extremes are the range's candidates and change nothing else",
+          "[dynamics][flight]") {
+  const Reference r = Reference::paper_step(zv2());
+  FlightOptions o;
+  const FlightResult plain = simulate_flight(PlantParams{}, ControllerParams{}, r, o);
+  CHECK(plain.alpha_extremes.empty());
+  CHECK(plain.beta_extremes.empty());
+  o.record_extremes = true;
+  const FlightResult rec = simulate_flight(PlantParams{}, ControllerParams{}, r, o);
+  // Recording observes the same steps: every observable is bit-identical.
+  CHECK(rec.range_alpha_deg == plain.range_alpha_deg);
+  CHECK(rec.range_beta_deg == plain.range_beta_deg);
+  CHECK(rec.steps == plain.steps);
+  for (const auto* e : {&rec.alpha_extremes, &rec.beta_extremes}) {
+    REQUIRE(e->size() >= 4);  // t = 0, t_end and at least a swing each way
+    CHECK(e->front().t == 0.0);
+    CHECK(e->back().t == rec.t_reached);
+    double lo = e->front().value_deg, hi = lo;
+    int last_kind = 0;
+    for (std::size_t i = 0; i < e->size(); ++i) {
+      if (i > 0) CHECK((*e)[i].t >= (*e)[i - 1].t);
+      lo = std::min(lo, (*e)[i].value_deg);
+      hi = std::max(hi, (*e)[i].value_deg);
+      // Interior extremes of a smooth swing alternate between maxima and minima.
+      if ((*e)[i].kind != 0) {
+        CHECK((*e)[i].kind != last_kind);
+        last_kind = (*e)[i].kind;
+      }
+    }
+    const bool is_alpha = e == &rec.alpha_extremes;
+    // The range is max - min over these candidates, to rounding of the degree scaling.
+    const double range = is_alpha ? rec.range_alpha_deg : rec.range_beta_deg;
+    const double kScaling = 1e-13 * range;
+    CHECK(std::abs((hi - lo) - range) <= kScaling);
+    CHECK(std::abs(hi - (is_alpha ? rec.alpha_max_deg : rec.beta_max_deg)) <= kScaling);
+  }
+}

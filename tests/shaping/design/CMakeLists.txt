@@ -4,6 +4,7 @@ gsashape_add_test(NAME test_design
     optimizer_test.cpp
     superposition_test.cpp
     trust_region_test.cpp
+    flight_model_test.cpp
     report_data_test.cpp
     pipeline_test.cpp
   LIBS gsashape::design)

@@ -125,3 +125,71 @@ TEST_CASE("the trust region refuses an estimator off the cheap model's points", 
   CHECK_THROWS_WITH(gs::optimize_trust_region(f.problem, estimator, cheap, oo),
                     Catch::Contains("cheap model"));
 }
+
+namespace {
+
+// A range with a kink of known place: R = max(s, -s) - 0 = |s| for both outputs,
+// s = T_1 - c (the middle impulse's time against a constant), as a flight's
+// swing would give it with two peaks of values s and -s (at t = 1 and 2 s) and
+// its start (t = 0, value 0) as the min. Stationary in Clarke's sense at s = 0,
+// where the one-sided gradient is +-grad s and never vanishes.
+struct Kink {
+  double c = 0.0;
+  Eigen::VectorXd plain(const dyn::ImpulseSequence& sh) const {
+    const double s = sh.times[1] - c;
+    return Eigen::Vector2d(std::abs(s), std::abs(s));
+  }
+  Eigen::VectorXd peaks(const dyn::ImpulseSequence& sh) const {
+    constexpr auto K = static_cast<Eigen::Index>(gs::kPeakCandidates);
+    const double s = sh.times[1] - c;
+    Eigen::VectorXd y = Eigen::VectorXd::Zero(2 + 8 * K);
+    for (Eigen::Index i = 2; i < y.size(); i += 2) y(i) = gs::kNoPeak;
+    y.head<2>() = plain(sh);
+    for (Eigen::Index o = 0; o < 2; ++o) {
+      const Eigen::Index at = 2 + o * 4 * K;
+      const bool up = s >= 0.0;
+      y.segment<4>(at) << (up ? 1.0 : 2.0), std::abs(s), (up ? 2.0 : 1.0), -std::abs(s);
+      y.segment<2>(at + 2 * K) << 0.0, 0.0;
+    }
+    return y;
+  }
+};
+
+}  // namespace
+
+TEST_CASE("stationarity: the peaks find Clarke stationarity at a kink, and agree off it",
+          "[shaping][trust_region]") {
+  Fixture f;
+  Kink kink;
+  kink.c = f.start.times[1];
+  const gs::ShapedModel plain = [&](const dyn::ImpulseSequence& sh, const auto&) {
+    return kink.plain(sh);
+  };
+  const gs::ShapedModel peaks = [&](const dyn::ImpulseSequence& sh, const auto&) {
+    return kink.peaks(sh);
+  };
+  gs::PceEstimatorOptions po;
+  po.nodes = 2;
+  const gs::PceEstimator estimator(plain, f.inputs, po);
+  gs::OptimizerOptions oo;
+  // At the kink: the forward differences see one side's slope, 2 |dT_1/dx| per output
+  // pair; the hull of the two peaks' gradients holds 0, up to the rounding of
+  // s = T_1 - c through the parameterisation (~1e-16 s over a 1e-4 step).
+  const auto at = gs::stationarity_at(f.problem, estimator, peaks, f.start, oo);
+  const double kRounding = 1e-9;
+  CHECK(at.kkt_residual > 1.0);
+  CHECK(at.kkt_residual > at.threshold);
+  CHECK(at.peak_measure <= kRounding);
+  CHECK(at.estimates == gs::ShaperParameterization(f.problem).size() + 2);
+  // Off the kink (s = 0.1 s) one peak alone is active (the other is 0.2 deg away,
+  // farther than it can close within the radius), so both measures are the slope.
+  auto off = f.start;
+  off.times[1] += 0.1;
+  const auto away = gs::stationarity_at(f.problem, estimator, peaks, off, oo);
+  CHECK(away.kkt_residual > 1.0);
+  CHECK(std::abs(away.peak_measure - away.kkt_residual) <= 1e-9 * away.kkt_residual);
+  // Without a peaks model only the forward differences are measured.
+  const auto none = gs::stationarity_at(f.problem, estimator, {}, f.start, oo);
+  CHECK(std::isnan(none.peak_measure));
+  CHECK(none.kkt_residual == at.kkt_residual);
+}
