@@ -1,7 +1,5 @@
 #include "shaping/design/trust_region.hpp"
 
-#include "shaping/design/flight_model.hpp"
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -15,6 +13,8 @@
 #include <cstdlib>
 
 #include <Eigen/Dense>
+
+#include "shaping/design/flight_model.hpp"
 
 namespace gsashape::design {
 namespace {
