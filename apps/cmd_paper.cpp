@@ -20,6 +20,7 @@
 #include "apps/report/report.hpp"
 #include "apps/report/plot.hpp"
 #include "shaping/classic.hpp"
+#include "uq/sensitivity.hpp"
 
 namespace gsashape::app {
 namespace {
@@ -72,6 +73,7 @@ struct Options {
   std::optional<long> mc_samples, grid, max_evaluations;
   bool quick = false;
   unsigned threads = 0;
+  UncertainFlags uncertain;  ///< --mass, --length, --uncertain (empty: the config's)
 };
 
 // The name of the reading the flight is under ("custom" if the config mixes the settings).
@@ -183,13 +185,15 @@ std::vector<dynamics::ImpulseSequence> classic(const std::vector<shaping::Mode>&
 }
 
 PaperRuns run_paper(const Context& ctx, const Options& opt, long mc_samples, long seed) {
-  PaperRuns p{flight_scenario(ctx), uncertain_inputs(ctx, UncertainFlags{}), {}, {}, {}, {}, 0, {}, {},
+  PaperRuns p{flight_scenario(ctx), uncertain_inputs(ctx, opt.uncertain), {}, {}, {}, {}, 0, {}, {},
               {}, {}, nlohmann::json::object()};
-  if (p.inputs.dimension() != 2) {
-    // The paper's tables compare index by index with its two inputs.
-    throw UsageError("[uncertainty] has " + std::to_string(p.inputs.dimension()) +
-                     " inputs: expected mass and length only for the paper's problem (mc, pce, "
-                     "design and report take any number)");
+  const auto& names = p.inputs.names();
+  if (names.size() < 2 || names[0] != "mass" || names[1] != "length") {
+    // Tables VI and the Shapley design's constraint Sh_L(R_α) <= 0.85 name them.
+    std::string list;
+    for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+    throw UsageError("paper inputs = (" + list +
+                     "): expected mass and length first (the paper's two), then any others");
   }
   // 1. Identification.
   auto t0 = std::chrono::steady_clock::now();
@@ -214,6 +218,7 @@ PaperRuns run_paper(const Context& ctx, const Options& opt, long mc_samples, lon
   if (opt.max_evaluations) base.config.max_evaluations = *opt.max_evaluations;
   base.print_text = false;
   base.threads = opt.threads;
+  base.uncertain = opt.uncertain;
   p.nodes = base.config.nodes;
   DesignRequest shapley = base;
   shapley.shapley_limits = {"L:alpha:0.85"};
@@ -249,22 +254,30 @@ PaperRuns run_paper(const Context& ctx, const Options& opt, long mc_samples, lon
 Table shapley_table(const PaperRuns& p) {
   Table t{"table_VI",
           "Table VI: Shapley effects of the GSA shapers",
-          "Sh_m: payload mass, Sh_L: cable length. MC: the designs' checks; PCE: analytic "
-          "from the surrogate. The Shapley design's constraint is Sh_L(R_α) <= 0.85.",
+          "Sh_m: payload mass, Sh_L: cable length (the paper's two inputs; any other is named by "
+          "its key and has no paper value). MC: the designs' checks; PCE: analytic from the "
+          "surrogate. The Shapley design's constraint is Sh_L(R_α) <= 0.85.",
           {"shaper", "effect", "paper", "MC (this project)", "± 95 % CI", "PCE (this project)"},
           {}};
-  const char* names[4] = {"Sh_m(R_α)", "Sh_L(R_α)", "Sh_m(R_β)", "Sh_L(R_β)"};
+  const auto& names = p.inputs.names();
+  auto symbol = [&](std::size_t in) {
+    return in == 0 ? std::string("m") : in == 1 ? std::string("L") : names[in];
+  };
   for (int d = 0; d < 2; ++d) {
     const auto& m = p.mc[4 + d];
     const auto& e = p.pce[4 + d];
-    for (int q = 0; q < 4; ++q) {
-      const std::size_t o = q / 2, in = q % 2;
-      const double half = m.outputs[o].shapley_ci.size() > in
-                              ? 0.5 * m.outputs[o].shapley_ci[in].width()
-                              : std::numeric_limits<double>::quiet_NaN();
-      t.rows.push_back({Cell::str(d == 0 ? "standard GSA" : "Shapley GSA"), Cell::str(names[q]),
-                        Cell::num(paper::kShapley[d][q]), Cell::num(m.outputs[o].shapley[in]),
-                        opt_num(half), Cell::num(e.outputs[o].shapley[in])});
+    for (std::size_t o = 0; o < 2; ++o) {
+      for (std::size_t in = 0; in < names.size(); ++in) {
+        const double half = m.outputs[o].shapley_ci.size() > in
+                                ? 0.5 * m.outputs[o].shapley_ci[in].width()
+                                : std::numeric_limits<double>::quiet_NaN();
+        const std::string name = "Sh_" + symbol(in) + (o == 0 ? "(R_α)" : "(R_β)");
+        // kShapley's columns: Sh_m(R_α), Sh_L(R_α), Sh_m(R_β), Sh_L(R_β).
+        t.rows.push_back({Cell::str(d == 0 ? "standard GSA" : "Shapley GSA"), Cell::str(name),
+                          in < 2 ? Cell::num(paper::kShapley[d][2 * o + in]) : Cell{},
+                          Cell::num(m.outputs[o].shapley[in]), opt_num(half),
+                          Cell::num(e.outputs[o].shapley[in])});
+      }
     }
   }
   return t;
@@ -305,8 +318,10 @@ std::vector<Table> paper_tables(const Context& ctx, const PaperRuns& p, long mc_
                                 long seed) {
   const auto& mc = p.mc;
   const auto& pce = p.pce;
+  const std::size_t runs =
+      uq::model_runs(static_cast<std::size_t>(mc_samples), p.inputs.dimension(), true);
   const std::string mc_note = "MC: N = " + std::to_string(mc_samples) + " (" +
-                              std::to_string(4 * mc_samples) + " flights per shaper), pick-freeze";
+                              std::to_string(runs) + " flights per shaper), pick-freeze";
   std::vector<Table> tables;
   tables.push_back(impulse_table(
       "table_II", "Table II: classic shapers from the paper's modes",
@@ -479,7 +494,8 @@ Runner setup(CLI::App& sub) {
                  "Output directory (default paper-out/): results.json, every table as CSV, the "
                  "HTML report (index.html)");
   sub.add_option("--mc-samples", opt->mc_samples,
-                 "Monte Carlo base size N of the statistics tables: 4N flights per shaper, and "
+                 "Monte Carlo base size N of the statistics tables: N 2^d flights per shaper (4N for "
+                 "the paper's two inputs), and "
                  "the designs' independent check (default 2500 = 10,000 flights, as the paper)");
   sub.add_option("--grid", opt->grid, "Heat-map points per input (default 15)");
   sub.add_option("--reading", opt->reading,
@@ -491,6 +507,7 @@ Runner setup(CLI::App& sub) {
                  "Estimator evaluations of each design (default [design] max_evaluations, 300)");
   sub.add_option("--threads", opt->threads,
                  "Worker threads of the flights (default 0 = all cores)");
+  add_uncertain_flags(sub, opt->uncertain);
   sub.add_flag("--quick", opt->quick,
                "A much smaller run for smoke tests: 4x4 PCE grid, 8 design evaluations, "
                "N = 16, 4x4 heat maps; the numbers are not meaningful");
@@ -506,6 +523,7 @@ const CommandRegistrar kReg{
      "  gsashape paper --quick --out smoke  # seconds; numbers not meaningful\n"
      "  gsashape paper --mc-samples 1000 --json > paper.json\n"
      "  gsashape paper --reading literal --out paper-literal\n"
+     "  gsashape paper --uncertain plant.uav_mass=uniform:2.7:3.3 --out paper-uav  # a third input\n"
      "Needs gnuplot (Debian: gnuplot-nox) for the report's figures.\n",
      5, &setup}};
 

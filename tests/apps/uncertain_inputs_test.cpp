@@ -205,14 +205,45 @@ TEST_CASE("bad uncertain inputs exit 2 naming the key, the value and what was ex
 
 }  // namespace
 
-TEST_CASE("paper and study refuse inputs beyond mass and length, saying which commands take them",
+TEST_CASE("study refuses inputs beyond mass and length, saying which commands take them",
           "[uncertain]") {
   const std::string dir = temp_dir("uncertain-two-only");
   write_text(dir + "/u.toml", "[uncertainty]\n\"plant.uav_mass\" = \"uniform:2.7:3.3\"\n");
-  for (const char* cmd : {"study --quick", "paper --quick"}) {
-    const auto r = run_cli(std::string(cmd) + " --config " + dir + "/u.toml --out " + dir + "/o");
-    INFO(cmd << "\n" << r.err);
-    CHECK(r.exit_code == 2);
-    CHECK_THAT(r.err, Contains("[uncertainty] has 3 inputs: expected mass and length only"));
+  const auto r = run_cli("study --quick --config " + dir + "/u.toml --out " + dir + "/o");
+  INFO(r.err);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Contains("[uncertainty] has 3 inputs: expected mass and length only"));
+}
+
+TEST_CASE("paper takes a third uncertain input: Table VI names it, without a paper value",
+          "[uncertain]") {
+  const std::string dir = temp_dir("uncertain-paper");
+  const auto r = run_cli("paper --quick --uncertain plant.uav_mass=uniform:2.7:3.3 --out " + dir +
+                         "/o --json");
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  const auto& rows = j["paper_tables"]["table_VI"]["rows"];
+  // Two designs x two outputs x three inputs.
+  REQUIRE(rows.size() == 12);
+  int third = 0;
+  double sum = 0.0;  // the standard design's PCE Shapley effects of R_alpha
+  for (const auto& row : rows) {
+    const std::string effect = row[1].get<std::string>();
+    if (row[0] == "standard GSA" && effect.find("(R_α)") != std::string::npos) {
+      sum += row[5].get<double>();
+    }
+    if (effect.rfind("Sh_plant.uav_mass(", 0) == 0) {
+      ++third;
+      CHECK(row[2] == "");  // the paper has no such input
+    } else {
+      CHECK(row[2].is_number());
+    }
   }
+  CHECK(third == 4);
+  // Exact Shapley effects from the PCE sum to one over the three inputs.
+  CHECK(std::abs(sum - 1.0) <= 1e-12);
+  // Pick-freeze with all closed indices: N (2 + 2^3 - 2) = 16 x 8 flights per shaper.
+  CHECK_THAT(j["paper_tables"]["table_III"]["note"].get<std::string>(),
+             Contains("N = 16 (128 flights per shaper)"));
 }
