@@ -43,7 +43,8 @@ constexpr double kTraceInterval = 0.005;  // [s] resolution of the extremum time
 
 struct Options {
   std::vector<std::string> shaper_files;
-  std::string modes, mass, length, cache, out, figures;
+  std::string modes, cache, out, figures;
+  UncertainFlags uncertain;  ///< --mass, --length, --uncertain
   std::string reference = "quadrature";
   std::optional<long long> reference_flights;
   unsigned reference_level = 5;
@@ -83,8 +84,9 @@ nlohmann::json record_json(const study::StatisticsRecord& r,
   return j;
 }
 
-// The two sweeps of the kink check: cable length (the kinks' input) with
-// `points`, payload mass with half as many.
+// The sweeps of the kink check, one per input: cable length (the kinks' input
+// in the paper's problem) with `points`, every other input with half as many;
+// the other inputs at their centre.
 std::vector<study::Sweep> kink_sweeps(const dynamics::FlightScenario& setup,
                                       const uq::JointDistribution& inputs, unsigned points,
                                       unsigned threads) {
@@ -94,10 +96,15 @@ std::vector<study::Sweep> kink_sweeps(const dynamics::FlightScenario& setup,
   so.jump = kKinkJumpSeconds;
   so.batch.threads = threads;
   std::vector<study::Sweep> sweeps;
-  using Sweep = std::pair<std::size_t, unsigned>;  // (input, points)
-  for (const auto& [input, n] : {Sweep{1, points}, Sweep{0, (points + 1) / 2}}) {
+  const auto& names = inputs.names();
+  std::vector<std::size_t> order;  // length first, then the others in their order
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (names[i] == "length") order.insert(order.begin(), i);
+    else order.push_back(i);
+  }
+  for (std::size_t input : order) {
     so.input = input;
-    so.points = n;
+    so.points = names[input] == "length" ? points : (points + 1) / 2;
     study::Sweep s = study::kink_sweep(model, inputs, so);
     if (!s.ok()) throw ComputationError("kink " + s.message);
     sweeps.push_back(std::move(s));
@@ -105,9 +112,23 @@ std::vector<study::Sweep> kink_sweeps(const dynamics::FlightScenario& setup,
   return sweeps;
 }
 
-// The value of the other input of a two-input sweep.
-double other_input(const study::Sweep& s) {
-  return s.centre(static_cast<Eigen::Index>(1 - s.index));
+// The values of the other inputs of a sweep, "name = value, ...".
+std::string held_inputs(const study::Sweep& s, const std::vector<std::string>& names) {
+  std::string out;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (i == s.index) continue;
+    out += (out.empty() ? "" : ", ") + names[i] + " = " + fmt(s.centre(static_cast<Eigen::Index>(i)));
+  }
+  return out;
+}
+
+// The index of input `name`, or none.
+std::optional<std::size_t> input_index(const uq::JointDistribution& inputs, const std::string& name) {
+  const auto& names = inputs.names();
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (names[i] == name) return i;
+  }
+  return std::nullopt;
 }
 
 std::string errors_csv(const std::vector<study::ErrorRow>& rows) {
@@ -130,7 +151,7 @@ std::string errors_csv(const std::vector<study::ErrorRow>& rows) {
 // curve per (method, design); data files per curve under DIR/plot/.
 void write_figures(const std::string& out_dir, const std::string& fig_dir,
                    const std::string& shaper, const std::vector<study::ErrorRow>& rows,
-                   const std::vector<study::Sweep>& sweeps) {
+                   const std::vector<study::Sweep>& sweeps, const std::vector<std::string>& names) {
   const fs::path data = fs::path(out_dir) / "plot";
   std::error_code ec;
   fs::create_directories(data, ec);
@@ -228,8 +249,9 @@ void write_figures(const std::string& out_dir, const std::string& fig_dir,
         o << "\n";
       }
       write_file_atomic(f, o.str());
-      g << "set title 'sweep in " << s.input << " at the other input = " << other_input(s)
-        << "'\nset xlabel '" << s.input << (s.input == "mass" ? " [kg]" : " [m]")
+      const char* unit = s.input == "mass" ? " [kg]" : s.input == "length" ? " [m]" : "";
+      g << "set title 'sweep in " << s.input << " at " << held_inputs(s, names)
+        << "'\nset xlabel '" << s.input << unit
         << "'\nset ylabel 'R [deg]'\nunset arrow\n";
       for (std::size_t out = 0; out < 2; ++out) {
         for (double at : s.kinks[out]) {
@@ -317,10 +339,15 @@ study::StudyOptions study_options(const Options& o, const uq::JointDistribution&
   so.max_degree = o.max_degree;
   so.replications = o.replications;
   so.seed = static_cast<std::uint64_t>(o.seed);
-  so.split_input = 1;
+  const std::size_t length = input_index(inputs, "length").value_or(0);
+  so.split_input = length;
   so.split_at = o.split;
   so.element_points = range_from(2, o.element_points);
-  so.reference.breaks = {{}, o.reference_breaks};
+  so.reference.breaks.assign(inputs.dimension(), {});
+  so.reference.breaks[length] = o.reference_breaks;
+  // A level of the tensor rule beyond this many flights stops the refinement
+  // (2^(l d) nodes: for more than two inputs the finest levels are out of reach).
+  so.reference.max_runs = static_cast<std::size_t>(o.reference_flights.value_or(100000));
   so.reference.max_level = o.reference_level;
   so.reference.tolerance = o.reference_tolerance;
   so.reference.mc_runs = static_cast<std::size_t>(o.reference_flights.value_or(100000));
@@ -396,7 +423,7 @@ nlohmann::json reference_json(const study::Reference& ref, const study::StudyOpt
   if (ref.kind == study::ReferenceKind::kQuadrature) {
     j["level"] = ref.level;
     j["points_per_panel"] = so.reference.points_per_panel;
-    j["length_breaks"] = so.reference.breaks.at(1);
+    j["length_breaks"] = so.reference.breaks.at(so.split_input);
     nlohmann::json h = nlohmann::json::array();
     for (const auto& lv : ref.history) {
       nlohmann::json jl{{"level", lv.level}, {"flights", lv.runs}, {"change", number(lv.change)}};
@@ -460,21 +487,30 @@ nlohmann::json target_json(const std::vector<study::TargetCheck>& checks, bool* 
   return jt;
 }
 
-nlohmann::json kinks_json(const std::vector<study::Sweep>& sweeps) {
+nlohmann::json kinks_json(const std::vector<study::Sweep>& sweeps,
+                          const std::vector<std::string>& names) {
   nlohmann::json jk = nlohmann::json::array();
   for (const auto& s : sweeps) {
-    jk.push_back({{"input", s.input},
-                  {"fixed", other_input(s)},
-                  {"points", s.values.size()},
-                  {"range_alpha_deg", s.kinks[0]},
-                  {"range_beta_deg", s.kinks[1]}});
+    nlohmann::json held = nlohmann::json::object();
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      if (i != s.index) held[names[i]] = s.centre(static_cast<Eigen::Index>(i));
+    }
+    nlohmann::json js{{"input", s.input},
+                      {"held", held},
+                      {"points", s.values.size()},
+                      {"range_alpha_deg", s.kinks[0]},
+                      {"range_beta_deg", s.kinks[1]}};
+    // Two inputs: the other one's value, as before "held" existed.
+    if (names.size() == 2) js["fixed"] = s.centre(static_cast<Eigen::Index>(1 - s.index));
+    jk.push_back(std::move(js));
   }
   return jk;
 }
 
 void print_shaper(std::ostream& out, const std::string& name, const study::StudyResult& res,
                   const std::vector<study::Sweep>& sweeps,
-                  const std::vector<study::TargetCheck>& checks) {
+                  const std::vector<study::TargetCheck>& checks,
+                  const std::vector<std::string>& names) {
   const auto& ref = res.reference;
   out << "== " << name << " ==\nreference: " << study::to_string(ref.kind) << ", " << ref.runs
       << " flights (" << ref.total_runs << " in all)";
@@ -486,11 +522,14 @@ void print_shaper(std::ostream& out, const std::string& name, const study::Study
   for (std::size_t j = 0; j < ref.outputs.size(); ++j) {
     const auto& r = ref.outputs[j];
     out << "  " << std::left << std::setw(16) << design::flight_outputs()[j] << std::right
-        << std::setprecision(6) << " mean " << r.mean << "  std " << r.std << "  Sh(mass) "
-        << r.shapley[0] << "  Sh(length) " << r.shapley[1] << "\n";
+        << std::setprecision(6) << " mean " << r.mean << "  std " << r.std;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      out << "  Sh(" << names[i] << ") " << r.shapley[i];
+    }
+    out << "\n";
   }
   for (const auto& s : sweeps) {
-    out << "kinks along " << s.input << " (other input at " << other_input(s) << "):";
+    out << "kinks along " << s.input << " (at " << held_inputs(s, names) << "):";
     for (std::size_t j = 0; j < 2; ++j) {
       out << " " << design::flight_outputs()[j] << " [";
       for (std::size_t k = 0; k < s.kinks[j].size(); ++k) {
@@ -551,7 +590,7 @@ nlohmann::json study_shaper(const Context& ctx, const Options& o, study::StudyOp
   std::vector<study::Sweep> sweeps;
   if (sweep_points >= 2) {
     sweeps = kink_sweeps(setup, inputs, sweep_points, o.threads);
-    totals.flights += sweep_points + (sweep_points + 1) / 2;
+    for (const auto& sw : sweeps) totals.flights += static_cast<std::size_t>(sw.values.size());
   }
   // The cache counts every flight it answered, the reference's included (the
   // study's own count misses those: most of a resumed study's flights).
@@ -564,14 +603,15 @@ nlohmann::json study_shaper(const Context& ctx, const Options& o, study::StudyOp
                    {"reference", reference_json(res.reference, so, inputs.names())},
                    {"errors", errors_json(res.rows, &totals.any_failed)},
                    {"target", target_json(checks, &met)},
-                   {"kinks", kinks_json(sweeps)}};
+                   {"kinks", kinks_json(sweeps, inputs.names())}};
   j["target_met"] = met;
   if (!o.out.empty()) {
     write_file_atomic((fs::path(o.out) / ("study_" + sh.name + "_errors.csv")).string(),
                       errors_csv(res.rows));
-    write_figures(o.out, o.figures.empty() ? o.out : o.figures, sh.name, res.rows, sweeps);
+    write_figures(o.out, o.figures.empty() ? o.out : o.figures, sh.name, res.rows, sweeps,
+                  inputs.names());
   }
-  if (!ctx.json) print_shaper(ctx.out, sh.name, res, sweeps, checks);
+  if (!ctx.json) print_shaper(ctx.out, sh.name, res, sweeps, checks, inputs.names());
   return j;
 }
 
@@ -579,12 +619,11 @@ int run(const Context& ctx, const Options& o) {
   // Every output path before any flight.
   if (!o.out.empty()) check_output_dir("--out", o.out);
   if (!o.figures.empty()) check_output_dir("--figures", o.figures);
-  const uq::JointDistribution inputs = uncertain_inputs(ctx, UncertainFlags{o.mass, o.length, {}});
-  if (inputs.dimension() != 2) {
-    // The study's quadrature reference and kink sweeps are over (mass, length) today.
-    throw UsageError("[uncertainty] has " + std::to_string(inputs.dimension()) +
-                     " inputs: expected mass and length only for the study (mc, pce, design and "
-                     "report take any number)");
+  const uq::JointDistribution inputs = uncertain_inputs(ctx, o.uncertain);
+  if (!input_index(inputs, "length")) {
+    // The multi-element split and the reference's panel breaks are in cable length.
+    throw UsageError("study inputs: expected length among them (its --split and "
+                     "--reference-breaks are cable lengths)");
   }
   const study::StudyOptions so = study_options(o, inputs);
   FlightFlags ff;
@@ -643,7 +682,8 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--reference", opt->reference,
                  "Reference: quadrature (adaptive composite Gauss, default) or mc");
   sub.add_option("--reference-flights", opt->reference_flights,
-                 "Flights of the mc reference (default 100000)");
+                 "Flights of the mc reference; with the quadrature reference, the most "
+                 "flights of one refinement level (default 100000)");
   sub.add_option("--reference-level", opt->reference_level,
                  "Finest quadrature level: 2^level panels per sub-interval (default 5)");
   sub.add_option("--reference-tolerance", opt->reference_tolerance,
@@ -671,8 +711,7 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--seed", opt->seed, "Seed of the random designs (default 1)");
   sub.add_option("--sweep-points", opt->sweep_points,
                  "Points of each kink sweep (default 161; 0 skips the sweeps)");
-  sub.add_option("--mass", opt->mass, "Payload mass bounds LO:HI [kg] (default [uncertainty])");
-  sub.add_option("--length", opt->length, "Cable length bounds LO:HI [m] (default [uncertainty])");
+  add_uncertain_flags(sub, opt->uncertain);
   sub.add_option("--out", opt->out, "Write every error table (CSV) and the figures to DIR");
   sub.add_option("--figures", opt->figures, "Write the figures to DIR instead (needs --out)");
   sub.add_option("--threads", opt->threads, "Worker threads (default 0 = all cores)");

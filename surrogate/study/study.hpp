@@ -64,6 +64,10 @@ struct ReferenceOptions {
   /// magnitude; closed variances: the variance).
   double tolerance = 1e-4;
   std::size_t mc_runs = 100000;  ///< "mc": total runs (base size N = runs / 2^d)
+  /// Quadrature: the refinement stops, not converged, before a level with more
+  /// nodes than this (0 = no limit): a tensor rule grows like 2^(l d), so with
+  /// more than two inputs the finest levels are out of reach.
+  std::size_t max_runs = 0;
   std::uint64_t mc_seed = 20251214;
   /// @throws std::invalid_argument naming the field.
   void validate(std::size_t dimension) const;

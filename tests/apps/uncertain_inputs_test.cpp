@@ -205,14 +205,31 @@ TEST_CASE("bad uncertain inputs exit 2 naming the key, the value and what was ex
 
 }  // namespace
 
-TEST_CASE("study refuses inputs beyond mass and length, saying which commands take them",
+TEST_CASE("study takes a third uncertain input: its reference, indices and kink sweeps cover it",
           "[uncertain]") {
-  const std::string dir = temp_dir("uncertain-two-only");
-  write_text(dir + "/u.toml", "[uncertainty]\n\"plant.uav_mass\" = \"uniform:2.7:3.3\"\n");
-  const auto r = run_cli("study --quick --config " + dir + "/u.toml --out " + dir + "/o");
+  const auto r = run_cli("study --quick --uncertain plant.uav_mass=uniform:2.7:3.3 --json");
   INFO(r.err);
-  CHECK(r.exit_code == 2);
-  CHECK_THAT(r.err, Contains("[uncertainty] has 3 inputs: expected mass and length only"));
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["inputs"].size() == 3);
+  for (const auto& sh : j["shapers"]) {
+    for (const auto& [name, out] : sh["reference"]["outputs"].items()) {
+      INFO(name);
+      REQUIRE(out["shapley"].size() == 3);
+      double sum = 0.0;
+      for (const auto& [input, v] : out["shapley"].items()) sum += v.get<double>();
+      // The quadrature's Shapley effects from exact closed variances sum to one.
+      CHECK(std::abs(sum - 1.0) <= 1e-12);
+    }
+    // One sweep per input, length first, each holding the other two at their centres.
+    REQUIRE(sh["kinks"].size() == 3);
+    CHECK(sh["kinks"][0]["input"] == "length");
+    for (const auto& k : sh["kinks"]) {
+      CHECK(k["held"].size() == 2);
+      CHECK_FALSE(k["held"].contains(k["input"].get<std::string>()));
+      CHECK_FALSE(k.contains("fixed"));  // only two-input sweeps have one other input
+    }
+  }
 }
 
 TEST_CASE("paper takes a third uncertain input: Table VI names it, without a paper value",

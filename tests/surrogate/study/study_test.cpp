@@ -270,3 +270,24 @@ TEST_CASE("kink_sweep reports a failed run and rejects bad options naming the fi
   CHECK_THROWS_WITH(study::kink_sweep(jumping_extremum(), unit_square(), o),
                     Catch::Contains("time_columns"));
 }
+
+TEST_CASE("the quadrature reference stops before a level over max_runs, not converged") {
+  auto o = small_options();
+  o.reference.tolerance = 1e-300;  // never met: only the cap can stop it early
+  // Level l: (3 points x 2^l panels x 2 sub-intervals) x (3 x 2^l) nodes: 72, 288, 1152.
+  o.reference.max_runs = 300;
+  const auto ref = study::compute_reference(kinked_model(), unit_square(), o);
+  REQUIRE(ref.ok());
+  CHECK_FALSE(ref.converged);
+  REQUIRE(ref.history.size() == 2);
+  CHECK(ref.level == 2);
+  CHECK(ref.runs == 288);
+  CHECK(ref.total_runs == 72 + 288);
+  // Exact on the kink at a break at every level: the capped reference is still right.
+  CHECK_NEAR(ref.outputs[0].mean, kMean, kExactTol);
+  // A cap below the first level leaves no reference, saying why.
+  o.reference.max_runs = 50;
+  const auto none = study::compute_reference(kinked_model(), unit_square(), o);
+  CHECK_FALSE(none.ok());
+  CHECK_THAT(none.message, Catch::Matchers::Contains("72 flights, expected at most max_runs = 50"));
+}
