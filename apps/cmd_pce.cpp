@@ -46,6 +46,7 @@ struct Options {
   std::optional<std::string> design, method, solver;
   std::optional<double> qnorm, tolerance;
   std::optional<long> max_flights;
+  std::vector<double> split;  ///< --split: cable length breaks [m] (multi-element)
   UncertainFlags uncertain;
   unsigned threads = 0;
   FlightFlags flight;
@@ -321,9 +322,43 @@ int run_multi_element(const Context& ctx, const Options& opt) {
   return run_multi_element_pce(ctx, me);
 }
 
+// --method multi-element --split: the given split, regression per element.
+int run_split(const Context& ctx, const Options& opt) {
+  if (opt.max_flights || opt.tolerance) {
+    throw UsageError("--max-flights/--tolerance: expected no --split with them (they steer the "
+                     "adaptive split)");
+  }
+  if (opt.nodes) {
+    throw UsageError("--nodes = " + std::to_string(*opt.nodes) +
+                     ": expected --samples with --split (each element gets its own design)");
+  }
+  SplitRequest sr{uncertain_inputs(ctx, opt.uncertain), flight_scenario(ctx, opt.flight), opt.split};
+  sr.flight.plant.validate();
+  if (opt.samples) {
+    if (*opt.samples < 4) {
+      throw UsageError("--samples = " + std::to_string(*opt.samples) + ": expected >= 4 flights");
+    }
+    if (*opt.samples > static_cast<long>(kMaxPceRuns)) {
+      throw UsageError("--samples = " + std::to_string(*opt.samples) + ": expected at most " +
+                       std::to_string(kMaxPceRuns) + " flights");
+    }
+    sr.samples = *opt.samples;
+  }
+  if (opt.design) sr.design = *opt.design;
+  if (opt.seed) sr.seed = *opt.seed;
+  if (opt.degree) sr.max_degree = *opt.degree;
+  sr.threads = opt.threads;
+  return run_split_pce(ctx, sr);
+}
+
 int run(const Context& ctx, const Options& opt) {
   const auto& cfg = ctx.config.get<PceConfig>();
-  if (opt.method.value_or(cfg.method) == "multi-element") return run_multi_element(ctx, opt);
+  const bool multi = opt.method.value_or(cfg.method) == "multi-element";
+  if (!opt.split.empty() && !multi) {
+    throw UsageError("--split: expected --method multi-element with it");
+  }
+  if (multi && !opt.split.empty()) return run_split(ctx, opt);
+  if (multi) return run_multi_element(ctx, opt);
   if (opt.max_flights || opt.tolerance) {
     throw UsageError("--max-flights/--tolerance: expected --method multi-element with them");
   }
@@ -381,6 +416,13 @@ Runner setup(CLI::App& sub) {
       "--method", opt->method,
       "projection | ols | lars | omp (default projection on the grid, lars on a design) | "
       "multi-element (adaptive: splits where the error is, --max-flights, --tolerance)");
+  sub.add_option("--split", opt->split,
+                 "multi-element: cable length breaks [m] instead of the adaptive split (e.g. 0.5, "
+                 "where the short-cable resonance starts on the paper's bounds), with sparse "
+                 "regression (lars) on its own --design of --samples / elements flights in each "
+                 "element (default samples max(100, 50 d)); --degree caps each element's degree "
+                 "(default 8)")
+      ->delimiter(',');
   sub.add_option("--max-flights", opt->max_flights,
                  "multi-element: flight budget of the adaptation (default 100)");
   sub.add_option("--tolerance", opt->tolerance,

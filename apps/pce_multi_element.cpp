@@ -1,5 +1,6 @@
 #include "apps/pce_multi_element.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <iomanip>
 #include <ostream>
@@ -103,6 +104,93 @@ int run_multi_element_pce(const Context& ctx, const MultiElementRequest& r) {
     for (std::size_t i = 0; i < s.shapley.size(); ++i) {
       o << " " << r.inputs.names()[i] << " " << s.shapley[i];
     }
+    o << "\n";
+  }
+  o.unsetf(std::ios::fixed);
+  o << "\nbands: the surrogate's estimated error, not a sampling CI.\n";
+  return kExitSuccess;
+}
+
+int run_split_pce(const Context& ctx, const SplitRequest& r) {
+  const auto& names = r.inputs.names();
+  const auto length = std::find(names.begin(), names.end(), "length");
+  if (length == names.end()) {
+    throw UsageError("--split: expected length among the uncertain inputs (the breaks are cable "
+                     "lengths)");
+  }
+  surrogate::SplitRegressionOptions so;
+  so.split_input = static_cast<std::size_t>(length - names.begin());
+  so.breaks = r.breaks;
+  const std::size_t elements = r.breaks.size() + 1;
+  const long samples =
+      r.samples > 0 ? r.samples : std::max<long>(100, 50 * static_cast<long>(r.inputs.dimension()));
+  // Equal runs per element: where the kinks are, not where the probability is,
+  // decides what an element needs, and neither is known before the flights.
+  for (std::size_t k = 0; k < elements; ++k) {
+    so.runs.push_back(static_cast<std::size_t>(samples) / elements +
+                      (k < static_cast<std::size_t>(samples) % elements ? 1 : 0));
+  }
+  try {
+    so.design = uq::parse_design_kind(r.design);
+  } catch (const std::invalid_argument&) {
+    throw UsageError("--design = \"" + r.design + "\": expected one of mc, lhs, sobol");
+  }
+  so.seed = static_cast<std::uint64_t>(r.seed);
+  if (r.max_degree < 1 || r.max_degree > 30) {
+    throw UsageError("--degree = " + std::to_string(r.max_degree) +
+                     ": expected 1 .. 30 (the largest degree each element may choose)");
+  }
+  so.fit.max_degree = static_cast<unsigned>(r.max_degree);
+  try {
+    so.validate(r.inputs);
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    if (what.rfind("breaks", 0) == 0) throw UsageError("--split: " + what);
+    if (what.rfind("runs", 0) == 0) throw UsageError("--samples = " + std::to_string(samples) + ": " + what);
+    throw UsageError(what);
+  }
+  uq::BatchOptions batch;
+  batch.threads = r.threads;
+  const auto t0 = std::chrono::steady_clock::now();
+  const design::SplitRegressionEstimator est(design::shaped_flight_model(r.flight, names), r.inputs,
+                                             so, batch);
+  const design::Estimate e = est.estimate(r.flight.shaper);
+  if (!e.ok()) throw ComputationError("pce --split: " + e.message);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (ctx.json) {
+    nlohmann::json j{{"flights", e.flights},
+                     {"estimator", "pce"},
+                     {"method", "multi-element"},
+                     {"split", {{"input", "length"},
+                                {"breaks", r.breaks},
+                                {"runs_per_element", so.runs},
+                                {"design", r.design},
+                                {"seed", r.seed},
+                                {"fit", "lars, degree 1.." + std::to_string(r.max_degree) +
+                                            " by corrected leave-one-out, per element"}}},
+                     {"ci_method", "surrogate error band: +- sqrt(error_estimate * variance)"},
+                     {"wall_time_s", wall},
+                     {"inputs", nlohmann::json::object()},
+                     {"outputs", estimate_json(e, names)}};
+    for (std::size_t i = 0; i < r.inputs.dimension(); ++i) {
+      j["inputs"][names[i]] = r.inputs.marginal(i).describe();
+    }
+    ctx.out << j.dump(2) << "\n";
+    return kExitSuccess;
+  }
+  auto& o = ctx.out;
+  o << "multi-element PCE split in length at";
+  for (double b : r.breaks) o << " " << b;
+  o << " m: " << e.flights << " flights (" << elements << " elements, " << r.design
+    << " design each, lars), " << std::fixed << std::setprecision(1) << wall << " s\n\n"
+    << std::setprecision(4);
+  const auto& outputs = design::flight_outputs();
+  for (std::size_t k = 0; k < e.outputs.size(); ++k) {
+    const auto& s = e.outputs[k];
+    o << outputs[k] << ": mean " << s.mean << " +- " << 0.5 * s.mean_ci.width() << ", std "
+      << s.std << ", LOO " << std::scientific << std::setprecision(2) << s.loo_error
+      << std::fixed << std::setprecision(4) << ", Shapley";
+    for (std::size_t i = 0; i < s.shapley.size(); ++i) o << " " << names[i] << " " << s.shapley[i];
     o << "\n";
   }
   o.unsetf(std::ios::fixed);

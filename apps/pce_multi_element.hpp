@@ -2,6 +2,9 @@
 // gsashape pce --method multi-element: the adaptive multi-element PCE of the
 // flight outputs (surrogate/adaptive_multi_element.hpp), its statistics and
 // its elements.
+#include <string>
+#include <vector>
+
 #include "apps/cli.hpp"
 #include "dynamics/scenario.hpp"
 #include "uq/distribution.hpp"
@@ -20,5 +23,22 @@ struct MultiElementRequest {
 /// Runs the adaptation and prints (text or JSON). @throws UsageError for bad
 /// settings, ComputationError when flights fail.
 int run_multi_element_pce(const Context& ctx, const MultiElementRequest& request);
+
+/// --method multi-element --split B1,B2,...: the split given in cable length,
+/// sparse regression in each element (design::SplitRegressionEstimator).
+struct SplitRequest {
+  uq::JointDistribution inputs;
+  dynamics::FlightScenario flight;
+  std::vector<double> breaks;  ///< cable length [m]
+  long samples = 0;            ///< all elements together; 0 = max(100, 50 d)
+  std::string design = "sobol";
+  long seed = 1;
+  long max_degree = 8;  ///< of each element's degree-adaptive LARS
+  unsigned threads = 0;
+};
+
+/// Flies the elements' designs, fits, prints. @throws UsageError for bad
+/// settings, ComputationError when flights fail or a fit is refused.
+int run_split_pce(const Context& ctx, const SplitRequest& request);
 
 }  // namespace gsashape::app

@@ -37,3 +37,8 @@ target_link_libraries(six_input_reference PRIVATE gsashape::design gsashape::sur
                                                   gsashape::dynamics gsashape::uq
                                                   nlohmann_json::nlohmann_json)
 gsashape_set_warnings(six_input_reference)
+add_executable(six_input_split six_input_split.cpp)
+target_link_libraries(six_input_split PRIVATE gsashape::design gsashape::surrogate
+                                                  gsashape::dynamics gsashape::uq
+                                                  nlohmann_json::nlohmann_json)
+gsashape_set_warnings(six_input_split)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "surrogate/multi_element.hpp"
@@ -137,6 +138,45 @@ Estimate PceEstimator::from_outputs(const Eigen::Ref<const Eigen::MatrixXd>& out
         s.quantiles.emplace_back(p, uq::estimate_quantile(y, p).value);
       }
     }
+    e.outputs.push_back(std::move(s));
+  }
+  return e;
+}
+
+SplitRegressionEstimator::SplitRegressionEstimator(ShapedModel model,
+                                                   uq::JointDistribution inputs,
+                                                   surrogate::SplitRegressionOptions options,
+                                                   uq::BatchOptions batch)
+    : NodeEstimator(std::move(model), std::move(inputs), batch), options_(std::move(options)) {
+  regression_ = std::make_shared<const surrogate::SplitRegression>(inputs_, options_);
+}
+
+Estimate SplitRegressionEstimator::from_outputs(
+    const Eigen::Ref<const Eigen::MatrixXd>& outputs) const {
+  Estimate e;
+  e.flights = static_cast<std::size_t>(outputs.rows());
+  for (Eigen::Index k = 0; k < outputs.cols(); ++k) {
+    std::optional<surrogate::SplitRegression::Result> r;
+    try {
+      r = regression_->fit(outputs.col(k));
+    } catch (const std::invalid_argument& ex) {
+      e.message = "output " + std::to_string(k) + ": " + ex.what();
+      e.outputs.clear();
+      return e;
+    }
+    const auto sens = r->expansion.sensitivity();
+    OutputStatistics s;
+    s.mean = sens.mean;
+    s.std = std::sqrt(std::max(0.0, sens.variance));
+    const double rel = std::isfinite(r->loo_error) ? std::sqrt(std::max(0.0, r->loo_error)) : 0.0;
+    s.mean_ci = {s.mean - rel * s.std, s.mean + rel * s.std};
+    s.std_ci = {std::max(0.0, s.std * (1.0 - rel)), s.std * (1.0 + rel)};
+    s.sobol_first = to_std(sens.first);
+    s.sobol_total = to_std(sens.total);
+    s.shapley = to_std(sens.shapley);
+    s.loo_error = r->loo_error;
+    s.degree = *std::max_element(r->degrees.begin(), r->degrees.end());
+    for (const auto& el : r->expansion.elements()) s.terms += el.basis().size();
     e.outputs.push_back(std::move(s));
   }
   return e;

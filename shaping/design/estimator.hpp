@@ -21,6 +21,7 @@
 #include "surrogate/fit.hpp"
 #include "surrogate/adaptive_multi_element.hpp"
 #include "surrogate/multi_element.hpp"
+#include "surrogate/split_regression.hpp"
 #include "uq/batch.hpp"
 #include "uq/distribution.hpp"
 #include "uq/sensitivity.hpp"
@@ -222,6 +223,26 @@ class MultiElementEstimator : public NodeEstimator {
   std::vector<surrogate::ElementRecord> records_;
   std::size_t adaptation_flights_ = 0;
   std::string status_;
+};
+
+/// Statistics from a multi-element PCE with a given split and sparse regression
+/// in each element (surrogate::SplitRegression): for many inputs, where a tensor
+/// grid per element cannot be afforded. Fixed nodes (each element's own
+/// space-filling design), so it is a NodeEstimator. Error band as PceEstimator,
+/// with the recombined LOO error of the elements.
+class SplitRegressionEstimator : public NodeEstimator {
+ public:
+  /// @throws std::invalid_argument as surrogate::SplitRegressionOptions::validate.
+  SplitRegressionEstimator(ShapedModel model, uq::JointDistribution inputs,
+                           surrogate::SplitRegressionOptions options, uq::BatchOptions batch = {});
+  std::string name() const override { return "split-regression"; }
+  const Eigen::MatrixXd& design() const override { return regression_->points(); }
+  Estimate from_outputs(const Eigen::Ref<const Eigen::MatrixXd>& outputs) const override;
+  const surrogate::SplitRegressionOptions& options() const { return options_; }
+
+ private:
+  surrogate::SplitRegressionOptions options_;
+  std::shared_ptr<const surrogate::SplitRegression> regression_;
 };
 
 /// Statistics by Monte Carlo pick-freeze (uq::estimate_sensitivity): N 2^d

@@ -1,5 +1,6 @@
 // gsashape pce --method multi-element: the adaptive multi-element PCE finds
 // its own elements, honours its flight budget and lists the elements.
+#include <cmath>
 #include <string>
 
 #include "cli_support.hpp"
@@ -49,4 +50,26 @@ TEST_CASE("pce multi-element flags are checked", "[apps][pce]") {
   r = run_cli("pce --max-flights 50");
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.err, Contains("multi-element"));
+}
+
+TEST_CASE("pce --method multi-element --split fits each element by regression on its own design",
+          "[apps][pce]") {
+  const auto r =
+      run_cli("pce --method multi-element --split 0.5 --samples 41 --horizon 4 --json");
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto j = r.json();
+  CHECK(j["flights"].get<int>() == 41);
+  const auto& split = j["split"];
+  CHECK(split["input"] == "length");
+  CHECK(split["breaks"] == nlohmann::json::array({0.5}));
+  // 41 flights over two elements: the first gets the odd one.
+  CHECK(split["runs_per_element"] == nlohmann::json::array({21, 20}));
+  for (const char* out : {"range_alpha_deg", "range_beta_deg"}) {
+    const auto& o = j["outputs"][out];
+    const double sum = o["shapley"]["mass"].get<double>() + o["shapley"]["length"].get<double>();
+    // Exact for the piecewise surrogate: the effects sum to one to rounding.
+    CHECK(std::abs(sum - 1.0) <= 1e-12);
+    CHECK(o["std"].get<double>() > 0.0);
+  }
 }

@@ -1,0 +1,67 @@
+#pragma once
+// A multi-element PCE with a given split and sparse regression inside each
+// element: for more inputs than a tensor grid per element can afford (a
+// 6-input n^6 grid), each element gets its own space-filling design in its
+// own box, and each element's expansion is the degree-adaptive regression of
+// fit_adaptive (LARS with the corrected leave-one-out by default). The result
+// is a MultiElementExpansion, so mean, variance, every closed Sobol variance
+// and the Shapley effects stay exact for the piecewise surrogate.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "surrogate/fit.hpp"
+#include "surrogate/multi_element.hpp"
+#include "uq/design.hpp"
+#include "uq/distribution.hpp"
+
+namespace gsashape::surrogate {
+
+struct SplitRegressionOptions {
+  std::size_t split_input = 1;        ///< the input split (uniform marginal)
+  std::vector<double> breaks;         ///< interior breaks of that input, physical units, increasing
+  std::vector<std::size_t> runs;      ///< runs per element (breaks.size() + 1 entries)
+  uq::DesignKind design = uq::DesignKind::kSobol;
+  std::uint64_t seed = 1;             ///< element k's design uses seed + k
+  AdaptiveOptions fit = default_fit();
+  /// LARS, degrees 1..8: more degrees than a few hundred runs in six inputs can hold.
+  static AdaptiveOptions default_fit();
+  /// @throws std::invalid_argument naming "split_input" (out of range or not uniform),
+  /// "breaks" (outside the support or not increasing), "runs" (wrong count, or fewer
+  /// than 2 in an element) or as AdaptiveOptions::validate.
+  void validate(const uq::JointDistribution& inputs) const;
+};
+
+class SplitRegression {
+ public:
+  /// Draws every element's design. @throws std::invalid_argument as
+  /// SplitRegressionOptions::validate.
+  SplitRegression(uq::JointDistribution inputs, SplitRegressionOptions options);
+
+  /// Every run in physical units, element by element (rows = runs).
+  const Eigen::MatrixXd& points() const { return points_; }
+  std::size_t elements() const { return options_.runs.size(); }
+
+  struct Result {
+    MultiElementExpansion expansion;
+    /// sum_k p_k e_k v_k / V: the elements' corrected LOO errors e_k (relative to
+    /// their own variance v_k) recombined relative to the global variance V.
+    double loo_error;
+    std::vector<unsigned> degrees;  ///< per element, the degree fit_adaptive chose
+  };
+  /// Fits one output known at points(). @throws std::invalid_argument naming
+  /// "values" on a wrong length or a non-finite value, or when an element
+  /// cannot be fitted.
+  Result fit(const Eigen::Ref<const Eigen::VectorXd>& values) const;
+
+ private:
+  uq::JointDistribution inputs_;
+  SplitRegressionOptions options_;
+  std::vector<uq::JointDistribution> element_inputs_;
+  std::vector<double> edges_;  // in the split input's global germ coordinate
+  Eigen::MatrixXd points_;
+};
+
+}  // namespace gsashape::surrogate

@@ -1,0 +1,84 @@
+// The given-split multi-element PCE with regression per element, on a model that
+// is a polynomial on each side of its kink: exact statistics come back.
+#include "surrogate/split_regression.hpp"
+
+#include <cmath>
+
+#include <catch2/catch.hpp>
+
+#include "test_support.hpp"
+
+using namespace gsashape;
+using Catch::Matchers::Contains;
+using gsashape::test::kEps;
+
+namespace {
+
+// f(x, y) = |x - 0.3| + y^2 + 1 on U(-1, 1)^2 (tests/surrogate/study/study_test.cpp):
+// mean = 0.545 + 1/3 + 1, V_x = 1/3 + 0.09 - 0.545^2, V_y = 4/45, no interaction.
+constexpr double kKink = 0.3;
+const double kVarX = 1.0 / 3 + 0.09 - 0.545 * 0.545;
+const double kVarY = 4.0 / 45;
+const double kMean = 0.545 + 1.0 / 3 + 1.0;
+
+uq::JointDistribution square() {
+  return uq::JointDistribution(
+      {"x", "y"}, {uq::Distribution::uniform(-1, 1), uq::Distribution::uniform(-1, 1)});
+}
+
+Eigen::VectorXd kinked(const Eigen::MatrixXd& x) {
+  return ((x.col(0).array() - kKink).abs() + x.col(1).array().square() + 1.0).matrix();
+}
+
+}  // namespace
+
+TEST_CASE("split regression is exact for a function polynomial on each element") {
+  surrogate::SplitRegressionOptions o;
+  o.split_input = 0;
+  o.breaks = {kKink};
+  o.runs = {24, 40};
+  const surrogate::SplitRegression sr(square(), o);
+  REQUIRE(sr.points().rows() == 64);
+  REQUIRE(sr.elements() == 2);
+  // Each element's points lie in its own box.
+  for (Eigen::Index i = 0; i < 24; ++i) CHECK(sr.points()(i, 0) <= kKink);
+  for (Eigen::Index i = 24; i < 64; ++i) CHECK(sr.points()(i, 0) >= kKink);
+  const auto r = sr.fit(kinked(sr.points()));
+  const auto s = r.expansion.sensitivity();
+  // A degree-2 polynomial in each element: least squares recovers it to the
+  // rounding of the solve (~1e3 eps on O(1) coefficients from 24-40 rows).
+  const double kSolve = 1e4 * kEps;
+  CHECK(std::abs(s.mean - kMean) <= kSolve);
+  CHECK(std::abs(s.variance - (kVarX + kVarY)) <= kSolve);
+  CHECK(std::abs(s.first(0) - kVarX / (kVarX + kVarY)) <= kSolve);
+  CHECK(std::abs(s.total(1) - kVarY / (kVarX + kVarY)) <= kSolve);
+  CHECK(std::abs(s.shapley.sum() - 1.0) <= kSolve);
+  CHECK(r.loo_error <= kSolve);
+  REQUIRE(r.degrees.size() == 2);
+  for (unsigned d : r.degrees) CHECK(d >= 2);
+}
+
+TEST_CASE("split regression options are validated, naming the field") {
+  surrogate::SplitRegressionOptions o;
+  o.split_input = 0;
+  o.breaks = {kKink};
+  o.runs = {24, 40};
+  auto bad = o;
+  bad.breaks = {1.5};
+  CHECK_THROWS_WITH(surrogate::SplitRegression(square(), bad),
+                    Contains("breaks = 1.5: expected increasing breaks of x inside (-1, 1)"));
+  bad = o;
+  bad.runs = {24};
+  CHECK_THROWS_WITH(surrogate::SplitRegression(square(), bad),
+                    Contains("runs: 1 entries, expected one per element (2)"));
+  bad = o;
+  bad.split_input = 2;
+  CHECK_THROWS_WITH(surrogate::SplitRegression(square(), bad), Contains("split_input = 2"));
+  const uq::JointDistribution normal({"x", "y"}, {uq::Distribution::normal(0, 1),
+                                                  uq::Distribution::uniform(-1, 1)});
+  CHECK_THROWS_WITH(surrogate::SplitRegression(normal, o),
+                    Contains("split_input = x: expected a uniform input"));
+  const surrogate::SplitRegression sr(square(), o);
+  CHECK_THROWS_WITH(sr.fit(Eigen::VectorXd::Zero(3)),
+                    Contains("values: 3 entries, expected one per run (64)"));
+}
