@@ -205,9 +205,8 @@ Runner setup(CLI::App& sub) {
         o << (i ? ", " : "") << inputs.names()[i] << " ~ " << inputs.marginal(i).describe();
       }
       o << "\n"
-        << (flight.shaper.times.empty()
-                ? std::string("unshaped")
-                : std::to_string(flight.shaper.times.size()) + "-impulse shaper")
+        << (flight.shaper ? std::to_string(flight.shaper->size()) + "-impulse shaper"
+                          : std::string("unshaped"))
         << ", " << std::setprecision(2) << flight.options.duration << " s flights\n\n";
       print_outputs(o, reports, so.confidence);
       o << "\nintervals: delta method on the pick-freeze estimators (normal quantile); mean: "

@@ -98,7 +98,7 @@ Cell opt_num(double v, int p = 4) { return std::isnan(v) ? Cell{} : Cell::num(v,
 // Impulse table: rows T_0..T_n, A_0..A_n; columns (ours, paper) per shaper.
 Table impulse_table(const std::string& id, const std::string& title, const std::string& note,
                     const std::vector<std::string>& names,
-                    const std::vector<dynamics::ImpulseSequence>& ours,
+                    const std::vector<dynamics::Shaper>& ours,
                     const std::vector<const paper::ShaperColumn*>& theirs) {
   Table t{id, title, note, {"entry"}, {}};
   for (const auto& n : names) {
@@ -106,13 +106,13 @@ Table impulse_table(const std::string& id, const std::string& title, const std::
     t.columns.push_back(n + " (paper)");
   }
   std::size_t rows = paper::kImpulses;
-  for (const auto& s : ours) rows = std::max(rows, s.times.size());
+  for (const auto& s : ours) rows = std::max(rows, s.size());
   for (int part = 0; part < 2; ++part) {
     for (std::size_t k = 0; k < rows; ++k) {
       std::vector<Cell> r{
           Cell::str((part == 0 ? "T_" : "A_") + std::to_string(k) + (part == 0 ? " [s]" : ""))};
       for (std::size_t c = 0; c < ours.size(); ++c) {
-        const auto& v = part == 0 ? ours[c].times : ours[c].amplitudes;
+        const auto& v = part == 0 ? ours[c].times() : ours[c].amplitudes();
         r.push_back(k < v.size() ? Cell::num(v[k]) : Cell{});
         const double* p = part == 0 ? theirs[c]->t : theirs[c]->a;
         r.push_back(k < paper::kImpulses ? opt_num(p[k]) : Cell{});
@@ -164,8 +164,8 @@ struct PaperRuns {
   dynamics::FlightScenario flight;
   uq::JointDistribution inputs;
   IdentifiedModes modes;
-  std::vector<dynamics::ImpulseSequence> ours, from_paper;  ///< classic trio
-  std::vector<dynamics::ImpulseSequence> seqs;              ///< none + ours
+  std::vector<dynamics::Shaper> ours, from_paper;  ///< classic trio
+  std::vector<dynamics::Shaper> seqs;              ///< none + ours
   unsigned nodes = 0;                                       ///< the designs' PCE grid
   std::optional<DesignOutcome> standard, constrained;
   std::vector<design::Estimate> mc, pce;
@@ -176,9 +176,9 @@ const std::vector<std::string> kKeys{"none", "nonrobust", "robust", "minimax"};
 const std::vector<std::string> kLabels{"P-PID (unshaped)", "non-robust (ZV)", "robust (ZVD)",
                                        "minimax"};
 
-std::vector<dynamics::ImpulseSequence> classic(const std::vector<shaping::Mode>& m) {
-  std::vector<dynamics::ImpulseSequence> out;
-  for (const auto& s : shaping::classic_set(m)) out.push_back(shaping::to_impulse_sequence(s.shaper));
+std::vector<dynamics::Shaper> classic(const std::vector<shaping::Mode>& m) {
+  std::vector<dynamics::Shaper> out;
+  for (const auto& s : shaping::classic_set(m)) out.push_back(s.shaper);
   return out;
 }
 
@@ -231,7 +231,7 @@ PaperRuns run_paper(const Context& ctx, const Options& opt, long mc_samples, lon
   // shapers' are their designs' independent checks, same N).
   t0 = std::chrono::steady_clock::now();
   const auto model = design::shaped_flight_model(p.flight, p.inputs.names());
-  p.seqs = {dynamics::ImpulseSequence{}};
+  p.seqs = {dynamics::Shaper()};  // unshaped
   p.seqs.insert(p.seqs.end(), p.ours.begin(), p.ours.end());
   for (std::size_t i = 0; i < 4; ++i) {
     p.mc.push_back(

@@ -62,21 +62,21 @@ struct DesignFile {
   }
 };
 
-dynamics::ImpulseSequence read_shaper(const DesignFile& f, const nlohmann::json& parent,
-                                      const std::string& field) {
+dynamics::Shaper read_shaper(const DesignFile& f, const nlohmann::json& parent,
+                             const std::string& field) {
   const auto& s = f.at(parent, "shaper", field);
-  dynamics::ImpulseSequence seq;
-  seq.times = f.numbers(f.at(s, "times", field + ".times"), field + ".times");
-  seq.amplitudes = f.numbers(f.at(s, "amplitudes", field + ".amplitudes"), field + ".amplitudes");
-  if (seq.times.size() != seq.amplitudes.size()) {
+  std::vector<double> times = f.numbers(f.at(s, "times", field + ".times"), field + ".times");
+  std::vector<double> amplitudes =
+      f.numbers(f.at(s, "amplitudes", field + ".amplitudes"), field + ".amplitudes");
+  if (times.size() != amplitudes.size()) {
     f.fail(field, "has times and amplitudes of different lengths");
   }
   try {
-    seq.validate();
+    // No impulses at all: unshaped, the identity.
+    return dynamics::Shaper::from_keys(std::move(times), std::move(amplitudes));
   } catch (const std::invalid_argument& e) {
     f.fail(field, std::string("is not a valid shaper: ") + e.what());
   }
-  return seq;
 }
 
 // Tables from the design result's own numbers (its estimator and its check),
@@ -310,9 +310,9 @@ Runner setup(CLI::App& sub) {
     const std::vector<shaping::NamedShaper> classic = shaping::classic_set(in.modes.modes);
     std::vector<ReportShaper> shapers{
         {"none", "P-PID (unshaped)", {}},
-        {"nonrobust", "non-robust (ZV)", shaping::to_impulse_sequence(classic[0].shaper)},
-        {"robust", "robust (ZVD)", shaping::to_impulse_sequence(classic[1].shaper)},
-        {"minimax", "minimax", shaping::to_impulse_sequence(classic[2].shaper)}};
+        {"nonrobust", "non-robust (ZV)", classic[0].shaper},
+        {"robust", "robust (ZVD)", classic[1].shaper},
+        {"minimax", "minimax", classic[2].shaper}};
     shapers.insert(shapers.end(), in.shapers.begin(), in.shapers.end());
     in.shapers = shapers;
     if (!opt->title.empty()) ro.title = opt->title;

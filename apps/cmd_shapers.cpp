@@ -26,9 +26,9 @@ struct Options {
   std::string analyze;
 };
 
-nlohmann::json entry_json(const shaping::Shaper& s, const std::vector<shaping::Mode>& modes,
+nlohmann::json entry_json(const dynamics::Shaper& s, const std::vector<shaping::Mode>& modes,
                           double tolerance) {
-  nlohmann::json j = shaper_json(s.times(), s.amplitudes());
+  nlohmann::json j = shaper_json(s);
   j["duration_s"] = s.duration();
   j["impulses"] = s.size();
   nlohmann::json per_mode = nlohmann::json::array();
@@ -80,14 +80,9 @@ Runner setup(CLI::App& sub) {
     const auto [lo, hi] = parse_bounds("--minimax-band", opt->minimax_band);
     const shaping::MinimaxBand band{lo, hi};
     band.validate();
-    std::optional<shaping::Shaper> analyzed;
+    std::optional<dynamics::Shaper> analyzed;
     if (!opt->analyze.empty()) {
-      const ShaperFile f = read_shaper_file(opt->analyze, "--analyze");
-      try {
-        analyzed = shaping::Shaper(f.times, f.amplitudes);
-      } catch (const std::invalid_argument& e) {
-        throw UsageError("--analyze " + opt->analyze + ": " + e.what());
-      }
+      analyzed = read_shaper_flag("--analyze", opt->analyze, ShaperMessages::kShaper);
     }
 
     std::vector<shaping::Mode> modes;
@@ -105,7 +100,7 @@ Runner setup(CLI::App& sub) {
     }
 
     const double vtol = opt->ei_vtol / 100.0;
-    std::vector<std::pair<std::string, shaping::Shaper>> shapers;
+    std::vector<std::pair<std::string, dynamics::Shaper>> shapers;
     for (auto& s : shaping::classic_set(modes, band)) shapers.emplace_back(s.name, s.shaper);
     shapers.emplace_back("zvdd", shaping::cascade_modes(modes, shaping::zvdd));
     shapers.emplace_back(
@@ -144,7 +139,7 @@ Runner setup(CLI::App& sub) {
         << m.damping_ratio;
     }
     o << "\n";
-    auto print = [&](const std::string& name, const shaping::Shaper& s) {
+    auto print = [&](const std::string& name, const dynamics::Shaper& s) {
       o << "\n"
         << name << ": " << s.size() << " impulses, duration " << std::setprecision(4)
         << s.duration() << " s\n";

@@ -84,7 +84,7 @@ Runner setup(CLI::App& sub) {
           {"t_reached_s", r.t_reached},
           {"payload_mass_kg", s.plant.payload_mass},
           {"cable_length_m", s.plant.cable_length},
-          {"shaper", shaper_json(s.shaper.times, s.shaper.amplitudes)},
+          {"shaper", shaper_json(s.shaper)},
           {"range_alpha_deg", r.range_alpha_deg},
           {"range_beta_deg", r.range_beta_deg},
           {"alpha_extremes_deg", {r.alpha_min_deg, r.alpha_max_deg}},
@@ -104,8 +104,8 @@ Runner setup(CLI::App& sub) {
       o << std::fixed;
       o << "flight: m = " << std::setprecision(4) << s.plant.payload_mass
         << " kg, L = " << s.plant.cable_length << " m, "
-        << (s.shaper.times.empty() ? std::string("unshaped")
-                                   : std::to_string(s.shaper.times.size()) + "-impulse shaper")
+        << (s.shaper ? std::to_string(s.shaper->size()) + "-impulse shaper"
+                     : std::string("unshaped"))
         << ", " << std::setprecision(2) << s.options.duration << " s\n";
       o << "status:               " << dynamics::to_string(r.status)
         << (ok ? "" : " (" + r.message + ")") << "\n";

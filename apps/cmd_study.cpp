@@ -27,7 +27,7 @@
 #include "apps/progress.hpp"
 #include "apps/stats_json.hpp"
 #include "shaping/classic.hpp"
-#include "shaping/shaper.hpp"
+#include "dynamics/shaper.hpp"
 #include "surrogate/study/study.hpp"
 
 namespace gsashape::app {
@@ -63,7 +63,7 @@ struct Options {
 
 struct NamedShaper {
   std::string name;
-  dynamics::ImpulseSequence sequence;
+  std::optional<dynamics::Shaper> shaper;  ///< none: unshaped
 };
 
 nlohmann::json record_json(const study::StatisticsRecord& r,
@@ -357,15 +357,9 @@ std::vector<NamedShaper> study_shapers(const Context& ctx, const Options& o,
   std::vector<NamedShaper> shapers;
   if (!o.shaper_files.empty()) {
     for (const auto& f : o.shaper_files) {
-      const ShaperFile sf = read_shaper_file(f);
-      dynamics::ImpulseSequence seq{sf.times, sf.amplitudes};
-      try {
-        seq.validate();
-      } catch (const std::invalid_argument& e) {
-        throw UsageError("--shaper-file " + f + ": " + e.what());
-      }
-      check_shaper_in_flight("--shaper-file " + f, seq, base.options.duration);
-      shapers.push_back({fs::path(f).stem().string(), seq});
+      const dynamics::Shaper shaper = read_shaper_flag("--shaper-file", f);
+      check_shaper_in_flight("--shaper-file " + f, shaper, base.options.duration);
+      shapers.push_back({fs::path(f).stem().string(), shaper});
     }
     return shapers;
   }
@@ -382,8 +376,7 @@ std::vector<NamedShaper> study_shapers(const Context& ctx, const Options& o,
     modes = id.modes;
     *modes_source = id.source;
   }
-  shapers.push_back(
-      {"robust", shaping::to_impulse_sequence(shaping::cascade_modes(modes, shaping::zvd))});
+  shapers.push_back({"robust", shaping::cascade_modes(modes, shaping::zvd)});
   return shapers;
 }
 
@@ -525,7 +518,7 @@ nlohmann::json study_shaper(const Context& ctx, const Options& o, study::StudyOp
                             const dynamics::FlightScenario& base, const NamedShaper& sh,
                             Totals& totals) {
   dynamics::FlightScenario setup = base;
-  setup.shaper = sh.sequence;
+  setup.shaper = sh.shaper;
   std::unique_ptr<FileBatchCache> cache;
   if (!o.cache.empty()) {
     std::string key = flight_setup_key(setup);
@@ -560,7 +553,7 @@ nlohmann::json study_shaper(const Context& ctx, const Options& o, study::StudyOp
   const auto checks = study::check_target(res.rows, design::flight_outputs().size());
   bool met = false;
   nlohmann::json j{{"name", sh.name},
-                   {"shaper", shaper_json(sh.sequence.times, sh.sequence.amplitudes)},
+                   {"shaper", shaper_json(sh.shaper)},
                    {"reference", reference_json(res.reference, so, inputs.names())},
                    {"errors", errors_json(res.rows, &totals.any_failed)},
                    {"target", target_json(checks, &met)},

@@ -147,12 +147,12 @@ void validate_plant(const dynamics::PlantParams& plant, bool mass_flag, bool len
   }
 }
 
-void check_shaper_in_flight(const std::string& field, const dynamics::ImpulseSequence& shaper,
+void check_shaper_in_flight(const std::string& field, const dynamics::Shaper& shaper,
                             double duration) {
   // An impulse at or after the end is never applied: its residual would read 0.
-  if (!shaper.times.empty() && !(shaper.times.back() < duration)) {
-    throw UsageError(field + ": shaper.times[" + std::to_string(shaper.times.size() - 1) +
-                     "] = " + fmt(shaper.times.back()) + " s: expected < the flight's " +
+  if (!(shaper.duration() < duration)) {
+    throw UsageError(field + ": shaper.times[" + std::to_string(shaper.size() - 1) +
+                     "] = " + fmt(shaper.duration()) + " s: expected < the flight's " +
                      fmt(duration) + " s (an impulse after the end is never applied)");
   }
 }
@@ -173,16 +173,7 @@ dynamics::FlightScenario flight_scenario(const Context& ctx, const FlightFlags& 
   if (flags.duration) s.options.duration = *flags.duration;
   if (flags.rtol) s.options.integrator.rtol = *flags.rtol;
   if (flags.atol) s.options.integrator.atol = *flags.atol;
-  if (!flags.shaper_file.empty()) {
-    const ShaperFile f = read_shaper_file(flags.shaper_file);
-    s.shaper.times = f.times;
-    s.shaper.amplitudes = f.amplitudes;
-    try {
-      s.shaper.validate();
-    } catch (const std::invalid_argument& e) {
-      throw UsageError("--shaper-file " + flags.shaper_file + ": " + e.what());
-    }
-  }
+  if (!flags.shaper_file.empty()) s.shaper = read_shaper_flag("--shaper-file", flags.shaper_file);
   // The plant is validated by the caller, after its own flags (--mass,
   // --length) have been applied: a bad config value that a flag overrides is
   // not an error.
@@ -194,7 +185,9 @@ dynamics::FlightScenario flight_scenario(const Context& ctx, const FlightFlags& 
                                            {"integrator.rtol", flags.rtol ? "--rtol" : ""},
                                            {"integrator.atol", flags.atol ? "--atol" : ""}}));
   }
-  check_shaper_in_flight("--shaper-file " + flags.shaper_file, s.shaper, s.options.duration);
+  if (s.shaper) {
+    check_shaper_in_flight("--shaper-file " + flags.shaper_file, *s.shaper, s.options.duration);
+  }
   return s;
 }
 

@@ -27,7 +27,7 @@ void validate_plant(const dynamics::PlantParams& plant, bool mass_flag, bool len
 
 /// Rejects a shaper whose last impulse is at or after the flight's end.
 /// @throws UsageError naming `field`.
-void check_shaper_in_flight(const std::string& field, const dynamics::ImpulseSequence& shaper,
+void check_shaper_in_flight(const std::string& field, const dynamics::Shaper& shaper,
                             double duration);
 
 /// The scenario from the config alone (defaults: spec §1-§4).

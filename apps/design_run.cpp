@@ -310,13 +310,7 @@ design::DesignSpec design_spec(const Context& ctx, const DesignRequest& request)
       c.start == "nonrobust") {
     spec.start = c.start;
   } else {
-    const ShaperFile f = read_shaper_file(c.start, "--start");
-    dynamics::ImpulseSequence start{f.times, f.amplitudes};
-    try {
-      start.validate();
-    } catch (const std::invalid_argument& e) {
-      throw UsageError("--start " + c.start + ": " + e.what());
-    }
+    const dynamics::Shaper start = read_shaper_flag("--start", c.start);
     check_shaper_in_flight("--start " + c.start, start, spec.scenario.options.duration);
     spec.start_shaper = start;
   }
@@ -360,8 +354,8 @@ nlohmann::json report_json(const design::DesignReport& rep, const DesignConfig& 
     jinputs[inputs.names()[i]] = inputs.marginal(i).describe();
   }
   nlohmann::json j{
-      {"shaper", shaper_json(result.shaper.times, result.shaper.amplitudes)},
-      {"duration_s", result.shaper.times.back()},
+      {"shaper", shaper_json(result.shaper)},
+      {"duration_s", result.shaper.duration()},
       {"status", result.status},
       {"converged", result.converged},
       {"optimality", {{"kkt_residual", number_or_null(result.optimality)},
@@ -421,8 +415,7 @@ nlohmann::json report_json(const design::DesignReport& rep, const DesignConfig& 
     for (std::size_t i = 0; i + 1 < rep.table.size(); ++i) {
       const auto& [name, e] = rep.table[i];
       comparison[name] = estimate_json(e, names);
-      comparison[name]["shaper"] =
-          shaper_json(rep.table_shapers[i].times, rep.table_shapers[i].amplitudes);
+      comparison[name]["shaper"] = shaper_json(rep.table_shapers[i]);
     }
     j["comparison"] = comparison;
   }
@@ -473,9 +466,9 @@ void print_report(std::ostream& o, const design::DesignReport& rep, const Design
     o << " spread " << fixed(result.start_spread, 3) << "\n";
   }
   o << "objective " << c.objective << " = " << fixed(result.objective) << "\n\nshaper:\n  T [s]:";
-  for (double t : result.shaper.times) o << " " << fixed(t);
+  for (double t : result.shaper.times()) o << " " << fixed(t);
   o << "\n  A    :";
-  for (double a : result.shaper.amplitudes) o << " " << fixed(a);
+  for (double a : result.shaper.amplitudes()) o << " " << fixed(a);
   // Moments, then the Shapley effects with one column per input (d may be large).
   std::vector<std::pair<std::string, const design::Estimate*>> rows;
   for (const auto& [name, e] : rep.table) rows.emplace_back(name + " (" + rep.estimator + ")", &e);

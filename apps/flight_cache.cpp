@@ -197,9 +197,14 @@ std::string flight_setup_key(const dynamics::FlightScenario& s) {
   // Only when set, so caches written before the key existed stay valid.
   if (s.mission.scale != 1.0) add(s.mission.scale);
   k += "shaper:";
-  for (double v : s.shaper.times) add(v);
+  // An unshaped scenario adds nothing (the key existing caches were written with).
+  if (s.shaper) {
+    for (double v : s.shaper->times()) add(v);
+  }
   k += ';';
-  for (double v : s.shaper.amplitudes) add(v);
+  if (s.shaper) {
+    for (double v : s.shaper->amplitudes()) add(v);
+  }
   return fnv1a_hex(k);
 }
 

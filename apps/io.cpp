@@ -368,9 +368,14 @@ std::vector<double> number_array(const nlohmann::json& j, const std::string& whe
   }
   return out;
 }
-}  // namespace
 
-ShaperFile shaper_from_json(const nlohmann::json& j, const std::string& field,
+// A shaper document's impulses, checked and renormalised, before the shaper's own checks.
+struct Impulses {
+  std::vector<double> times, amplitudes;
+  double renormalised_from = 1.0;
+};
+
+Impulses impulses_from_json(const nlohmann::json& j, const std::string& field,
                             const std::string& source) {
   const std::string where = field + " = " + quoted(source);
   if (!j.is_object()) {
@@ -379,7 +384,7 @@ ShaperFile shaper_from_json(const nlohmann::json& j, const std::string& field,
   // A design result holds its shaper under "shaper": accept it directly.
   const nlohmann::json& s = j.contains("shaper") && !j.contains("times") ? j.at("shaper") : j;
   if (!s.is_object()) throw UsageError(where + ": 'shaper': expected an object");
-  ShaperFile f{number_array(s, where, "times"), number_array(s, where, "amplitudes"), 1.0};
+  Impulses f{number_array(s, where, "times"), number_array(s, where, "amplitudes"), 1.0};
   if (f.times.size() != f.amplitudes.size()) {
     throw UsageError(where + ": 'times' has " + std::to_string(f.times.size()) +
                      " entries and 'amplitudes' " + std::to_string(f.amplitudes.size()) +
@@ -388,28 +393,62 @@ ShaperFile shaper_from_json(const nlohmann::json& j, const std::string& field,
   double sum = 0.0;
   for (double a : f.amplitudes) sum += a;
   // The library's own tolerance: anything within it is rounding, not a typo.
-  constexpr double kLibrarySumTolerance = 1e-9;
-  if (std::abs(sum - 1.0) > kLibrarySumTolerance && std::abs(sum - 1.0) <= kShaperSumRenormalise) {
+  if (std::abs(sum - 1.0) > dynamics::kAmplitudeSumTolerance &&
+      std::abs(sum - 1.0) <= kShaperSumRenormalise) {
     for (double& a : f.amplitudes) a /= sum;
     f.renormalised_from = sum;
   }
   return f;
 }
 
-ShaperFile read_shaper_file(const std::string& path, const std::string& field) {
+dynamics::Shaper shaper_of(Impulses f, ShaperMessages messages) {
+  if (messages == ShaperMessages::kShaper) {
+    return dynamics::Shaper(std::move(f.times), std::move(f.amplitudes));
+  }
+  return dynamics::Shaper::from_keys(std::move(f.times), std::move(f.amplitudes));
+}
+}  // namespace
+
+ShaperFile shaper_from_json(const nlohmann::json& j, const std::string& field,
+                            const std::string& source, ShaperMessages messages) {
+  Impulses f = impulses_from_json(j, field, source);
+  const double renormalised_from = f.renormalised_from;
+  return ShaperFile{shaper_of(std::move(f), messages), renormalised_from};
+}
+
+dynamics::Shaper read_shaper_file(const std::string& path, const std::string& field,
+                                  ShaperMessages messages) {
   const nlohmann::json j = read_json_file(field, path);
-  ShaperFile f = shaper_from_json(j, field, path);
+  Impulses f = impulses_from_json(j, field, path);
+  // Warned before the shaper's own checks, which may still refuse it.
   if (f.renormalised_from != 1.0) {
     std::cerr << "gsashape: warning: " << field << " = \"" << path << "\": amplitudes sum to "
               << fmt(f.renormalised_from) << ", not 1: divided by their sum (within "
               << fmt(kShaperSumRenormalise) << " of 1 it is taken as rounding)\n";
   }
-  return f;
+  return shaper_of(std::move(f), messages);
 }
 
-nlohmann::json shaper_json(const std::vector<double>& times,
-                           const std::vector<double>& amplitudes) {
-  return nlohmann::json{{"times", times}, {"amplitudes", amplitudes}};
+dynamics::Shaper read_shaper_flag(const std::string& field, const std::string& path,
+                                  ShaperMessages messages) {
+  try {
+    return read_shaper_file(path, field, messages);
+  } catch (const UsageError&) {
+    throw;
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(field + " " + path + ": " + e.what());
+  }
+}
+
+nlohmann::json shaper_json(const dynamics::Shaper& shaper) {
+  return nlohmann::json{{"times", shaper.times()}, {"amplitudes", shaper.amplitudes()}};
+}
+
+nlohmann::json shaper_json(const std::optional<dynamics::Shaper>& shaper) {
+  if (!shaper) {
+    return nlohmann::json{{"times", std::vector<double>{}}, {"amplitudes", std::vector<double>{}}};
+  }
+  return shaper_json(*shaper);
 }
 
 std::size_t CsvTable::column(const std::string& name) const {

@@ -10,8 +10,11 @@
 // its output paths before any work (check_output_file, check_output_dir).
 #include <cstddef>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "dynamics/shaper.hpp"
 
 namespace gsashape::app {
 
@@ -79,29 +82,47 @@ nlohmann::json parse_json_text(const std::string& where, const std::string& text
 /// Parses JSON text read from `path`. @throws UsageError as parse_json_text.
 nlohmann::json read_json_file(const std::string& field, const std::string& path);
 
-/// An impulse sequence as read from {"times": [...], "amplitudes": [...]}.
+/// The messages that name a shaper file's invalid impulse: dynamics::Shaper checks
+/// with either.
+enum class ShaperMessages {
+  kFlightKeys,  ///< dynamics::Shaper::from_keys: "shaper.times[1] = 0.5: expected >= ..."
+  kShaper,      ///< the dynamics::Shaper constructor: "shaper times[1] = 0.5: expected ..."
+};
+
+/// A shaper as read from {"times": [...], "amplitudes": [...]}.
 struct ShaperFile {
-  std::vector<double> times;       ///< [s]
-  std::vector<double> amplitudes;  ///< dimensionless, sum 1
+  dynamics::Shaper shaper;
   /// The amplitudes' sum as read, when it was off by more than 1e-9 but within
   /// kShaperSumRenormalise and the amplitudes were divided by it; else 1.
   double renormalised_from = 1.0;
 };
 
 /// Checks a parsed shaper document (numbers only, equal lengths, non-empty, at
-/// most kMaxShaperImpulses) and renormalises a sum within kShaperSumRenormalise.
-/// Physical validation (ordering, the sum) is the library's and also throws.
-/// @throws UsageError naming `field`, the source and the key.
+/// most kMaxShaperImpulses), renormalises a sum within kShaperSumRenormalise and
+/// builds the shaper, whose own checks (ordering, the sum) name the impulse as
+/// `messages` says.
+/// @throws UsageError naming `field`, the source and the key for the document;
+///         std::invalid_argument (not a UsageError) from the shaper's checks.
 ShaperFile shaper_from_json(const nlohmann::json& j, const std::string& field,
-                            const std::string& source);
+                            const std::string& source,
+                            ShaperMessages messages = ShaperMessages::kFlightKeys);
 
-/// Reads and checks a shaper file (shaper_from_json), printing a one-line
-/// warning on stderr when it renormalised the amplitudes.
-/// @throws UsageError naming `field` (the flag that gave the file) and the key.
-ShaperFile read_shaper_file(const std::string& path, const std::string& field = "--shaper-file");
+/// Reads a shaper file (shaper_from_json), printing a one-line warning on
+/// stderr when it renormalised the amplitudes.
+/// @throws as shaper_from_json, `field` being the flag that gave the file.
+dynamics::Shaper read_shaper_file(const std::string& path,
+                                  const std::string& field = "--shaper-file",
+                                  ShaperMessages messages = ShaperMessages::kFlightKeys);
+
+/// read_shaper_file for the file of a flag: every error is a UsageError, the
+/// shaper's own message after "`field` `path`: " (e.g. "--start s.json: ...").
+dynamics::Shaper read_shaper_flag(const std::string& field, const std::string& path,
+                                  ShaperMessages messages = ShaperMessages::kFlightKeys);
 
 /// {"times": [...], "amplitudes": [...]} for a shaper.
-nlohmann::json shaper_json(const std::vector<double>& times, const std::vector<double>& amplitudes);
+nlohmann::json shaper_json(const dynamics::Shaper& shaper);
+/// As above; both arrays empty for none (unshaped).
+nlohmann::json shaper_json(const std::optional<dynamics::Shaper>& shaper);
 
 /// A numeric table with a header row (comma separated; '#' lines are comments).
 struct CsvTable {

@@ -37,7 +37,8 @@ int run_multi_element_pce(const Context& ctx, const MultiElementRequest& r) {
   std::unique_ptr<design::MultiElementEstimator> me;
   try {
     me = std::make_unique<design::MultiElementEstimator>(
-        design::shaped_flight_model(r.flight, r.inputs.names()), r.inputs, r.flight.shaper, mo,
+        design::shaped_flight_model(r.flight, r.inputs.names()), r.inputs,
+        r.flight.shaper.value_or(dynamics::Shaper()), mo,
         batch);
   } catch (const std::runtime_error& e) {
     throw ComputationError(e.what());

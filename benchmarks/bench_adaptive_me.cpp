@@ -33,7 +33,7 @@
 #include "dynamics/flight.hpp"
 #include "shaping/classic.hpp"
 #include "shaping/identify.hpp"
-#include "shaping/shaper.hpp"
+#include "dynamics/shaper.hpp"
 #include "surrogate/study/study.hpp"
 #include "surrogate/adaptive_multi_element.hpp"
 #include "surrogate/multi_element.hpp"
@@ -80,7 +80,7 @@ class FileCache : public uq::BatchCache {
   std::ofstream out_;
 };
 
-uq::Model flight(const dynamics::ImpulseSequence& shaper) {
+uq::Model flight(const dynamics::Shaper& shaper) {
   const dynamics::PlantParams plant;
   const dynamics::ControllerParams controller;
   const dynamics::FlightOptions options;
@@ -95,7 +95,7 @@ uq::Model flight(const dynamics::ImpulseSequence& shaper) {
   };
 }
 
-dynamics::ImpulseSequence robust_shaper() {
+dynamics::Shaper robust_shaper() {
   const dynamics::PlantParams plant;
   const dynamics::ControllerParams controller;
   dynamics::FlightOptions options;
@@ -106,8 +106,7 @@ dynamics::ImpulseSequence robust_shaper() {
   std::printf("robust shaper: ZVD cascade of alpha %.5f Hz / %.4f, beta %.5f Hz / %.4f\n",
               id.modes.alpha.mode.frequency_hz, id.modes.alpha.mode.damping_ratio,
               id.modes.beta.mode.frequency_hz, id.modes.beta.mode.damping_ratio);
-  return shaping::to_impulse_sequence(
-      shaping::cascade_modes({id.modes.alpha.mode, id.modes.beta.mode}, shaping::zvd));
+  return shaping::cascade_modes({id.modes.alpha.mode, id.modes.beta.mode}, shaping::zvd);
 }
 
 struct Errors {
@@ -147,7 +146,7 @@ std::vector<double> parse_list(const std::string& s) {
 
 struct Case {
   std::string name;
-  dynamics::ImpulseSequence shaper;
+  dynamics::Shaper shaper;
   uq::JointDistribution inputs;
   std::vector<double> reference_breaks;  // L [m]
   bool hand_split;                       // the study's split at L = 0.5 m applies
@@ -246,7 +245,7 @@ int main(int argc, char** argv) {
   auto& [out_dir, cache_path, threads, quick, only, budgets, ao] = args;
   std::filesystem::create_directories(out_dir);
 
-  const dynamics::ImpulseSequence robust = robust_shaper();
+  const dynamics::Shaper robust = robust_shaper();
   const auto paper = uq::JointDistribution(
       {"mass", "length"}, {uq::Distribution::uniform(0.2, 1.0), uq::Distribution::uniform(0.2, 1.8)});
   const auto wide = uq::JointDistribution(

@@ -25,7 +25,7 @@ namespace gs = gsashape::design;
 
 namespace {
 
-double flight_range_alpha(const dyn::FlightScenario& base, const dyn::ImpulseSequence& shaper,
+double flight_range_alpha(const dyn::FlightScenario& base, const dyn::Shaper& shaper,
                           const Eigen::VectorXd& x) {
   const auto s = base.with_shaper(shaper);
   const auto r = dyn::fly_at(s, s.reference(), {"mass", "length"}, x);
@@ -36,9 +36,10 @@ double flight_range_alpha(const dyn::FlightScenario& base, const dyn::ImpulseSeq
   return r.range_alpha_deg;
 }
 
-dyn::ImpulseSequence moved(dyn::ImpulseSequence s, std::size_t i, double dt) {
-  s.times[i] += dt;
-  return s;
+dyn::Shaper moved(const dyn::Shaper& s, std::size_t i, double dt) {
+  std::vector<double> times = s.times();
+  times[i] += dt;
+  return dyn::Shaper(std::move(times), s.amplitudes());
 }
 
 }  // namespace
@@ -51,8 +52,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   // The paper's two identified swing modes; [1] of the classic trio is the robust shaper.
-  const auto robust = gsashape::shaping::to_impulse_sequence(
-      gsashape::shaping::classic_set({{0.5615, 0.0318}, {0.5619, 0.0278}})[1].shaper);
+  const auto robust =
+      gsashape::shaping::classic_set({{0.5615, 0.0318}, {0.5619, 0.0278}})[1].shaper;
   const dyn::FlightScenario base;  // the spec's default flight (15 s)
   Eigen::MatrixXd points(5, 2);
   points << 0.2, 0.2, 1.0, 0.2, 0.2, 1.8, 1.0, 1.8, 0.6, 1.0;
@@ -69,7 +70,7 @@ int main(int argc, char** argv) {
   for (Eigen::Index p = 0; p < points.rows(); ++p) {
     const Eigen::VectorXd x = points.row(p).transpose();
     // T_0 = 0 is fixed by the parameterisation; the others move.
-    for (std::size_t i = 1; i < robust.times.size(); ++i) {
+    for (std::size_t i = 1; i < robust.size(); ++i) {
       const double analytic = ev.d_times[0](p, static_cast<Eigen::Index>(i));
       const auto up = model.evaluate(moved(robust, i, h_model), false).outputs(p, 0);
       const auto down = model.evaluate(moved(robust, i, -h_model), false).outputs(p, 0);

@@ -182,11 +182,11 @@ PeerResult run_rkf78(const gsa::ClosedLoop& cl, double tol) {
 #pragma GCC diagnostic pop
 
 // A robust-like three-impulse shaper (ZV squared at 0.56 Hz, ζ = 0.03), as in flight_test.
-gsa::ImpulseSequence zv2() {
+gsa::Shaper zv2() {
   const double k = std::exp(-0.03 * std::numbers::pi / std::sqrt(1 - 0.03 * 0.03));
   const double d = (1 + k) * (1 + k);
   const double half = 1.0 / (2 * 0.56);
-  return gsa::ImpulseSequence{{0.0, half, 2 * half}, {1 / d, 2 * k / d, k * k / d}};
+  return gsa::Shaper{{0.0, half, 2 * half}, {1 / d, 2 * k / d, k * k / d}};
 }
 
 // The evidence behind the default tolerance: for each tolerance, the worst |ΔR| over a

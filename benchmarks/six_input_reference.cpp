@@ -21,6 +21,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <optional>
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -72,7 +73,7 @@ void panels(double lo, double hi, double a, double b, unsigned n, std::vector<do
 
 int main(int argc, char** argv) {
   unsigned n_panels = 8, n_points = 3, threads = 0;
-  dynamics::ImpulseSequence shaper;
+  std::optional<dynamics::Shaper> shaper;  // none: unshaped
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i], value = argv[i + 1];
     if (flag == "--panels") {
@@ -83,8 +84,8 @@ int main(int argc, char** argv) {
       threads = static_cast<unsigned>(std::stoul(value));
     } else if (flag == "--shaper") {
       const auto colon = value.find(':');
-      shaper.times = parse_list(value.substr(0, colon));
-      shaper.amplitudes = parse_list(value.substr(colon + 1));
+      shaper = dynamics::Shaper::from_keys(parse_list(value.substr(0, colon)),
+                                           parse_list(value.substr(colon + 1)));
     } else {
       std::fprintf(stderr, "six_input_reference: unknown flag %s\n", flag.c_str());
       return 2;

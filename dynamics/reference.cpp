@@ -28,38 +28,8 @@ void require_finite(const std::string& field, const Eigen::Vector3d& v) {
 
 }  // namespace
 
-void ImpulseSequence::validate() const {
-  if (times.size() != amplitudes.size()) {
-    throw std::invalid_argument("shaper.amplitudes has " + std::to_string(amplitudes.size()) +
-                                " entries: expected " + std::to_string(times.size()) +
-                                " (one per entry of shaper.times)");
-  }
-  if (times.empty()) return;
-  double sum = 0.0;
-  for (std::size_t i = 0; i < times.size(); ++i) {
-    require_finite(indexed("shaper.times", i), times[i]);
-    require_finite(indexed("shaper.amplitudes", i), amplitudes[i]);
-    if (i == 0 && times[0] < 0.0) {
-      throw std::invalid_argument("shaper.times[0] = " + fmt(times[0]) + ": expected >= 0");
-    }
-    if (i > 0 && times[i] < times[i - 1]) {
-      throw std::invalid_argument(indexed("shaper.times", i) + " = " + fmt(times[i]) +
-                                  ": expected >= " + indexed("shaper.times", i - 1) + " = " +
-                                  fmt(times[i - 1]) + " (non-decreasing)");
-    }
-    sum += amplitudes[i];
-  }
-  if (!(std::abs(sum - 1.0) <= kAmplitudeSumTolerance)) {
-    throw std::invalid_argument("shaper.amplitudes sum to " + fmt(sum) + ": expected 1 within " +
-                                fmt(kAmplitudeSumTolerance));
-  }
-}
-
-double ImpulseSequence::duration() const { return times.empty() ? 0.0 : times.back(); }
-
 Reference Reference::from_pieces(const Eigen::Vector3d& initial, std::vector<Piece> pieces,
-                                 const ImpulseSequence& shaper) {
-  shaper.validate();
+                                 const Shaper& shaper) {
   require_finite("reference.initial_position", initial);
   for (std::size_t k = 0; k < pieces.size(); ++k) {
     require_finite(indexed("reference.pieces", k) + ".start", pieces[k].start);
@@ -75,27 +45,23 @@ Reference Reference::from_pieces(const Eigen::Vector3d& initial, std::vector<Pie
   r.initial_ = initial;
   r.pieces_ = std::move(pieces);
   r.shaper_ = shaper;
-  if (!shaper.times.empty()) {
-    r.times_ = shaper.times;
-    r.amplitudes_ = shaper.amplitudes;
-  }
   return r;
 }
 
 Reference Reference::step(const Eigen::Vector3d& p0, const Eigen::Vector3d& pf, double t_step,
-                          const ImpulseSequence& shaper) {
+                          const Shaper& shaper) {
   require_finite("reference.step_time", t_step);
   require_finite("reference.final_position", pf);
   return from_pieces(p0, {Piece{t_step, pf, Eigen::Vector3d::Zero()}}, shaper);
 }
 
-Reference Reference::paper_step(const ImpulseSequence& shaper) {
+Reference Reference::paper_step(const Shaper& shaper) {
   return step(Eigen::Vector3d::Zero(), Eigen::Vector3d(2.0, 4.0, 10.0), 0.0, shaper);
 }
 
 Reference Reference::velocity_pulse(const Eigen::Vector3d& velocity, double duration,
                                     const Eigen::Vector3d& p0, double t_start,
-                                    const ImpulseSequence& shaper) {
+                                    const Shaper& shaper) {
   if (!(std::isfinite(duration) && duration > 0.0)) {
     throw std::invalid_argument("reference.pulse_duration = " + fmt(duration) +
                                 ": expected a finite value > 0");
@@ -132,7 +98,7 @@ void check_knots(const std::vector<double>& times, const std::vector<Eigen::Vect
 
 Reference Reference::piecewise_linear(const std::vector<double>& times,
                                       const std::vector<Eigen::Vector3d>& positions,
-                                      const ImpulseSequence& shaper) {
+                                      const Shaper& shaper) {
   check_knots(times, positions);
   std::vector<Piece> pieces;
   for (std::size_t k = 0; k < times.size(); ++k) {
@@ -147,7 +113,7 @@ Reference Reference::piecewise_linear(const std::vector<double>& times,
 
 Reference Reference::piecewise_constant(const std::vector<double>& times,
                                         const std::vector<Eigen::Vector3d>& positions,
-                                        const ImpulseSequence& shaper) {
+                                        const Shaper& shaper) {
   check_knots(times, positions);
   std::vector<Piece> pieces;
   for (std::size_t k = 0; k < times.size(); ++k) {
@@ -171,10 +137,12 @@ Reference::Command Reference::evaluate_base(double t) const {
 
 Reference::Command Reference::evaluate(double t) const {
   Command c{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
-  for (std::size_t i = 0; i < times_.size(); ++i) {
-    const Command b = evaluate_base(t - times_[i]);
-    c.position += amplitudes_[i] * b.position;
-    c.velocity += amplitudes_[i] * b.velocity;
+  const std::vector<double>& times = shaper_.times();
+  const std::vector<double>& amplitudes = shaper_.amplitudes();
+  for (std::size_t i = 0; i < times.size(); ++i) {
+    const Command b = evaluate_base(t - times[i]);
+    c.position += amplitudes[i] * b.position;
+    c.velocity += amplitudes[i] * b.velocity;
   }
   return c;
 }
@@ -187,7 +155,7 @@ Reference::AffineCommand Reference::affine_on(double t_begin, double t_end) cons
 
 std::vector<double> Reference::discontinuities(double t_end) const {
   std::vector<double> out;
-  for (double ti : times_) {
+  for (double ti : shaper_.times()) {
     for (const Piece& piece : pieces_) {
       const double t = piece.start + ti;
       if (t >= 0.0 && t <= t_end) out.push_back(t);
@@ -200,7 +168,8 @@ std::vector<double> Reference::discontinuities(double t_end) const {
 
 double Reference::last_discontinuity() const {
   if (pieces_.empty()) return 0.0;
-  return pieces_.back().start + *std::max_element(times_.begin(), times_.end());
+  const std::vector<double>& times = shaper_.times();
+  return pieces_.back().start + *std::max_element(times.begin(), times.end());
 }
 
 }  // namespace gsashape::dynamics

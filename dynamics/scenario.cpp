@@ -56,15 +56,17 @@ Reference FlightScenario::reference() const {
     throw std::invalid_argument("reference.scale = " + detail::fmt(k) +
                                 ": expected a finite factor > 0");
   }
+  static const Shaper kUnshaped;
+  const Shaper& s = shaper ? *shaper : kUnshaped;
   if (mission.kind == Mission::Kind::kVelocityPulse) {
     return Reference::velocity_pulse(k * mission.velocity, mission.pulse_duration, mission.start,
-                                     0.0, shaper);
+                                     0.0, s);
   }
   return Reference::step(mission.start, mission.start + k * (mission.target - mission.start), 0.0,
-                         shaper);
+                         s);
 }
 
-FlightScenario FlightScenario::with_shaper(ImpulseSequence s) const {
+FlightScenario FlightScenario::with_shaper(Shaper s) const {
   FlightScenario out = *this;
   out.shaper = std::move(s);
   return out;
@@ -74,7 +76,6 @@ void FlightScenario::validate() const {
   plant.validate();
   controller.validate();
   options.validate();
-  shaper.validate();
 }
 
 namespace {

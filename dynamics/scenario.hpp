@@ -2,6 +2,7 @@
 // A flight scenario: everything one flight needs (mission, plant, controller,
 // integrator and horizon, shaper) as one value, and the uncertain-parameter
 // keys by which a study or a design sets a plant parameter per flight.
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -10,6 +11,7 @@
 
 #include "dynamics/flight.hpp"
 #include "dynamics/reference.hpp"
+#include "dynamics/shaper.hpp"
 
 namespace gsashape::dynamics {
 
@@ -30,21 +32,22 @@ struct Mission {
 Mission::Kind mission_kind_from_string(std::string_view name);
 std::string to_string(Mission::Kind kind);
 
-/// Everything one flight needs. The reference is the mission shaped by `shaper`
-/// (empty: unshaped).
+/// Everything one flight needs. The reference is the mission shaped by `shaper`.
 struct FlightScenario {
   Mission mission;
   PlantParams plant;
   ControllerParams controller;
   FlightOptions options;
-  ImpulseSequence shaper;
+  /// None: unshaped, flown as the identity Shaper() (a program reports it as unshaped, not
+  /// as a one-impulse shaper).
+  std::optional<Shaper> shaper;
 
-  /// The mission shaped by `shaper`.
-  /// @throws std::invalid_argument for an invalid shaper or mission (e.g. "reference.scale =
+  /// The mission shaped by `shaper` (the identity when there is none).
+  /// @throws std::invalid_argument for an invalid mission (e.g. "reference.scale =
   /// 0: expected a finite factor > 0").
   Reference reference() const;
   /// The same scenario with another shaper.
-  FlightScenario with_shaper(ImpulseSequence s) const;
+  FlightScenario with_shaper(Shaper s) const;
   /// @throws std::invalid_argument naming the first invalid field.
   void validate() const;
 };

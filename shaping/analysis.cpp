@@ -27,7 +27,7 @@ void check_mode(double f, double z) {
 }
 
 // Unchecked V [%]; exponents taken relative to T_N so nothing overflows.
-double vibration(const Shaper& s, double f, double z) {
+double vibration(const dynamics::Shaper& s, double f, double z) {
   const double wd = 2.0 * std::numbers::pi * f;
   const double sigma = z * wd / std::sqrt(1.0 - z * z);  // ζ ω_n
   const double tn = s.duration();
@@ -42,12 +42,12 @@ double vibration(const Shaper& s, double f, double z) {
 
 }  // namespace
 
-double residual_vibration(const Shaper& shaper, double frequency_hz, double damping_ratio) {
+double residual_vibration(const dynamics::Shaper& shaper, double frequency_hz, double damping_ratio) {
   check_mode(frequency_hz, damping_ratio);
   return vibration(shaper, frequency_hz, damping_ratio);
 }
 
-std::vector<SensitivityPoint> sensitivity_curve(const Shaper& shaper, double f_lo, double f_hi,
+std::vector<SensitivityPoint> sensitivity_curve(const dynamics::Shaper& shaper, double f_lo, double f_hi,
                                                 int points, double damping_ratio) {
   check_mode(f_lo, damping_ratio);
   if (!std::isfinite(f_hi) || !(f_hi > f_lo)) {
@@ -65,7 +65,7 @@ std::vector<SensitivityPoint> sensitivity_curve(const Shaper& shaper, double f_l
   return curve;
 }
 
-InsensitivityBand insensitivity(const Shaper& shaper, double f_design, double damping_ratio,
+InsensitivityBand insensitivity(const dynamics::Shaper& shaper, double f_design, double damping_ratio,
                                 const InsensitivityOptions& options) {
   check_mode(f_design, damping_ratio);
   if (!std::isfinite(options.tolerance) || !(options.tolerance > 0.0)) {

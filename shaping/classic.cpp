@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "dynamics/format.hpp"
+#include "shaping/cascade.hpp"
 
 namespace gsashape::shaping {
 namespace {
@@ -37,9 +38,9 @@ double half_period_decay_ratio(const Mode& mode) {
   return std::exp(z * std::numbers::pi / std::sqrt(1.0 - z * z));
 }
 
-Shaper zv(const Mode& mode) { return zv_power(mode, 1); }
+dynamics::Shaper zv(const Mode& mode) { return zv_power(mode, 1); }
 
-Shaper zv_power(const Mode& mode, int n) {
+dynamics::Shaper zv_power(const Mode& mode, int n) {
   if (n < 1) {
     throw std::invalid_argument("ZV power n = " + std::to_string(n) + ": expected n >= 1");
   }
@@ -53,10 +54,10 @@ Shaper zv_power(const Mode& mode, int n) {
     a[i] = binom * std::pow(k, n - i) / norm;
     binom = binom * (n - i) / (i + 1);
   }
-  return Shaper(std::move(t), std::move(a));
+  return dynamics::Shaper(std::move(t), std::move(a));
 }
 
-Shaper ei(const Mode& mode, double v_tol) {
+dynamics::Shaper ei(const Mode& mode, double v_tol) {
   mode.validate();
   if (!std::isfinite(v_tol) || !(v_tol > 0.0 && v_tol <= 0.25)) {
     throw std::invalid_argument("EI v_tol = " + fmt(v_tol) +
@@ -77,7 +78,7 @@ Shaper ei(const Mode& mode, double v_tol) {
                 (((4.26169 - 108.644 * v) * v) + ((1.75601 + 336.989 * v) * v) * z) * z) *
                    z;
   const double period = 1.0 / mode.frequency_hz;
-  return Shaper({0.0, t2 * period, period}, {a1, a2, a3});
+  return dynamics::Shaper({0.0, t2 * period, period}, {a1, a2, a3});
 }
 
 void MinimaxBand::validate() const {
@@ -100,14 +101,14 @@ double edge_cosine(const MinimaxBand& band) {
 }
 }  // namespace
 
-Shaper minimax(const Mode& mode, const MinimaxBand& band) {
+dynamics::Shaper minimax(const Mode& mode, const MinimaxBand& band) {
   mode.validate();
   const double c = edge_cosine(band);
   const double a0 = 1.0 / (3.0 - c);
   const double centre =
       0.5 * (band.lower_ratio + band.upper_ratio) * mode.damped_angular_frequency();
   const double t1 = std::numbers::pi / centre;
-  return Shaper({0.0, t1, 2.0 * t1}, {a0, 1.0 - 2.0 * a0, a0});
+  return dynamics::Shaper({0.0, t1, 2.0 * t1}, {a0, 1.0 - 2.0 * a0, a0});
 }
 
 double minimax_ripple(const MinimaxBand& band) {
@@ -115,10 +116,10 @@ double minimax_ripple(const MinimaxBand& band) {
   return (1.0 + c) / (3.0 - c);
 }
 
-Shaper cascade_modes(const std::vector<Mode>& modes,
-                     const std::function<Shaper(const Mode&)>& per_mode) {
+dynamics::Shaper cascade_modes(const std::vector<Mode>& modes,
+                     const std::function<dynamics::Shaper(const Mode&)>& per_mode) {
   if (modes.empty()) throw std::invalid_argument("modes = []: expected at least one mode");
-  std::vector<Shaper> parts;
+  std::vector<dynamics::Shaper> parts;
   parts.reserve(modes.size());
   for (const Mode& m : modes) parts.push_back(per_mode(m));
   return cascade(parts);

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "shaping/shaper.hpp"
+#include "dynamics/shaper.hpp"
 
 namespace gsashape::shaping {
 
@@ -28,15 +28,15 @@ double half_period_decay_ratio(const Mode& mode);
 
 /// ZV (the paper's non-robust shaper): A = (K', 1)/(1 + K') at (0, π/ω_d).
 /// V = 0 at the design mode. @throws std::invalid_argument for a bad mode.
-Shaper zv(const Mode& mode);
+dynamics::Shaper zv(const Mode& mode);
 
 /// ZV^n: n ZV shapers convolved, A_k = C(n,k) K'^(n−k) / (1+K')^n at
 /// k π/ω_d, k = 0..n. n = 2 is ZVD (the paper's robust shaper), n = 3 ZVDD.
 /// V and its first n−1 frequency derivatives vanish at the design mode.
 /// @throws std::invalid_argument for a bad mode or n < 1.
-Shaper zv_power(const Mode& mode, int n);
-inline Shaper zvd(const Mode& mode) { return zv_power(mode, 2); }
-inline Shaper zvdd(const Mode& mode) { return zv_power(mode, 3); }
+dynamics::Shaper zv_power(const Mode& mode, int n);
+inline dynamics::Shaper zvd(const Mode& mode) { return zv_power(mode, 2); }
+inline dynamics::Shaper zvdd(const Mode& mode) { return zv_power(mode, 3); }
 
 /// EI (extra-insensitive) shaper for tolerable vibration `v_tol` (a fraction,
 /// 0.05 = 5%). Undamped it is exactly A = ((1+V)/4, (1−V)/2, (1+V)/4) at
@@ -52,7 +52,7 @@ inline Shaper zvdd(const Mode& mode) { return zv_power(mode, 3); }
 /// (the form also used by Klipper's shaper_defs.py), fitted for ζ ≤ 0.3 and
 /// small V. @throws std::invalid_argument for a bad mode, v_tol outside
 /// (0, 0.25] or ζ > 0.3.
-Shaper ei(const Mode& mode, double v_tol = 0.05);
+dynamics::Shaper ei(const Mode& mode, double v_tol = 0.05);
 
 /// The band of a minimax shaper as multiples of the mode's ω_d.
 struct MinimaxBand {
@@ -72,7 +72,7 @@ struct MinimaxBand {
 /// (1 + c)/(3 − c), c = cos(πω_L/ω_c). With c = cos θ and
 /// cos 2θ = 2c² − 1 this equals the spec's 2(1 + c)/(5 + 4c − cos 2θ); at the
 /// default band θ = 0.7π. @throws std::invalid_argument for a bad mode or band.
-Shaper minimax(const Mode& mode, const MinimaxBand& band = {});
+dynamics::Shaper minimax(const Mode& mode, const MinimaxBand& band = {});
 
 /// The equiripple level of minimax(mode, band) for an undamped mode, as a
 /// fraction: (1 + c)/(3 − c), c = cos(π ω_L/ω_c). 0.1149 at the default band.
@@ -80,13 +80,13 @@ double minimax_ripple(const MinimaxBand& band = {});
 
 /// The cascade of `per_mode(m)` over `modes` (coincident impulses merged).
 /// @throws std::invalid_argument for an empty list or a bad mode.
-Shaper cascade_modes(const std::vector<Mode>& modes,
-                     const std::function<Shaper(const Mode&)>& per_mode);
+dynamics::Shaper cascade_modes(const std::vector<Mode>& modes,
+                     const std::function<dynamics::Shaper(const Mode&)>& per_mode);
 
 /// A shaper with the name reports use for it.
 struct NamedShaper {
   std::string name;
-  Shaper shaper;
+  dynamics::Shaper shaper;
 };
 
 /// The classic trio every comparison uses, for the given modes, in this order:

@@ -10,7 +10,7 @@
 #include "apps/design_run.hpp"
 #include "apps/io.hpp"
 #include "apps/python/common.hpp"
-#include "shaping/shaper.hpp"
+#include "dynamics/shaper.hpp"
 
 namespace gsashape::python {
 namespace {
@@ -100,14 +100,14 @@ Design run(const py::object& config, const py::object& progress, const py::objec
   set(c.max_duration, max_duration);
   py::object start_file;  // a Shaper start goes through a file, as --start FILE
   if (!start.is_none()) {
-    if (py::isinstance<shaping::Shaper>(start)) {
-      const auto s = start.cast<shaping::Shaper>();
+    if (py::isinstance<dynamics::Shaper>(start)) {
+      const auto s = start.cast<dynamics::Shaper>();
       start_file = py::module_::import("tempfile")
                        .attr("NamedTemporaryFile")("w", py::arg("suffix") = ".json",
                                                    py::arg("delete") = false);
       const std::string path = start_file.attr("name").cast<std::string>();
       start_file.attr("close")();
-      app::write_file_atomic(path, app::shaper_json(s.times(), s.amplitudes()).dump(2) + "\n");
+      app::write_file_atomic(path, app::shaper_json(s).dump(2) + "\n");
       c.start = path;
     } else {
       c.start = path_of(start);
@@ -178,7 +178,7 @@ void bind_design(py::module_& m) {
            })
       .def("keys", [](const Design& d) { return d.json.attr("keys")(); })
       .def_property_readonly(
-          "shaper", [](const Design& d) { return shaping::from_impulse_sequence(d.result.shaper); })
+          "shaper", [](const Design& d) { return d.result.shaper; })
       .def_property_readonly("objective", [](const Design& d) { return d.result.objective; })
       .def_property_readonly("feasible", [](const Design& d) { return d.result.feasible; })
       .def_property_readonly("converged", [](const Design& d) { return d.result.converged; })
@@ -197,7 +197,7 @@ void bind_design(py::module_& m) {
         o << "DesignResult(objective=" << d.result.objective
           << ", feasible=" << (d.result.feasible ? "True" : "False")
           << ", converged=" << (d.result.converged ? "True" : "False") << ", status='"
-          << d.result.status << "', impulses=" << d.result.shaper.times.size()
+          << d.result.status << "', impulses=" << d.result.shaper.size()
           << ", flights=" << d.result.flights << ")";
         return o.str();
       });

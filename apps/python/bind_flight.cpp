@@ -17,7 +17,7 @@
 #include "shaping/classic.hpp"
 #include "shaping/design/flight_model.hpp"
 #include "shaping/identify.hpp"
-#include "shaping/shaper.hpp"
+#include "shaping/cascade.hpp"
 
 namespace gsashape::python {
 namespace {
@@ -30,18 +30,17 @@ std::string numbers(const std::vector<double>& v) {
   return o.str() + "]";
 }
 
-shaping::Shaper shaper_of(const py::handle& h, const std::string& field) {
-  if (py::isinstance<shaping::Shaper>(h)) return h.cast<shaping::Shaper>();
+dynamics::Shaper shaper_of(const py::handle& h, const std::string& field) {
+  if (py::isinstance<dynamics::Shaper>(h)) return h.cast<dynamics::Shaper>();
   if (py::isinstance<py::dict>(h)) {
     const auto d = h.cast<py::dict>();
     if (!d.contains("times") || !d.contains("amplitudes")) {
       bad_argument(field, "expected a dict with 'times' and 'amplitudes'");
     }
-    return shaping::Shaper(d["times"].cast<std::vector<double>>(),
-                           d["amplitudes"].cast<std::vector<double>>());
+    return dynamics::Shaper(d["times"].cast<std::vector<double>>(),
+                            d["amplitudes"].cast<std::vector<double>>());
   }
-  const app::ShaperFile f = app::read_shaper_file(path_of(h));
-  return shaping::Shaper(f.times, f.amplitudes);
+  return app::read_shaper_file(path_of(h), "--shaper-file", app::ShaperMessages::kShaper);
 }
 
 /// The flight of a command: config (file or defaults), then keywords, as apps' flags.
@@ -54,10 +53,7 @@ dynamics::FlightScenario scenario_of(const py::object& config, const py::object&
   flags.rtol = rtol;
   flags.atol = atol;
   dynamics::FlightScenario s = app::flight_scenario(session.context(), flags);
-  if (!shaper.is_none()) {
-    const shaping::Shaper sh = shaper_of(shaper, "shaper");
-    s.shaper = shaping::to_impulse_sequence(sh);
-  }
+  if (!shaper.is_none()) s.shaper = shaper_of(shaper, "shaper");
   return s;
 }
 
@@ -80,7 +76,7 @@ void set_plant(dynamics::FlightScenario& s, std::optional<double> mass,
 struct Flight {
   dynamics::FlightResult r;
   double mass = 0.0, length = 0.0;
-  shaping::Shaper shaper;
+  dynamics::Shaper shaper;
 };
 
 class FlightModel : public NativeModel {
@@ -123,12 +119,12 @@ std::vector<shaping::Mode> modes_of(const py::handle& h, const std::string& fiel
   return out;
 }
 
-shaping::Shaper per_modes(const py::handle& modes,
-                          const std::function<shaping::Shaper(const shaping::Mode&)>& f) {
+dynamics::Shaper per_modes(const py::handle& modes,
+                          const std::function<dynamics::Shaper(const shaping::Mode&)>& f) {
   return shaping::cascade_modes(modes_of(modes, "mode"), f);
 }
 
-std::string repr(const shaping::Shaper& s) {
+std::string repr(const dynamics::Shaper& s) {
   return "Shaper(times=" + numbers(s.times()) + ", amplitudes=" + numbers(s.amplitudes()) + ")";
 }
 
@@ -169,7 +165,7 @@ void bind_flight(py::module_& m) {
         return o.str();
       });
 
-  py::class_<shaping::Shaper>(m, "Shaper",
+  py::class_<dynamics::Shaper>(m, "Shaper",
                               "An impulse sequence: times [s] and amplitudes summing to 1.")
       .def(py::init<>())
       .def(py::init<std::vector<double>, std::vector<double>>(), py::arg("times"),
@@ -177,13 +173,13 @@ void bind_flight(py::module_& m) {
       .def_static(
           "load", [](const py::object& path) { return shaper_of(path, "path"); }, py::arg("path"),
           "Reads a shaper file {\"times\": [...], \"amplitudes\": [...]}.")
-      .def_property_readonly("times", [](const shaping::Shaper& s) { return to_numpy(s.times()); })
+      .def_property_readonly("times", [](const dynamics::Shaper& s) { return to_numpy(s.times()); })
       .def_property_readonly("amplitudes",
-                             [](const shaping::Shaper& s) { return to_numpy(s.amplitudes()); })
-      .def_property_readonly("duration", &shaping::Shaper::duration)
-      .def("__len__", &shaping::Shaper::size)
-      .def("merged", &shaping::Shaper::merged, py::arg("tolerance") = shaping::kMergeTolerance)
-      .def("residual_vibration", py::vectorize([](const shaping::Shaper* s, double f, double zeta) {
+                             [](const dynamics::Shaper& s) { return to_numpy(s.amplitudes()); })
+      .def_property_readonly("duration", &dynamics::Shaper::duration)
+      .def("__len__", &dynamics::Shaper::size)
+      .def("merged", &dynamics::Shaper::merged, py::arg("tolerance") = dynamics::kMergeTolerance)
+      .def("residual_vibration", py::vectorize([](const dynamics::Shaper* s, double f, double zeta) {
              // A pointer: pybind11 2.10's vectorize cannot pass a const reference.
              return shaping::residual_vibration(*s, f, zeta);
            }),
@@ -191,7 +187,7 @@ void bind_flight(py::module_& m) {
            "Residual vibration [%] of a mode after the last impulse (vectorised over f).")
       .def(
           "insensitivity",
-          [](const shaping::Shaper& s, double f, double zeta, double tolerance) {
+          [](const dynamics::Shaper& s, double f, double zeta, double tolerance) {
             shaping::InsensitivityOptions o;
             o.tolerance = tolerance;
             const auto b = shaping::insensitivity(s, f, zeta, o);
@@ -206,19 +202,19 @@ void bind_flight(py::module_& m) {
           "The band around f where the residual vibration stays <= tolerance [%].")
       .def(
           "to_dict",
-          [](const shaping::Shaper& s) {
-            return to_python(app::shaper_json(s.times(), s.amplitudes()));
+          [](const dynamics::Shaper& s) {
+            return to_python(app::shaper_json(s));
           },
           "{'times': [...], 'amplitudes': [...]}, the shaper file's content.")
       .def(
           "save",
-          [](const shaping::Shaper& s, const py::object& path) {
+          [](const dynamics::Shaper& s, const py::object& path) {
             app::write_file_atomic(path_of(path),
-                                   app::shaper_json(s.times(), s.amplitudes()).dump(2) + "\n");
+                                   app::shaper_json(s).dump(2) + "\n");
           },
           py::arg("path"), "Writes the shaper file (for --shaper-file or design's start).")
       .def(py::self == py::self)
-      .def("__repr__", [](const shaping::Shaper& s) { return repr(s); });
+      .def("__repr__", [](const dynamics::Shaper& s) { return repr(s); });
 
   m.def(
       "zv", [](const py::object& mode) { return per_modes(mode, &shaping::zv); }, py::arg("mode"),
@@ -263,7 +259,7 @@ void bind_flight(py::module_& m) {
       py::arg("modes"), py::arg("lower_ratio") = 0.7, py::arg("upper_ratio") = 1.3,
       "{'nonrobust': ZV, 'robust': ZVD, 'minimax': ...}, each cascaded over the modes.");
   m.def(
-      "cascade", [](const std::vector<shaping::Shaper>& s) { return shaping::cascade(s); },
+      "cascade", [](const std::vector<dynamics::Shaper>& s) { return shaping::cascade(s); },
       py::arg("shapers"), "The convolution of shapers.");
 
   py::class_<dynamics::Trace>(m, "Trace", "A flight sampled uniformly (NumPy arrays).")
@@ -340,10 +336,8 @@ void bind_flight(py::module_& m) {
         }
         s.options.trace_interval = trace_interval;
         const dynamics::Reference reference = s.reference();
-        Flight f{{},
-                 s.plant.payload_mass,
-                 s.plant.cable_length,
-                 shaping::from_impulse_sequence(s.shaper)};
+        Flight f{{}, s.plant.payload_mass, s.plant.cable_length,
+                 s.shaper.value_or(dynamics::Shaper())};
         {
           py::gil_scoped_release release;
           f.r = dynamics::simulate_flight(s.plant, s.controller, reference, s.options);
@@ -382,7 +376,7 @@ A failed integration is a status ('ok' False), not an exception.)");
       .def_property_readonly("inputs", &FlightModel::inputs)
       .def_property_readonly("shaper",
                              [](const FlightModel& fm) {
-                               return shaping::from_impulse_sequence(fm.scenario().shaper);
+                               return fm.scenario().shaper.value_or(dynamics::Shaper());
                              })
       .def(
           "__call__",
@@ -411,7 +405,8 @@ A failed integration is a status ('ok' False), not an exception.)");
         std::string s = "FlightModel(inputs=[";
         for (std::size_t i = 0; i < fm.inputs().size(); ++i)
           s += (i ? ", '" : "'") + fm.inputs()[i] + "'";
-        return s + "], impulses=" + std::to_string(fm.scenario().shaper.times.size()) + ")";
+        const auto& shaper = fm.scenario().shaper;
+        return s + "], impulses=" + std::to_string(shaper ? shaper->size() : 0) + ")";
       });
 
   py::class_<shaping::ModeEstimate>(m, "ModeEstimate", "A mode identified from a signal.")

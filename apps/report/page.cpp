@@ -5,7 +5,7 @@
 
 #include "apps/io.hpp"
 #include "apps/report/sections.hpp"
-#include "shaping/shaper.hpp"
+#include "dynamics/shaper.hpp"
 
 namespace gsashape::app::report {
 namespace {
@@ -59,9 +59,7 @@ nlohmann::json report_json(const ReportDir& out, const ReportInput& in, const Re
                            const HeatMaps& heat) {
   nlohmann::json jshapers = nlohmann::json::array();
   for (const auto& s : in.shapers) {
-    const shaping::Shaper sh = shaping::from_impulse_sequence(s.shaper);
-    jshapers.push_back(
-        {{"key", s.key}, {"label", s.label}, {"shaper", shaper_json(sh.times(), sh.amplitudes())}});
+    jshapers.push_back({{"key", s.key}, {"label", s.label}, {"shaper", shaper_json(s.shaper)}});
   }
   nlohmann::json jtables = nlohmann::json::array();
   for (const auto& t : out.tables) jtables.push_back(t.json());

@@ -86,7 +86,7 @@ long check_report_grid(const std::string& field, long grid);
 /// @throws UsageError for samples < 2, ComputationError if flights fail.
 design::Estimate mc_statistics(const Context& ctx, const design::ShapedModel& model,
                                const uq::JointDistribution& inputs,
-                               const dynamics::ImpulseSequence& shaper, const std::string& label,
+                               const dynamics::Shaper& shaper, const std::string& label,
                                long samples, long seed, unsigned threads = 0);
 
 }  // namespace gsashape::app

@@ -5,7 +5,7 @@
 
 #include "apps/report/plot.hpp"
 #include "apps/report/sections.hpp"
-#include "shaping/shaper.hpp"
+#include "dynamics/shaper.hpp"
 
 namespace gsashape::app::report {
 namespace {
@@ -86,7 +86,7 @@ void shapers_section(ReportDir& out, const ReportInput& in, const design::Report
                      {}};
   double max_duration = 0.0;
   for (const auto& sh : shapers) {
-    const shaping::Shaper s = shaping::from_impulse_sequence(sh.shaper);
+    const dynamics::Shaper& s = sh.shaper;
     std::vector<std::vector<double>> rows;
     std::ostringstream ts, as;
     for (std::size_t k = 0; k < s.size(); ++k) {

@@ -164,9 +164,9 @@ nlohmann::json Table::json() const {
 
 std::string output_label(std::size_t output) { return output == 0 ? "R_α" : "R_β"; }
 
-std::string shaper_summary(const dynamics::ImpulseSequence& s) {
+std::string shaper_summary(const dynamics::Shaper& s) {
   std::ostringstream o;
-  const std::size_t n = s.times.empty() ? 1 : s.times.size();
+  const std::size_t n = s.size();
   o << n << (n == 1 ? " impulse, " : " impulses, ") << std::fixed << std::setprecision(4)
     << s.duration() << " s";
   return o.str();

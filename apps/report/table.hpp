@@ -42,7 +42,7 @@ struct Table {
 std::string output_label(std::size_t output);
 
 /// The identity of a shaper row: "4 impulses, 1.7803 s".
-std::string shaper_summary(const dynamics::ImpulseSequence& s);
+std::string shaper_summary(const dynamics::Shaper& s);
 
 /// HTML-escapes text (&, <, >, ").
 std::string html_escape(const std::string& text);

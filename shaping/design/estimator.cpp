@@ -11,7 +11,7 @@
 namespace gsashape::design {
 
 std::vector<Estimate> Estimator::estimate_many(
-    const std::vector<dynamics::ImpulseSequence>& shapers) const {
+    const std::vector<dynamics::Shaper>& shapers) const {
   std::vector<Estimate> out;
   out.reserve(shapers.size());
   for (const auto& s : shapers) out.push_back(estimate(s));
@@ -49,7 +49,7 @@ std::vector<double> to_std(const Eigen::VectorXd& v) { return {v.data(), v.data(
 // Runs every (shaper, design point) flight in one batch: rows are
 // shaper-major, so shaper s owns rows [s n, (s + 1) n).
 uq::BatchResult fly_all(const ShapedModel& model,
-                        const std::vector<dynamics::ImpulseSequence>& shapers,
+                        const std::vector<dynamics::Shaper>& shapers,
                         const Eigen::MatrixXd& points, const uq::BatchOptions& batch) {
   const Eigen::Index n = points.rows(), d = points.cols();
   Eigen::MatrixXd stacked(n * static_cast<Eigen::Index>(shapers.size()), d + 1);
@@ -146,7 +146,7 @@ NodeEstimator::NodeEstimator(ShapedModel model, uq::JointDistribution inputs,
                              uq::BatchOptions batch)
     : model_(std::move(model)), inputs_(std::move(inputs)), batch_(std::move(batch)) {}
 
-NodeEstimator::Runs NodeEstimator::fly(const std::vector<dynamics::ImpulseSequence>& shapers) const {
+NodeEstimator::Runs NodeEstimator::fly(const std::vector<dynamics::Shaper>& shapers) const {
   const Eigen::MatrixXd& points = design();
   const auto batch = fly_all(model_, shapers, points, batch_);
   const Eigen::Index n = points.rows();
@@ -170,7 +170,7 @@ NodeEstimator::Runs NodeEstimator::fly(const std::vector<dynamics::ImpulseSequen
 }
 
 std::vector<Estimate> NodeEstimator::estimate_many(
-    const std::vector<dynamics::ImpulseSequence>& shapers) const {
+    const std::vector<dynamics::Shaper>& shapers) const {
   const Runs runs = fly(shapers);
   std::vector<Estimate> out;
   out.reserve(shapers.size());
@@ -188,7 +188,7 @@ std::vector<Estimate> NodeEstimator::estimate_many(
   return out;
 }
 
-Estimate NodeEstimator::estimate(const dynamics::ImpulseSequence& shaper) const {
+Estimate NodeEstimator::estimate(const dynamics::Shaper& shaper) const {
   return estimate_many({shaper}).front();
 }
 
@@ -238,7 +238,7 @@ Estimate QuadratureEstimator::from_outputs(const Eigen::Ref<const Eigen::MatrixX
 }
 
 MultiElementEstimator::MultiElementEstimator(ShapedModel model, uq::JointDistribution inputs,
-                                             const dynamics::ImpulseSequence& reference,
+                                             const dynamics::Shaper& reference,
                                              surrogate::AdaptiveMultiElementOptions options,
                                              uq::BatchOptions batch)
     : NodeEstimator(std::move(model), std::move(inputs), batch) {
@@ -297,7 +297,7 @@ std::size_t McEstimator::flights_per_estimate() const {
   return uq::model_runs(options_.samples, inputs_.dimension(), true);
 }
 
-Estimate McEstimator::estimate(const dynamics::ImpulseSequence& shaper) const {
+Estimate McEstimator::estimate(const dynamics::Shaper& shaper) const {
   const uq::Model flat = [this, &shaper](const Eigen::Ref<const Eigen::VectorXd>& x) {
     return model_(shaper, x);
   };

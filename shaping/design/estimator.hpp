@@ -31,7 +31,7 @@ namespace gsashape::design {
 /// A flight model with the shaper as a parameter: (shaper, uncertain inputs x
 /// in physical units) -> outputs (e.g. R_alpha, R_beta [deg]). Called from
 /// several threads at once; it throws on a failed flight.
-using ShapedModel = std::function<Eigen::VectorXd(const dynamics::ImpulseSequence& shaper,
+using ShapedModel = std::function<Eigen::VectorXd(const dynamics::Shaper& shaper,
                                                   const Eigen::Ref<const Eigen::VectorXd>& x)>;
 
 /// Statistics of one output under the uncertain inputs.
@@ -68,11 +68,11 @@ class Estimator {
   virtual std::string name() const = 0;
   /// Estimates every output's statistics for `shaper`. Failed flights are
   /// reported in the result, never thrown.
-  virtual Estimate estimate(const dynamics::ImpulseSequence& shaper) const = 0;
+  virtual Estimate estimate(const dynamics::Shaper& shaper) const = 0;
   /// Several shapers in one batch of flights (finite-difference gradients):
   /// better use of the cores than one call each. Same results as estimate().
   virtual std::vector<Estimate> estimate_many(
-      const std::vector<dynamics::ImpulseSequence>& shapers) const;
+      const std::vector<dynamics::Shaper>& shapers) const;
   /// Flights per estimate.
   virtual std::size_t flights_per_estimate() const = 0;
   /// The uncertain inputs.
@@ -96,11 +96,11 @@ class NodeEstimator : public Estimator {
     std::vector<std::string> failures;     ///< per shaper: empty, or why its flights failed
     std::vector<std::vector<uq::SampleFailure>> failed;  ///< per shaper
   };
-  Runs fly(const std::vector<dynamics::ImpulseSequence>& shapers) const;
+  Runs fly(const std::vector<dynamics::Shaper>& shapers) const;
 
-  Estimate estimate(const dynamics::ImpulseSequence& shaper) const override;
+  Estimate estimate(const dynamics::Shaper& shaper) const override;
   std::vector<Estimate> estimate_many(
-      const std::vector<dynamics::ImpulseSequence>& shapers) const override;
+      const std::vector<dynamics::Shaper>& shapers) const override;
   std::size_t flights_per_estimate() const override {
     return static_cast<std::size_t>(design().rows());
   }
@@ -194,7 +194,7 @@ class MultiElementEstimator : public NodeEstimator {
   /// @throws std::invalid_argument for invalid options; std::runtime_error if the
   /// adaptation's flights fail.
   MultiElementEstimator(ShapedModel model, uq::JointDistribution inputs,
-                        const dynamics::ImpulseSequence& reference,
+                        const dynamics::Shaper& reference,
                         surrogate::AdaptiveMultiElementOptions options = {},
                         uq::BatchOptions batch = {});
   std::string name() const override { return "multi-element"; }
@@ -228,7 +228,7 @@ class McEstimator : public Estimator {
   McEstimator(ShapedModel model, uq::JointDistribution inputs, uq::SensitivityOptions options,
               std::vector<double> quantiles = {});
   std::string name() const override { return "mc"; }
-  Estimate estimate(const dynamics::ImpulseSequence& shaper) const override;
+  Estimate estimate(const dynamics::Shaper& shaper) const override;
   std::size_t flights_per_estimate() const override;
   const uq::JointDistribution& inputs() const override { return inputs_; }
 

@@ -78,38 +78,34 @@ std::vector<double> unbreak_stick(const std::vector<double>& parts) {
 }
 }  // namespace
 
-dynamics::ImpulseSequence ShaperParameterization::to_shaper(const std::vector<double>& x) const {
+dynamics::Shaper ShaperParameterization::to_shaper(const std::vector<double>& x) const {
   if (x.size() != size()) {
     throw std::invalid_argument("parameters: " + std::to_string(x.size()) + " values, expected " +
                                 std::to_string(size()));
   }
   const double tf = free_ ? t_min_ + std::clamp(x.back(), 0.0, 1.0) * (t_max_ - t_min_) : duration_;
-  dynamics::ImpulseSequence s;
-  s.amplitudes = break_stick(x.data(), n_ - 1);
+  std::vector<double> amplitudes = break_stick(x.data(), n_ - 1);
   const auto gaps = break_stick(x.data() + (n_ - 1), n_ - 2);
-  s.times.resize(n_);
-  s.times[0] = 0.0;
+  std::vector<double> times(n_);
+  times[0] = 0.0;
   // A rounded partial sum may pass t_f by an ulp: clamp, so the times stay ordered.
-  for (std::size_t i = 1; i < n_; ++i) s.times[i] = std::min(tf, s.times[i - 1] + gaps[i - 1] * tf);
-  s.times[n_ - 1] = tf;  // exact, not a rounded sum
+  for (std::size_t i = 1; i < n_; ++i) times[i] = std::min(tf, times[i - 1] + gaps[i - 1] * tf);
+  times[n_ - 1] = tf;  // exact, not a rounded sum
   // Renormalise the rounding of the stick: the simplex holds to the last bit
   // the validator can see.
   double sum = 0.0;
-  for (double a : s.amplitudes) sum += a;
-  for (double& a : s.amplitudes) a /= sum;
-  return s;
+  for (double a : amplitudes) sum += a;
+  for (double& a : amplitudes) a /= sum;
+  return dynamics::Shaper(std::move(times), std::move(amplitudes));
 }
 
 std::vector<double> ShaperParameterization::from_shaper(
-    const dynamics::ImpulseSequence& shaper) const {
-  if (shaper.times.empty() || shaper.times.size() != shaper.amplitudes.size()) {
-    throw std::invalid_argument("start: expected a non-empty shaper with equal-length arrays");
-  }
-  if (shaper.times.size() > n_) {
-    throw std::invalid_argument("start: " + std::to_string(shaper.times.size()) +
+    const dynamics::Shaper& shaper) const {
+  if (shaper.size() > n_) {
+    throw std::invalid_argument("start: " + std::to_string(shaper.size()) +
                                 " impulses: expected at most impulses = " + std::to_string(n_));
   }
-  std::vector<double> t = shaper.times, a = shaper.amplitudes;
+  std::vector<double> t = shaper.times(), a = shaper.amplitudes();
   for (double v : a) {
     if (v < 0.0) throw std::invalid_argument("start amplitude = " + fmt(v) + ": expected >= 0");
   }
@@ -366,7 +362,7 @@ struct Run {
       throw nlopt::forced_stop();
     }
     *used += cost;
-    std::vector<dynamics::ImpulseSequence> shapers{param.to_shaper(x)};
+    std::vector<dynamics::Shaper> shapers{param.to_shaper(x)};
     if (gradients) {
       for (std::size_t i = 0; i < x.size(); ++i) {
         auto xi = x;

@@ -53,13 +53,14 @@ class ShaperParameterization {
   /// @throws std::invalid_argument as DesignProblem::validate().
   explicit ShaperParameterization(const DesignProblem& problem);
   std::size_t size() const;  ///< n = (N - 1) + (N - 2) + (free t_f ? 1 : 0)
-  dynamics::ImpulseSequence to_shaper(const std::vector<double>& x) const;
+  /// The shaper at x (clamped to the box). @throws std::invalid_argument on a wrong size.
+  dynamics::Shaper to_shaper(const std::vector<double>& x) const;
   /// The preimage of `shaper`. A shaper with fewer than N impulses is padded
   /// with zero-amplitude impulses in the middle of its longest gaps; a fixed
   /// t_f rescales its times to t_f.
-  /// @throws std::invalid_argument naming "start" for more than N impulses,
-  /// negative amplitudes or an empty shaper.
-  std::vector<double> from_shaper(const dynamics::ImpulseSequence& shaper) const;
+  /// @throws std::invalid_argument naming "start" for more than N impulses or
+  /// negative amplitudes.
+  std::vector<double> from_shaper(const dynamics::Shaper& shaper) const;
   /// d(T_1..T_N, A_1..A_N) / dx at x: rows = 2N (times, then amplitudes), cols = size().
   /// Exact (the closed-form derivative of the stick-breaking map).
   /// @throws std::invalid_argument on a wrong size.
@@ -110,7 +111,7 @@ struct OptimizerOptions {
   double constraint_tolerance = 1e-6;
   double fd_step = 1e-4;  ///< SLSQP forward-difference step in the box
   /// Starting shapers (padded to N impulses). Empty: the centre of the box.
-  std::vector<dynamics::ImpulseSequence> starts;
+  std::vector<dynamics::Shaper> starts;
   std::vector<std::string> start_names;  ///< optional, one per start ("robust", ...)
   int random_starts = 0;   ///< extra starts drawn uniformly in the box
   std::uint64_t seed = 1;  ///< for random_starts
@@ -152,7 +153,7 @@ struct StartSummary {
 };
 
 struct DesignResult {
-  dynamics::ImpulseSequence shaper;  ///< the best shaper found (feasible if any was)
+  dynamics::Shaper shaper;  ///< the best shaper found (feasible if any was)
   Estimate estimate;                 ///< the estimator's statistics at `shaper`
   double objective = 0.0;
   std::vector<double> constraint_values;  ///< statistic values, in problem order

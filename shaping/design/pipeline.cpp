@@ -38,7 +38,7 @@ std::string tensor_text(double per_input, std::size_t d) {
 
 std::unique_ptr<Estimator> make_estimator(const DesignSpec& spec, const ShapedModel& model,
                                           const std::vector<double>& quantiles,
-                                          const dynamics::ImpulseSequence& start,
+                                          const dynamics::Shaper& start,
                                           std::vector<std::string>* choices = nullptr) {
   const auto& e = spec.estimator;
   const std::size_t d = spec.inputs.dimension();
@@ -164,7 +164,7 @@ std::string check_design(const DesignSpec& spec, const ShapedModel& model,
     rep.choices.push_back("check: mc, not quadrature (its rule has " +
                           tensor_text(check_per_input, spec.inputs.dimension()) + ")");
   }
-  auto run_check = [&](const dynamics::ImpulseSequence& shaper) {
+  auto run_check = [&](const dynamics::Shaper& shaper) {
     report_stage(spec, check_kind + " check", 0, 1);
     Estimate e;
     if (check_kind == "quadrature") {
@@ -344,7 +344,7 @@ DesignRun run_design(const DesignSpec& spec) {
       if (spec.start != "classic" && spec.start != name) continue;
       for (const auto& c : rep.classic) {
         if (c.name == name) {
-          oo.starts.push_back(shaping::to_impulse_sequence(c.shaper));
+          oo.starts.push_back(c.shaper);
           oo.start_names.push_back(name);
         }
       }
@@ -433,10 +433,10 @@ DesignRun run_design(const DesignSpec& spec) {
 
   // The classic shapers under the same bounds, by the same estimator.
   if (spec.comparison) {
-    std::vector<dynamics::ImpulseSequence> shapers{dynamics::ImpulseSequence{}};
+    std::vector<dynamics::Shaper> shapers{dynamics::Shaper()};
     std::vector<std::string> names{"none"};
     for (const auto& c : rep.classic) {
-      shapers.push_back(shaping::to_impulse_sequence(c.shaper));
+      shapers.push_back(c.shaper);
       names.push_back(c.name);
     }
     const auto estimates = final_estimator.estimate_many(shapers);
@@ -447,7 +447,8 @@ DesignRun run_design(const DesignSpec& spec) {
         return run;
       }
       rep.table.emplace_back(names[i], estimates[i]);
-      rep.table_shapers.push_back(shapers[i]);
+      // "none" has no shaper (it flies as the identity).
+      rep.table_shapers.push_back(i == 0 ? std::nullopt : std::optional(shapers[i]));
     }
   }
   rep.table.emplace_back("gsa", rep.result.estimate);

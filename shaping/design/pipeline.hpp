@@ -73,7 +73,7 @@ struct DesignSpec {
   /// "classic" (robust, minimax and nonrobust, each a start), "robust",
   /// "minimax" or "nonrobust", unless start_shaper is set.
   std::string start = "classic";
-  std::optional<dynamics::ImpulseSequence> start_shaper;
+  std::optional<dynamics::Shaper> start_shaper;
   /// The independent check: "quadrature" (composite Gauss on nodes that are
   /// not the design's), "mc" (pick-freeze with its own seed) or "none".
   std::string check = "quadrature";
@@ -118,7 +118,8 @@ struct DesignReport {
   /// ("none", ...), ("nonrobust", ...), ... ("gsa", result.estimate): the
   /// estimator's statistics of each shaper (only "gsa" without comparison).
   std::vector<std::pair<std::string, Estimate>> table;
-  std::vector<dynamics::ImpulseSequence> table_shapers;  ///< in table order
+  /// The shapers in table order; none for "none" (unshaped).
+  std::vector<std::optional<dynamics::Shaper>> table_shapers;
   std::string check_kind;  ///< "quadrature" or "mc" when a check ran
   /// Choices made for the user because a tensor rule was unaffordable (e.g. "check: mc,
   /// the quadrature rule has 16^6 = 16777216 flights"); empty for two inputs.

@@ -11,7 +11,6 @@
 #include "shaping/analysis.hpp"
 #include "shaping/design/flight_model.hpp"
 #include "shaping/design/pipeline.hpp"
-#include "shaping/shaper.hpp"
 #include "uq/batch.hpp"
 #include "uq/sensitivity.hpp"
 
@@ -79,7 +78,7 @@ SensitivityCurves sensitivity(const std::vector<ReportShaper>& shapers,
     c.frequency_hz.push_back(kCurveFmin + (kCurveFmax - kCurveFmin) * p / (kCurvePoints - 1));
   }
   for (const auto& s : shapers) {
-    const auto curve = shaping::sensitivity_curve(shaping::from_impulse_sequence(s.shaper),
+    const auto curve = shaping::sensitivity_curve(s.shaper,
                                                   kCurveFmin, kCurveFmax, kCurvePoints,
                                                   c.damping_ratio);
     std::vector<double> v;
@@ -267,7 +266,7 @@ void estimate_all(const ShapedModel& model, const uq::JointDistribution& inputs,
   }
   po.batch = batch_for(progress, "PCE flights", opt.threads);
   const PceEstimator est(model, inputs, po);
-  std::vector<dynamics::ImpulseSequence> list;
+  std::vector<dynamics::Shaper> list;
   for (std::size_t i : need_pce) list.push_back(shapers[i].shaper);
   const auto estimates = est.estimate_many(list);
   for (std::size_t k = 0; k < need_pce.size(); ++k) {
@@ -308,7 +307,7 @@ Bounds plot_bounds(const uq::Distribution& d) {
 }
 
 Estimate mc_statistics(const ShapedModel& model, const uq::JointDistribution& inputs,
-                       const dynamics::ImpulseSequence& shaper, std::size_t samples,
+                       const dynamics::Shaper& shaper, std::size_t samples,
                        std::uint64_t seed, uq::BatchOptions batch) {
   if (samples < 2) {
     throw std::invalid_argument("samples = " + std::to_string(samples) + ": expected >= 2");

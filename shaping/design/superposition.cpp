@@ -76,16 +76,16 @@ struct Extremes {
   std::size_t k_max = 0, k_min = 0;
 };
 
-Extremes superpose(const Eigen::VectorXd& y, const dynamics::ImpulseSequence& s, double dt,
+Extremes superpose(const Eigen::VectorXd& y, const dynamics::Shaper& s, double dt,
                    Eigen::VectorXd& work) {
   const Eigen::Index n = y.size();
   work.setZero();  // sized n by the caller: every response has the same grid
-  for (std::size_t i = 0; i < s.times.size(); ++i) {
-    const double u = s.times[i] / dt;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const double u = s.times()[i] / dt;
     const auto j = static_cast<Eigen::Index>(std::floor(u));
     const double w = u - static_cast<double>(j);  // weight of y[k - j - 1]
     if (j >= n) continue;
-    const double a = s.amplitudes[i];
+    const double a = s.amplitudes()[i];
     // s(t_k) += a ((1 - w) y[k - j] + w y[k - j - 1]) for k >= j.
     work.segment(j, n - j) += (a * (1.0 - w)) * y.head(n - j);
     if (j + 1 < n) work.segment(j + 1, n - j - 1) += (a * w) * y.head(n - j - 1);
@@ -118,14 +118,12 @@ void sample(const Eigen::VectorXd& y, double dt, std::size_t k, double T, double
 
 }  // namespace
 
-SuperpositionEvaluation SuperpositionModel::evaluate(const dynamics::ImpulseSequence& shaper,
+SuperpositionEvaluation SuperpositionModel::evaluate(const dynamics::Shaper& shaper,
                                                      bool derivatives) const {
   if (!failure_.empty()) throw std::invalid_argument("superposition model: " + failure_);
-  shaper.validate();
-  dynamics::ImpulseSequence s = shaper;
-  if (s.times.empty()) s = {{0.0}, {1.0}};
+  const dynamics::Shaper& s = shaper;
   const auto np = static_cast<Eigen::Index>(alpha_.size());
-  const auto ni = static_cast<Eigen::Index>(s.times.size());
+  const auto ni = static_cast<Eigen::Index>(s.size());
   const double dt = options_.sample_interval;
   SuperpositionEvaluation ev;
   ev.outputs.resize(np, 2);
@@ -146,10 +144,10 @@ SuperpositionEvaluation SuperpositionModel::evaluate(const dynamics::ImpulseSequ
         for (Eigen::Index i = 0; i < ni; ++i) {
           const auto iu = static_cast<std::size_t>(i);
           double v_hi, d_hi, v_lo, d_lo;
-          sample(y, dt, e.k_max, s.times[iu], v_hi, d_hi);
-          sample(y, dt, e.k_min, s.times[iu], v_lo, d_lo);
+          sample(y, dt, e.k_max, s.times()[iu], v_hi, d_hi);
+          sample(y, dt, e.k_min, s.times()[iu], v_lo, d_lo);
           ev.d_amplitudes[static_cast<std::size_t>(o)](p, i) = v_hi - v_lo;
-          ev.d_times[static_cast<std::size_t>(o)](p, i) = -s.amplitudes[iu] * (d_hi - d_lo);
+          ev.d_times[static_cast<std::size_t>(o)](p, i) = -s.amplitudes()[iu] * (d_hi - d_lo);
         }
       }
     }

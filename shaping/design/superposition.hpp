@@ -58,8 +58,8 @@ class SuperpositionModel {
   std::size_t points() const { return alpha_.size(); }
   /// Why the model cannot be used (a response flight failed); empty if it can.
   const std::string& failure() const { return failure_; }
-  /// @throws std::invalid_argument if failure() is set or the shaper is invalid.
-  SuperpositionEvaluation evaluate(const dynamics::ImpulseSequence& shaper,
+  /// @throws std::invalid_argument if failure() is set.
+  SuperpositionEvaluation evaluate(const dynamics::Shaper& shaper,
                                    bool derivatives) const;
 
  private:

@@ -101,7 +101,7 @@ class Problem {
     Linearised out{ev.outputs, {}};
     if (!derivatives) return out;
     const Eigen::MatrixXd J = param.jacobian(x);
-    const Eigen::Index N = static_cast<Eigen::Index>(shaper.times.size());
+    const Eigen::Index N = static_cast<Eigen::Index>(shaper.size());
     for (Eigen::Index i = 0; i < J.cols(); ++i) {
       Eigen::MatrixXd Di(ev.outputs.rows(), ev.outputs.cols());
       for (Eigen::Index o = 0; o < Di.cols(); ++o) {
@@ -366,7 +366,7 @@ class TrustRegionRun {
 
   // Full flights of several points in one batch.
   NodeEstimator::Runs fly(const std::vector<std::vector<double>>& xs) {
-    std::vector<dynamics::ImpulseSequence> shapers;
+    std::vector<dynamics::Shaper> shapers;
     for (const auto& x : xs) shapers.push_back(p.param.to_shaper(x));
     auto runs = p.estimator.fly(shapers);
     used += static_cast<int>(xs.size());

@@ -25,11 +25,11 @@ FlightResult fly(const PlantParams& p, const Reference& r, double tol, double du
 }
 
 // A robust-like three-impulse shaper (ZV squared at 0.56 Hz, ζ = 0.03).
-ImpulseSequence zv2() {
+Shaper zv2() {
   const double k = std::exp(-0.03 * M_PI / std::sqrt(1 - 0.03 * 0.03));
   const double d = (1 + k) * (1 + k);
   const double half = 1.0 / (2 * 0.56);
-  return ImpulseSequence{{0.0, half, 2 * half}, {1 / d, 2 * k / d, k * k / d}};
+  return Shaper{{0.0, half, 2 * half}, {1 / d, 2 * k / d, k * k / d}};
 }
 
 }  // namespace
@@ -138,7 +138,7 @@ TEST_CASE("flight: impulse times an ulp apart do not end in a step-size underflo
           "[dynamics][flight]") {
   // Regression guard: convolved shapers produce sums like 0.8882 + 1.0067 next to 1.8949.
   const double t2 = 0.8882 + 1.0067;
-  const ImpulseSequence s{{0.0, t2, std::nextafter(t2, 10.0)}, {0.5, 0.25, 0.25}};
+  const Shaper s{{0.0, t2, std::nextafter(t2, 10.0)}, {0.5, 0.25, 0.25}};
   FlightOptions o;
   o.duration = 3.0;
   const FlightResult res =

@@ -26,7 +26,7 @@ TEST_CASE("reference: the paper step, unshaped", "[dynamics][reference]") {
 
 TEST_CASE("reference: a shaped step is the impulse-weighted sum of delayed steps",
           "[dynamics][reference]") {
-  const ImpulseSequence zv{{0.0, 0.9, 1.8}, {0.25, 0.5, 0.25}};
+  const Shaper zv{{0.0, 0.9, 1.8}, {0.25, 0.5, 0.25}};
   const Reference r = Reference::paper_step(zv);
   const Eigen::Vector3d pf(2, 4, 10);
   CHECK_NEAR((r.evaluate(0.5).position - 0.25 * pf).norm(), 0.0, kTol);
@@ -43,7 +43,7 @@ TEST_CASE("reference: a shaped step is the impulse-weighted sum of delayed steps
 TEST_CASE("reference: a shaped velocity pulse shapes position and velocity",
           "[dynamics][reference]") {
   const Eigen::Vector3d v(5, 0, 0);
-  const ImpulseSequence two{{0.0, 1.0}, {0.5, 0.5}};
+  const Shaper two{{0.0, 1.0}, {0.5, 0.5}};
   const Reference r = Reference::velocity_pulse(v, 5.0, Eigen::Vector3d::Zero(), 0.0, two);
   // On [1, 5) both delayed pulses are active; on [5, 6) only the second.
   CHECK_NEAR((r.evaluate(0.5).velocity - 0.5 * v).norm(), 0.0, kTol);
@@ -73,21 +73,15 @@ TEST_CASE("reference: piecewise linear and piecewise constant profiles", "[dynam
   CHECK(zoh.discontinuities(15.0) == std::vector<double>{1.0, 3.0, 4.0});
 }
 
-TEST_CASE("reference: bad shapers and profiles throw naming the field", "[dynamics][reference]") {
-  const auto msg = [](const ImpulseSequence& s) {
-    return invalid_argument_message([&] { s.validate(); });
-  };
-  CHECK_THAT(msg({{0.0, 1.0}, {0.5, 0.4}}), Contains("shaper.amplitudes sum to 0.9"));
-  CHECK_THAT(msg({{-0.1, 1.0}, {0.5, 0.5}}), Contains("shaper.times[0] = -0.1: expected >= 0"));
-  CHECK_THAT(msg({{0.0, 1.0, 0.5}, {0.5, 0.25, 0.25}}),
-             Contains("shaper.times[2] = 0.5: expected >= shaper.times[1] = 1"));
-  CHECK_THAT(msg({{0.0, std::nan("")}, {0.5, 0.5}}), Contains("shaper.times[1] = nan"));
-  CHECK_THAT(msg({{0.0, 1.0}, {1.0}}), Contains("shaper.amplitudes has 1 entries"));
-  // Within the stated tolerance the sum passes.
-  CHECK_NOTHROW(
-      ImpulseSequence{{0.0, 1.0}, {0.5, 0.5 + 0.5 * ImpulseSequence::kAmplitudeSumTolerance}}
-          .validate());
-  CHECK_NOTHROW(ImpulseSequence{}.validate());
+TEST_CASE("reference: the identity shaper is the unshaped command", "[dynamics][reference]") {
+  // A file's keys with no impulses at all are the identity (shaper_test: their checks).
+  const Reference r = Reference::paper_step(Shaper::from_keys({}, {}));
+  CHECK(r.shaper() == Shaper());
+  CHECK(r.discontinuities(15.0) == std::vector<double>{0.0});
+  CHECK_NEAR((r.evaluate(0.0).position - Eigen::Vector3d(2, 4, 10)).norm(), 0.0, kTol);
+}
+
+TEST_CASE("reference: bad profiles throw naming the field", "[dynamics][reference]") {
   CHECK_THAT(
       invalid_argument_message([] {
         Reference::piecewise_linear({0.0, 0.0}, {Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones()});
@@ -96,8 +90,4 @@ TEST_CASE("reference: bad shapers and profiles throw naming the field", "[dynami
   CHECK_THAT(
       invalid_argument_message([] { Reference::velocity_pulse(Eigen::Vector3d(5, 0, 0), -1.0); }),
       Contains("reference.pulse_duration = -1"));
-  CHECK_THAT(invalid_argument_message([] {
-               Reference::paper_step(ImpulseSequence{{0.0, 1.0}, {0.7, 0.7}});
-             }),
-             Contains("shaper.amplitudes sum to 1.4"));
 }

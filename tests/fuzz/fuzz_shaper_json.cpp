@@ -3,7 +3,6 @@
 #include <stdexcept>
 
 #include "apps/io.hpp"
-#include "dynamics/reference.hpp"
 #include "fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -11,9 +10,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const auto j =
         gsashape::app::parse_json_text("--shaper-file", gsashape::fuzz::text_of(data, size));
     const auto f = gsashape::app::shaper_from_json(j, "--shaper-file", "f.json");
-    if (f.times.size() != f.amplitudes.size() || f.times.empty()) __builtin_trap();
-    gsashape::dynamics::ImpulseSequence s{f.times, f.amplitudes};
-    s.validate();
+    if (f.shaper.times().size() != f.shaper.amplitudes().size() || f.shaper.size() == 0) {
+      __builtin_trap();
+    }
   } catch (const std::invalid_argument&) {
   }
   return 0;

@@ -1,6 +1,6 @@
 gsashape_add_test(NAME test_shaping
   SOURCES
-    shaper_test.cpp
+    cascade_test.cpp
     classic_test.cpp
     analysis_test.cpp
     identify_test.cpp

@@ -8,6 +8,7 @@
 #include "test_support.hpp"
 
 using namespace gsashape::shaping;
+using gsashape::dynamics::Shaper;
 using gsashape::test::kEps;
 
 namespace {

@@ -5,9 +5,11 @@
 #include <stdexcept>
 
 #include "shaping/analysis.hpp"
+#include "shaping/cascade.hpp"
 #include "test_support.hpp"
 
 using namespace gsashape::shaping;
+using gsashape::dynamics::Shaper;
 using gsashape::test::kEps;
 
 namespace {

@@ -10,7 +10,7 @@
 
 namespace gs = gsashape::design;
 namespace uq = gsashape::uq;
-using gsashape::dynamics::ImpulseSequence;
+using gsashape::dynamics::Shaper;
 
 namespace {
 
@@ -34,13 +34,13 @@ struct Bilinear {
   double shapley_l() const { return (v_l() + 0.5 * v_ml()) / var(); }
 };
 
-Bilinear coefficients(const ImpulseSequence& s) {
-  const double a0 = s.amplitudes.empty() ? 1.0 : s.amplitudes[0];
+Bilinear coefficients(const Shaper& s) {
+  const double a0 = s.amplitudes()[0];
   return {1.0 + a0, 2.0 - a0, 0.5 + s.duration()};
 }
 
 gs::ShapedModel bilinear_model() {
-  return [](const ImpulseSequence& s, const Eigen::Ref<const Eigen::VectorXd>& x) {
+  return [](const Shaper& s, const Eigen::Ref<const Eigen::VectorXd>& x) {
     const Bilinear b = coefficients(s);
     Eigen::VectorXd y(2);
     y(0) = b.c1 * x(0) + b.c2 * x(1) + b.c3 * x(0) * x(1);
@@ -55,7 +55,7 @@ uq::JointDistribution paper_inputs() {
                                 uq::Distribution::uniform(Bilinear::l_lo, Bilinear::l_hi)});
 }
 
-ImpulseSequence two_impulses() { return {{0.0, 0.8}, {0.4, 0.6}}; }
+Shaper two_impulses() { return {{0.0, 0.8}, {0.4, 0.6}}; }
 
 }  // namespace
 
@@ -86,7 +86,7 @@ TEST_CASE("PCE estimate_many equals one estimate per shaper", "[shaping][design_
   gs::PceEstimatorOptions o;
   o.nodes = 4;
   const gs::PceEstimator pce(bilinear_model(), paper_inputs(), o);
-  const ImpulseSequence a = two_impulses(), b{{0.0, 1.0, 2.0}, {0.25, 0.5, 0.25}};
+  const Shaper a = two_impulses(), b{{0.0, 1.0, 2.0}, {0.25, 0.5, 0.25}};
   const auto many = pce.estimate_many({a, b});
   REQUIRE(many.size() == 2);
   CHECK(many[1].outputs[0].mean == pce.estimate(b).outputs[0].mean);  // bit-identical
@@ -125,7 +125,7 @@ TEST_CASE("MC estimator brackets the exact statistics", "[shaping][design_estima
 }
 
 TEST_CASE("failed flights are reported, not hidden", "[shaping][design_estimator]") {
-  const gs::ShapedModel failing = [](const ImpulseSequence&,
+  const gs::ShapedModel failing = [](const Shaper&,
                                      const Eigen::Ref<const Eigen::VectorXd>& x) -> Eigen::VectorXd {
     if (x(1) < 0.5) throw std::runtime_error("step-size underflow at t = 1.2 s");
     return Eigen::VectorXd::Constant(2, x(0));
@@ -172,7 +172,7 @@ TEST_CASE("the quadrature estimator is exact for piecewise polynomials", "[shapi
   // polynomial of degree <= 6 per input (y^2, E[y | m]^2), and composite
   // Gauss-Legendre with 4 points per panel is exact to degree 7: the rule's
   // statistics are the exact ones up to rounding.
-  const gs::ShapedModel model = [](const ImpulseSequence&, const Eigen::Ref<const Eigen::VectorXd>& x) {
+  const gs::ShapedModel model = [](const Shaper&, const Eigen::Ref<const Eigen::VectorXd>& x) {
     return Eigen::VectorXd::Constant(1, x(0) * x(0) * x(0) + x(1) * x(1) + x(0) * x(1));
   };
   const uq::JointDistribution in({"mass", "length"},

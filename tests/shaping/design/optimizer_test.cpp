@@ -12,7 +12,7 @@
 
 namespace gs = gsashape::design;
 namespace uq = gsashape::uq;
-using gsashape::dynamics::ImpulseSequence;
+using gsashape::dynamics::Shaper;
 using K = gs::StatisticRef::Kind;
 
 namespace {
@@ -43,17 +43,16 @@ TEST_CASE("every point of the box maps to a valid shaper", "[shaping][design_opt
   for (int trial = 0; trial < 200; ++trial) {
     std::vector<double> x(param.size());
     for (auto& v : x) v = trial == 0 ? 0.0 : trial == 1 ? 1.0 : u(rng);
-    const ImpulseSequence s = param.to_shaper(x);
-    REQUIRE_NOTHROW(s.validate());
+    const Shaper s = param.to_shaper(x);
     double sum = 0.0;
-    for (double a : s.amplitudes) {
+    for (double a : s.amplitudes()) {
       CHECK(a >= 0.0);
       sum += a;
     }
     CHECK_NEAR(sum, 1.0, simplex_tol(9));
-    CHECK(s.times.front() == 0.0);
-    CHECK(s.times.back() == 3.7898);
-    for (std::size_t i = 1; i < s.times.size(); ++i) CHECK(s.times[i] >= s.times[i - 1]);
+    CHECK(s.times().front() == 0.0);
+    CHECK(s.times().back() == 3.7898);
+    for (std::size_t i = 1; i < s.times().size(); ++i) CHECK(s.times()[i] >= s.times()[i - 1]);
   }
 }
 
@@ -73,16 +72,16 @@ TEST_CASE("the parameterisation round-trips interior points", "[shaping][design_
 
 TEST_CASE("a shorter start is padded with zero impulses", "[shaping][design_optimizer]") {
   const gs::ShaperParameterization param(problem(9, 1.7));
-  const ImpulseSequence zv{{0.0, 0.85, 1.7}, {0.3, 0.45, 0.25}};
-  const ImpulseSequence s = param.to_shaper(param.from_shaper(zv));
-  REQUIRE(s.times.size() == 9);
+  const Shaper zv{{0.0, 0.85, 1.7}, {0.3, 0.45, 0.25}};
+  const Shaper s = param.to_shaper(param.from_shaper(zv));
+  REQUIRE(s.times().size() == 9);
   // The original impulses are still there with their amplitudes; the rest are zero.
-  for (std::size_t k = 0; k < zv.times.size(); ++k) {
+  for (std::size_t k = 0; k < zv.times().size(); ++k) {
     double a = 0.0;
-    for (std::size_t i = 0; i < s.times.size(); ++i) {
-      if (std::abs(s.times[i] - zv.times[k]) < 1e-12) a += s.amplitudes[i];
+    for (std::size_t i = 0; i < s.times().size(); ++i) {
+      if (std::abs(s.times()[i] - zv.times()[k]) < 1e-12) a += s.amplitudes()[i];
     }
-    CHECK_NEAR(a, zv.amplitudes[k], 1e-12);
+    CHECK_NEAR(a, zv.amplitudes()[k], 1e-12);
   }
   CHECK_THROWS_WITH(gs::ShaperParameterization(problem(2, 1.0)).from_shaper(zv),
                     Catch::Contains("at most impulses"));
@@ -95,18 +94,18 @@ TEST_CASE("a free duration is a parameter within its bounds", "[shaping][design_
   p.max_duration = 3.0;
   const gs::ShaperParameterization param(p);
   REQUIRE(param.size() == 4);
-  CHECK(param.to_shaper({0.5, 0.5, 0.5, 0.0}).times.back() == 1.0);
-  CHECK(param.to_shaper({0.5, 0.5, 0.5, 1.0}).times.back() == 3.0);
+  CHECK(param.to_shaper({0.5, 0.5, 0.5, 0.0}).times().back() == 1.0);
+  CHECK(param.to_shaper({0.5, 0.5, 0.5, 1.0}).times().back() == 3.0);
 }
 
 TEST_CASE("each algorithm finds a known optimum", "[shaping][design_optimizer]") {
   // Output 0 = |A - w|^2 + |T - tau|^2, whatever the uncertain inputs: the
   // unique optimum is the target shaper.
   const std::vector<double> w{0.2, 0.5, 0.3}, tau{0.0, 0.4, 1.0};
-  const gs::ShapedModel model = [&](const ImpulseSequence& s, const Eigen::Ref<const Eigen::VectorXd>&) {
+  const gs::ShapedModel model = [&](const Shaper& s, const Eigen::Ref<const Eigen::VectorXd>&) {
     double d = 0.0;
     for (std::size_t i = 0; i < 3; ++i) {
-      d += std::pow(s.amplitudes[i] - w[i], 2) + std::pow(s.times[i] - tau[i], 2);
+      d += std::pow(s.amplitudes()[i] - w[i], 2) + std::pow(s.times()[i] - tau[i], 2);
     }
     return Eigen::VectorXd::Constant(1, d);
   };
@@ -120,15 +119,15 @@ TEST_CASE("each algorithm finds a known optimum", "[shaping][design_optimizer]")
     oo.algorithm = alg;
     oo.max_evaluations = 2000;
     oo.xtol_rel = 1e-8;
-    oo.starts = {ImpulseSequence{{0.0, 0.5, 1.0}, {1.0 / 3, 1.0 / 3, 1.0 / 3}}};
+    oo.starts = {Shaper{{0.0, 0.5, 1.0}, {1.0 / 3, 1.0 / 3, 1.0 / 3}}};
     const auto r = gs::optimize_shaper(problem(3, 1.0), estimator, oo);
     CHECK(r.estimate.ok());
     CHECK(r.feasible);
     // The objective is quadratic with unit curvature, so |x - x*| ~ sqrt(f):
     // 1e-3 in the shaper is reached well before the solvers' xtol.
     for (std::size_t i = 0; i < 3; ++i) {
-      CHECK_NEAR(r.shaper.amplitudes[i], w[i], 1e-3);
-      CHECK_NEAR(r.shaper.times[i], tau[i], 1e-3);
+      CHECK_NEAR(r.shaper.amplitudes()[i], w[i], 1e-3);
+      CHECK_NEAR(r.shaper.times()[i], tau[i], 1e-3);
     }
     // 4 flights (2 x 2 nodes) per estimate; SLSQP also pays 4 per gradient component.
     CHECK(r.flights >= static_cast<std::size_t>(r.evaluations) * 4);
@@ -139,10 +138,10 @@ TEST_CASE("a Shapley constraint is met and active at the optimum", "[shaping][de
   // Output 0 = A0 m + A1 L with m, L ~ U(-1, 1): Sh_L = A1^2 / (A0^2 + A1^2).
   // Output 1 = -A1. Maximising A1 subject to Sh_L(out 0) <= 0.5 gives A1 <= A0,
   // and with A0 + A1 <= 1 the optimum is A0 = A1 = 0.5, A2 = 0.
-  const gs::ShapedModel model = [](const ImpulseSequence& s, const Eigen::Ref<const Eigen::VectorXd>& x) {
+  const gs::ShapedModel model = [](const Shaper& s, const Eigen::Ref<const Eigen::VectorXd>& x) {
     Eigen::VectorXd y(2);
-    y(0) = s.amplitudes[0] * x(0) + s.amplitudes[1] * x(1);
-    y(1) = -s.amplitudes[1];
+    y(0) = s.amplitudes()[0] * x(0) + s.amplitudes()[1] * x(1);
+    y(1) = -s.amplitudes()[1];
     return y;
   };
   gs::PceEstimatorOptions po;
@@ -154,19 +153,19 @@ TEST_CASE("a Shapley constraint is met and active at the optimum", "[shaping][de
   gs::OptimizerOptions oo;
   oo.max_evaluations = 3000;
   oo.xtol_rel = 1e-9;
-  oo.starts = {ImpulseSequence{{0.0, 0.5, 1.0}, {0.6, 0.2, 0.2}}};
+  oo.starts = {Shaper{{0.0, 0.5, 1.0}, {0.6, 0.2, 0.2}}};
   const auto r = gs::optimize_shaper(p, estimator, oo);
   REQUIRE(r.estimate.ok());
   CHECK(r.feasible);
   REQUIRE(r.constraint_values.size() == 1);
   CHECK(r.constraint_values[0] <= 0.5 + oo.constraint_tolerance);
   CHECK_NEAR(r.constraint_values[0], 0.5, 1e-3);  // active
-  CHECK_NEAR(r.shaper.amplitudes[1], 0.5, 2e-3);
-  CHECK_NEAR(r.shaper.amplitudes[0], 0.5, 2e-3);
+  CHECK_NEAR(r.shaper.amplitudes()[1], 0.5, 2e-3);
+  CHECK_NEAR(r.shaper.amplitudes()[0], 0.5, 2e-3);
 }
 
 TEST_CASE("an optimisation whose flights fail says so", "[shaping][design_optimizer]") {
-  const gs::ShapedModel model = [](const ImpulseSequence&, const Eigen::Ref<const Eigen::VectorXd>&)
+  const gs::ShapedModel model = [](const Shaper&, const Eigen::Ref<const Eigen::VectorXd>&)
       -> Eigen::VectorXd { throw std::runtime_error("non-finite state at t = 0.3 s"); };
   gs::PceEstimatorOptions po;
   po.nodes = 2;
@@ -227,9 +226,9 @@ TEST_CASE("the parameterisation's jacobian matches central differences", "[shapi
       for (std::size_t k = 0; k < 6; ++k) {
         INFO("free " << free << " parameter " << i << " impulse " << k);
         CHECK_NEAR(J(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(i)),
-                   (sp.times[k] - sm.times[k]) / (2 * kH), kTol);
+                   (sp.times()[k] - sm.times()[k]) / (2 * kH), kTol);
         CHECK_NEAR(J(static_cast<Eigen::Index>(6 + k), static_cast<Eigen::Index>(i)),
-                   (sp.amplitudes[k] - sm.amplitudes[k]) / (2 * kH), kTol);
+                   (sp.amplitudes()[k] - sm.amplitudes()[k]) / (2 * kH), kTol);
       }
     }
   }
@@ -238,18 +237,18 @@ TEST_CASE("the parameterisation's jacobian matches central differences", "[shapi
 TEST_CASE("the first estimate is the start and the budget is never exceeded", "[shaping][design_optimizer]") {
   // A start with two impulses 0.6 ms apart sits within BOBYQA's initial step of a
   // bound; the first shaper estimated must still be that start, exactly.
-  const ImpulseSequence start{{0.0, 0.0006, 1.0}, {0.3, 0.3, 0.4}};
+  const Shaper start{{0.0, 0.0006, 1.0}, {0.3, 0.3, 0.4}};
   for (auto alg : {gs::DesignAlgorithm::kCobyla, gs::DesignAlgorithm::kAuglagBobyqa,
                    gs::DesignAlgorithm::kSlsqp}) {
     INFO(gs::to_string(alg));
-    std::vector<ImpulseSequence> seen;
+    std::vector<Shaper> seen;
     std::mutex m;
-    const gs::ShapedModel model = [&](const ImpulseSequence& s, const Eigen::Ref<const Eigen::VectorXd>&) {
+    const gs::ShapedModel model = [&](const Shaper& s, const Eigen::Ref<const Eigen::VectorXd>&) {
       {
         std::lock_guard<std::mutex> lock(m);
         seen.push_back(s);
       }
-      return Eigen::VectorXd::Constant(1, std::pow(s.amplitudes[0] - 0.2, 2) + s.times[1]);
+      return Eigen::VectorXd::Constant(1, std::pow(s.amplitudes()[0] - 0.2, 2) + s.times()[1]);
     };
     gs::PceEstimatorOptions po;
     po.nodes = 2;
@@ -264,8 +263,8 @@ TEST_CASE("the first estimate is the start and the budget is never exceeded", "[
     const auto r = gs::optimize_shaper(problem(3, 1.0), estimator, oo);
     REQUIRE_FALSE(seen.empty());
     for (std::size_t k = 0; k < 3; ++k) {
-      CHECK_NEAR(seen.front().times[k], start.times[k], 1e-15);
-      CHECK_NEAR(seen.front().amplitudes[k], start.amplitudes[k], simplex_tol(3));
+      CHECK_NEAR(seen.front().times()[k], start.times()[k], 1e-15);
+      CHECK_NEAR(seen.front().amplitudes()[k], start.amplitudes()[k], simplex_tol(3));
     }
     CHECK(r.evaluations <= oo.max_evaluations);
     CHECK(last_progress <= oo.max_evaluations);
@@ -293,7 +292,6 @@ TEST_CASE("a zero last gap never orders the times backwards", "[shaping][design_
     std::vector<double> x(param.size());
     for (auto& v : x) v = u(rng);
     x.back() = 1.0;  // the last gap fraction takes the rest: the final gap is 0
-    const ImpulseSequence s = param.to_shaper(x);
-    REQUIRE_NOTHROW(s.validate());
+    const Shaper s = param.to_shaper(x);
   }
 }

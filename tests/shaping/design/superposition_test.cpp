@@ -11,7 +11,7 @@
 
 namespace gs = gsashape::design;
 namespace dyn = gsashape::dynamics;
-using gsashape::dynamics::ImpulseSequence;
+using gsashape::dynamics::Shaper;
 
 namespace {
 
@@ -38,15 +38,18 @@ TEST_CASE("superposition derivatives match differences of the model", "[shaping]
   // Impulse times between grid points: the interpolant is linear there, so a
   // step that stays inside the cell differentiates it exactly (up to rounding
   // of responses of ~10 deg: 1e-12 / h).
-  const ImpulseSequence s{{0.0, 0.8123, 1.6377}, {0.25, 0.5, 0.25}};
+  const Shaper s{{0.0, 0.8123, 1.6377}, {0.25, 0.5, 0.25}};
   const auto ev = model.evaluate(s, true);
   constexpr double kH = 1e-6;
   constexpr double kTol = 1e-5;
+  const auto moved = [&](std::size_t i, double dt) {
+    std::vector<double> t = s.times();
+    t[i] += dt;
+    return Shaper(t, s.amplitudes());
+  };
   for (std::size_t i = 0; i < 3; ++i) {
-    ImpulseSequence tp = s, tm = s;
-    tp.times[i] += kH;
-    tm.times[i] -= kH;
-    if (i == 0) tp = tm = s;  // the first impulse stays at t = 0
+    // The first impulse stays at t = 0.
+    const Shaper tp = i == 0 ? s : moved(i, kH), tm = i == 0 ? s : moved(i, -kH);
     const auto etp = model.evaluate(tp, false), etm = model.evaluate(tm, false);
     for (Eigen::Index p = 0; p < 2; ++p) {
       for (int out = 0; out < 2; ++out) {
@@ -64,17 +67,19 @@ TEST_CASE("amplitude derivatives follow by moving weight between impulses", "[sh
   gs::SuperpositionOptions o;
   o.batch.threads = 1;
   const gs::SuperpositionModel model(short_flight(), {"mass", "length"}, points(), o);
-  const ImpulseSequence s{{0.0, 0.8123, 1.6377}, {0.25, 0.5, 0.25}};
+  const Shaper s{{0.0, 0.8123, 1.6377}, {0.25, 0.5, 0.25}};
   const auto ev = model.evaluate(s, true);
   // Moving h from impulse 2 to impulse 1 keeps the sum 1: the change is
   // (dR/dA_1 - dR/dA_2) h to first order; the model is linear in A, so central
   // differences are exact but for the extremes' location, which a 1e-6 move keeps.
   constexpr double kH = 1e-6, kTol = 1e-5;
-  ImpulseSequence p = s, m = s;
-  p.amplitudes[1] += kH;
-  p.amplitudes[2] -= kH;
-  m.amplitudes[1] -= kH;
-  m.amplitudes[2] += kH;
+  const auto shifted = [&](double h) {
+    std::vector<double> a = s.amplitudes();
+    a[1] += h;
+    a[2] -= h;
+    return Shaper(s.times(), a);
+  };
+  const Shaper p = shifted(kH), m = shifted(-kH);
   const auto ep = model.evaluate(p, false), em = model.evaluate(m, false);
   for (Eigen::Index q = 0; q < 2; ++q) {
     for (int out = 0; out < 2; ++out) {
@@ -87,8 +92,8 @@ TEST_CASE("amplitude derivatives follow by moving weight between impulses", "[sh
 TEST_CASE("superposition predicts a shaped flight within its documented accuracy", "[shaping][superposition]") {
   // Measured (docs/benchmarks.md): within ~10 % for cables of 1 m and more.
   constexpr double kRelative = 0.15;
-  const auto robust = gsashape::shaping::to_impulse_sequence(
-      gsashape::shaping::classic_set({{0.56294, 0.033}, {0.49667, 0.0711}})[1].shaper);
+  const auto robust =
+      gsashape::shaping::classic_set({{0.56294, 0.033}, {0.49667, 0.0711}})[1].shaper;
   gs::SuperpositionOptions o;
   o.batch.threads = 1;
   const auto scenario = short_flight();

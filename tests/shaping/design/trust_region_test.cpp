@@ -23,15 +23,16 @@ struct Fixture {
                                {uq::Distribution::uniform(0.2, 1.0),
                                 uq::Distribution::uniform(0.5, 1.8)}};
   gs::DesignProblem problem;
-  dyn::ImpulseSequence start;
+  dyn::Shaper start;
   Fixture() {
     scenario.options.duration = 8.0;
     problem.impulses = 3;
     const auto zv = gsashape::shaping::zv({0.56294, 0.033});
-    start = gsashape::shaping::to_impulse_sequence(zv);
-    start.times.insert(start.times.begin() + 1, 0.5 * start.times[1]);
-    start.amplitudes.insert(start.amplitudes.begin() + 1, 0.0);
-    problem.duration = start.times.back();
+    std::vector<double> times = zv.times(), amplitudes = zv.amplitudes();
+    times.insert(times.begin() + 1, 0.5 * times[1]);
+    amplitudes.insert(amplitudes.begin() + 1, 0.0);
+    start = dyn::Shaper(times, amplitudes);
+    problem.duration = start.times().back();
     problem.objective = {{{K::kMean, 0}, 1.0}, {{K::kMean, 1}, 1.0}};
   }
 };

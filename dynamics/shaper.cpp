@@ -1,24 +1,23 @@
-#include "shaping/shaper.hpp"
+#include "dynamics/shaper.hpp"
 
-#include <algorithm>
 #include <cmath>
 #include <numeric>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
 #include "dynamics/format.hpp"
 
-namespace gsashape::shaping {
+namespace gsashape::dynamics {
 namespace {
 
-using dynamics::detail::fmt;
+using detail::fmt;
 
 [[noreturn]] void fail(const std::string& field, const std::string& value,
                        const std::string& expected) {
   throw std::invalid_argument("shaper " + field + " = " + value + ": expected " + expected);
 }
 
+// The constructor's checks: "shaper times[1] = ...".
 void validate(const std::vector<double>& times, const std::vector<double>& amplitudes) {
   if (times.empty()) fail("times", "[]", "at least one impulse");
   if (times.size() != amplitudes.size()) {
@@ -44,6 +43,43 @@ void validate(const std::vector<double>& times, const std::vector<double>& ampli
   }
 }
 
+std::string indexed(const char* field, std::size_t i) {
+  return std::string(field) + "[" + std::to_string(i) + "]";
+}
+
+void require_finite(const std::string& field, double v) {
+  if (!std::isfinite(v)) {
+    throw std::invalid_argument(field + " = " + fmt(v) + ": expected a finite value");
+  }
+}
+
+// from_keys' checks: "shaper.times[1] = ..."; no impulses at all pass.
+void validate_keys(const std::vector<double>& times, const std::vector<double>& amplitudes) {
+  if (times.size() != amplitudes.size()) {
+    throw std::invalid_argument("shaper.amplitudes has " + std::to_string(amplitudes.size()) +
+                                " entries: expected " + std::to_string(times.size()) +
+                                " (one per entry of shaper.times)");
+  }
+  double sum = 0.0;
+  for (std::size_t i = 0; i < times.size(); ++i) {
+    require_finite(indexed("shaper.times", i), times[i]);
+    require_finite(indexed("shaper.amplitudes", i), amplitudes[i]);
+    if (i == 0 && times[0] < 0.0) {
+      throw std::invalid_argument("shaper.times[0] = " + fmt(times[0]) + ": expected >= 0");
+    }
+    if (i > 0 && times[i] < times[i - 1]) {
+      throw std::invalid_argument(indexed("shaper.times", i) + " = " + fmt(times[i]) +
+                                  ": expected >= " + indexed("shaper.times", i - 1) + " = " +
+                                  fmt(times[i - 1]) + " (non-decreasing)");
+    }
+    sum += amplitudes[i];
+  }
+  if (!times.empty() && !(std::abs(sum - 1.0) <= kAmplitudeSumTolerance)) {
+    throw std::invalid_argument("shaper.amplitudes sum to " + fmt(sum) + ": expected 1 within " +
+                                fmt(kAmplitudeSumTolerance));
+  }
+}
+
 }  // namespace
 
 Shaper::Shaper() : times_{0.0}, amplitudes_{1.0} {}
@@ -51,6 +87,13 @@ Shaper::Shaper() : times_{0.0}, amplitudes_{1.0} {}
 Shaper::Shaper(std::vector<double> times, std::vector<double> amplitudes)
     : times_(std::move(times)), amplitudes_(std::move(amplitudes)) {
   validate(times_, amplitudes_);
+}
+
+Shaper Shaper::from_keys(std::vector<double> times, std::vector<double> amplitudes) {
+  validate_keys(times, amplitudes);
+  if (times.empty()) return Shaper();
+  // The constructor accepts every non-empty shaper that passed.
+  return Shaper(std::move(times), std::move(amplitudes));
 }
 
 Shaper Shaper::merged(double tolerance) const {
@@ -71,40 +114,4 @@ Shaper Shaper::merged(double tolerance) const {
   return Shaper(std::move(t), std::move(a));
 }
 
-dynamics::ImpulseSequence to_impulse_sequence(const Shaper& shaper) {
-  return dynamics::ImpulseSequence{shaper.times(), shaper.amplitudes()};
-}
-
-Shaper from_impulse_sequence(const dynamics::ImpulseSequence& sequence) {
-  if (sequence.times.empty() && sequence.amplitudes.empty()) return Shaper();
-  return Shaper(sequence.times, sequence.amplitudes);
-}
-
-Shaper cascade(const Shaper& a, const Shaper& b, double merge_tolerance) {
-  struct Impulse {
-    double t, a;
-  };
-  std::vector<Impulse> all;
-  all.reserve(a.size() * b.size());
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    for (std::size_t j = 0; j < b.size(); ++j) {
-      all.push_back({a.times()[i] + b.times()[j], a.amplitudes()[i] * b.amplitudes()[j]});
-    }
-  }
-  std::stable_sort(all.begin(), all.end(),
-                   [](const Impulse& x, const Impulse& y) { return x.t < y.t; });
-  std::vector<double> t(all.size()), amp(all.size());
-  for (std::size_t k = 0; k < all.size(); ++k) {
-    t[k] = all[k].t;
-    amp[k] = all[k].a;
-  }
-  return Shaper(std::move(t), std::move(amp)).merged(merge_tolerance);
-}
-
-Shaper cascade(const std::vector<Shaper>& shapers, double merge_tolerance) {
-  Shaper result;
-  for (const Shaper& s : shapers) result = cascade(result, s, merge_tolerance);
-  return result;
-}
-
-}  // namespace gsashape::shaping
+}  // namespace gsashape::dynamics

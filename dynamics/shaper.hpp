@@ -1,39 +1,46 @@
 #pragma once
 // An input shaper as a value: a finite sequence of impulses (T_i, A_i) whose
 // convolution with a command gives the shaped command Σ A_i u(t − T_i)
-// (spec §3). Libraries do no I/O: the JSON form {"times", "amplitudes"} is
+// (spec §3). The one shaper type of every library: the reference shapes its
+// command with it, shaper theory (shaping/) builds and analyses it, the design
+// optimises it. Libraries do no I/O: the JSON form {"times", "amplitudes"} is
 // read and written by apps/ (app::shaper_json, app::read_shaper_file).
 #include <cstddef>
 #include <type_traits>
 #include <utility>
 #include <vector>
 
-#include "dynamics/reference.hpp"
+namespace gsashape::dynamics {
 
-namespace gsashape::shaping {
+/// |Σ A_i − 1| allowed by validation. Shapers are written with 17 significant
+/// digits; a sum off by more than 1e-9 is a typo or a truncation, not rounding
+/// (a cascade of n impulses is off by ~n eps).
+inline constexpr double kAmplitudeSumTolerance = 1e-9;
 
-/// |Σ A_i − 1| allowed by validation: the simulator's own tolerance
-/// (dynamics::ImpulseSequence), so every valid Shaper flies. Shapers are
-/// written with 17 significant digits; a sum off by more than 1e-9 is a typo
-/// or a truncation, not rounding (a cascade of n impulses is off by ~n eps).
-inline constexpr double kAmplitudeSumTolerance = dynamics::ImpulseSequence::kAmplitudeSumTolerance;
-
-/// Impulses closer than this [s] are one impulse (merge()). Far below any
-/// time scale of the plant (periods ~1 s) and far above the rounding of sums
-/// of a few times of order 1 s (~1e-15 s).
+/// Impulses closer than this [s] are one impulse (Shaper::merged()). Far below
+/// any time scale of the plant (periods ~1 s) and far above the rounding of
+/// sums of a few times of order 1 s (~1e-15 s).
 inline constexpr double kMergeTolerance = 1e-9;
 
 /// Impulse times [s] (finite, ≥ 0, non-decreasing) and amplitudes
 /// (finite, dimensionless, summing to 1 within kAmplitudeSumTolerance).
-/// Negative amplitudes are allowed (some shapers use them).
+/// Negative amplitudes are allowed (some shapers use them). Always valid: every
+/// Shaper flies. The identity (the default) is the unshaped command.
 class Shaper {
  public:
   /// The identity shaper: one unit impulse at t = 0 (the unshaped command).
   Shaper();
   /// @throws std::invalid_argument naming the field, value and expectation
   ///         (empty, unequal lengths, non-finite, negative or decreasing times,
-  ///         amplitudes not summing to 1).
+  ///         amplitudes not summing to 1), e.g. "shaper times[1] = 0.5: expected
+  ///         times non-decreasing (times[0] = 0.8)".
   Shaper(std::vector<double> times, std::vector<double> amplitudes);
+  /// The shaper of a flight's keys shaper.times [s] and shaper.amplitudes, as a
+  /// file gives them: the constructor's checks, with messages that name the keys,
+  /// and no impulses at all (both empty) is the identity.
+  /// @throws std::invalid_argument naming the key, its value and the expectation, e.g.
+  ///         "shaper.times[1] = 0.5: expected >= shaper.times[0] = 0.8 (non-decreasing)".
+  static Shaper from_keys(std::vector<double> times, std::vector<double> amplitudes);
 
   const std::vector<double>& times() const { return times_; }            ///< [s]
   const std::vector<double>& amplitudes() const { return amplitudes_; }  ///< dimensionless
@@ -74,18 +81,4 @@ class Shaper {
   std::vector<double> amplitudes_;
 };
 
-/// The shaper as the simulator sees it (same times and amplitudes).
-dynamics::ImpulseSequence to_impulse_sequence(const Shaper& shaper);
-/// A simulator impulse sequence as a Shaper; an empty one is the identity.
-/// @throws std::invalid_argument as the Shaper constructor.
-Shaper from_impulse_sequence(const dynamics::ImpulseSequence& sequence);
-
-/// The convolution of two shapers: every pair of impulses gives one impulse at
-/// T_a + T_b with amplitude A_a A_b; the result is sorted by time and
-/// coincident impulses are merged with `merge_tolerance` [s].
-Shaper cascade(const Shaper& a, const Shaper& b, double merge_tolerance = kMergeTolerance);
-
-/// The convolution of several shapers, in order (the identity for none).
-Shaper cascade(const std::vector<Shaper>& shapers, double merge_tolerance = kMergeTolerance);
-
-}  // namespace gsashape::shaping
+}  // namespace gsashape::dynamics

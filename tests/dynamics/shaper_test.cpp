@@ -1,4 +1,4 @@
-#include "shaping/shaper.hpp"
+#include "dynamics/shaper.hpp"
 
 #include <Eigen/Core>
 #include <cmath>
@@ -7,9 +7,8 @@
 
 #include "test_support.hpp"
 
-using gsashape::shaping::cascade;
-using gsashape::shaping::kMergeTolerance;
-using gsashape::shaping::Shaper;
+using gsashape::dynamics::kMergeTolerance;
+using gsashape::dynamics::Shaper;
 using gsashape::test::kEps;
 
 namespace {
@@ -94,39 +93,6 @@ TEST_CASE("merge joins impulses within the tolerance and does not chain", "[shap
   CHECK_THROWS_AS(s.merged(-1.0), std::invalid_argument);
 }
 
-TEST_CASE("cascade is the convolution", "[shaper]") {
-  const Shaper a({0.0, 0.8}, {0.6, 0.4});
-  const Shaper b({0.0, 0.5, 1.0}, {0.25, 0.5, 0.25});
-  const Shaper ab = cascade(a, b);
-  const Shaper ba = cascade(b, a);
-  REQUIRE(ab.size() == 6);
-  // Times add, amplitudes multiply; sorted.
-  const std::vector<double> t = {0.0, 0.5, 0.8, 1.0, 1.3, 1.8};
-  const std::vector<double> amp = {0.15, 0.3, 0.1, 0.15, 0.2, 0.1};
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    CHECK_NEAR(ab.times()[i], t[i], 4 * kEps);
-    CHECK_NEAR(ab.amplitudes()[i], amp[i], 4 * kEps);
-    CHECK_NEAR(ba.times()[i], ab.times()[i], 4 * kEps);
-    CHECK_NEAR(ba.amplitudes()[i], ab.amplitudes()[i], 4 * kEps);
-  }
-  CHECK_NEAR(ab.duration(), a.duration() + b.duration(), 4 * kEps);
-  CHECK_NEAR(sum(ab.amplitudes()), 1.0, 8 * kEps);
-  // Coincident impulses merge: ZV at T convolved with itself has 3, not 4, impulses.
-  const Shaper zz = cascade(a, a);
-  REQUIRE(zz.size() == 3);
-  CHECK_NEAR(zz.amplitudes()[1], 2 * 0.6 * 0.4, 4 * kEps);
-  // The identity is neutral, and the list form folds in order.
-  CHECK(cascade(a, Shaper()) == a);
-  const Shaper abb = cascade(std::vector<Shaper>{a, b, b});
-  const Shaper abb2 = cascade(cascade(a, b), b);
-  REQUIRE(abb.size() == abb2.size());
-  for (std::size_t i = 0; i < abb.size(); ++i) {
-    CHECK_NEAR(abb.times()[i], abb2.times()[i], 8 * kEps);
-    CHECK_NEAR(abb.amplitudes()[i], abb2.amplitudes()[i], 8 * kEps);
-  }
-  CHECK(cascade(std::vector<Shaper>{}) == Shaper());
-}
-
 TEST_CASE("shaping a command gives sum A_i u(t - T_i)", "[shaper]") {
   const Shaper s({0.0, 1.0, 2.0}, {0.25, 0.5, 0.25});
   const auto step = [](double t) { return t < 0.0 ? 0.0 : 10.0; };
@@ -146,14 +112,20 @@ TEST_CASE("shaping a command gives sum A_i u(t - T_i)", "[shaper]") {
   CHECK(p.isApprox(0.75 * Eigen::Vector3d(2.0, 4.0, 10.0)));
 }
 
-TEST_CASE("conversion to and from the simulator's impulse sequence", "[shaper]") {
-  const Shaper s({0.0, 0.9, 1.9}, {0.3, 0.3, 0.4});
-  const auto seq = gsashape::shaping::to_impulse_sequence(s);
-  CHECK_NOTHROW(seq.validate());
-  CHECK(seq.times == s.times());
-  CHECK(seq.amplitudes == s.amplitudes());
-  CHECK(gsashape::shaping::from_impulse_sequence(seq) == s);
-  CHECK(gsashape::shaping::from_impulse_sequence({}) == Shaper());
-  CHECK_THROWS_AS(gsashape::shaping::from_impulse_sequence({{0.0, 1.0}, {0.5, 0.4}}),
-                  std::invalid_argument);
+TEST_CASE("a flight's keys: messages name them, no impulses is the identity", "[shaper]") {
+  using V = std::vector<double>;
+  const auto msg = [](const V& times, const V& amplitudes) {
+    return invalid_message([&] { Shaper::from_keys(times, amplitudes); });
+  };
+  CHECK_THAT(msg({0.0, 1.0}, {0.5, 0.4}), Catch::Contains("shaper.amplitudes sum to 0.9"));
+  CHECK_THAT(msg({-0.1, 1.0}, {0.5, 0.5}),
+             Catch::Contains("shaper.times[0] = -0.1: expected >= 0"));
+  CHECK_THAT(msg({0.0, 1.0, 0.5}, {0.5, 0.25, 0.25}),
+             Catch::Contains("shaper.times[2] = 0.5: expected >= shaper.times[1] = 1"));
+  CHECK_THAT(msg({0.0, std::nan("")}, {0.5, 0.5}), Catch::Contains("shaper.times[1] = nan"));
+  CHECK_THAT(msg({0.0, 1.0}, {1.0}), Catch::Contains("shaper.amplitudes has 1 entries"));
+  CHECK_THAT(msg({}, {1.0}), Catch::Contains("shaper.amplitudes has 1 entries"));
+  CHECK(Shaper::from_keys({}, {}) == Shaper());
+  CHECK(Shaper::from_keys({0.0, 0.9, 1.9}, {0.3, 0.3, 0.4}) ==
+        Shaper({0.0, 0.9, 1.9}, {0.3, 0.3, 0.4}));
 }
