@@ -164,8 +164,8 @@ struct PaperRuns {
   dynamics::FlightScenario flight;
   uq::JointDistribution inputs;
   IdentifiedModes modes;
-  std::vector<dynamics::Shaper> ours, from_paper;  ///< classic trio
-  std::vector<dynamics::Shaper> seqs;              ///< none + ours
+  std::vector<dynamics::Shaper> ours, from_paper;           ///< classic trio
+  std::vector<dynamics::Shaper> seqs;                       ///< none + ours
   unsigned nodes = 0;                                       ///< the designs' PCE grid
   std::optional<DesignOutcome> standard, constrained;
   std::vector<design::Estimate> mc, pce;

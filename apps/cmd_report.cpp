@@ -308,11 +308,10 @@ Runner setup(CLI::App& sub) {
       in.modes = identify_nominal_modes(ctx, in.flight);
     }
     const std::vector<shaping::NamedShaper> classic = shaping::classic_set(in.modes.modes);
-    std::vector<ReportShaper> shapers{
-        {"none", "P-PID (unshaped)", {}},
-        {"nonrobust", "non-robust (ZV)", classic[0].shaper},
-        {"robust", "robust (ZVD)", classic[1].shaper},
-        {"minimax", "minimax", classic[2].shaper}};
+    std::vector<ReportShaper> shapers{{"none", "P-PID (unshaped)", {}},
+                                      {"nonrobust", "non-robust (ZV)", classic[0].shaper},
+                                      {"robust", "robust (ZVD)", classic[1].shaper},
+                                      {"minimax", "minimax", classic[2].shaper}};
     shapers.insert(shapers.end(), in.shapers.begin(), in.shapers.end());
     in.shapers = shapers;
     if (!opt->title.empty()) ro.title = opt->title;

@@ -26,8 +26,8 @@
 #include "apps/modes.hpp"
 #include "apps/progress.hpp"
 #include "apps/stats_json.hpp"
-#include "shaping/classic.hpp"
 #include "dynamics/shaper.hpp"
+#include "shaping/classic.hpp"
 #include "surrogate/study/study.hpp"
 
 namespace gsashape::app {

@@ -38,8 +38,7 @@ int run_multi_element_pce(const Context& ctx, const MultiElementRequest& r) {
   try {
     me = std::make_unique<design::MultiElementEstimator>(
         design::shaped_flight_model(r.flight, r.inputs.names()), r.inputs,
-        r.flight.shaper.value_or(dynamics::Shaper()), mo,
-        batch);
+        r.flight.shaper.value_or(dynamics::Shaper()), mo, batch);
   } catch (const std::runtime_error& e) {
     throw ComputationError(e.what());
   }

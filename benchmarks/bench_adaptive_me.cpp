@@ -31,9 +31,9 @@
 #include <vector>
 
 #include "dynamics/flight.hpp"
+#include "dynamics/shaper.hpp"
 #include "shaping/classic.hpp"
 #include "shaping/identify.hpp"
-#include "dynamics/shaper.hpp"
 #include "surrogate/study/study.hpp"
 #include "surrogate/adaptive_multi_element.hpp"
 #include "surrogate/multi_element.hpp"

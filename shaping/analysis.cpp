@@ -42,13 +42,14 @@ double vibration(const dynamics::Shaper& s, double f, double z) {
 
 }  // namespace
 
-double residual_vibration(const dynamics::Shaper& shaper, double frequency_hz, double damping_ratio) {
+double residual_vibration(const dynamics::Shaper& shaper, double frequency_hz,
+                          double damping_ratio) {
   check_mode(frequency_hz, damping_ratio);
   return vibration(shaper, frequency_hz, damping_ratio);
 }
 
-std::vector<SensitivityPoint> sensitivity_curve(const dynamics::Shaper& shaper, double f_lo, double f_hi,
-                                                int points, double damping_ratio) {
+std::vector<SensitivityPoint> sensitivity_curve(const dynamics::Shaper& shaper, double f_lo,
+                                                double f_hi, int points, double damping_ratio) {
   check_mode(f_lo, damping_ratio);
   if (!std::isfinite(f_hi) || !(f_hi > f_lo)) {
     throw std::invalid_argument("f_hi = " + fmt(f_hi) +
@@ -65,8 +66,8 @@ std::vector<SensitivityPoint> sensitivity_curve(const dynamics::Shaper& shaper, 
   return curve;
 }
 
-InsensitivityBand insensitivity(const dynamics::Shaper& shaper, double f_design, double damping_ratio,
-                                const InsensitivityOptions& options) {
+InsensitivityBand insensitivity(const dynamics::Shaper& shaper, double f_design,
+                                double damping_ratio, const InsensitivityOptions& options) {
   check_mode(f_design, damping_ratio);
   if (!std::isfinite(options.tolerance) || !(options.tolerance > 0.0)) {
     throw std::invalid_argument("tolerance = " + fmt(options.tolerance) +

@@ -14,7 +14,8 @@ namespace gsashape::shaping {
 ///   C = Σ A_i e^{ζω_n T_i} cos(ω_d T_i),  S = Σ A_i e^{ζω_n T_i} sin(ω_d T_i),
 /// ω_d = 2πf, ω_n = ω_d/√(1−ζ²); 100 × V is returned.
 /// @throws std::invalid_argument for f ≤ 0 or ζ outside [0, 1).
-double residual_vibration(const dynamics::Shaper& shaper, double frequency_hz, double damping_ratio);
+double residual_vibration(const dynamics::Shaper& shaper, double frequency_hz,
+                          double damping_ratio);
 
 /// One point of a sensitivity curve.
 struct SensitivityPoint {
@@ -24,8 +25,8 @@ struct SensitivityPoint {
 
 /// V(f) at `points` frequencies evenly spaced over [f_lo, f_hi] (both ends
 /// included). @throws std::invalid_argument unless 0 < f_lo < f_hi and points ≥ 2.
-std::vector<SensitivityPoint> sensitivity_curve(const dynamics::Shaper& shaper, double f_lo, double f_hi,
-                                                int points, double damping_ratio);
+std::vector<SensitivityPoint> sensitivity_curve(const dynamics::Shaper& shaper, double f_lo,
+                                                double f_hi, int points, double damping_ratio);
 
 /// The band around a design frequency where V ≤ tolerance.
 struct InsensitivityBand {
@@ -50,7 +51,7 @@ struct InsensitivityOptions {
 /// lower edge always exists.
 /// @throws std::invalid_argument for bad arguments or if V stays below the
 ///         tolerance up to max_ratio × f_design.
-InsensitivityBand insensitivity(const dynamics::Shaper& shaper, double f_design, double damping_ratio,
-                                const InsensitivityOptions& options = {});
+InsensitivityBand insensitivity(const dynamics::Shaper& shaper, double f_design,
+                                double damping_ratio, const InsensitivityOptions& options = {});
 
 }  // namespace gsashape::shaping

@@ -5,7 +5,8 @@
 
 namespace gsashape::shaping {
 
-dynamics::Shaper cascade(const dynamics::Shaper& a, const dynamics::Shaper& b, double merge_tolerance) {
+dynamics::Shaper cascade(const dynamics::Shaper& a, const dynamics::Shaper& b,
+                         double merge_tolerance) {
   struct Impulse {
     double t, a;
   };

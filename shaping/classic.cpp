@@ -117,7 +117,7 @@ double minimax_ripple(const MinimaxBand& band) {
 }
 
 dynamics::Shaper cascade_modes(const std::vector<Mode>& modes,
-                     const std::function<dynamics::Shaper(const Mode&)>& per_mode) {
+                               const std::function<dynamics::Shaper(const Mode&)>& per_mode) {
   if (modes.empty()) throw std::invalid_argument("modes = []: expected at least one mode");
   std::vector<dynamics::Shaper> parts;
   parts.reserve(modes.size());

@@ -81,7 +81,7 @@ double minimax_ripple(const MinimaxBand& band = {});
 /// The cascade of `per_mode(m)` over `modes` (coincident impulses merged).
 /// @throws std::invalid_argument for an empty list or a bad mode.
 dynamics::Shaper cascade_modes(const std::vector<Mode>& modes,
-                     const std::function<dynamics::Shaper(const Mode&)>& per_mode);
+                               const std::function<dynamics::Shaper(const Mode&)>& per_mode);
 
 /// A shaper with the name reports use for it.
 struct NamedShaper {

@@ -177,8 +177,7 @@ void bind_design(py::module_& m) {
              return d.json[py::str(key)];
            })
       .def("keys", [](const Design& d) { return d.json.attr("keys")(); })
-      .def_property_readonly(
-          "shaper", [](const Design& d) { return d.result.shaper; })
+      .def_property_readonly("shaper", [](const Design& d) { return d.result.shaper; })
       .def_property_readonly("objective", [](const Design& d) { return d.result.objective; })
       .def_property_readonly("feasible", [](const Design& d) { return d.result.feasible; })
       .def_property_readonly("converged", [](const Design& d) { return d.result.converged; })

@@ -14,10 +14,10 @@
 #include "apps/python/common.hpp"
 #include "dynamics/scenario.hpp"
 #include "shaping/analysis.hpp"
+#include "shaping/cascade.hpp"
 #include "shaping/classic.hpp"
 #include "shaping/design/flight_model.hpp"
 #include "shaping/identify.hpp"
-#include "shaping/cascade.hpp"
 
 namespace gsashape::python {
 namespace {
@@ -120,7 +120,7 @@ std::vector<shaping::Mode> modes_of(const py::handle& h, const std::string& fiel
 }
 
 dynamics::Shaper per_modes(const py::handle& modes,
-                          const std::function<dynamics::Shaper(const shaping::Mode&)>& f) {
+                           const std::function<dynamics::Shaper(const shaping::Mode&)>& f) {
   return shaping::cascade_modes(modes_of(modes, "mode"), f);
 }
 
@@ -166,7 +166,7 @@ void bind_flight(py::module_& m) {
       });
 
   py::class_<dynamics::Shaper>(m, "Shaper",
-                              "An impulse sequence: times [s] and amplitudes summing to 1.")
+                               "An impulse sequence: times [s] and amplitudes summing to 1.")
       .def(py::init<>())
       .def(py::init<std::vector<double>, std::vector<double>>(), py::arg("times"),
            py::arg("amplitudes"))
@@ -179,7 +179,8 @@ void bind_flight(py::module_& m) {
       .def_property_readonly("duration", &dynamics::Shaper::duration)
       .def("__len__", &dynamics::Shaper::size)
       .def("merged", &dynamics::Shaper::merged, py::arg("tolerance") = dynamics::kMergeTolerance)
-      .def("residual_vibration", py::vectorize([](const dynamics::Shaper* s, double f, double zeta) {
+      .def("residual_vibration",
+           py::vectorize([](const dynamics::Shaper* s, double f, double zeta) {
              // A pointer: pybind11 2.10's vectorize cannot pass a const reference.
              return shaping::residual_vibration(*s, f, zeta);
            }),
@@ -201,16 +202,12 @@ void bind_flight(py::module_& m) {
           py::arg("frequency_hz"), py::arg("damping_ratio") = 0.0, py::arg("tolerance") = 5.0,
           "The band around f where the residual vibration stays <= tolerance [%].")
       .def(
-          "to_dict",
-          [](const dynamics::Shaper& s) {
-            return to_python(app::shaper_json(s));
-          },
+          "to_dict", [](const dynamics::Shaper& s) { return to_python(app::shaper_json(s)); },
           "{'times': [...], 'amplitudes': [...]}, the shaper file's content.")
       .def(
           "save",
           [](const dynamics::Shaper& s, const py::object& path) {
-            app::write_file_atomic(path_of(path),
-                                   app::shaper_json(s).dump(2) + "\n");
+            app::write_file_atomic(path_of(path), app::shaper_json(s).dump(2) + "\n");
           },
           py::arg("path"), "Writes the shaper file (for --shaper-file or design's start).")
       .def(py::self == py::self)
@@ -336,8 +333,8 @@ void bind_flight(py::module_& m) {
         }
         s.options.trace_interval = trace_interval;
         const dynamics::Reference reference = s.reference();
-        Flight f{{}, s.plant.payload_mass, s.plant.cable_length,
-                 s.shaper.value_or(dynamics::Shaper())};
+        Flight f{
+            {}, s.plant.payload_mass, s.plant.cable_length, s.shaper.value_or(dynamics::Shaper())};
         {
           py::gil_scoped_release release;
           f.r = dynamics::simulate_flight(s.plant, s.controller, reference, s.options);
@@ -374,10 +371,9 @@ A failed integration is a status ('ok' False), not an exception.)");
            py::arg("duration") = py::none(), py::arg("rtol") = py::none(),
            py::arg("atol") = py::none(), py::arg("threads") = 0)
       .def_property_readonly("inputs", &FlightModel::inputs)
-      .def_property_readonly("shaper",
-                             [](const FlightModel& fm) {
-                               return fm.scenario().shaper.value_or(dynamics::Shaper());
-                             })
+      .def_property_readonly(
+          "shaper",
+          [](const FlightModel& fm) { return fm.scenario().shaper.value_or(dynamics::Shaper()); })
       .def(
           "__call__",
           [](const FlightModel& fm, const py::object& x_arg, const py::object& progress) {

@@ -87,9 +87,9 @@ long check_report_grid(const std::string& field, long grid) {
 }
 
 design::Estimate mc_statistics(const Context& ctx, const design::ShapedModel& model,
-                               const uq::JointDistribution& inputs,
-                               const dynamics::Shaper& shaper, const std::string& label,
-                               long samples, long seed, unsigned threads) {
+                               const uq::JointDistribution& inputs, const dynamics::Shaper& shaper,
+                               const std::string& label, long samples, long seed,
+                               unsigned threads) {
   if (samples < 2) {
     throw UsageError("--mc-samples = " + std::to_string(samples) + ": expected >= 2");
   }

@@ -85,8 +85,8 @@ long check_report_grid(const std::string& field, long grid);
 /// design::mc_statistics with a progress line on ctx.err.
 /// @throws UsageError for samples < 2, ComputationError if flights fail.
 design::Estimate mc_statistics(const Context& ctx, const design::ShapedModel& model,
-                               const uq::JointDistribution& inputs,
-                               const dynamics::Shaper& shaper, const std::string& label,
-                               long samples, long seed, unsigned threads = 0);
+                               const uq::JointDistribution& inputs, const dynamics::Shaper& shaper,
+                               const std::string& label, long samples, long seed,
+                               unsigned threads = 0);
 
 }  // namespace gsashape::app

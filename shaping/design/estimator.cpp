@@ -10,8 +10,7 @@
 
 namespace gsashape::design {
 
-std::vector<Estimate> Estimator::estimate_many(
-    const std::vector<dynamics::Shaper>& shapers) const {
+std::vector<Estimate> Estimator::estimate_many(const std::vector<dynamics::Shaper>& shapers) const {
   std::vector<Estimate> out;
   out.reserve(shapers.size());
   for (const auto& s : shapers) out.push_back(estimate(s));
@@ -48,8 +47,7 @@ std::vector<double> to_std(const Eigen::VectorXd& v) { return {v.data(), v.data(
 
 // Runs every (shaper, design point) flight in one batch: rows are
 // shaper-major, so shaper s owns rows [s n, (s + 1) n).
-uq::BatchResult fly_all(const ShapedModel& model,
-                        const std::vector<dynamics::Shaper>& shapers,
+uq::BatchResult fly_all(const ShapedModel& model, const std::vector<dynamics::Shaper>& shapers,
                         const Eigen::MatrixXd& points, const uq::BatchOptions& batch) {
   const Eigen::Index n = points.rows(), d = points.cols();
   Eigen::MatrixXd stacked(n * static_cast<Eigen::Index>(shapers.size()), d + 1);

@@ -71,8 +71,7 @@ class Estimator {
   virtual Estimate estimate(const dynamics::Shaper& shaper) const = 0;
   /// Several shapers in one batch of flights (finite-difference gradients):
   /// better use of the cores than one call each. Same results as estimate().
-  virtual std::vector<Estimate> estimate_many(
-      const std::vector<dynamics::Shaper>& shapers) const;
+  virtual std::vector<Estimate> estimate_many(const std::vector<dynamics::Shaper>& shapers) const;
   /// Flights per estimate.
   virtual std::size_t flights_per_estimate() const = 0;
   /// The uncertain inputs.
@@ -99,8 +98,7 @@ class NodeEstimator : public Estimator {
   Runs fly(const std::vector<dynamics::Shaper>& shapers) const;
 
   Estimate estimate(const dynamics::Shaper& shaper) const override;
-  std::vector<Estimate> estimate_many(
-      const std::vector<dynamics::Shaper>& shapers) const override;
+  std::vector<Estimate> estimate_many(const std::vector<dynamics::Shaper>& shapers) const override;
   std::size_t flights_per_estimate() const override {
     return static_cast<std::size_t>(design().rows());
   }

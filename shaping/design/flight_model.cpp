@@ -56,8 +56,7 @@ ShapedModel shaped_flight_model(const dynamics::FlightScenario& scenario,
   check_inputs(inputs);
   auto s = std::make_shared<const dynamics::FlightScenario>(scenario);
   auto names = std::make_shared<const std::vector<std::string>>(std::move(inputs));
-  return [s, names](const dynamics::Shaper& shaper,
-                    const Eigen::Ref<const Eigen::VectorXd>& x) {
+  return [s, names](const dynamics::Shaper& shaper, const Eigen::Ref<const Eigen::VectorXd>& x) {
     const dynamics::FlightScenario shaped = s->with_shaper(shaper);
     return ranges(fly(shaped, shaped.reference(), *names, x));
   };

@@ -99,8 +99,7 @@ dynamics::Shaper ShaperParameterization::to_shaper(const std::vector<double>& x)
   return dynamics::Shaper(std::move(times), std::move(amplitudes));
 }
 
-std::vector<double> ShaperParameterization::from_shaper(
-    const dynamics::Shaper& shaper) const {
+std::vector<double> ShaperParameterization::from_shaper(const dynamics::Shaper& shaper) const {
   if (shaper.size() > n_) {
     throw std::invalid_argument("start: " + std::to_string(shaper.size()) +
                                 " impulses: expected at most impulses = " + std::to_string(n_));

@@ -153,7 +153,7 @@ struct StartSummary {
 };
 
 struct DesignResult {
-  dynamics::Shaper shaper;  ///< the best shaper found (feasible if any was)
+  dynamics::Shaper shaper;           ///< the best shaper found (feasible if any was)
   Estimate estimate;                 ///< the estimator's statistics at `shaper`
   double objective = 0.0;
   std::vector<double> constraint_values;  ///< statistic values, in problem order

@@ -78,9 +78,8 @@ SensitivityCurves sensitivity(const std::vector<ReportShaper>& shapers,
     c.frequency_hz.push_back(kCurveFmin + (kCurveFmax - kCurveFmin) * p / (kCurvePoints - 1));
   }
   for (const auto& s : shapers) {
-    const auto curve = shaping::sensitivity_curve(s.shaper,
-                                                  kCurveFmin, kCurveFmax, kCurvePoints,
-                                                  c.damping_ratio);
+    const auto curve =
+        shaping::sensitivity_curve(s.shaper, kCurveFmin, kCurveFmax, kCurvePoints, c.damping_ratio);
     std::vector<double> v;
     for (const auto& point : curve) v.push_back(point.vibration);
     c.vibration.push_back(std::move(v));
@@ -307,8 +306,8 @@ Bounds plot_bounds(const uq::Distribution& d) {
 }
 
 Estimate mc_statistics(const ShapedModel& model, const uq::JointDistribution& inputs,
-                       const dynamics::Shaper& shaper, std::size_t samples,
-                       std::uint64_t seed, uq::BatchOptions batch) {
+                       const dynamics::Shaper& shaper, std::size_t samples, std::uint64_t seed,
+                       uq::BatchOptions batch) {
   if (samples < 2) {
     throw std::invalid_argument("samples = " + std::to_string(samples) + ": expected >= 2");
   }

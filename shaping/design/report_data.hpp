@@ -141,7 +141,7 @@ ReportData build_report_data(const dynamics::FlightScenario& flight,
 /// shaper so that shapers are compared on the same draws. Failures are in the result.
 /// @throws std::invalid_argument naming "samples" (< 2).
 Estimate mc_statistics(const ShapedModel& model, const uq::JointDistribution& inputs,
-                       const dynamics::Shaper& shaper, std::size_t samples,
-                       std::uint64_t seed, uq::BatchOptions batch = {});
+                       const dynamics::Shaper& shaper, std::size_t samples, std::uint64_t seed,
+                       uq::BatchOptions batch = {});
 
 }  // namespace gsashape::design

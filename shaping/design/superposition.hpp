@@ -59,8 +59,7 @@ class SuperpositionModel {
   /// Why the model cannot be used (a response flight failed); empty if it can.
   const std::string& failure() const { return failure_; }
   /// @throws std::invalid_argument if failure() is set.
-  SuperpositionEvaluation evaluate(const dynamics::Shaper& shaper,
-                                   bool derivatives) const;
+  SuperpositionEvaluation evaluate(const dynamics::Shaper& shaper, bool derivatives) const;
 
  private:
   SuperpositionOptions options_;

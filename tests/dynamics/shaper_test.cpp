@@ -5,24 +5,15 @@
 #include <limits>
 #include <stdexcept>
 
+#include "dynamics_test_support.hpp"
 #include "test_support.hpp"
 
 using gsashape::dynamics::kMergeTolerance;
 using gsashape::dynamics::Shaper;
+using gsashape::test::invalid_argument_message;
 using gsashape::test::kEps;
 
 namespace {
-
-// Message of the std::invalid_argument thrown by f ("" if none).
-template <class F>
-std::string invalid_message(F&& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
-}
 
 double sum(const std::vector<double>& v) {
   double s = 0.0;
@@ -45,30 +36,30 @@ TEST_CASE("default shaper is the identity", "[shaper]") {
 TEST_CASE("validation names the field and the value", "[shaper][bad-input]") {
   using V = std::vector<double>;
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  CHECK_THAT(invalid_message([] { Shaper(V{}, V{}); }), Catch::Contains("times"));
-  CHECK_THAT(invalid_message([] { Shaper(V{0.0, 1.0}, V{1.0}); }), Catch::Contains("amplitudes"));
-  CHECK_THAT(invalid_message([] {
+  CHECK_THAT(invalid_argument_message([] { Shaper(V{}, V{}); }), Catch::Contains("times"));
+  CHECK_THAT(invalid_argument_message([] { Shaper(V{0.0, 1.0}, V{1.0}); }), Catch::Contains("amplitudes"));
+  CHECK_THAT(invalid_argument_message([] {
                Shaper(V{-0.5, 1.0}, V{0.5, 0.5});
              }),
              Catch::Contains("times[0] = -0.5") && Catch::Contains(">= 0"));
-  CHECK_THAT(invalid_message([] {
+  CHECK_THAT(invalid_argument_message([] {
                Shaper(V{0.0, 1.0, 0.5}, V{0.3, 0.3, 0.4});
              }),
              Catch::Contains("times[2] = 0.5") && Catch::Contains("non-decreasing"));
-  CHECK_THAT(invalid_message([&] {
+  CHECK_THAT(invalid_argument_message([&] {
                Shaper(V{0.0, nan}, V{0.5, 0.5});
              }),
              Catch::Contains("times[1]"));
-  CHECK_THAT(invalid_message([&] {
+  CHECK_THAT(invalid_argument_message([&] {
                Shaper(V{0.0, 1.0}, V{nan, 0.5});
              }),
              Catch::Contains("amplitudes[0]"));
-  CHECK_THAT(invalid_message([] {
+  CHECK_THAT(invalid_argument_message([] {
                Shaper(V{0.0, 1.0}, V{0.5, 0.6});
              }),
              Catch::Contains("sum of amplitudes = 1.1") && Catch::Contains("expected 1"));
   // Table II prints 4 decimals: such a truncated shaper is refused, not silently renormalised.
-  CHECK_THAT(invalid_message([] {
+  CHECK_THAT(invalid_argument_message([] {
                Shaper(V{0.0, 1.0}, V{0.5, 0.5001});
              }),
              Catch::Contains("sum of amplitudes"));
@@ -115,7 +106,7 @@ TEST_CASE("shaping a command gives sum A_i u(t - T_i)", "[shaper]") {
 TEST_CASE("a flight's keys: messages name them, no impulses is the identity", "[shaper]") {
   using V = std::vector<double>;
   const auto msg = [](const V& times, const V& amplitudes) {
-    return invalid_message([&] { Shaper::from_keys(times, amplitudes); });
+    return invalid_argument_message([&] { Shaper::from_keys(times, amplitudes); });
   };
   CHECK_THAT(msg({0.0, 1.0}, {0.5, 0.4}), Catch::Contains("shaper.amplitudes sum to 0.9"));
   CHECK_THAT(msg({-0.1, 1.0}, {0.5, 0.5}),

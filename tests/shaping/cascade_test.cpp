@@ -1,5 +1,6 @@
 #include "shaping/cascade.hpp"
 
+#include <numeric>
 #include <vector>
 
 #include "test_support.hpp"
@@ -7,16 +8,6 @@
 using gsashape::dynamics::Shaper;
 using gsashape::shaping::cascade;
 using gsashape::test::kEps;
-
-namespace {
-
-double sum(const std::vector<double>& v) {
-  double s = 0.0;
-  for (double x : v) s += x;
-  return s;
-}
-
-}  // namespace
 
 TEST_CASE("cascade is the convolution", "[shaper]") {
   const Shaper a({0.0, 0.8}, {0.6, 0.4});
@@ -34,7 +25,7 @@ TEST_CASE("cascade is the convolution", "[shaper]") {
     CHECK_NEAR(ba.amplitudes()[i], ab.amplitudes()[i], 4 * kEps);
   }
   CHECK_NEAR(ab.duration(), a.duration() + b.duration(), 4 * kEps);
-  CHECK_NEAR(sum(ab.amplitudes()), 1.0, 8 * kEps);
+  CHECK_NEAR(std::accumulate(ab.amplitudes().begin(), ab.amplitudes().end(), 0.0), 1.0, 8 * kEps);
   // Coincident impulses merge: ZV at T convolved with itself has 3, not 4, impulses.
   const Shaper zz = cascade(a, a);
   REQUIRE(zz.size() == 3);

@@ -14,9 +14,9 @@ int main() {
   const auto robust = shaping::cascade_modes({{0.56294, 0.033}, {0.49667, 0.0711}}, shaping::zvd);
   dynamics::FlightOptions options;
   options.duration = 2.0;
-  const auto flight = dynamics::simulate_flight(
-      dynamics::PlantParams{}, dynamics::ControllerParams{},
-      dynamics::Reference::paper_step(robust), options);
+  const auto flight =
+      dynamics::simulate_flight(dynamics::PlantParams{}, dynamics::ControllerParams{},
+                                dynamics::Reference::paper_step(robust), options);
   const auto legendre = surrogate::OrthonormalFamily::from_germ(uq::Distribution::uniform(0.2, 1.0).germ());
   std::printf("robust shaper: %zu impulses; 2-s flight: %s, R_alpha = %.3f deg; P_1(1) = %.4f\n",
               robust.size(), dynamics::to_string(flight.status).c_str(), flight.range_alpha_deg,

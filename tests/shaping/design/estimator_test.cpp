@@ -125,8 +125,8 @@ TEST_CASE("MC estimator brackets the exact statistics", "[shaping][design_estima
 }
 
 TEST_CASE("failed flights are reported, not hidden", "[shaping][design_estimator]") {
-  const gs::ShapedModel failing = [](const Shaper&,
-                                     const Eigen::Ref<const Eigen::VectorXd>& x) -> Eigen::VectorXd {
+  const gs::ShapedModel failing =
+      [](const Shaper&, const Eigen::Ref<const Eigen::VectorXd>& x) -> Eigen::VectorXd {
     if (x(1) < 0.5) throw std::runtime_error("step-size underflow at t = 1.2 s");
     return Eigen::VectorXd::Constant(2, x(0));
   };

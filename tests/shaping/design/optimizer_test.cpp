@@ -165,8 +165,10 @@ TEST_CASE("a Shapley constraint is met and active at the optimum", "[shaping][de
 }
 
 TEST_CASE("an optimisation whose flights fail says so", "[shaping][design_optimizer]") {
-  const gs::ShapedModel model = [](const Shaper&, const Eigen::Ref<const Eigen::VectorXd>&)
-      -> Eigen::VectorXd { throw std::runtime_error("non-finite state at t = 0.3 s"); };
+  const gs::ShapedModel model = [](const Shaper&,
+                                   const Eigen::Ref<const Eigen::VectorXd>&) -> Eigen::VectorXd {
+    throw std::runtime_error("non-finite state at t = 0.3 s");
+  };
   gs::PceEstimatorOptions po;
   po.nodes = 2;
   const gs::PceEstimator estimator(model, unit_inputs(), po);
