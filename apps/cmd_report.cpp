@@ -72,7 +72,6 @@ dynamics::Shaper read_shaper(const DesignFile& f, const nlohmann::json& parent,
     f.fail(field, "has times and amplitudes of different lengths");
   }
   try {
-    // No impulses at all: unshaped, the identity.
     return dynamics::Shaper::from_keys(std::move(times), std::move(amplitudes));
   } catch (const std::invalid_argument& e) {
     f.fail(field, std::string("is not a valid shaper: ") + e.what());

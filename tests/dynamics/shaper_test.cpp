@@ -37,7 +37,10 @@ TEST_CASE("validation names the field and the value", "[shaper][bad-input]") {
   using V = std::vector<double>;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   CHECK_THAT(invalid_argument_message([] { Shaper(V{}, V{}); }), Catch::Contains("times"));
-  CHECK_THAT(invalid_argument_message([] { Shaper(V{0.0, 1.0}, V{1.0}); }), Catch::Contains("amplitudes"));
+  CHECK_THAT(invalid_argument_message([] {
+               Shaper(V{0.0, 1.0}, V{1.0});
+             }),
+             Catch::Contains("amplitudes"));
   CHECK_THAT(invalid_argument_message([] {
                Shaper(V{-0.5, 1.0}, V{0.5, 0.5});
              }),
