@@ -38,8 +38,8 @@ int run_multi_element_pce(const Context& ctx, const MultiElementRequest& r) {
   std::unique_ptr<design::MultiElementEstimator> me;
   try {
     me = std::make_unique<design::MultiElementEstimator>(
-        design::shaped_flight_model(r.flight, r.inputs.names()), r.inputs, r.flight.shaper, mo,
-        batch);
+        design::shaped_flight_model(r.flight, r.inputs.names()), r.inputs,
+        r.flight.shaper.value_or(dynamics::Shaper()), mo, batch);
   } catch (const std::runtime_error& e) {
     throw ComputationError(e.what());
   }
@@ -154,7 +154,7 @@ int run_split_pce(const Context& ctx, const SplitRequest& r) {
   const auto t0 = std::chrono::steady_clock::now();
   const design::SplitRegressionEstimator est(design::shaped_flight_model(r.flight, names), r.inputs,
                                              so, batch);
-  const design::Estimate e = est.estimate(r.flight.shaper);
+  const design::Estimate e = est.estimate(r.flight.shaper.value_or(dynamics::Shaper()));
   if (!e.ok()) throw ComputationError("pce --split: " + e.message);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (ctx.json) {

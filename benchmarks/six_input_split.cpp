@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -39,7 +40,7 @@ int main(int argc, char** argv) {
   std::vector<double> breaks{0.5}, shares;
   std::uint64_t seed = 1;
   unsigned threads = 0;
-  dynamics::ImpulseSequence shaper;
+  std::optional<dynamics::Shaper> shaper;  // none: unshaped
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i], value = argv[i + 1];
     if (flag == "--samples") {
@@ -54,8 +55,8 @@ int main(int argc, char** argv) {
       threads = static_cast<unsigned>(std::stoul(value));
     } else if (flag == "--shaper") {
       const auto colon = value.find(':');
-      shaper.times = parse_list(value.substr(0, colon));
-      shaper.amplitudes = parse_list(value.substr(colon + 1));
+      shaper = dynamics::Shaper::from_keys(parse_list(value.substr(0, colon)),
+                                           parse_list(value.substr(colon + 1)));
     } else {
       std::fprintf(stderr, "six_input_split: unknown flag %s\n", flag.c_str());
       return 2;

@@ -57,8 +57,7 @@ ShapedModel shaped_flight_model(const dynamics::FlightScenario& scenario,
   check_inputs(inputs);
   auto s = std::make_shared<const dynamics::FlightScenario>(scenario);
   auto names = std::make_shared<const std::vector<std::string>>(std::move(inputs));
-  return [s, names](const dynamics::ImpulseSequence& shaper,
-                    const Eigen::Ref<const Eigen::VectorXd>& x) {
+  return [s, names](const dynamics::Shaper& shaper, const Eigen::Ref<const Eigen::VectorXd>& x) {
     const dynamics::FlightScenario shaped = s->with_shaper(shaper);
     return ranges(fly(shaped, shaped.reference(), *names, x));
   };
@@ -70,7 +69,7 @@ ShapedModel shaped_peaks_model(const dynamics::FlightScenario& scenario,
   auto s = std::make_shared<dynamics::FlightScenario>(scenario);
   s->options.record_extremes = true;
   auto names = std::make_shared<const std::vector<std::string>>(std::move(inputs));
-  return [s, names](const dynamics::ImpulseSequence& shaper,
+  return [s, names](const dynamics::Shaper& shaper,
                     const Eigen::Ref<const Eigen::VectorXd>& x) {
     const dynamics::FlightScenario shaped = s->with_shaper(shaper);
     const auto r = fly(shaped, shaped.reference(), *names, x);

@@ -107,7 +107,7 @@ class Problem {
     Linearised out{ev.outputs, {}};
     if (!derivatives) return out;
     const Eigen::MatrixXd J = param.jacobian(x);
-    const Eigen::Index N = static_cast<Eigen::Index>(shaper.times.size());
+    const Eigen::Index N = static_cast<Eigen::Index>(shaper.size());
     for (Eigen::Index i = 0; i < J.cols(); ++i) {
       Eigen::MatrixXd Di(ev.outputs.rows(), ev.outputs.cols());
       for (Eigen::Index o = 0; o < Di.cols(); ++o) {
@@ -663,7 +663,7 @@ class TrustRegionRun {
   NodeEstimator::Runs fly(const std::vector<std::vector<double>>& xs,
                           const ShapedModel& model = {}) {
     // (model empty: the estimator's own)
-    std::vector<dynamics::ImpulseSequence> shapers;
+    std::vector<dynamics::Shaper> shapers;
     for (const auto& x : xs) shapers.push_back(p.param.to_shaper(x));
     auto runs = model ? p.estimator.fly(shapers, model) : p.estimator.fly(shapers);
     used += static_cast<int>(xs.size());
@@ -947,14 +947,14 @@ DesignResult optimize_trust_region(const DesignProblem& problem, const NodeEstim
 
 Stationarity stationarity_at(const DesignProblem& problem, const NodeEstimator& estimator,
                              const ShapedModel& peaks_model,
-                             const dynamics::ImpulseSequence& shaper,
+                             const dynamics::Shaper& shaper,
                              const OptimizerOptions& options) {
   problem.validate();
   options.validate();
   const Problem p(problem, estimator, nullptr, options);
   const std::vector<double> x = p.param.from_shaper(shaper);
   auto fly = [&](const std::vector<std::vector<double>>& xs, const ShapedModel& model) {
-    std::vector<dynamics::ImpulseSequence> shapers;
+    std::vector<dynamics::Shaper> shapers;
     for (const auto& xi : xs) shapers.push_back(p.param.to_shaper(xi));
     return model ? estimator.fly(shapers, model) : estimator.fly(shapers);
   };

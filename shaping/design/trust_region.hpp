@@ -68,7 +68,7 @@ struct Stationarity {
 /// (ShaperParameterization::from_shaper); std::runtime_error if a flight fails.
 Stationarity stationarity_at(const DesignProblem& problem, const NodeEstimator& estimator,
                              const ShapedModel& peaks_model,
-                             const dynamics::ImpulseSequence& shaper,
+                             const dynamics::Shaper& shaper,
                              const OptimizerOptions& options);
 
 /// @throws std::invalid_argument for an invalid problem or options, or if

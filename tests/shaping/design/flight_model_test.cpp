@@ -13,7 +13,7 @@ TEST_CASE("the peaks model returns the plain ranges and the peaks that decide th
   dyn::FlightScenario scenario;
   const gs::ShapedModel plain = gs::shaped_flight_model(scenario, {"mass", "length"});
   const gs::ShapedModel peaks = gs::shaped_peaks_model(scenario, {"mass", "length"});
-  const dyn::ImpulseSequence shaper{{0.0, 0.9}, {0.5, 0.5}};
+  const dyn::Shaper shaper({0.0, 0.9}, {0.5, 0.5});
   const Eigen::Vector2d x(0.6, 1.1);
   const Eigen::VectorXd y = plain(shaper, x);
   const Eigen::VectorXd z = peaks(shaper, x);

@@ -23,15 +23,16 @@ struct Fixture {
                                {uq::Distribution::uniform(0.2, 1.0),
                                 uq::Distribution::uniform(0.5, 1.8)}};
   gs::DesignProblem problem;
-  dyn::ImpulseSequence start;
+  dyn::Shaper start;
   Fixture() {
     scenario.options.duration = 8.0;
     problem.impulses = 3;
     const auto zv = gsashape::shaping::zv({0.56294, 0.033});
-    start = gsashape::shaping::to_impulse_sequence(zv);
-    start.times.insert(start.times.begin() + 1, 0.5 * start.times[1]);
-    start.amplitudes.insert(start.amplitudes.begin() + 1, 0.0);
-    problem.duration = start.times.back();
+    std::vector<double> times = zv.times(), amplitudes = zv.amplitudes();
+    times.insert(times.begin() + 1, 0.5 * times[1]);
+    amplitudes.insert(amplitudes.begin() + 1, 0.0);
+    start = dyn::Shaper(times, amplitudes);
+    problem.duration = start.times().back();
     problem.objective = {{{K::kMean, 0}, 1.0}, {{K::kMean, 1}, 1.0}};
   }
 };
@@ -135,13 +136,13 @@ namespace {
 // where the one-sided gradient is +-grad s and never vanishes.
 struct Kink {
   double c = 0.0;
-  Eigen::VectorXd plain(const dyn::ImpulseSequence& sh) const {
-    const double s = sh.times[1] - c;
+  Eigen::VectorXd plain(const dyn::Shaper& sh) const {
+    const double s = sh.times()[1] - c;
     return Eigen::Vector2d(std::abs(s), std::abs(s));
   }
-  Eigen::VectorXd peaks(const dyn::ImpulseSequence& sh) const {
+  Eigen::VectorXd peaks(const dyn::Shaper& sh) const {
     constexpr auto K = static_cast<Eigen::Index>(gs::kPeakCandidates);
-    const double s = sh.times[1] - c;
+    const double s = sh.times()[1] - c;
     Eigen::VectorXd y = Eigen::VectorXd::Zero(2 + 8 * K);
     for (Eigen::Index i = 2; i < y.size(); i += 2) y(i) = gs::kNoPeak;
     y.head<2>() = plain(sh);
@@ -161,11 +162,11 @@ TEST_CASE("stationarity: the peaks find Clarke stationarity at a kink, and agree
           "[shaping][trust_region]") {
   Fixture f;
   Kink kink;
-  kink.c = f.start.times[1];
-  const gs::ShapedModel plain = [&](const dyn::ImpulseSequence& sh, const auto&) {
+  kink.c = f.start.times()[1];
+  const gs::ShapedModel plain = [&](const dyn::Shaper& sh, const auto&) {
     return kink.plain(sh);
   };
-  const gs::ShapedModel peaks = [&](const dyn::ImpulseSequence& sh, const auto&) {
+  const gs::ShapedModel peaks = [&](const dyn::Shaper& sh, const auto&) {
     return kink.peaks(sh);
   };
   gs::PceEstimatorOptions po;
@@ -183,8 +184,9 @@ TEST_CASE("stationarity: the peaks find Clarke stationarity at a kink, and agree
   CHECK(at.estimates == gs::ShaperParameterization(f.problem).size() + 2);
   // Off the kink (s = 0.1 s) one peak alone is active (the other is 0.2 deg away,
   // farther than it can close within the radius), so both measures are the slope.
-  auto off = f.start;
-  off.times[1] += 0.1;
+  std::vector<double> moved = f.start.times();
+  moved[1] += 0.1;
+  const dyn::Shaper off(moved, f.start.amplitudes());
   const auto away = gs::stationarity_at(f.problem, estimator, peaks, off, oo);
   CHECK(away.kkt_residual > 1.0);
   CHECK(std::abs(away.peak_measure - away.kkt_residual) <= 1e-9 * away.kkt_residual);
