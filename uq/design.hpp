@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <string_view>
 
@@ -41,5 +42,36 @@ std::string to_string(DesignKind kind);
 
 /// Dispatches to the design of `kind`.
 Eigen::MatrixXd make_design(DesignKind kind, std::size_t n, std::size_t dim, std::uint64_t seed);
+
+/// The rows of make_design(kind, n, dim, seed), in order, a block at a time:
+/// the concatenation of next() calls is bit-identical to make_design whatever
+/// the block sizes, and row i depends only on the seed and i (and n for the
+/// Latin hypercube, whose strata are 1/n wide). Lets a study of any n hold
+/// one block of its design. Monte Carlo and Sobol' keep a few kB of generator
+/// state; the Latin hypercube keeps its dim permutations of n strata,
+/// held_bytes() = 8 n dim bytes (a point's stratum in one column depends on
+/// the whole permutation).
+class DesignStream {
+ public:
+  /// @throws std::invalid_argument as make_design.
+  DesignStream(DesignKind kind, std::size_t n, std::size_t dim, std::uint64_t seed);
+  ~DesignStream();
+  DesignStream(DesignStream&&) noexcept;
+  DesignStream& operator=(DesignStream&&) noexcept;
+
+  /// The next `rows` rows (rows x dim).
+  /// @throws std::invalid_argument naming "rows" if fewer than `rows` remain.
+  Eigen::MatrixXd next(std::size_t rows);
+  /// Rows already returned.
+  std::size_t position() const;
+  /// Memory the stream itself holds for a design of this kind and size [bytes]:
+  /// 8 n dim for the Latin hypercube (its permutations), 0 for the others
+  /// (their few kB of generator state are not counted).
+  static double held_bytes(DesignKind kind, std::size_t n, std::size_t dim);
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
 
 }  // namespace gsashape::uq

@@ -99,6 +99,47 @@ TEST_CASE("Monte Carlo design has uniform marginals", "[design]") {
   for (Eigen::Index j = 0; j < 3; ++j) CHECK(std::abs(u.col(j).mean() - 0.5) < 0.0145);
 }
 
+TEST_CASE("a design streamed in blocks is the whole design, bit for bit", "[design][stream]") {
+  for (auto kind : {DesignKind::kMonteCarlo, DesignKind::kLatinHypercube, DesignKind::kSobol}) {
+    for (std::size_t n : {1u, 7u, 1000u}) {
+      INFO(to_string(kind) << ", n = " << n);
+      const Eigen::MatrixXd whole = make_design(kind, n, 5, 42);
+      DesignStream stream(kind, n, 5, 42);
+      Eigen::MatrixXd parts(whole.rows(), whole.cols());
+      // Uneven blocks (1, 4, 13, ...): every block boundary lands somewhere new.
+      for (std::size_t r = 0, step = 1; r < n; step = 3 * step + 1) {
+        const std::size_t m = std::min(step, n - r);
+        parts.middleRows(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(m)) =
+            stream.next(m);
+        r += m;
+        CHECK(stream.position() == r);
+      }
+      CHECK(parts == whole);
+      CHECK_THROWS_WITH(stream.next(1), Contains("rows = 1"));
+    }
+  }
+  CHECK(DesignStream::held_bytes(DesignKind::kLatinHypercube, 1000, 4) == 8.0 * 1000 * 4);
+  CHECK(DesignStream::held_bytes(DesignKind::kMonteCarlo, 1000, 4) == 0.0);
+}
+
+TEST_CASE("the designs are those of the original whole-matrix generators", "[design][stream]") {
+  // Points of the 100 x 4 designs at seed 20251214 as the generators wrote
+  // them before they were streamed (hex floats: exact), so results recorded
+  // before then (docs, caches keyed by inputs) still reproduce.
+  const Eigen::MatrixXd mc = make_design(DesignKind::kMonteCarlo, 100, 4, 20251214);
+  const Eigen::MatrixXd lhs = make_design(DesignKind::kLatinHypercube, 100, 4, 20251214);
+  const Eigen::MatrixXd sobol = make_design(DesignKind::kSobol, 100, 4, 20251214);
+  CHECK(mc(0, 0) == 0x1.1b0cd9b8a4eecp-4);
+  CHECK(mc(57, 2) == 0x1.c81ce89d19b66p-1);
+  CHECK(mc(99, 3) == 0x1.6f8388dde75ccp-4);
+  CHECK(lhs(0, 0) == 0x1.5d17628dccc7dp-1);
+  CHECK(lhs(57, 2) == 0x1.a6bc758443feep-1);
+  CHECK(lhs(99, 3) == 0x1.1fb611329b5acp-3);
+  CHECK(sobol(0, 0) == 0x1.e7cc286ece44fp-2);
+  CHECK(sobol(57, 2) == 0x1.caff2f3b03f2p-1);
+  CHECK(sobol(99, 3) == 0x1.86355cb2cd8f4p-1);
+}
+
 TEST_CASE("design names parse and bad sizes throw naming the field", "[design]") {
   CHECK(parse_design_kind("mc") == DesignKind::kMonteCarlo);
   CHECK(parse_design_kind("lhs") == DesignKind::kLatinHypercube);
