@@ -42,6 +42,13 @@ SampleOutcome run_one(const Model& model, const Eigen::VectorXd& x, BatchCache* 
 }
 }  // namespace
 
+void BatchOptions::validate() const {
+  if (outputs < 0) {
+    throw std::invalid_argument("outputs = " + std::to_string(outputs) +
+                                ": expected 0 (as the first successful sample) or more");
+  }
+}
+
 void set_default_executor(BatchExecutor* executor) { g_default_executor.store(executor); }
 BatchExecutor* default_executor() { return g_default_executor.load(); }
 
@@ -120,11 +127,11 @@ BatchResult evaluate_batch(const Model& model, const Eigen::Ref<const Eigen::Mat
     results = run_samples(model, inputs, all, options.threads, options.cache, options.progress);
   }
 
-  // Sequential assembly in sample order: the output width is that of the
-  // first successful sample.
+  // Sequential assembly in sample order: the output width is the one asked
+  // for, or that of the first successful sample.
   BatchResult out;
-  Eigen::Index width = -1;
-  for (std::size_t i = 0; i < n; ++i) {
+  Eigen::Index width = options.outputs > 0 ? options.outputs : -1;
+  for (std::size_t i = 0; i < n && width < 0; ++i) {
     if (results[i].error.empty()) {
       width = results[i].outputs.size();
       break;

@@ -80,14 +80,18 @@ struct BatchOptions {
   /// Not owned; null = default_executor(), and if that is null too, the
   /// threads of this process.
   BatchExecutor* executor = nullptr;
-  /// Every value of these fields is valid (0 threads = all cores, no progress, no cache);
-  /// validate() exists so that every Options of the library is checked the same way.
-  void validate() const {}
+  /// Outputs every sample must return; 0 = as many as the first successful
+  /// sample. A study run in several batches sets it from the first, so every
+  /// batch judges its samples alike.
+  Eigen::Index outputs = 0;
+  /// @throws std::invalid_argument naming "outputs" if negative. Every other value is
+  /// valid (0 threads = all cores, no progress, no cache).
+  void validate() const;
 };
 
 struct BatchResult {
   /// Rows = samples, in input order; a failed sample's row is NaN. Zero
-  /// columns if every sample failed.
+  /// columns if every sample failed (BatchOptions::outputs columns if set).
   Eigen::MatrixXd outputs;
   /// Sorted by index.
   std::vector<SampleFailure> failures;
@@ -108,7 +112,8 @@ std::vector<SampleOutcome> run_samples(const Model& model,
 
 /// Runs `model` on every row of `inputs` (rows = samples).
 /// A sample fails if the model throws, returns non-finite values, or returns
-/// a different number of outputs than the first successful sample.
+/// a different number of outputs than BatchOptions::outputs (when 0, than the
+/// first successful sample).
 /// @throws std::invalid_argument naming "inputs" if there are no rows or columns.
 /// @throws whatever the cache throws.
 BatchResult evaluate_batch(const Model& model, const Eigen::Ref<const Eigen::MatrixXd>& inputs,

@@ -34,25 +34,63 @@ double normal_critical_value(double confidence) {
   return boost::math::quantile(boost::math::normal_distribution<>(), 0.5 * (1.0 + confidence));
 }
 
-MomentEstimate estimate_moments(const Eigen::Ref<const Eigen::VectorXd>& y, double confidence) {
-  check_confidence(confidence);
-  check_samples(y, 2);
-  const auto n = static_cast<double>(y.size());
-  MomentEstimate m;
-  m.n = static_cast<std::size_t>(y.size());
-  m.confidence = confidence;
+CentralMoments CentralMoments::of(const Eigen::Ref<const Eigen::VectorXd>& y) {
+  CentralMoments c;
+  c.n = static_cast<std::size_t>(y.size());
+  if (c.n == 0) return c;
   // Two passes in sample order: deterministic and accurate.
   double sum = 0.0;
   for (Eigen::Index i = 0; i < y.size(); ++i) sum += y(i);
-  m.mean = sum / n;
-  double m2 = 0.0, m4 = 0.0;
+  c.mean = sum / static_cast<double>(c.n);
   for (Eigen::Index i = 0; i < y.size(); ++i) {
-    const double d = y(i) - m.mean, d2 = d * d;
-    m2 += d2;
-    m4 += d2 * d2;
+    const double d = y(i) - c.mean, d2 = d * d;
+    c.m2 += d2;
+    c.m3 += d2 * d;
+    c.m4 += d2 * d2;
   }
-  const double var = m2 / (n - 1.0);
-  m4 /= n;
+  return c;
+}
+
+void CentralMoments::merge(const CentralMoments& later) {
+  if (later.n == 0) return;
+  if (n == 0) {
+    *this = later;
+    return;
+  }
+  const double na = static_cast<double>(n), nb = static_cast<double>(later.n), nn = na + nb;
+  const double d = later.mean - mean, d2 = d * d;
+  // Pébay (2008), eqs. 2.1-2.3; m4 and m3 first, they use the old m2, m3.
+  m4 += later.m4 + d2 * d2 * na * nb * (na * na - na * nb + nb * nb) / (nn * nn * nn) +
+        6.0 * d2 * (na * na * later.m2 + nb * nb * m2) / (nn * nn) +
+        4.0 * d * (na * later.m3 - nb * m3) / nn;
+  m3 += later.m3 + d2 * d * na * nb * (na - nb) / (nn * nn) +
+        3.0 * d * (na * later.m2 - nb * m2) / nn;
+  m2 += later.m2 + d2 * na * nb / nn;
+  mean += d * nb / nn;
+  n += later.n;
+}
+
+MomentEstimate estimate_moments(const Eigen::Ref<const Eigen::VectorXd>& y, double confidence) {
+  check_confidence(confidence);
+  check_samples(y, 2);
+  return estimate_moments(CentralMoments::of(y), confidence);
+}
+
+MomentEstimate estimate_moments(const CentralMoments& c, double confidence) {
+  check_confidence(confidence);
+  if (c.n < 2) {
+    throw std::invalid_argument("samples = " + std::to_string(c.n) + ": expected at least 2");
+  }
+  if (!std::isfinite(c.mean) || !std::isfinite(c.m2) || !std::isfinite(c.m4)) {
+    throw std::invalid_argument("samples: expected finite values only");
+  }
+  const auto n = static_cast<double>(c.n);
+  MomentEstimate m;
+  m.n = c.n;
+  m.confidence = confidence;
+  m.mean = c.mean;
+  const double var = c.m2 / (n - 1.0);
+  const double m4 = c.m4 / n;
   m.std = std::sqrt(var);
   const double t = boost::math::quantile(boost::math::students_t_distribution<>(n - 1.0),
                                          0.5 * (1.0 + confidence));

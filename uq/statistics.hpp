@@ -32,6 +32,24 @@ struct MomentEstimate {
 MomentEstimate estimate_moments(const Eigen::Ref<const Eigen::VectorXd>& y,
                                 double confidence = 0.95);
 
+/// A sample's size, mean and central moment sums M_k = sum (y_i - mean)^k,
+/// k = 2, 3, 4: what estimate_moments needs, mergeable, so a sample given in
+/// parts is summarised part by part without being held.
+struct CentralMoments {
+  std::size_t n = 0;
+  double mean = 0.0, m2 = 0.0, m3 = 0.0, m4 = 0.0;
+  /// Two passes in sample order (mean, then the centred sums). No checks.
+  static CentralMoments of(const Eigen::Ref<const Eigen::VectorXd>& y);
+  /// Adds the part `later` (its samples come after this one's): the pairwise
+  /// update of Pébay (2008), stable for parts of any sizes. Deterministic in
+  /// the order of the merges.
+  void merge(const CentralMoments& later);
+};
+
+/// estimate_moments from a summary. @throws std::invalid_argument naming
+/// "samples" (n < 2 or non-finite sums) or "confidence".
+MomentEstimate estimate_moments(const CentralMoments& c, double confidence = 0.95);
+
 /// The p-quantile with a distribution-free interval.
 struct QuantileEstimate {
   double p = 0.5;
