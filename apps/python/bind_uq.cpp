@@ -116,6 +116,7 @@ McResult run_mc(const py::object& model, const py::object& inputs_arg, long long
   PythonBatch batch = evaluate_python(model, x, batch_size, relay);
   uq::SensitivityResult r = uq::sensitivity_from_outputs(batch.outputs, inputs.dimension(), so);
   r.evaluated = static_cast<std::size_t>(x.rows());
+  r.failed = batch.failures.size();
   r.failures = std::move(batch.failures);
   const auto names = output_names(outputs_arg, static_cast<std::size_t>(batch.outputs.cols()),
                                   batch.single_output);

@@ -1,9 +1,14 @@
 #include "uq/sensitivity.hpp"
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <mutex>
 #include <numbers>
 #include <stdexcept>
+#include <vector>
 
 #include "test_support.hpp"
 
@@ -214,6 +219,334 @@ TEST_CASE("failed runs are reported and drop their design row", "[sensitivity]")
   CHECK(r.outputs.size() == 1);
 }
 
+// ---- Streamed runs (samples > chunk_rows) ----
+
+// Rounding bounds for a streamed run against the same run in memory. With u =
+// eps / 2, a mean of n terms bounded by P is computed by either path within
+// n u P (recursive summation, Higham's gamma_n), so each index R = mean(p) /
+// mean(q) of the two paths differs by at most 2 n u P (1 + |R|) / mean(q).
+// Every Ishigami term (p, q, a Jansen term, a Shapley combination, whose
+// weights sum to at most 2) is bounded by P = 2 (2 ymax)^2 with |y| <= ymax =
+// 1 + a + b pi^4.
+constexpr double kUnitRoundoff = kEps / 2;
+const double kIshigamiMax = 1.0 + 7.0 + 0.1 * std::pow(kPi, 4);
+const double kIshigamiTerm = 2.0 * 4.0 * kIshigamiMax * kIshigamiMax;
+
+double index_tolerance(std::size_t n, double r, double variance) {
+  return 2.0 * static_cast<double>(n) * kUnitRoundoff * kIshigamiTerm * (1.0 + std::abs(r)) /
+         variance;
+}
+
+// se^2 = ss / (n (n - 1) V^2) with ss = sum (p - R q)^2. In memory ss is a sum
+// of n squares of terms below 2P; streamed it is w' C w over F features with
+// |w_k| <= 3 (1, R and the shift's share) and co-moments of terms below 2P:
+// each within n u F^2 9 (2P)^2 of the exact sum, so se differs by at most
+// 2 n u 36 F^2 P^2 / (2 se n (n - 1) V^2) = 36 u F^2 P^2 / (se (n - 1) V^2).
+double se_tolerance(std::size_t n, std::size_t features, double se, double variance) {
+  const double f = static_cast<double>(features);
+  return 36.0 * kUnitRoundoff * f * f * kIshigamiTerm * kIshigamiTerm /
+         (se * (static_cast<double>(n) - 1.0) * variance * variance);
+}
+
+void check_same_to_rounding(const SensitivityResult& held, const SensitivityResult& streamed) {
+  REQUIRE(held.ok());
+  REQUIRE(streamed.ok());
+  CHECK(held.rows_used == streamed.rows_used);
+  CHECK(held.model_runs == streamed.model_runs);
+  const std::size_t n = held.rows_used;
+  const auto &h = held.outputs.at(0), &s = streamed.outputs.at(0);
+  const double v = h.variance;
+  // The mean and the pooled variance are means of terms below ymax and P.
+  CHECK_NEAR(s.moments.mean, h.moments.mean, 4.0 * n * kUnitRoundoff * kIshigamiMax);
+  CHECK_NEAR(s.variance, v, 4.0 * n * kUnitRoundoff * kIshigamiTerm);
+  CHECK_NEAR(s.moments.std, h.moments.std, 4.0 * n * kUnitRoundoff * kIshigamiTerm / h.moments.std);
+  const std::size_t d = h.first.size();
+  // Features: 3 + 2 per first-order and Shapley index + 1 per total index.
+  const std::size_t features = 3 + 2 * (h.first.size() + h.shapley.size()) + d;
+  auto same = [&](const IndexEstimate& a, const IndexEstimate& b) {
+    CHECK_NEAR(b.value, a.value, index_tolerance(n, a.value, v));
+    CHECK_NEAR(b.std_error, a.std_error, se_tolerance(n, features, a.std_error, v));
+  };
+  REQUIRE(s.first.size() == d);
+  REQUIRE(s.total.size() == d);
+  REQUIRE(s.shapley.size() == h.shapley.size());
+  for (std::size_t i = 0; i < d; ++i) {
+    same(h.first[i], s.first[i]);
+    same(h.total[i], s.total[i]);
+    if (!h.shapley.empty()) same(h.shapley[i], s.shapley[i]);
+  }
+}
+
+TEST_CASE("a run streamed in chunks equals the run held in memory, to rounding",
+          "[sensitivity][stream]") {
+  for (auto design : {DesignKind::kMonteCarlo, DesignKind::kLatinHypercube, DesignKind::kSobol}) {
+    for (bool shapley : {true, false}) {
+      INFO(to_string(design) << (shapley ? " with" : " without") << " Shapley");
+      // 3000 rows: 11 full chunks of 256 and a last one of 184.
+      auto held = options(3000, 17, design);
+      held.shapley = shapley;
+      held.quantile_rows = 0;  // every row: the quantiles must then be identical
+      auto streamed = held;
+      streamed.chunk_rows = 256;
+      held.chunk_rows = 3000;
+      const auto a = estimate_sensitivity(ishigami, ishigami_inputs(), held);
+      const auto b = estimate_sensitivity(ishigami, ishigami_inputs(), streamed);
+      CHECK(a.chunks == 1);
+      CHECK(b.chunks == 12);
+      check_same_to_rounding(a, b);
+      CHECK(b.quantile_rows == 3000);
+      for (std::size_t k = 0; k < a.outputs[0].quantiles.size(); ++k) {
+        CHECK(a.outputs[0].quantiles[k].value == b.outputs[0].quantiles[k].value);
+        CHECK(a.outputs[0].quantiles[k].ci.lo == b.outputs[0].quantiles[k].ci.lo);
+      }
+    }
+  }
+}
+
+TEST_CASE("a run of one chunk is the in-memory estimate, bit for bit", "[sensitivity][stream]") {
+  // At samples <= chunk_rows nothing streams: estimate_sensitivity is the
+  // stacked design, one batch and sensitivity_from_outputs.
+  auto o = options(500, 4, DesignKind::kMonteCarlo);
+  o.chunk_rows = 500;
+  const auto r = estimate_sensitivity(ishigami, ishigami_inputs(), o);
+  const Eigen::MatrixXd x = pick_freeze_inputs(ishigami_inputs(), o);
+  const auto y = evaluate_batch(ishigami, x, o.batch).outputs;
+  const auto direct = sensitivity_from_outputs(y, 3, o);
+  REQUIRE(r.ok());
+  CHECK(r.chunks == 1);
+  const auto &a = r.outputs[0], &b = direct.outputs[0];
+  CHECK(a.moments.std == b.moments.std);
+  for (int i = 0; i < 3; ++i) {
+    CHECK(a.first[i].value == b.first[i].value);
+    CHECK(a.total[i].std_error == b.total[i].std_error);
+    CHECK(a.shapley[i].ci.hi == b.shapley[i].ci.hi);
+  }
+}
+
+TEST_CASE("streamed results are bit-identical with 1 and 2 threads", "[sensitivity][stream]") {
+  auto one = options(1000, 3, DesignKind::kSobol), two = one;
+  one.chunk_rows = two.chunk_rows = 96;
+  one.batch.threads = 1;
+  two.batch.threads = 2;
+  const auto r1 = estimate_sensitivity(ishigami, ishigami_inputs(), one);
+  const auto r2 = estimate_sensitivity(ishigami, ishigami_inputs(), two);
+  REQUIRE(r1.ok());
+  REQUIRE(r2.ok());
+  CHECK(r1.chunks == 11);
+  const auto &o1 = r1.outputs[0], &o2 = r2.outputs[0];
+  CHECK(o1.moments.mean == o2.moments.mean);
+  CHECK(o1.moments.std_ci.lo == o2.moments.std_ci.lo);
+  CHECK(o1.variance == o2.variance);
+  for (std::size_t k = 0; k < o1.quantiles.size(); ++k) {
+    CHECK(o1.quantiles[k].value == o2.quantiles[k].value);
+  }
+  for (int i = 0; i < 3; ++i) {
+    CHECK(o1.first[i].value == o2.first[i].value);
+    CHECK(o1.first[i].std_error == o2.first[i].std_error);
+    CHECK(o1.total[i].value == o2.total[i].value);
+    CHECK(o1.total[i].std_error == o2.total[i].std_error);
+    CHECK(o1.shapley[i].value == o2.shapley[i].value);
+    CHECK(o1.shapley[i].ci.lo == o2.shapley[i].ci.lo);
+  }
+}
+
+TEST_CASE("streamed Ishigami and linear indices still cover the exact values",
+          "[sensitivity][stream]") {
+  const double first[] = {0.3139, 0.4424, 0.0};
+  const double total[] = {0.5576, 0.4424, 0.2437};
+  const double shapley[] = {0.4357, 0.4424, 0.1218};
+  auto o = options(4096, 20251214, DesignKind::kMonteCarlo);
+  o.chunk_rows = 1000;  // 4 full chunks and one of 96
+  const auto r = estimate_sensitivity(ishigami, ishigami_inputs(), o);
+  REQUIRE(r.ok());
+  CHECK(r.chunks == 5);
+  const auto& out = r.outputs.at(0);
+  for (int i = 0; i < 3; ++i) {
+    check_covers(out.first[i], first[i]);
+    check_covers(out.total[i], total[i]);
+    check_covers(out.shapley[i], shapley[i]);
+  }
+  // Efficiency holds streamed too: the Shapley numerators telescope to q.
+  CHECK_NEAR(out.shapley[0].value + out.shapley[1].value + out.shapley[2].value, 1.0, 64 * kEps);
+
+  // Y = 2 X1 + X2 with X uniform(0, 1): S = ST = Sh = (0.8, 0.2), and the
+  // median is the mean 1.5 (symmetric), from the quantile rows kept.
+  const JointDistribution in({"a", "b"},
+                             {Distribution::uniform(0.0, 1.0), Distribution::uniform(0.0, 1.0)});
+  const Model linear = [](const Eigen::Ref<const Eigen::VectorXd>& x) {
+    return Eigen::VectorXd::Constant(1, 2.0 * x(0) + x(1));
+  };
+  auto lo = options(5000, 9, DesignKind::kLatinHypercube);
+  lo.chunk_rows = 700;
+  lo.quantile_rows = 1000;
+  const auto l = estimate_sensitivity(linear, in, lo);
+  REQUIRE(l.ok());
+  CHECK(l.quantile_rows == 1000);
+  const auto& lin = l.outputs.at(0);
+  for (int j = 0; j < 2; ++j) {
+    const double share = j == 0 ? 0.8 : 0.2;
+    check_covers(lin.first[j], share);
+    check_covers(lin.total[j], share);
+    check_covers(lin.shapley[j], share);
+  }
+  CHECK(lin.moments.mean_ci.contains(1.5));
+  CHECK(lin.quantiles.at(1).ci.contains(1.5));
+}
+
+TEST_CASE("a streamed run takes its quantiles from the first quantile_rows complete rows",
+          "[sensitivity][stream]") {
+  auto o = options(900, 21, DesignKind::kMonteCarlo);
+  o.chunk_rows = 128;
+  o.quantile_rows = 300;  // spans three chunks
+  const auto r = estimate_sensitivity(ishigami, ishigami_inputs(), o);
+  REQUIRE(r.ok());
+  CHECK(r.quantile_rows == 300);
+  // The same values from the whole design: rows 0..299 of A and of B.
+  auto whole = o;
+  whole.chunk_rows = 900;
+  const Eigen::MatrixXd x = pick_freeze_inputs(ishigami_inputs(), whole);
+  const Eigen::MatrixXd y = evaluate_batch(ishigami, x, whole.batch).outputs;
+  Eigen::VectorXd pooled(600);
+  pooled << y.col(0).segment(0, 300), y.col(0).segment(900, 300);
+  for (std::size_t k = 0; k < o.quantile_levels.size(); ++k) {
+    const auto q = estimate_quantile(pooled, o.quantile_levels[k], o.confidence);
+    CHECK(r.outputs[0].quantiles[k].value == q.value);
+    CHECK(r.outputs[0].quantiles[k].ci.lo == q.ci.lo);
+    CHECK(r.outputs[0].quantiles[k].ci.hi == q.ci.hi);
+  }
+}
+
+// Runs every batch on this process's threads, recording the largest batch
+// and how many there were: what a streamed run holds at once.
+class RecordingExecutor : public BatchExecutor {
+ public:
+  std::vector<SampleOutcome> execute(const Model& model,
+                                     const Eigen::Ref<const Eigen::MatrixXd>& inputs,
+                                     const BatchOptions& options) override {
+    largest = std::max(largest, static_cast<std::size_t>(inputs.rows()));
+    ++batches;
+    std::vector<std::size_t> all(static_cast<std::size_t>(inputs.rows()));
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+    return run_samples(model, inputs, all, options.threads, options.cache, options.progress);
+  }
+  std::size_t largest = 0, batches = 0;
+};
+
+TEST_CASE("the chunk size bounds every batch the model sees, and progress spans the run",
+          "[sensitivity][stream][bounded]") {
+  RecordingExecutor executor;
+  auto o = options(2000, 6, DesignKind::kMonteCarlo);
+  o.chunk_rows = 300;
+  o.batch.executor = &executor;
+  std::size_t last = 0, calls = 0, total_seen = 0;
+  bool increasing = true;
+  o.batch.progress = [&](std::size_t done, std::size_t total) {
+    increasing = increasing && done > last && done <= total;
+    last = done;
+    total_seen = total;
+    ++calls;
+  };
+  const auto r = estimate_sensitivity(ishigami, ishigami_inputs(), o);
+  REQUIRE(r.ok());
+  const std::size_t blocks = 8;  // 2^3 with Shapley
+  CHECK(executor.largest == 300 * blocks);
+  CHECK(executor.batches == 7);  // ceil(2000 / 300)
+  CHECK(r.chunks == 7);
+  CHECK(increasing);
+  CHECK(total_seen == 2000 * blocks);
+  CHECK(last == 2000 * blocks);  // 100 % at the end, never above
+  CHECK(calls == 2000 * blocks);
+  CHECK(r.evaluated == 2000 * blocks);
+}
+
+TEST_CASE("streamed failures drop their design row and keep the stacked index",
+          "[sensitivity][stream]") {
+  const Model flaky = [](const Eigen::Ref<const Eigen::VectorXd>& x) {
+    if (x(0) > 3.0) throw std::runtime_error("diverged");
+    return ishigami(x);
+  };
+  auto held = options(700, 8, DesignKind::kMonteCarlo), streamed = held;
+  held.chunk_rows = 700;
+  streamed.chunk_rows = 100;
+  const auto a = estimate_sensitivity(flaky, ishigami_inputs(), held);
+  const auto b = estimate_sensitivity(flaky, ishigami_inputs(), streamed);
+  REQUIRE_FALSE(a.failures.empty());
+  CHECK(a.failed == a.failures.size());
+  CHECK(b.failed == a.failed);
+  CHECK(b.rows_used == a.rows_used);
+  REQUIRE(b.failures.size() == a.failures.size());
+  for (std::size_t k = 0; k < a.failures.size(); ++k) {
+    CHECK(b.failures[k].index == a.failures[k].index);
+    CHECK(b.failures[k].message == "diverged");
+  }
+  REQUIRE(b.outputs.size() == 1);
+  CHECK_NEAR(b.outputs[0].moments.mean, a.outputs[0].moments.mean,
+             4.0 * a.rows_used * kUnitRoundoff * kIshigamiMax);
+
+  // Only failure_records are kept, the first found; `failed` counts them all.
+  streamed.failure_records = 3;
+  const auto c = estimate_sensitivity(flaky, ishigami_inputs(), streamed);
+  CHECK(c.failed == a.failed);
+  REQUIRE(c.failures.size() == 3);
+  CHECK(std::is_sorted(c.failures.begin(), c.failures.end(),
+                       [](const auto& x, const auto& y) { return x.index < y.index; }));
+}
+
+TEST_CASE("a later chunk is judged by the first chunk's output width", "[sensitivity][stream]") {
+  // With one thread the calls come in run order: call 801 is the first run
+  // of the second chunk (100 rows x 8 blocks per chunk). It returns two
+  // outputs; a batch judging by its own first success would reject the
+  // other 799 runs of that chunk instead.
+  std::atomic<std::size_t> calls{0};
+  const Model odd = [&calls](const Eigen::Ref<const Eigen::VectorXd>& x) {
+    if (++calls == 801) return Eigen::VectorXd::Zero(2).eval();
+    return ishigami(x);
+  };
+  auto o = options(300, 2, DesignKind::kMonteCarlo);
+  o.chunk_rows = 100;
+  o.batch.threads = 1;
+  const auto r = estimate_sensitivity(odd, ishigami_inputs(), o);
+  REQUIRE(r.failures.size() == 1);
+  CHECK(r.failures[0].index == 100);  // block 0, row 100
+  CHECK_THAT(r.failures[0].message, Contains("2 outputs, expected 1"));
+  CHECK(r.rows_used == 299);
+}
+
+// An in-memory cache keyed by the exact input bits.
+class MapCache : public BatchCache {
+ public:
+  std::optional<Eigen::VectorXd> lookup(const Eigen::VectorXd& x) const override {
+    std::lock_guard lock(mutex_);
+    const auto it = map_.find(std::vector<double>(x.data(), x.data() + x.size()));
+    if (it == map_.end()) return std::nullopt;
+    return it->second;
+  }
+  void store(const Eigen::VectorXd& x, const Eigen::VectorXd& y) override {
+    std::lock_guard lock(mutex_);
+    map_[std::vector<double>(x.data(), x.data() + x.size())] = y;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::map<std::vector<double>, Eigen::VectorXd> map_;
+};
+
+TEST_CASE("a streamed run fills and reuses the cache point by point", "[sensitivity][stream]") {
+  MapCache cache;
+  auto o = options(400, 12, DesignKind::kSobol);
+  o.chunk_rows = 64;
+  o.batch.cache = &cache;
+  const auto first = estimate_sensitivity(ishigami, ishigami_inputs(), o);
+  const auto again = estimate_sensitivity(ishigami, ishigami_inputs(), o);
+  REQUIRE(first.ok());
+  REQUIRE(again.ok());
+  CHECK(first.cached == 0);
+  CHECK(again.cached == 400 * 8);
+  CHECK(again.evaluated == 0);
+  CHECK(again.outputs[0].first[1].value == first.outputs[0].first[1].value);
+  CHECK(again.outputs[0].shapley[2].std_error == first.outputs[0].shapley[2].std_error);
+}
+
 TEST_CASE("bad sensitivity options throw naming the field", "[sensitivity]") {
   CHECK_THROWS_WITH(
       estimate_sensitivity(ishigami, ishigami_inputs(), options(0, 1, DesignKind::kMonteCarlo)),
@@ -238,6 +571,9 @@ TEST_CASE("SensitivityOptions::validate names the field, its value and the expec
   o = {};
   o.quantile_levels = {0.5, 1.2};
   CHECK_THROWS_WITH(o.validate(2), Contains("quantile_levels"));
+  o = {};
+  o.chunk_rows = 0;
+  CHECK_THROWS_WITH(o.validate(2), Contains("chunk_rows = 0"));
   o.quantile_levels = {std::numeric_limits<double>::quiet_NaN()};
   CHECK_THROWS_WITH(o.validate(2), Contains("quantile_levels"));
 }

@@ -1,5 +1,6 @@
 #include "uq/statistics.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "test_support.hpp"
@@ -25,6 +26,38 @@ TEST_CASE("moments of 1..n are exact", "[statistics]") {
   CHECK(q.ci.contains(501.0));
   CHECK(estimate_quantile(y, 0.0).value == 1.0);
   CHECK(estimate_quantile(y, 1.0).value == n);
+}
+
+TEST_CASE("central moments merged part by part are those of the whole sample",
+          "[statistics][stream]") {
+  // Integers 1..n shifted by 1e6: the raw sums would lose the spread to the
+  // offset; the pairwise merge keeps it. Exact moments of 1..n about the mean:
+  // M2 = n (n^2 - 1) / 12, M3 = 0 (symmetric), M4 = n (n^2 - 1) (3 n^2 - 7) / 240.
+  const int n = 1001;
+  const double offset = 1e6;
+  const Eigen::VectorXd y = Eigen::VectorXd::LinSpaced(n, 1.0, n).array() + offset;
+  CentralMoments merged;
+  for (int start = 0, len = 1; start < n; start += len, len = 2 * len + 3) {
+    const int m = std::min(len, n - start);
+    merged.merge(CentralMoments::of(y.segment(start, m)));
+  }
+  const double nn = n, m2 = nn * (nn * nn - 1) / 12,
+               m4 = nn * (nn * nn - 1) * (3 * nn * nn - 7) / 240;
+  CHECK(merged.n == static_cast<std::size_t>(n));
+  // Each merge moves the mean by rounding of |mean| (1e6) at most: n eps |mean| bounds all.
+  CHECK_NEAR(merged.mean, offset + (nn + 1) / 2, nn * kEps * offset);
+  CHECK_NEAR(merged.m2, m2, 64 * kEps * nn * m2);
+  CHECK_NEAR(merged.m3, 0.0, 64 * kEps * nn * std::pow(m2, 1.5));
+  CHECK_NEAR(merged.m4, m4, 64 * kEps * nn * m4);
+  const MomentEstimate whole = estimate_moments(y), parts = estimate_moments(merged);
+  CHECK_NEAR(parts.std, whole.std, 64 * kEps * nn * whole.std);
+  CHECK_NEAR(parts.std_ci.hi, whole.std_ci.hi, 64 * kEps * nn * whole.std_ci.hi);
+  // An empty part changes nothing; merging into an empty summary copies.
+  CentralMoments copy;
+  copy.merge(merged);
+  copy.merge(CentralMoments{});
+  CHECK(copy.m4 == merged.m4);
+  CHECK_THROWS_WITH(estimate_moments(CentralMoments::of(y.head(1))), Contains("samples = 1"));
 }
 
 // Coverage over R independent replicates: the count of hits is Binomial(R, c),
