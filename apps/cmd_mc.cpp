@@ -1,6 +1,7 @@
 // gsashape mc: the paper's Monte Carlo estimator. Mean and standard deviation
 // of the swing ranges with confidence intervals, and the Sobol and Shapley
 // indices of payload mass and cable length, from pick-freeze designs.
+#include <algorithm>
 #include <chrono>
 #include <iomanip>
 #include <memory>
@@ -14,6 +15,7 @@
 #include "apps/config_flight.hpp"
 #include "apps/config_uq.hpp"
 #include "apps/flight_cache.hpp"
+#include "apps/format.hpp"
 #include "apps/progress.hpp"
 #include "apps/stats_json.hpp"
 #include "shaping/design/flight_model.hpp"
@@ -36,6 +38,7 @@ struct Options {
   std::string cache;
   unsigned threads = 0;
   double confidence = 0.95;
+  long long chunk = static_cast<long long>(uq::kDefaultChunkRows);
   bool no_shapley = false;
   FlightFlags flight;
 };
@@ -52,14 +55,63 @@ nlohmann::json flight_cost_json(std::size_t n, std::size_t dimension, bool shapl
   return j;
 }
 
+// The memory a run holds [bytes], refusing what cannot fit: the whole run when
+// N fits in one chunk (as every in-memory study), otherwise one chunk's design,
+// flights and bookkeeping, the quantile values kept and, for a Latin
+// hypercube, its permutations, which grow with N.
+double mc_memory(const std::string& samples_field, const uq::SensitivityOptions& so,
+                 std::size_t dimension, std::size_t blocks, bool cache) {
+  const double per_sample = mc_bytes_per_base_sample(dimension, blocks);
+  // --cache keeps every flight it has in a hash map: a node (next pointer,
+  // key string, output vector, hash: 64 B) and the key's and outputs' heap
+  // blocks, each with ~16 B of allocator overhead, and a bucket pointer.
+  const double cached =
+      cache ? static_cast<double>(blocks) *
+                  (64.0 + 16.0 + 3 * 16.0 + 8.0 * static_cast<double>(dimension) + 16.0 + 8.0)
+            : 0.0;
+  const double held = uq::DesignStream::held_bytes(so.design, 1, 2 * dimension) + cached;
+  std::string held_note = cache ? "for --cache, which holds every flight" : "";
+  if (so.design == uq::DesignKind::kLatinHypercube) {
+    held_note += (held_note.empty() ? "for" : ", and") + std::string(" the lhs permutations");
+  }
+  const auto samples = static_cast<long long>(so.samples);
+  if (so.samples <= so.chunk_rows) {
+    check_mc_fits(samples_field, samples, per_sample + held, 0.0, held_note);
+    return static_cast<double>(so.samples) * (per_sample + held);
+  }
+  constexpr double kOutputs = 2.0, kFailureRecordBytes = 128.0;
+  const double chunk = static_cast<double>(so.chunk_rows) * per_sample +
+                       2.0 * kOutputs * sizeof(double) * static_cast<double>(so.quantile_rows) +
+                       kFailureRecordBytes * static_cast<double>(so.failure_records);
+  const double have = available_memory_bytes();
+  if (chunk > have) {
+    throw UsageError("--chunk-samples = " + std::to_string(so.chunk_rows) + ": needs ~" +
+                     human_bytes(chunk) + " of memory per chunk, " + human_bytes(have) +
+                     " available: expected at most " +
+                     std::to_string(static_cast<long long>(have / per_sample)) +
+                     " base samples per chunk (" + fmt(per_sample) + " B each)");
+  }
+  if (held > 0.0) check_mc_fits(samples_field, samples, held, chunk, held_note);
+  return chunk + static_cast<double>(so.samples) * held;
+}
+
 Runner setup(CLI::App& sub) {
   auto opt = std::make_shared<Options>();
   sub.add_option("--samples", opt->samples,
                  "Base sample size N (default 10000, as in the paper; [mc] samples). "
                  "Flights for d inputs: N 2^d with Shapley effects (4N for mass and length: "
-                 "A, B, A_B^mass, A_B^length), N (d + 2) with --no-shapley");
+                 "A, B, A_B^mass, A_B^length), N (d + 2) with --no-shapley. Any N whose "
+                 "flights a 64-bit count holds is taken (above --chunk-samples it streams); runs "
+                 "above 100,000 flights print their estimated time and memory first");
   sub.add_option("--seed", opt->seed, "Seed of the design (default 20251214; [mc] seed)");
-  sub.add_option("--design", opt->design, "Sampling design: mc, lhs or sobol (default mc)");
+  sub.add_option("--design", opt->design,
+                 "Sampling design: mc, lhs or sobol (default mc). Every design streams; lhs "
+                 "also holds its strata permutations, 16 d bytes per base sample for d inputs, "
+                 "so its N is bounded by memory");
+  sub.add_option("--chunk-samples", opt->chunk,
+                 "Base samples per chunk (default 65536). N above it streams: one chunk's "
+                 "design and flights are held at a time (~20 MB for two inputs), so memory "
+                 "is bounded for any N; results equal the one-chunk run's to rounding");
   add_uncertain_flags(sub, opt->uncertain);
   sub.add_flag("--no-shapley", opt->no_shapley,
                "First and total Sobol indices only, N (d + 2) flights instead of N 2^d (the same "
@@ -99,14 +151,20 @@ Runner setup(CLI::App& sub) {
     so.confidence = opt->confidence;
     so.shapley = !opt->no_shapley;
     so.batch.threads = opt->threads;
+    if (opt->chunk < 1) {
+      throw UsageError("--chunk-samples = " + std::to_string(opt->chunk) +
+                       ": expected at least 1 base sample per chunk");
+    }
+    so.chunk_rows = static_cast<std::size_t>(opt->chunk);
     try {  // the library's field names are the flags' ("samples = 1: expected ...")
       so.validate(inputs.dimension());
     } catch (const std::invalid_argument& e) {
       throw UsageError(std::string("--") + e.what());
     }
     const std::size_t blocks = uq::model_runs(1, inputs.dimension(), so.shapley);
-    const double bytes_per_sample = mc_bytes_per_base_sample(inputs.dimension(), blocks);
-    check_mc_fits(samples_field, samples, bytes_per_sample);
+    check_mc_countable(samples_field, samples, blocks);
+    const double memory =
+        mc_memory(samples_field, so, inputs.dimension(), blocks, !opt->cache.empty());
     const dynamics::FlightScenario flight = flight_scenario(ctx, opt->flight);
     flight.plant.validate();
     const std::size_t flights = uq::model_runs(so.samples, inputs.dimension(), so.shapley);
@@ -143,8 +201,12 @@ Runner setup(CLI::App& sub) {
           opt->threads != 0 ? opt->threads : std::max(1u, std::thread::hardware_concurrency());
       ctx.err << "gsashape: mc: " << flights << " flights, estimated "
               << human_seconds(one * static_cast<double>(flights) / threads) << " on " << threads
-              << " threads, ~" << human_bytes(static_cast<double>(samples) * bytes_per_sample)
-              << " of memory\n";
+              << " threads, ~" << human_bytes(memory) << " of memory";
+      if (so.samples > so.chunk_rows) {
+        ctx.err << " (streamed in " << (so.samples + so.chunk_rows - 1) / so.chunk_rows
+                << " chunks of " << so.chunk_rows << " base samples)";
+      }
+      ctx.err << "\n";
     }
 
     Progress progress(ctx.err, ctx.progress, "flights", static_cast<long>(flights));
@@ -159,30 +221,33 @@ Runner setup(CLI::App& sub) {
 
     if (r.outputs.empty()) {
       std::string first = r.failures.empty() ? "" : ": " + r.failures.front().message;
-      throw ComputationError(std::to_string(r.failures.size()) + " of " + std::to_string(flights) +
+      throw ComputationError(std::to_string(r.failed) + " of " + std::to_string(flights) +
                              " flights failed, too few complete samples for any estimate" + first);
     }
     const auto reports = output_reports(r, inputs.names(), design::flight_outputs());
 
     if (ctx.json) {
-      nlohmann::json j{{"flights", r.model_runs},
-                       {"estimator", "mc"},
-                       {"seed", seed},
-                       {"design", uq::to_string(design)},
-                       {"base_samples", r.base_samples},
-                       {"samples_used", r.rows_used},
-                       {"confidence", so.confidence},
-                       {"ci_method",
-                        "delta method (normal); mean: Student t; std: "
-                        "distribution-free asymptotic"},
-                       {"evaluated", r.evaluated},
-                       {"cached", r.cached},
-                       {"failed", r.failures.size()},
-                       {"wall_time_s", wall},
-                       {"inputs", nlohmann::json::object()},
-                       {"flight_cost", flight_cost_json(r.base_samples, inputs.dimension(),
-                                                        so.shapley)},
-                       {"outputs", outputs_json(reports)}};
+      nlohmann::json j{
+          {"flights", r.model_runs},
+          {"estimator", "mc"},
+          {"seed", seed},
+          {"design", uq::to_string(design)},
+          {"base_samples", r.base_samples},
+          {"samples_used", r.rows_used},
+          {"confidence", so.confidence},
+          {"ci_method",
+           "delta method (normal); mean: Student t; std: "
+           "distribution-free asymptotic"},
+          {"evaluated", r.evaluated},
+          {"cached", r.cached},
+          {"failed", r.failed},
+          {"chunk_samples", std::min(so.samples, so.chunk_rows)},
+          {"chunks", r.chunks},
+          {"quantile_samples_used", r.quantile_rows},
+          {"wall_time_s", wall},
+          {"inputs", nlohmann::json::object()},
+          {"flight_cost", flight_cost_json(r.base_samples, inputs.dimension(), so.shapley)},
+          {"outputs", outputs_json(reports)}};
       for (std::size_t i = 0; i < inputs.dimension(); ++i) {
         j["inputs"][inputs.names()[i]] = inputs.marginal(i).describe();
       }
@@ -200,6 +265,11 @@ Runner setup(CLI::App& sub) {
         << " design, seed " << seed << "), " << r.model_runs << " flights";
       if (cache) o << " (" << r.cached << " from the cache)";
       o << ", " << std::fixed << std::setprecision(1) << wall << " s\n";
+      if (r.chunks > 1) {
+        o << "streamed in " << r.chunks << " chunks of " << so.chunk_rows
+          << " base samples; quantiles from the first " << r.quantile_rows
+          << " complete base samples\n";
+      }
       o << "inputs: ";
       for (std::size_t i = 0; i < inputs.dimension(); ++i) {
         o << (i ? ", " : "") << inputs.names()[i] << " ~ " << inputs.marginal(i).describe();
@@ -214,7 +284,7 @@ Runner setup(CLI::App& sub) {
            "Student t; std: distribution-free asymptotic.\n";
     }
     if (!r.failures.empty()) {
-      ctx.err << "gsashape: " << r.failures.size() << " of " << r.model_runs
+      ctx.err << "gsashape: " << r.failed << " of " << r.model_runs
               << " flights failed; their design rows (" << (r.base_samples - r.rows_used)
               << ") were left out of every estimate:\n";
       for (std::size_t i = 0; i < std::min(kShownFailures, r.failures.size()); ++i) {

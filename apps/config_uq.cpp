@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "apps/config.hpp"
@@ -59,7 +60,10 @@ void read_mc(const ConfigTable& t, McConfig& c) {
     throw UsageError(t.full_key("samples") + " = " + std::to_string(c.samples) +
                      ": expected a base sample size of at least 2");
   }
-  check_mc_fits(t.full_key("samples"), c.samples);
+  // `mc` streams, so only a count it cannot represent is refused here (two
+  // inputs at least: 4 blocks); the memory it needs depends on the design and
+  // the inputs and is checked when `mc` runs, naming this key.
+  check_mc_countable(t.full_key("samples"), c.samples, 4);
   if (c.seed < 0) {
     throw UsageError(t.full_key("seed") + " = " + std::to_string(c.seed) +
                      ": expected a non-negative integer");
@@ -132,15 +136,29 @@ double mc_bytes_per_base_sample(std::size_t dimension, std::size_t blocks) {
   return std::max(kMcBytesPerBaseSample, kSlack * sizeof(double) * doubles);
 }
 
-void check_mc_fits(const std::string& field, long long samples, double bytes_per_sample) {
-  const double need = static_cast<double>(samples) * bytes_per_sample;
+void check_mc_fits(const std::string& field, long long samples, double bytes_per_sample,
+                   double fixed_bytes, const std::string& note) {
+  const double need = fixed_bytes + static_cast<double>(samples) * bytes_per_sample;
   const double have = available_memory_bytes();
   if (need > have) {
-    const auto fits = static_cast<long long>(have / bytes_per_sample);
+    const auto fits = static_cast<long long>(std::max(0.0, have - fixed_bytes) / bytes_per_sample);
     throw UsageError(field + " = " + std::to_string(samples) + ": needs ~" + human_bytes(need) +
                      " of memory, " + human_bytes(have) + " available: expected at most " +
-                     std::to_string(fits) + " base samples (" + fmt(bytes_per_sample) +
-                     " B each)");
+                     std::to_string(fits) + " base samples (" + fmt(bytes_per_sample) + " B each" +
+                     (note.empty() ? "" : " " + note) + ")");
+  }
+}
+
+long long mc_max_countable_samples(std::size_t blocks) {
+  return std::numeric_limits<long long>::max() / static_cast<long long>(blocks);
+}
+
+void check_mc_countable(const std::string& field, long long samples, std::size_t blocks) {
+  const long long most = mc_max_countable_samples(blocks);
+  if (samples > most) {
+    throw UsageError(field + " = " + std::to_string(samples) + ": expected at most " +
+                     std::to_string(most) + " base samples (their " + std::to_string(blocks) +
+                     " flights each must be countable in 64 bits)");
   }
 }
 

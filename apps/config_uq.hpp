@@ -70,10 +70,24 @@ std::string human_seconds(double seconds);
 /// the batch evaluator's bookkeeping; never below kMcBytesPerBaseSample.
 double mc_bytes_per_base_sample(std::size_t dimension, std::size_t blocks);
 
-/// Refuses a Monte Carlo base size whose estimate cannot fit in memory.
+/// Refuses a Monte Carlo base size whose estimate cannot fit in memory: one that
+/// needs fixed_bytes + samples * bytes_per_sample. The in-memory studies (design,
+/// report, paper) hold every base sample; a streamed `mc` holds one chunk (fixed)
+/// and, with a Latin hypercube, its permutations per sample. `note` follows the
+/// per-sample size in the message (e.g. "for the lhs design's permutations").
 /// @throws UsageError naming `field`, the memory it needs and the largest N that fits.
 void check_mc_fits(const std::string& field, long long samples,
-                   double bytes_per_sample = kMcBytesPerBaseSample);
+                   double bytes_per_sample = kMcBytesPerBaseSample, double fixed_bytes = 0.0,
+                   const std::string& note = "");
+
+/// The largest base size whose flights, samples * blocks, a 64-bit count holds
+/// (the run counters, stacked indices and JSON integers of `mc`).
+long long mc_max_countable_samples(std::size_t blocks);
+
+/// Refuses a base size beyond mc_max_countable_samples(blocks): the one thing a
+/// streamed Monte Carlo run cannot take, however long it may run.
+/// @throws UsageError naming `field`, the value and the largest N.
+void check_mc_countable(const std::string& field, long long samples, std::size_t blocks);
 
 /// The flags that choose the uncertain inputs, shared by every study command.
 struct UncertainFlags {
