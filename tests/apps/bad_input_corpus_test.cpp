@@ -182,7 +182,16 @@ TEST_CASE("bad flags of every command exit 2 naming the flag", "[apps][corpus]")
       {"mc --samples 0", "--samples"},
       {"mc --samples -5", "--samples"},
       {"mc --samples 1e4", "--samples = \"1e4\": expected an integer written in digits (10000)"},
-      {"mc --samples 1000000000000", "--samples = 1000000000000: needs"},
+      // mc streams, so only what cannot be counted or cannot fit is refused: N
+      // whose 4 N flights overflow 64 bits; a Latin hypercube (its permutations
+      // grow with N), --cache (it holds every flight), or a chunk beyond memory.
+      {"mc --samples 3000000000000000000",
+       "--samples = 3000000000000000000: expected at most 2305843009213693951"},
+      {"mc --samples 1000000000000 --design lhs", "--samples = 1000000000000: needs"},
+      {"mc --samples 1000000000000 --cache {d}/c", "--samples = 1000000000000: needs"},
+      {"mc --samples 2000000000000 --chunk-samples 1000000000000",
+       "--chunk-samples = 1000000000000: needs"},
+      {"mc --chunk-samples 0", "--chunk-samples = 0"},
       {"mc --samples abc", "--samples"},
       {"mc --seed -1", "--seed"},
       {"mc --design foo", "--design"},
@@ -333,7 +342,9 @@ TEST_CASE("bad config files exit 2 naming the key", "[apps][corpus]") {
       toml("[reference]\nstart = [1, 2]\n", "reference.start"),
       toml("[reference]\ntarget = [1, \"a\", 3]\n", "reference.target"),
       toml("[mc]\nsamples = 1\n", "mc.samples = 1"),
-      toml("[mc]\nsamples = 1000000000000\n", "mc.samples = 1000000000000: needs"),
+      toml("[mc]\nsamples = 3000000000000000000\n", "mc.samples = 3000000000000000000"),
+      toml("[mc]\nsamples = 1000000000000\ndesign = \"lhs\"\n",
+           "mc.samples = 1000000000000: needs", "mc"),
       toml("[mc]\nsamples = 99999999999999999999\n", "c.toml:2"),
       toml("[mc]\nseed = -1\n", "mc.seed"),
       toml("[mc]\ndesign = \"foo\"\n", "mc.design"),

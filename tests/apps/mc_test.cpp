@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -71,6 +72,44 @@ TEST_CASE("mc results are identical with 1 and 2 threads", "[mc]") {
   REQUIRE(two.exit_code == 0);
   CHECK(one.json().at("outputs") == two_same.json().at("outputs"));  // bit-identical numbers
   CHECK(one.json().at("outputs") != two.json().at("outputs"));       // the design matters
+}
+
+TEST_CASE("mc streamed in chunks equals the one-chunk run to rounding, bit for bit over threads",
+          "[mc][stream]") {
+  // N = 8 in chunks of 3: three batches (3, 3, 2 base samples).
+  const auto whole = run_cli(kTiny + " --threads 2");
+  const auto one = run_cli(kTiny + " --chunk-samples 3 --threads 1");
+  const auto two = run_cli(kTiny + " --chunk-samples 3 --threads 2");
+  INFO(one.err);
+  REQUIRE(whole.exit_code == 0);
+  REQUIRE(one.exit_code == 0);
+  REQUIRE(two.exit_code == 0);
+  CHECK(whole.json().at("chunks") == 1);
+  CHECK(one.json().at("chunks") == 3);
+  CHECK(one.json().at("chunk_samples") == 3);
+  CHECK(one.json().at("quantile_samples_used") == 8);  // every row: N <= quantile rows kept
+  CHECK(one.json().at("outputs") == two.json().at("outputs"));  // bit-identical numbers
+  // Against the run held in memory the sums are taken in another order: the
+  // library test bounds the difference by n u P / V (tests/uq/sensitivity_test);
+  // here, with 8 rows and flight outputs of a few degrees, 1e-9 relative is
+  // ~10^7 times that bound's eps scale and still ~10^7 below the intervals.
+  const auto& a = whole.json().at("outputs");
+  const auto& b = one.json().at("outputs");
+  for (const char* out : {"range_alpha_deg", "range_beta_deg"}) {
+    INFO(out);
+    CHECK_NEAR(b.at(out).at("mean").get<double>(), a.at(out).at("mean").get<double>(),
+               1e-9 * std::abs(a.at(out).at("mean").get<double>()));
+    CHECK_NEAR(b.at(out).at("std").get<double>(), a.at(out).at("std").get<double>(),
+               1e-9 * a.at(out).at("std").get<double>());
+    for (const char* key : {"sobol_first", "sobol_total", "shapley"}) {
+      for (const char* in : {"mass", "length"}) {
+        INFO(key << " " << in);
+        const double x = a.at(out).at(key).at(in).get<double>();
+        CHECK_NEAR(b.at(out).at(key).at(in).get<double>(), x, 1e-9 * (1.0 + std::abs(x)));
+      }
+    }
+    CHECK(b.at(out).at("quantiles") == a.at(out).at("quantiles"));  // the same values, sorted
+  }
 }
 
 TEST_CASE("mc --cache resumes a run killed halfway, with identical results", "[mc]") {

@@ -220,6 +220,23 @@ TEST_CASE("a large Monte Carlo run says its time and memory before it starts",
   CHECK(err.find("of memory") != std::string::npos);
 }
 
+TEST_CASE("a Monte Carlo run of any countable N is taken, in memory bounded by one chunk",
+          "[apps][reliability][bounded]") {
+  const std::string d = temp_dir("stream");
+  // 4 x 10^12 flights would run for years: the run is killed after its
+  // estimate. It was exit 2 ("needs ~512 TB of memory") before mc streamed.
+  const int rc = shell("timeout 5 " + bin() + " mc --samples 1000000000000 --horizon 0.2 " +
+                       ">/dev/null 2>'" + d + "/err'");
+  const std::string err = slurp(d + "/err");
+  INFO(err);
+  CHECK(rc == 124);  // timeout's code: still flying, not refused
+  CHECK(err.find("4000000000000 flights, estimated") != std::string::npos);
+  CHECK(err.find("streamed in 15258790 chunks of 65536 base samples") != std::string::npos);
+  // One chunk: 65536 base samples at 512 B, the quantile rows and failure
+  // records: tens of MB, whatever N.
+  CHECK(err.find(" MB of memory") != std::string::npos);
+}
+
 TEST_CASE("every command that flies takes --threads, and results do not depend on it",
           "[apps][reliability][threads]") {
   // The commands that fly batches (simulate, identify and shapers fly one flight).
