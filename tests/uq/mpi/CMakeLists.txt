@@ -18,6 +18,7 @@ endforeach()
 # name|arguments, comma-separated.
 set(mpi_cli_cases
   "mc|mc,--samples,100,--seed,5,--threads,1"
+  "mc_streamed|mc,--samples,100,--chunk-samples,30,--seed,5,--threads,1"
   "pce|pce,--degree,3,--threads,1"
   "design|design,--nodes,3,--max-evaluations,30,--horizon,4,--impulses,3,--no-comparison,--modes,0.5615:0.0318"
   "study|study,--quick")
