@@ -51,26 +51,31 @@ void check_covers(const IndexEstimate& e, double exact) {
   CHECK(e.ci.contains(exact));
 }
 
+// Exact Ishigami indices (a = 7, b = 0.1), to the 4 decimals of the
+// literature; the intervals are far wider than the rounding.
+constexpr double kIshigamiFirst[] = {0.3139, 0.4424, 0.0};
+constexpr double kIshigamiTotal[] = {0.5576, 0.4424, 0.2437};
+constexpr double kIshigamiShapley[] = {0.4357, 0.4424, 0.1218};
+
+void check_ishigami(const OutputSensitivity& o) {
+  for (int i = 0; i < 3; ++i) {
+    check_covers(o.first[i], kIshigamiFirst[i]);
+    check_covers(o.total[i], kIshigamiTotal[i]);
+    check_covers(o.shapley[i], kIshigamiShapley[i]);
+  }
+  // Efficiency: the Shapley effects sum to 1 by construction (telescoping).
+  CHECK_NEAR(o.shapley[0].value + o.shapley[1].value + o.shapley[2].value, 1.0, 64 * kEps);
+}
+
 TEST_CASE("Ishigami indices fall inside their own intervals, which shrink like 1/sqrt(N)",
           "[sensitivity]") {
-  // Exact values (a = 7, b = 0.1), to the 4 decimals of the literature; the
-  // intervals are far wider than the rounding.
-  const double first[] = {0.3139, 0.4424, 0.0};
-  const double total[] = {0.5576, 0.4424, 0.2437};
-  const double shapley[] = {0.4357, 0.4424, 0.1218};
   const std::size_t n = 4096;
   const auto r = estimate_sensitivity(ishigami, ishigami_inputs(),
                                       options(n, 20251214, DesignKind::kMonteCarlo));
   REQUIRE(r.ok());
   CHECK(r.model_runs == 8 * n);  // N 2^d with d = 3
   const auto& o = r.outputs.at(0);
-  for (int i = 0; i < 3; ++i) {
-    check_covers(o.first[i], first[i]);
-    check_covers(o.total[i], total[i]);
-    check_covers(o.shapley[i], shapley[i]);
-  }
-  // Efficiency: the Shapley effects sum to 1 by construction (telescoping).
-  CHECK_NEAR(o.shapley[0].value + o.shapley[1].value + o.shapley[2].value, 1.0, 64 * kEps);
+  check_ishigami(o);
   // Ishigami variance: a^2/8 + b pi^4/5 + b^2 pi^8/18 + 1/2.
   const double var = 49.0 / 8 + 0.1 * std::pow(kPi, 4) / 5 + 0.01 * std::pow(kPi, 8) / 18 + 0.5;
   CHECK(o.moments.std_ci.contains(std::sqrt(var)));
@@ -93,10 +98,8 @@ TEST_CASE("Ishigami indices fall inside their own intervals, which shrink like 1
       CHECK(w / w4 > 1.75);
       CHECK(w / w4 < 2.25);
     }
-    check_covers(o4.first[i], first[i]);
-    check_covers(o4.total[i], total[i]);
-    check_covers(o4.shapley[i], shapley[i]);
   }
+  check_ishigami(o4);
 }
 
 TEST_CASE("linear model: Shapley, first and total indices are the variance shares",
@@ -352,22 +355,12 @@ TEST_CASE("streamed results are bit-identical with 1 and 2 threads", "[sensitivi
 
 TEST_CASE("streamed Ishigami and linear indices still cover the exact values",
           "[sensitivity][stream]") {
-  const double first[] = {0.3139, 0.4424, 0.0};
-  const double total[] = {0.5576, 0.4424, 0.2437};
-  const double shapley[] = {0.4357, 0.4424, 0.1218};
   auto o = options(4096, 20251214, DesignKind::kMonteCarlo);
   o.chunk_rows = 1000;  // 4 full chunks and one of 96
   const auto r = estimate_sensitivity(ishigami, ishigami_inputs(), o);
   REQUIRE(r.ok());
   CHECK(r.chunks == 5);
-  const auto& out = r.outputs.at(0);
-  for (int i = 0; i < 3; ++i) {
-    check_covers(out.first[i], first[i]);
-    check_covers(out.total[i], total[i]);
-    check_covers(out.shapley[i], shapley[i]);
-  }
-  // Efficiency holds streamed too: the Shapley numerators telescope to q.
-  CHECK_NEAR(out.shapley[0].value + out.shapley[1].value + out.shapley[2].value, 1.0, 64 * kEps);
+  check_ishigami(r.outputs.at(0));  // efficiency too: the Shapley numerators telescope to q
 
   // Y = 2 X1 + X2 with X uniform(0, 1): S = ST = Sh = (0.8, 0.2), and the
   // median is the mean 1.5 (symmetric), from the quantile rows kept.
