@@ -175,23 +175,39 @@ TEST_CASE("Sobol g-function a = (0, 1, 4.5, 9) with a Sobol' design", "[sensitiv
   }
 }
 
-TEST_CASE("sensitivity results are bit-identical with 1 and 2 threads", "[sensitivity]") {
-  auto one = options(512, 3, DesignKind::kSobol), two = one;
-  one.batch.threads = 1;
-  two.batch.threads = 2;
-  const auto r1 = estimate_sensitivity(ishigami, ishigami_inputs(), one);
-  const auto r2 = estimate_sensitivity(ishigami, ishigami_inputs(), two);
-  REQUIRE(r1.ok());
-  REQUIRE(r2.ok());
-  const auto &o1 = r1.outputs[0], &o2 = r2.outputs[0];
-  CHECK(o1.moments.mean == o2.moments.mean);
-  CHECK(o1.moments.std == o2.moments.std);
-  for (int i = 0; i < 3; ++i) {
-    CHECK(o1.first[i].value == o2.first[i].value);
-    CHECK(o1.first[i].std_error == o2.first[i].std_error);
-    CHECK(o1.total[i].value == o2.total[i].value);
-    CHECK(o1.shapley[i].value == o2.shapley[i].value);
-    CHECK(o1.shapley[i].ci.lo == o2.shapley[i].ci.lo);
+void check_bit_identical(const IndexEstimate& a, const IndexEstimate& b) {
+  CHECK(a.value == b.value);
+  CHECK(a.std_error == b.std_error);
+  CHECK(a.ci.lo == b.ci.lo);
+  CHECK(a.ci.hi == b.ci.hi);
+}
+
+TEST_CASE("sensitivity results are bit-identical with 1 and 2 threads, in memory and streamed",
+          "[sensitivity][stream]") {
+  for (std::size_t chunk : {1000u, 96u}) {  // one chunk; 11 chunks, the last of 40
+    INFO("chunk_rows = " << chunk);
+    auto one = options(1000, 3, DesignKind::kSobol), two = one;
+    one.chunk_rows = two.chunk_rows = chunk;
+    one.batch.threads = 1;
+    two.batch.threads = 2;
+    const auto r1 = estimate_sensitivity(ishigami, ishigami_inputs(), one);
+    const auto r2 = estimate_sensitivity(ishigami, ishigami_inputs(), two);
+    REQUIRE(r1.ok());
+    REQUIRE(r2.ok());
+    CHECK(r1.chunks == (chunk == 96 ? 11 : 1));
+    const auto &o1 = r1.outputs[0], &o2 = r2.outputs[0];
+    CHECK(o1.moments.mean == o2.moments.mean);
+    CHECK(o1.moments.std == o2.moments.std);
+    CHECK(o1.moments.std_ci.lo == o2.moments.std_ci.lo);
+    CHECK(o1.variance == o2.variance);
+    for (std::size_t k = 0; k < o1.quantiles.size(); ++k) {
+      CHECK(o1.quantiles[k].value == o2.quantiles[k].value);
+    }
+    for (int i = 0; i < 3; ++i) {
+      check_bit_identical(o1.first[i], o2.first[i]);
+      check_bit_identical(o1.total[i], o2.total[i]);
+      check_bit_identical(o1.shapley[i], o2.shapley[i]);
+    }
   }
 }
 
@@ -323,33 +339,6 @@ TEST_CASE("a run of one chunk is the in-memory estimate, bit for bit", "[sensiti
     CHECK(a.first[i].value == b.first[i].value);
     CHECK(a.total[i].std_error == b.total[i].std_error);
     CHECK(a.shapley[i].ci.hi == b.shapley[i].ci.hi);
-  }
-}
-
-TEST_CASE("streamed results are bit-identical with 1 and 2 threads", "[sensitivity][stream]") {
-  auto one = options(1000, 3, DesignKind::kSobol), two = one;
-  one.chunk_rows = two.chunk_rows = 96;
-  one.batch.threads = 1;
-  two.batch.threads = 2;
-  const auto r1 = estimate_sensitivity(ishigami, ishigami_inputs(), one);
-  const auto r2 = estimate_sensitivity(ishigami, ishigami_inputs(), two);
-  REQUIRE(r1.ok());
-  REQUIRE(r2.ok());
-  CHECK(r1.chunks == 11);
-  const auto &o1 = r1.outputs[0], &o2 = r2.outputs[0];
-  CHECK(o1.moments.mean == o2.moments.mean);
-  CHECK(o1.moments.std_ci.lo == o2.moments.std_ci.lo);
-  CHECK(o1.variance == o2.variance);
-  for (std::size_t k = 0; k < o1.quantiles.size(); ++k) {
-    CHECK(o1.quantiles[k].value == o2.quantiles[k].value);
-  }
-  for (int i = 0; i < 3; ++i) {
-    CHECK(o1.first[i].value == o2.first[i].value);
-    CHECK(o1.first[i].std_error == o2.first[i].std_error);
-    CHECK(o1.total[i].value == o2.total[i].value);
-    CHECK(o1.total[i].std_error == o2.total[i].std_error);
-    CHECK(o1.shapley[i].value == o2.shapley[i].value);
-    CHECK(o1.shapley[i].ci.lo == o2.shapley[i].ci.lo);
   }
 }
 
