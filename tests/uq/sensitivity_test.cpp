@@ -553,9 +553,9 @@ TEST_CASE("SensitivityOptions::validate names the field, its value and the expec
   o = {};
   o.quantile_levels = {0.5, 1.2};
   CHECK_THROWS_WITH(o.validate(2), Contains("quantile_levels"));
+  o.quantile_levels = {std::numeric_limits<double>::quiet_NaN()};
+  CHECK_THROWS_WITH(o.validate(2), Contains("quantile_levels"));
   o = {};
   o.chunk_rows = 0;
   CHECK_THROWS_WITH(o.validate(2), Contains("chunk_rows = 0"));
-  o.quantile_levels = {std::numeric_limits<double>::quiet_NaN()};
-  CHECK_THROWS_WITH(o.validate(2), Contains("quantile_levels"));
 }
