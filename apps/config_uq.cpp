@@ -157,8 +157,8 @@ void check_mc_countable(const std::string& field, long long samples, std::size_t
   const long long most = mc_max_countable_samples(blocks);
   if (samples > most) {
     throw UsageError(field + " = " + std::to_string(samples) + ": expected at most " +
-                     std::to_string(most) + " base samples (their " + std::to_string(blocks) +
-                     " flights each must be countable in 64 bits)");
+                     std::to_string(most) + " base samples (N x " + std::to_string(blocks) +
+                     " flights must fit a 64-bit count)");
   }
 }
 
