@@ -93,8 +93,9 @@ TEST_CASE("mc streamed in chunks equals the one-chunk run to rounding, bit for b
   // library test bounds the difference by n u P / V (tests/uq/sensitivity_test);
   // here, with 8 rows and flight outputs of a few degrees, 1e-9 relative is
   // ~10^7 times that bound's eps scale and still ~10^7 below the intervals.
-  const auto& a = whole.json().at("outputs");
-  const auto& b = one.json().at("outputs");
+  const auto whole_json = whole.json(), one_json = one.json();
+  const auto& a = whole_json.at("outputs");
+  const auto& b = one_json.at("outputs");
   for (const char* out : {"range_alpha_deg", "range_beta_deg"}) {
     INFO(out);
     CHECK_NEAR(b.at(out).at("mean").get<double>(), a.at(out).at("mean").get<double>(),
