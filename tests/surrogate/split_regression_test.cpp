@@ -6,6 +6,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "surrogate/kinked_fixture.hpp"
 #include "test_support.hpp"
 
 using namespace gsashape;
@@ -14,20 +15,16 @@ using gsashape::test::kEps;
 
 namespace {
 
-// f(x, y) = |x - 0.3| + y^2 + 1 on U(-1, 1)^2 (tests/surrogate/study/study_test.cpp):
-// mean = 0.545 + 1/3 + 1, V_x = 1/3 + 0.09 - 0.545^2, V_y = 4/45, no interaction.
-constexpr double kKink = 0.3;
-const double kVarX = 1.0 / 3 + 0.09 - 0.545 * 0.545;
-const double kVarY = 4.0 / 45;
-const double kMean = 0.545 + 1.0 / 3 + 1.0;
-
-uq::JointDistribution square() {
-  return uq::JointDistribution(
-      {"x", "y"}, {uq::Distribution::uniform(-1, 1), uq::Distribution::uniform(-1, 1)});
-}
+using test::kinked::kKink;
+using test::kinked::kMean;
+using test::kinked::kVarX;
+using test::kinked::kVarY;
+using test::kinked::square;
 
 Eigen::VectorXd kinked(const Eigen::MatrixXd& x) {
-  return ((x.col(0).array() - kKink).abs() + x.col(1).array().square() + 1.0).matrix();
+  Eigen::VectorXd y(x.rows());
+  for (Eigen::Index i = 0; i < x.rows(); ++i) y(i) = test::kinked::value(x(i, 0), x(i, 1));
+  return y;
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "surrogate/kinked_fixture.hpp"
 #include "test_support.hpp"
 
 using namespace gsashape;
@@ -12,27 +13,20 @@ using gsashape::test::kEps;
 
 namespace {
 
-// f(x, y) = |x - 0.3| + y^2 + 1 on U(-1, 1)^2: a kink across the whole domain at x = 0.3,
-// exact statistics (see tests/surrogate/multi_element_test.cpp for the derivation):
-//   mean = 0.545 + 1/3 + 1, V_x = 1/3 + 0.09 - 0.545^2, V_y = 4/45, no interaction.
-// The constant keeps relative errors of the mean well defined.
-constexpr double kKink = 0.3;
-const double kVarX = 1.0 / 3 + 0.09 - 0.545 * 0.545;
-const double kVarY = 4.0 / 45;
-const double kMean = 0.545 + 1.0 / 3 + 1.0;
+using test::kinked::kKink;
+using test::kinked::kMean;
+using test::kinked::kVarX;
+using test::kinked::kVarY;
 
 uq::Model kinked_model() {
   return [](const Eigen::Ref<const Eigen::VectorXd>& x) {
     Eigen::VectorXd y(1);
-    y(0) = std::abs(x(0) - kKink) + x(1) * x(1) + 1.0;
+    y(0) = test::kinked::value(x(0), x(1));
     return y;
   };
 }
 
-uq::JointDistribution unit_square() {
-  return uq::JointDistribution(
-      {"x", "y"}, {uq::Distribution::uniform(-1, 1), uq::Distribution::uniform(-1, 1)});
-}
+uq::JointDistribution unit_square() { return test::kinked::square(); }
 
 study::StudyOptions small_options() {
   study::StudyOptions o;
