@@ -284,6 +284,7 @@ const std::pair<const char*, const char*> kFlagOfField[] = {
     {"reference.breaks", "--reference-breaks"},
     {"reference.tolerance", "--reference-tolerance"},
     {"reference.mc_runs", "--reference-flights"},
+    {"reference.max_runs", "--reference-flights"},
     {"reference.max_level", "--reference-level"},
     {"tensor_points", "--max-points"},
     {"smolyak_max_level", "--smolyak-level"},

@@ -267,6 +267,20 @@ void StudyOptions::validate(const uq::JointDistribution& inputs) const {
   for (std::size_t i = 0; i < reference.breaks.size(); ++i) {
     check_breaks("reference.breaks", i, reference.breaks[i]);
   }
+  if (reference.kind == ReferenceKind::kQuadrature && reference.max_runs > 0) {
+    // The first level must fit under the cap, or there is no reference at all.
+    double nodes = 1.0;
+    for (std::size_t i = 0; i < d; ++i) {
+      const std::size_t pieces = reference.breaks.empty() ? 1 : reference.breaks[i].size() + 1;
+      nodes *= static_cast<double>(reference.points_per_panel) *
+               static_cast<double>(pieces << reference.min_level);
+    }
+    if (nodes > static_cast<double>(reference.max_runs)) {
+      throw std::invalid_argument("reference.max_runs = " + std::to_string(reference.max_runs) +
+                                  ": expected at least " + text(nodes) +
+                                  " flights, the quadrature reference's first level");
+    }
+  }
 }
 
 void TargetOptions::validate() const {

@@ -311,6 +311,7 @@ TEST_CASE("bad flags of every command exit 2 naming the flag", "[apps][corpus]")
       {"study --seed -1", "--seed"},
       {"study --sweep-points 1", "--sweep-points"},
       {"study --reference-flights 4", "--reference-flights"},
+      {"study --reference-flights 100", "reference.max_runs = 100: expected at least 128 flights"},
       {"study --figures {d}/figs", "--figures"},
       {"study --reference foo", "--reference"},
       {"study --sizes -5", "--sizes"},
