@@ -342,13 +342,9 @@ Reference compute_reference(const uq::Model& model, const uq::JointDistribution&
     }
     std::size_t nodes = 1;
     for (const auto& a : axes) nodes *= static_cast<std::size_t>(a.nodes.size());
-    if (ro.max_runs > 0 && nodes > ro.max_runs) {
-      if (ref.history.empty()) {
-        ref.message = "reference level " + std::to_string(level) + ": " + std::to_string(nodes) +
-                      " flights, expected at most max_runs = " + std::to_string(ro.max_runs);
-      }
-      break;  // the last level stands, not converged
-    }
+    // The first level fits (validate()); a later one over the cap ends the
+    // refinement, and the last level stands, not converged.
+    if (ro.max_runs > 0 && nodes > ro.max_runs) break;
     const surrogate::TensorRule rule(std::move(axes));
     const Eigen::MatrixXd germ = rule.nodes();
     auto y = runner.run("reference level " + std::to_string(level), inputs.from_germ_rows(germ),

@@ -279,9 +279,8 @@ TEST_CASE("the quadrature reference stops before a level over max_runs, not conv
   CHECK(ref.total_runs == 72 + 288);
   // Exact on the kink at a break at every level: the capped reference is still right.
   CHECK_NEAR(ref.outputs[0].mean, kMean, kExactTol);
-  // A cap below the first level leaves no reference, saying why.
+  // A cap below the first level is refused up front, naming it.
   o.reference.max_runs = 50;
-  const auto none = study::compute_reference(kinked_model(), unit_square(), o);
-  CHECK_FALSE(none.ok());
-  CHECK_THAT(none.message, Catch::Matchers::Contains("72 flights, expected at most max_runs = 50"));
+  CHECK_THROWS_WITH(study::compute_reference(kinked_model(), unit_square(), o),
+                    Catch::Matchers::Contains("reference.max_runs = 50: expected at least 72"));
 }
