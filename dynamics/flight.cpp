@@ -109,9 +109,11 @@ void scan_angle(const Step& s, int qi, Range& range, Range* residual,
 void complete_extremes(std::vector<Extremum>& e, const Range& range, double t_end, double end_value) {
   e.push_back({0.0, 0.0, 0});
   e.push_back({t_end, end_value * kRadToDeg, 0});
-  for (const auto& [t, v] : {std::pair{range.t_lo, range.lo}, std::pair{range.t_hi, range.hi}}) {
-    const bool present = std::any_of(e.begin(), e.end(), [&](const Extremum& x) { return x.t == t; });
-    if (!present) e.push_back({t, v * kRadToDeg, 0});
+  for (const auto& point : {std::pair{range.t_lo, range.lo}, std::pair{range.t_hi, range.hi}}) {
+    // (no structured binding: clang 14 cannot capture one in the lambda)
+    const double t = point.first;
+    const bool present = std::any_of(e.begin(), e.end(), [t](const Extremum& x) { return x.t == t; });
+    if (!present) e.push_back({t, point.second * kRadToDeg, 0});
   }
   std::sort(e.begin(), e.end(), [](const Extremum& a, const Extremum& b) { return a.t < b.t; });
 }
