@@ -345,7 +345,12 @@ int run_split(const Context& ctx, const Options& opt) {
     sr.samples = *opt.samples;
   }
   if (opt.design) sr.design = *opt.design;
-  if (opt.seed) sr.seed = *opt.seed;
+  if (opt.seed) {
+    if (*opt.seed < 0) {
+      throw UsageError("--seed = " + std::to_string(*opt.seed) + ": expected >= 0");
+    }
+    sr.seed = *opt.seed;
+  }
   if (opt.degree) sr.max_degree = *opt.degree;
   sr.threads = opt.threads;
   return run_split_pce(ctx, sr);
