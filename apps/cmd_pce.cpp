@@ -47,6 +47,7 @@ struct Options {
   std::optional<double> qnorm, tolerance;
   std::optional<long> max_flights;
   std::vector<double> split;  ///< --split: cable length breaks [m] (multi-element)
+  std::optional<std::string> allocate;  ///< --allocate: equal | error (with --split)
   UncertainFlags uncertain;
   unsigned threads = 0;
   FlightFlags flight;
@@ -352,6 +353,7 @@ int run_split(const Context& ctx, const Options& opt) {
     sr.seed = *opt.seed;
   }
   if (opt.degree) sr.max_degree = *opt.degree;
+  if (opt.allocate) sr.allocate = *opt.allocate;
   sr.threads = opt.threads;
   return run_split_pce(ctx, sr);
 }
@@ -361,6 +363,9 @@ int run(const Context& ctx, const Options& opt) {
   const bool multi = opt.method.value_or(cfg.method) == "multi-element";
   if (!opt.split.empty() && !multi) {
     throw UsageError("--split: expected --method multi-element with it");
+  }
+  if (opt.allocate && opt.split.empty()) {
+    throw UsageError("--allocate: expected --method multi-element --split with it");
   }
   if (multi && !opt.split.empty()) return run_split(ctx, opt);
   if (multi) return run_multi_element(ctx, opt);
@@ -428,6 +433,9 @@ Runner setup(CLI::App& sub) {
                  "element (default samples max(100, 50 d)); --degree caps each element's degree "
                  "(default 8)")
       ->delimiter(',');
+  sub.add_option("--allocate", opt->allocate,
+                 "with --split: error (default: half the flights shared equally, the rest by the "
+                 "elements' estimated error contributions, keeping every flight) or equal");
   sub.add_option("--max-flights", opt->max_flights,
                  "multi-element: flight budget of the adaptation (default 100)");
   sub.add_option("--tolerance", opt->tolerance,

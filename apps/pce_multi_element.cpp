@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <memory>
 #include <iomanip>
 #include <ostream>
 
@@ -124,16 +125,28 @@ int run_split_pce(const Context& ctx, const SplitRequest& r) {
   const std::size_t elements = r.breaks.size() + 1;
   const long samples =
       r.samples > 0 ? r.samples : std::max<long>(100, 50 * static_cast<long>(r.inputs.dimension()));
-  // Equal runs per element: where the kinks are, not where the probability is,
-  // decides what an element needs, and neither is known before the flights.
-  for (std::size_t k = 0; k < elements; ++k) {
-    so.runs.push_back(static_cast<std::size_t>(samples) / elements +
-                      (k < static_cast<std::size_t>(samples) % elements ? 1 : 0));
-  }
   try {
     so.design = uq::parse_design_kind(r.design);
   } catch (const std::invalid_argument&) {
     throw UsageError("--design = \"" + r.design + "\": expected one of mc, lhs, sobol");
+  }
+  const bool lhs = so.design == uq::DesignKind::kLatinHypercube;
+  std::string allocation = r.allocate.empty() ? (lhs ? "equal" : "error") : r.allocate;
+  if (allocation != "equal" && allocation != "error") {
+    throw UsageError("--allocate = \"" + allocation + "\": expected equal or error");
+  }
+  if (allocation == "error" && lhs) {
+    throw UsageError("--allocate = error: expected --design sobol or mc (a larger Latin "
+                     "hypercube does not start with the smaller one's points)");
+  }
+  // The first stage shares equally: where the kinks are, not where the
+  // probability is, decides what an element needs, and neither is known before
+  // the flights. With "error" it has half the flights, and the elements' error
+  // contributions share the rest.
+  const auto total = static_cast<std::size_t>(samples);
+  const std::size_t first = allocation == "error" ? total / 2 : total;
+  for (std::size_t k = 0; k < elements; ++k) {
+    so.runs.push_back(first / elements + (k < first % elements ? 1 : 0));
   }
   so.seed = static_cast<std::uint64_t>(r.seed);
   if (r.max_degree < 1 || r.max_degree > 30) {
@@ -152,9 +165,47 @@ int run_split_pce(const Context& ctx, const SplitRequest& r) {
   uq::BatchOptions batch;
   batch.threads = r.threads;
   const auto t0 = std::chrono::steady_clock::now();
-  const design::SplitRegressionEstimator est(design::shaped_flight_model(r.flight, names), r.inputs,
-                                             so, batch);
-  const design::Estimate e = est.estimate(r.flight.shaper.value_or(dynamics::Shaper()));
+  const design::ShapedModel model = design::shaped_flight_model(r.flight, names);
+  const dynamics::Shaper shaper = r.flight.shaper.value_or(dynamics::Shaper());
+  auto fly = [&](const Eigen::MatrixXd& x) {
+    const uq::Model flat = [&](const Eigen::Ref<const Eigen::VectorXd>& xi) { return model(shaper, xi); };
+    const uq::BatchResult b = uq::evaluate_batch(flat, x, batch);
+    if (!b.ok()) {
+      throw ComputationError("pce --split: " + std::to_string(b.failures.size()) + " of " +
+                             std::to_string(x.rows()) + " flights failed; first: " +
+                             b.failures.front().message);
+    }
+    return b.outputs;
+  };
+  const std::vector<std::size_t> first_runs = so.runs;
+  auto est = std::make_unique<design::SplitRegressionEstimator>(model, r.inputs, so, batch);
+  Eigen::MatrixXd y = fly(est->design());
+  if (allocation == "error" && total > first) {
+    std::vector<surrogate::SplitRegression::Result> fits;
+    try {
+      for (Eigen::Index k = 0; k < y.cols(); ++k) fits.push_back(est->regression().fit(y.col(k)));
+    } catch (const std::invalid_argument& ex) {
+      throw ComputationError(std::string("pce --split: first stage: ") + ex.what());
+    }
+    const auto extra = surrogate::allocate_by_error(fits, total - first);
+    for (std::size_t k = 0; k < elements; ++k) so.runs[k] += extra[k];
+    auto est2 = std::make_unique<design::SplitRegressionEstimator>(model, r.inputs, so, batch);
+    // Each element's larger Sobol' (or MC) design starts with the smaller one's
+    // points: keep the first stage's flights, fly the rest.
+    Eigen::MatrixXd y2(est2->design().rows(), y.cols());
+    Eigen::Index r1 = 0, r2 = 0;
+    for (std::size_t k = 0; k < elements; ++k) {
+      const auto n1 = static_cast<Eigen::Index>(first_runs[k]);
+      const auto n2 = static_cast<Eigen::Index>(so.runs[k]);
+      y2.middleRows(r2, n1) = y.middleRows(r1, n1);
+      if (n2 > n1) y2.middleRows(r2 + n1, n2 - n1) = fly(est2->design().middleRows(r2 + n1, n2 - n1));
+      r1 += n1;
+      r2 += n2;
+    }
+    est = std::move(est2);
+    y = std::move(y2);
+  }
+  const design::Estimate e = est->from_outputs(y);
   if (!e.ok()) throw ComputationError("pce --split: " + e.message);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (ctx.json) {
@@ -164,6 +215,8 @@ int run_split_pce(const Context& ctx, const SplitRequest& r) {
                      {"split", {{"input", "length"},
                                 {"breaks", r.breaks},
                                 {"runs_per_element", so.runs},
+                                {"allocation", allocation},
+                                {"first_stage_runs", first_runs},
                                 {"design", r.design},
                                 {"seed", r.seed},
                                 {"fit", "lars, degree 1.." + std::to_string(r.max_degree) +
@@ -182,7 +235,7 @@ int run_split_pce(const Context& ctx, const SplitRequest& r) {
   o << "multi-element PCE split in length at";
   for (double b : r.breaks) o << " " << b;
   o << " m: " << e.flights << " flights (" << elements << " elements, " << r.design
-    << " design each, lars), " << std::fixed << std::setprecision(1) << wall << " s\n\n"
+    << " design each, lars, runs shared by " << allocation << "), " << std::fixed << std::setprecision(1) << wall << " s\n\n"
     << std::setprecision(4);
   const auto& outputs = design::flight_outputs();
   for (std::size_t k = 0; k < e.outputs.size(); ++k) {

@@ -34,6 +34,11 @@ struct SplitRequest {
   std::string design = "sobol";
   long seed = 1;
   long max_degree = 8;  ///< of each element's degree-adaptive LARS
+  /// "error": half the flights shared equally, the rest by the elements'
+  /// estimated error contributions (surrogate::allocate_by_error); "equal".
+  /// Empty: error, or equal for an LHS design (whose larger designs do not
+  /// start with the smaller one's points).
+  std::string allocate{};
   unsigned threads = 0;
 };
 

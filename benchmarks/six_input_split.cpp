@@ -3,12 +3,15 @@
 // its points, then mean, standard deviation and Shapley effects of R_alpha and R_beta [deg],
 // in the JSON form of six_input_reference, so the two compare key by key.
 //
-//   six_input_split [--samples 500] [--breaks 0.5] [--shares 1,1] [--seed 1] [--threads 0]
-//                   [--shaper T1,T2,...:A1,A2,...]   (default: unshaped)
-// --shares: the runs per element in proportion (default equal).
+//   six_input_split [--samples 500] [--breaks 0.5] [--shares 1,1] [--allocate equal|error]
+//                   [--seed 1] [--threads 0] [--shaper T1,T2,...:A1,A2,...]   (default: unshaped)
+// --shares: the runs per element in proportion (default equal). --allocate error: half the
+// samples shared by --shares, the other half by the elements' estimated error contributions
+// (surrogate::allocate_by_error), every first-stage flight kept.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <optional>
 #include <sstream>
@@ -40,6 +43,7 @@ int main(int argc, char** argv) {
   std::vector<double> breaks{0.5}, shares;
   std::uint64_t seed = 1;
   unsigned threads = 0;
+  std::string allocate = "equal";
   std::optional<dynamics::Shaper> shaper;  // none: unshaped
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i], value = argv[i + 1];
@@ -49,6 +53,8 @@ int main(int argc, char** argv) {
       breaks = parse_list(value);
     } else if (flag == "--shares") {
       shares = parse_list(value);
+    } else if (flag == "--allocate") {
+      allocate = value;
     } else if (flag == "--seed") {
       seed = std::stoull(value);
     } else if (flag == "--threads") {
@@ -80,27 +86,54 @@ int main(int argc, char** argv) {
   so.split_input = 1;
   so.breaks = breaks;
   so.seed = seed;
-  for (double s : shares) so.runs.push_back(static_cast<std::size_t>(std::lround(samples * s / total)));
-  const surrogate::SplitRegression sr(inputs, so);
+  const bool two_stage = allocate == "error";
+  const std::size_t first = two_stage ? samples / 2 : samples;
+  for (double s : shares) so.runs.push_back(static_cast<std::size_t>(std::lround(first * s / total)));
 
   dynamics::FlightScenario scenario;
   scenario.shaper = shaper;
   scenario.validate();
   uq::BatchOptions batch;
   batch.threads = threads;
+  const uq::Model model = design::flight_model(scenario, inputs.names());
   const auto t0 = std::chrono::steady_clock::now();
-  const uq::BatchResult r =
-      uq::evaluate_batch(design::flight_model(scenario, inputs.names()), sr.points(), batch);
-  if (!r.ok()) {
-    std::fprintf(stderr, "six_input_split: %zu flights failed: %s\n", r.failures.size(),
-                 r.failures.front().message.c_str());
-    return 1;
+  auto fly = [&](const Eigen::MatrixXd& x) {
+    const uq::BatchResult r = uq::evaluate_batch(model, x, batch);
+    if (!r.ok()) {
+      std::fprintf(stderr, "six_input_split: %zu flights failed: %s\n", r.failures.size(),
+                   r.failures.front().message.c_str());
+      std::exit(1);
+    }
+    return r.outputs;
+  };
+  surrogate::SplitRegression sr(inputs, so);
+  Eigen::MatrixXd y = fly(sr.points());
+  if (two_stage) {
+    std::vector<surrogate::SplitRegression::Result> fits;
+    for (Eigen::Index k = 0; k < y.cols(); ++k) fits.push_back(sr.fit(y.col(k)));
+    const auto extra = surrogate::allocate_by_error(fits, samples - first);
+    surrogate::SplitRegressionOptions so2 = so;
+    for (std::size_t k = 0; k < extra.size(); ++k) so2.runs[k] += extra[k];
+    const surrogate::SplitRegression sr2(inputs, so2);
+    // Each element's larger design starts with the smaller one's points: fly the rest.
+    Eigen::MatrixXd y2(sr2.points().rows(), y.cols());
+    Eigen::Index r1 = 0, r2 = 0;
+    for (std::size_t k = 0; k < so.runs.size(); ++k) {
+      const auto n1 = static_cast<Eigen::Index>(so.runs[k]), n2 = static_cast<Eigen::Index>(so2.runs[k]);
+      y2.middleRows(r2, n1) = y.middleRows(r1, n1);
+      if (n2 > n1) y2.middleRows(r2 + n1, n2 - n1) = fly(sr2.points().middleRows(r2 + n1, n2 - n1));
+      r1 += n1;
+      r2 += n2;
+    }
+    so = so2;
+    sr = sr2;
+    y = y2;
   }
   nlohmann::json j{{"flights", sr.points().rows()}, {"breaks", breaks}, {"runs", so.runs},
                    {"outputs", nlohmann::json::object()}};
   const auto& outputs = design::flight_outputs();
   for (std::size_t k = 0; k < outputs.size(); ++k) {
-    const auto fit = sr.fit(r.outputs.col(static_cast<Eigen::Index>(k)));
+    const auto fit = sr.fit(y.col(static_cast<Eigen::Index>(k)));
     const auto s = fit.expansion.sensitivity();
     nlohmann::json o{{"mean", s.mean}, {"std", std::sqrt(s.variance)}, {"loo", fit.loo_error},
                      {"degrees", fit.degrees}};

@@ -1,5 +1,6 @@
 #include "surrogate/split_regression.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -118,9 +119,47 @@ SplitRegression::Result SplitRegression::fit(const Eigen::Ref<const Eigen::Vecto
   }
   MultiElementExpansion me(options_.split_input, edges_, std::move(elements));
   const double V = me.variance();
+  std::vector<double> contributions;
   double e = 0.0;
-  for (std::size_t k = 0; k < loo.size(); ++k) e += me.probability(k) * loo[k] * local_variance[k];
-  return {std::move(me), V > 0.0 ? e / V : 0.0, std::move(degrees)};
+  for (std::size_t k = 0; k < loo.size(); ++k) {
+    const double c = V > 0.0 ? me.probability(k) * loo[k] * local_variance[k] / V : 0.0;
+    contributions.push_back(c);
+    e += c;
+  }
+  return {std::move(me), e, std::move(degrees), std::move(contributions)};
+}
+
+std::vector<std::size_t> allocate_by_error(const std::vector<SplitRegression::Result>& fits,
+                                           std::size_t extra) {
+  if (fits.empty()) throw std::invalid_argument("fits: empty, expected one per output");
+  const std::size_t m = fits.front().contributions.size();
+  std::vector<double> share(m, 0.0);
+  for (const auto& f : fits) {
+    if (f.contributions.size() != m) {
+      throw std::invalid_argument("fits: " + std::to_string(f.contributions.size()) +
+                                  " elements, expected " + std::to_string(m));
+    }
+    double sum = 0.0;
+    for (double c : f.contributions) sum += std::isfinite(c) ? c : 0.0;
+    for (std::size_t k = 0; k < m; ++k) {
+      // An output without estimated error shares equally.
+      const double c = std::isfinite(f.contributions[k]) ? f.contributions[k] : 0.0;
+      share[k] += sum > 0.0 ? c / sum : 1.0 / static_cast<double>(m);
+    }
+  }
+  std::vector<std::size_t> out(m, 0);
+  std::vector<std::pair<double, std::size_t>> remainders;
+  std::size_t given = 0;
+  for (std::size_t k = 0; k < m; ++k) {
+    const double exact = static_cast<double>(extra) * share[k] / static_cast<double>(fits.size());
+    out[k] = static_cast<std::size_t>(std::floor(exact));
+    given += out[k];
+    remainders.emplace_back(exact - std::floor(exact), k);
+  }
+  std::sort(remainders.begin(), remainders.end(),
+            [](const auto& a, const auto& b) { return a.first > b.first || (a.first == b.first && a.second < b.second); });
+  for (std::size_t i = 0; given < extra; ++i, ++given) ++out[remainders[i % m].second];
+  return out;
 }
 
 }  // namespace gsashape::surrogate

@@ -50,6 +50,9 @@ class SplitRegression {
     /// their own variance v_k) recombined relative to the global variance V.
     double loo_error;
     std::vector<unsigned> degrees;  ///< per element, the degree fit_adaptive chose
+    /// Per element, p_k e_k v_k / V: its share of the estimated mean-square
+    /// error (they sum to loo_error).
+    std::vector<double> contributions;
   };
   /// Fits one output known at points(). @throws std::invalid_argument naming
   /// "values" on a wrong length or a non-finite value, or when an element
@@ -63,5 +66,16 @@ class SplitRegression {
   std::vector<double> edges_;  // in the split input's global germ coordinate
   Eigen::MatrixXd points_;
 };
+
+/// Runs to add per element so that `extra` more go where the error is: in
+/// proportion to each element's contribution to the estimated mean-square
+/// error, averaged over the outputs `fits` (each output's contributions
+/// normalised to sum to one, so every output counts alike). Sobol' and Monte
+/// Carlo designs of a larger size start with the smaller one's points (a
+/// prefix), so a second SplitRegression with runs + these keeps every run of
+/// the first. Rounded by largest remainders: the result sums to `extra`.
+/// @throws std::invalid_argument naming "fits" if empty or of another element count.
+std::vector<std::size_t> allocate_by_error(const std::vector<SplitRegression::Result>& fits,
+                                           std::size_t extra);
 
 }  // namespace gsashape::surrogate

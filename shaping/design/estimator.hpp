@@ -237,6 +237,7 @@ class SplitRegressionEstimator : public NodeEstimator {
   const Eigen::MatrixXd& design() const override { return regression_->points(); }
   Estimate from_outputs(const Eigen::Ref<const Eigen::MatrixXd>& outputs) const override;
   const surrogate::SplitRegressionOptions& options() const { return options_; }
+  const surrogate::SplitRegression& regression() const { return *regression_; }
 
  private:
   surrogate::SplitRegressionOptions options_;

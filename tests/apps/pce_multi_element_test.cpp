@@ -63,8 +63,16 @@ TEST_CASE("pce --method multi-element --split fits each element by regression on
   const auto& split = j["split"];
   CHECK(split["input"] == "length");
   CHECK(split["breaks"] == nlohmann::json::array({0.5}));
-  // 41 flights over two elements: the first gets the odd one.
-  CHECK(split["runs_per_element"] == nlohmann::json::array({21, 20}));
+  // By default half the flights (20) are shared equally, the rest by the error estimate.
+  CHECK(split["allocation"] == "error");
+  CHECK(split["first_stage_runs"] == nlohmann::json::array({10, 10}));
+  int total = 0;
+  for (std::size_t k = 0; k < 2; ++k) {
+    const int runs = split["runs_per_element"][k].get<int>();
+    CHECK(runs >= 10);  // every first-stage flight is kept
+    total += runs;
+  }
+  CHECK(total == 41);
   for (const char* out : {"range_alpha_deg", "range_beta_deg"}) {
     const auto& o = j["outputs"][out];
     const double sum = o["shapley"]["mass"].get<double>() + o["shapley"]["length"].get<double>();
@@ -72,4 +80,16 @@ TEST_CASE("pce --method multi-element --split fits each element by regression on
     CHECK(std::abs(sum - 1.0) <= 1e-12);
     CHECK(o["std"].get<double>() > 0.0);
   }
+}
+
+TEST_CASE("pce --split --allocate equal shares every flight equally", "[apps][pce]") {
+  const auto r = run_cli(
+      "pce --method multi-element --split 0.5 --samples 41 --allocate equal --horizon 4 --json");
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto j = r.json();
+  const auto& split = j["split"];
+  CHECK(split["allocation"] == "equal");
+  // 41 flights over two elements: the first gets the odd one.
+  CHECK(split["runs_per_element"] == nlohmann::json::array({21, 20}));
 }

@@ -79,3 +79,36 @@ TEST_CASE("split regression options are validated, naming the field") {
   CHECK_THROWS_WITH(sr.fit(Eigen::VectorXd::Zero(3)),
                     Contains("values: 3 entries, expected one per run (64)"));
 }
+
+TEST_CASE("allocate_by_error shares runs by the outputs' normalised error contributions") {
+  surrogate::SplitRegressionOptions o;
+  o.split_input = 0;
+  o.breaks = {kKink};
+  o.runs = {24, 40};
+  const surrogate::SplitRegression sr(square(), o);
+  auto a = sr.fit(kinked(sr.points()));
+  auto b = a;
+  // Output a: 3/4 of its error in element 0; output b: all of it in element 1.
+  a.contributions = {0.3, 0.1};
+  b.contributions = {0.0, 0.2};
+  // Mean share (3/8, 5/8) of 8 runs: exactly 3 and 5.
+  CHECK(surrogate::allocate_by_error({a, b}, 8) == std::vector<std::size_t>{3, 5});
+  // 7 runs: 2.625 and 4.375, the larger remainder gets the odd run; the total is kept.
+  CHECK(surrogate::allocate_by_error({a, b}, 7) == std::vector<std::size_t>{3, 4});
+  // An output without estimated error shares equally.
+  b.contributions = {0.0, 0.0};
+  CHECK(surrogate::allocate_by_error({b}, 10) == std::vector<std::size_t>{5, 5});
+  CHECK_THROWS_WITH(surrogate::allocate_by_error({}, 4), Contains("fits: empty"));
+}
+
+TEST_CASE("a larger split regression keeps the smaller one's points as each element's prefix") {
+  surrogate::SplitRegressionOptions small;
+  small.split_input = 0;
+  small.breaks = {kKink};
+  small.runs = {10, 10};
+  auto large = small;
+  large.runs = {15, 12};
+  const surrogate::SplitRegression s(square(), small), l(square(), large);
+  CHECK(s.points().topRows(10) == l.points().topRows(10));
+  CHECK(s.points().middleRows(10, 10) == l.points().middleRows(15, 10));
+}
