@@ -190,18 +190,7 @@ int run_split_pce(const Context& ctx, const SplitRequest& r) {
     const auto extra = surrogate::allocate_by_error(fits, total - first);
     for (std::size_t k = 0; k < elements; ++k) so.runs[k] += extra[k];
     auto est2 = std::make_unique<design::SplitRegressionEstimator>(model, r.inputs, so, batch);
-    // Each element's larger Sobol' (or MC) design starts with the smaller one's
-    // points: keep the first stage's flights, fly the rest.
-    Eigen::MatrixXd y2(est2->design().rows(), y.cols());
-    Eigen::Index r1 = 0, r2 = 0;
-    for (std::size_t k = 0; k < elements; ++k) {
-      const auto n1 = static_cast<Eigen::Index>(first_runs[k]);
-      const auto n2 = static_cast<Eigen::Index>(so.runs[k]);
-      y2.middleRows(r2, n1) = y.middleRows(r1, n1);
-      if (n2 > n1) y2.middleRows(r2 + n1, n2 - n1) = fly(est2->design().middleRows(r2 + n1, n2 - n1));
-      r1 += n1;
-      r2 += n2;
-    }
+    Eigen::MatrixXd y2 = surrogate::extend_values(est->regression(), est2->regression(), y, fly);
     est = std::move(est2);
     y = std::move(y2);
   }

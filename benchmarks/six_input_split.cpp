@@ -115,16 +115,7 @@ int main(int argc, char** argv) {
     surrogate::SplitRegressionOptions so2 = so;
     for (std::size_t k = 0; k < extra.size(); ++k) so2.runs[k] += extra[k];
     const surrogate::SplitRegression sr2(inputs, so2);
-    // Each element's larger design starts with the smaller one's points: fly the rest.
-    Eigen::MatrixXd y2(sr2.points().rows(), y.cols());
-    Eigen::Index r1 = 0, r2 = 0;
-    for (std::size_t k = 0; k < so.runs.size(); ++k) {
-      const auto n1 = static_cast<Eigen::Index>(so.runs[k]), n2 = static_cast<Eigen::Index>(so2.runs[k]);
-      y2.middleRows(r2, n1) = y.middleRows(r1, n1);
-      if (n2 > n1) y2.middleRows(r2 + n1, n2 - n1) = fly(sr2.points().middleRows(r2 + n1, n2 - n1));
-      r1 += n1;
-      r2 += n2;
-    }
+    const Eigen::MatrixXd y2 = surrogate::extend_values(sr, sr2, y, fly);
     so = so2;
     sr = sr2;
     y = y2;

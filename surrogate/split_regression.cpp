@@ -162,4 +162,54 @@ std::vector<std::size_t> allocate_by_error(const std::vector<SplitRegression::Re
   return out;
 }
 
+Eigen::MatrixXd extend_values(
+    const SplitRegression& smaller, const SplitRegression& larger,
+    const Eigen::Ref<const Eigen::MatrixXd>& values,
+    const std::function<Eigen::MatrixXd(const Eigen::MatrixXd&)>& evaluate) {
+  const auto& a = smaller.options().runs;
+  const auto& b = larger.options().runs;
+  if (values.rows() != smaller.points().rows()) {
+    throw std::invalid_argument("values: " + std::to_string(values.rows()) +
+                                " rows, expected one per run (" +
+                                std::to_string(smaller.points().rows()) + ")");
+  }
+  if (a.size() != b.size()) {
+    throw std::invalid_argument("larger: " + std::to_string(b.size()) +
+                                " elements, expected " + std::to_string(a.size()));
+  }
+  // Where the rows of each element's kept and new runs are.
+  std::vector<Eigen::Index> from_a, from_b, kept, fresh;
+  Eigen::Index ra = 0, rb = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    if (b[k] < a[k]) {
+      throw std::invalid_argument("larger: element " + std::to_string(k) + " has " +
+                                  std::to_string(b[k]) + " runs, expected at least " +
+                                  std::to_string(a[k]));
+    }
+    const auto na = static_cast<Eigen::Index>(a[k]), nb = static_cast<Eigen::Index>(b[k]);
+    if (smaller.points().middleRows(ra, na) != larger.points().middleRows(rb, na)) {
+      throw std::invalid_argument("larger: element " + std::to_string(k) +
+                                  " does not start with the smaller design's points (another "
+                                  "seed, split or design kind?)");
+    }
+    for (Eigen::Index i = 0; i < na; ++i) from_a.push_back(ra + i), kept.push_back(rb + i);
+    for (Eigen::Index i = na; i < nb; ++i) fresh.push_back(rb + i);
+    ra += na;
+    rb += nb;
+  }
+  Eigen::MatrixXd out(larger.points().rows(), values.cols());
+  for (std::size_t i = 0; i < kept.size(); ++i) out.row(kept[i]) = values.row(from_a[i]);
+  if (!fresh.empty()) {
+    Eigen::MatrixXd x(static_cast<Eigen::Index>(fresh.size()), larger.points().cols());
+    for (std::size_t i = 0; i < fresh.size(); ++i) {
+      x.row(static_cast<Eigen::Index>(i)) = larger.points().row(fresh[i]);
+    }
+    const Eigen::MatrixXd y = evaluate(x);  // every new run in one call: one batch of flights
+    for (std::size_t i = 0; i < fresh.size(); ++i) {
+      out.row(fresh[i]) = y.row(static_cast<Eigen::Index>(i));
+    }
+  }
+  return out;
+}
+
 }  // namespace gsashape::surrogate

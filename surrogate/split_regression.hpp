@@ -8,6 +8,7 @@
 // and the Shapley effects stay exact for the piecewise surrogate.
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -43,6 +44,7 @@ class SplitRegression {
   /// Every run in physical units, element by element (rows = runs).
   const Eigen::MatrixXd& points() const { return points_; }
   std::size_t elements() const { return options_.runs.size(); }
+  const SplitRegressionOptions& options() const { return options_; }
 
   struct Result {
     MultiElementExpansion expansion;
@@ -77,5 +79,17 @@ class SplitRegression {
 /// @throws std::invalid_argument naming "fits" if empty or of another element count.
 std::vector<std::size_t> allocate_by_error(const std::vector<SplitRegression::Result>& fits,
                                            std::size_t extra);
+
+/// The values at `larger`'s points from `values` at `smaller`'s: each element's
+/// larger design starts with the smaller one's points (Sobol', Monte Carlo), so
+/// those rows are copied, and `evaluate` is called once with every new row
+/// (rows = runs; it returns one row of outputs per run).
+/// @throws std::invalid_argument naming "larger" unless it is `smaller` with at
+/// least as many runs in every element and the same points where they overlap,
+/// or "values" on a wrong row count.
+Eigen::MatrixXd extend_values(
+    const SplitRegression& smaller, const SplitRegression& larger,
+    const Eigen::Ref<const Eigen::MatrixXd>& values,
+    const std::function<Eigen::MatrixXd(const Eigen::MatrixXd&)>& evaluate);
 
 }  // namespace gsashape::surrogate

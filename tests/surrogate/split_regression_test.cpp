@@ -112,3 +112,33 @@ TEST_CASE("a larger split regression keeps the smaller one's points as each elem
   CHECK(s.points().topRows(10) == l.points().topRows(10));
   CHECK(s.points().middleRows(10, 10) == l.points().middleRows(15, 10));
 }
+
+TEST_CASE("extend_values keeps the smaller design's values and evaluates only the new runs") {
+  surrogate::SplitRegressionOptions small;
+  small.split_input = 0;
+  small.breaks = {kKink};
+  small.runs = {10, 10};
+  auto large = small;
+  large.runs = {15, 12};
+  const surrogate::SplitRegression s(square(), small), l(square(), large);
+  const Eigen::MatrixXd ys = kinked(s.points());
+  std::size_t calls = 0, rows = 0;
+  const auto f = [&](const Eigen::MatrixXd& x) {
+    ++calls;
+    rows += static_cast<std::size_t>(x.rows());
+    return Eigen::MatrixXd(kinked(x));
+  };
+  const Eigen::MatrixXd yl = surrogate::extend_values(s, l, ys, f);
+  CHECK(calls == 1);  // every new run in one batch
+  CHECK(rows == 7);   // 5 + 2 new runs
+  CHECK(yl == Eigen::MatrixXd(kinked(l.points())));
+  // Not an extension: another seed, or fewer runs in an element.
+  auto other = large;
+  other.seed = 2;
+  CHECK_THROWS_WITH(surrogate::extend_values(s, surrogate::SplitRegression(square(), other), ys, f),
+                    Contains("does not start with the smaller design's points"));
+  auto fewer = small;
+  fewer.runs = {8, 12};
+  CHECK_THROWS_WITH(surrogate::extend_values(s, surrogate::SplitRegression(square(), fewer), ys, f),
+                    Contains("element 0 has 8 runs, expected at least 10"));
+}
