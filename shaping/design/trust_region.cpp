@@ -235,6 +235,16 @@ SubproblemResult solve_subproblem(const Corrected& model, double radius) {
   return {data.best_x, data.best_merit};
 }
 
+// The components of a gradient-like vector that the box does not absorb: at a
+// lower bound pushing below 0 is absorbed, at an upper bound pushing above 1.
+Eigen::VectorXd projected(Eigen::VectorXd v, const std::vector<double>& x) {
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    if (x[static_cast<std::size_t>(i)] <= kOnBound) v(i) = std::min(v(i), 0.0);
+    if (x[static_cast<std::size_t>(i)] >= 1.0 - kOnBound) v(i) = std::max(v(i), 0.0);
+  }
+  return v;
+}
+
 // Multipliers of the active constraints by non-negative least squares on the
 // free parameters, and the KKT residual: the largest component of
 // grad f + sum lambda_k grad g_k that the box does not absorb.
@@ -276,11 +286,9 @@ Eigen::VectorXd kkt_residual(const std::vector<double>& x, const std::vector<dou
   for (std::size_t i = 0; i < n; ++i) {
     double r = gf[i];
     for (std::size_t k = 0; k < lambda.size(); ++k) r += lambda[k] * gg[k][i];
-    if (x[i] <= kOnBound) r = std::min(r, 0.0);        // pushing below 0 is absorbed
-    if (x[i] >= 1.0 - kOnBound) r = std::max(r, 0.0);  // pushing above 1 is absorbed
     res(static_cast<Eigen::Index>(i)) = r;
   }
-  return res;
+  return projected(std::move(res), x);
 }
 
 // The swing range is a max minus a min, so the objective has kinks wherever
@@ -381,14 +389,6 @@ PeakSide peak_side(const PeakFlights& pf, Eigen::Index r, Eigen::Index at, int s
     values.push_back(v);
   }
   return out;
-}
-
-Eigen::VectorXd projected(Eigen::VectorXd v, const std::vector<double>& x) {
-  for (Eigen::Index i = 0; i < v.size(); ++i) {
-    if (x[static_cast<std::size_t>(i)] <= kOnBound) v(i) = std::min(v(i), 0.0);
-    if (x[static_cast<std::size_t>(i)] >= 1.0 - kOnBound) v(i) = std::max(v(i), 0.0);
-  }
-  return v;
 }
 
 // The measure (max norm of the least projected residual) and that residual,

@@ -3,6 +3,8 @@
 #include "surrogate/split_regression.hpp"
 
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include <catch2/catch.hpp>
 
@@ -27,13 +29,19 @@ Eigen::VectorXd kinked(const Eigen::MatrixXd& x) {
   return y;
 }
 
-}  // namespace
-
-TEST_CASE("split regression is exact for a function polynomial on each element") {
+// The split at the kink, with `runs` per element.
+surrogate::SplitRegressionOptions at_kink(std::vector<std::size_t> runs) {
   surrogate::SplitRegressionOptions o;
   o.split_input = 0;
   o.breaks = {kKink};
-  o.runs = {24, 40};
+  o.runs = std::move(runs);
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("split regression is exact for a function polynomial on each element") {
+  auto o = at_kink({24, 40});
   const surrogate::SplitRegression sr(square(), o);
   REQUIRE(sr.points().rows() == 64);
   REQUIRE(sr.elements() == 2);
@@ -56,10 +64,7 @@ TEST_CASE("split regression is exact for a function polynomial on each element")
 }
 
 TEST_CASE("split regression options are validated, naming the field") {
-  surrogate::SplitRegressionOptions o;
-  o.split_input = 0;
-  o.breaks = {kKink};
-  o.runs = {24, 40};
+  auto o = at_kink({24, 40});
   auto bad = o;
   bad.breaks = {1.5};
   CHECK_THROWS_WITH(surrogate::SplitRegression(square(), bad),
@@ -81,10 +86,7 @@ TEST_CASE("split regression options are validated, naming the field") {
 }
 
 TEST_CASE("allocate_by_error shares runs by the outputs' normalised error contributions") {
-  surrogate::SplitRegressionOptions o;
-  o.split_input = 0;
-  o.breaks = {kKink};
-  o.runs = {24, 40};
+  auto o = at_kink({24, 40});
   const surrogate::SplitRegression sr(square(), o);
   auto a = sr.fit(kinked(sr.points()));
   auto b = a;
@@ -102,10 +104,7 @@ TEST_CASE("allocate_by_error shares runs by the outputs' normalised error contri
 }
 
 TEST_CASE("a larger split regression keeps the smaller one's points as each element's prefix") {
-  surrogate::SplitRegressionOptions small;
-  small.split_input = 0;
-  small.breaks = {kKink};
-  small.runs = {10, 10};
+  auto small = at_kink({10, 10});
   auto large = small;
   large.runs = {15, 12};
   const surrogate::SplitRegression s(square(), small), l(square(), large);
@@ -114,10 +113,7 @@ TEST_CASE("a larger split regression keeps the smaller one's points as each elem
 }
 
 TEST_CASE("extend_values keeps the smaller design's values and evaluates only the new runs") {
-  surrogate::SplitRegressionOptions small;
-  small.split_input = 0;
-  small.breaks = {kKink};
-  small.runs = {10, 10};
+  auto small = at_kink({10, 10});
   auto large = small;
   large.runs = {15, 12};
   const surrogate::SplitRegression s(square(), small), l(square(), large);
