@@ -47,6 +47,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)               # header-only parts: Math, Odeint, Random
 find_package(SuiteSparse REQUIRED COMPONENTS SPQR CHOLMOD)
 find_package(NLopt REQUIRED)
+find_package(GLPK REQUIRED)                     # the design's minimax linear programmes
 find_package(Threads REQUIRED)
 # MPI (OpenMPI from Debian) spreads flights over ranks; optional, ON when found.
 find_package(MPI COMPONENTS CXX QUIET)
@@ -132,4 +133,5 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/gsashapeConfigVersi
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/gsashapeConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/gsashapeConfigVersion.cmake
               cmake/FindSuiteSparse.cmake
+              cmake/FindGLPK.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gsashape)

@@ -365,6 +365,7 @@ nlohmann::json report_json(const design::DesignReport& rep, const DesignConfig& 
                                   "radius 0.01 (trust region); null without gradients"}}},
       {"trust_region_iterations", result.iterations},
       {"bundle_steps", result.bundle_steps},
+      {"peak_steps", result.peak_steps},
       {"superposition_flights", rep.cheap_flights},
       {"loop_tolerance", rep.loop_tolerance},
       {"estimator_setup_flights", rep.setup_flights},

@@ -173,6 +173,8 @@ struct DesignResult {
   /// Trust region: steps taken along the peaks' descent direction where the
   /// corrected model stalled at a kink (see trust_region.hpp).
   int bundle_steps = 0;
+  /// Accepted steps of the peaks' minimax linear programme (trust region only).
+  int peak_steps = 0;
   double kkt_threshold = std::numeric_limits<double>::quiet_NaN();  ///< converged if below
   int iterations = 0;  ///< trust-region iterations (centres tried)
   int evaluations = 0;      ///< estimator calls over all starts

@@ -13,6 +13,7 @@
 #include <cstdlib>
 
 #include <Eigen/Dense>
+#include <glpk.h>
 
 #include "shaping/design/flight_model.hpp"
 
@@ -343,6 +344,7 @@ double bundle_measure(const std::vector<std::pair<std::vector<double>, Eigen::Ve
 // alternated with the multipliers' least squares.
 struct PeakSide {
   std::vector<Eigen::VectorXd> grads;  // active candidates; [0] is the extreme itself
+  std::vector<double> values;          // their values at the centre [deg]
 };
 
 struct PeakFlights {
@@ -388,6 +390,40 @@ PeakSide peak_side(const PeakFlights& pf, Eigen::Index r, Eigen::Index at, int s
     out.grads.push_back(std::move(g));
     values.push_back(v);
   }
+  out.values = std::move(values);
+  return out;
+}
+
+// dL/dY entry by entry: central differences, exact for the mean (linear) and
+// the variance (quadratic), O(h^2) for ratios. g[k] is of g_k = sign (c_k - limit).
+struct OutputGradients {
+  bool ok = false;
+  Eigen::MatrixXd f;
+  std::vector<Eigen::MatrixXd> g;
+};
+
+OutputGradients output_gradients(const Problem& p, const Eigen::MatrixXd& Yc) {
+  const Eigen::Index N = Yc.rows(), O = Yc.cols();
+  const std::size_t m = p.problem.constraints.size();
+  const double h = kDirectionalStep * std::max(1.0, Yc.cwiseAbs().maxCoeff());
+  OutputGradients out;
+  out.f.resize(N, O);
+  out.g.assign(m, Eigen::MatrixXd(N, O));
+  for (Eigen::Index r = 0; r < N; ++r) {
+    for (Eigen::Index o = 0; o < O; ++o) {
+      Eigen::MatrixXd up = Yc, dn = Yc;
+      up(r, o) += h;
+      dn(r, o) -= h;
+      const Values vu = p.values(up), vd = p.values(dn);
+      if (!vu.ok || !vd.ok) return out;
+      out.f(r, o) = (vu.f - vd.f) / (2.0 * h);
+      for (std::size_t k = 0; k < m; ++k) {
+        const double sign = p.problem.constraints[k].upper ? 1.0 : -1.0;
+        out.g[k](r, o) = sign * (vu.c[k] - vd.c[k]) / (2.0 * h);
+      }
+    }
+  }
+  out.ok = true;
   return out;
 }
 
@@ -402,30 +438,14 @@ struct PeakMeasure {
 
 PeakMeasure peak_measure(const Problem& p, const std::vector<double>& x, const Eigen::MatrixXd& Yc,
                     const Values& vc, const PeakFlights& pf, double rho,
-                    std::vector<double> lambda) {
+                    std::vector<double> lambda, const OutputGradients& og) {
   const PeakMeasure nan;
   const Eigen::Index N = Yc.rows(), O = Yc.cols();
   const std::size_t n = x.size(), m = p.problem.constraints.size();
   if (O != 2 || pf.centre.cols() != static_cast<Eigen::Index>(2 + 8 * kPeakCandidates)) return nan;
-  // dL/dY entry by entry: central differences, exact for the mean (linear) and
-  // the variance (quadratic), O(h^2) for ratios.
-  const double h = kDirectionalStep * std::max(1.0, Yc.cwiseAbs().maxCoeff());
-  Eigen::MatrixXd Gf(N, O);
-  std::vector<Eigen::MatrixXd> Gg(m, Eigen::MatrixXd(N, O));
-  for (Eigen::Index r = 0; r < N; ++r) {
-    for (Eigen::Index o = 0; o < O; ++o) {
-      Eigen::MatrixXd up = Yc, dn = Yc;
-      up(r, o) += h;
-      dn(r, o) -= h;
-      const Values vu = p.values(up), vd = p.values(dn);
-      if (!vu.ok || !vd.ok) return nan;
-      Gf(r, o) = (vu.f - vd.f) / (2.0 * h);
-      for (std::size_t k = 0; k < m; ++k) {
-        const double sign = p.problem.constraints[k].upper ? 1.0 : -1.0;
-        Gg[k](r, o) = sign * (vu.c[k] - vd.c[k]) / (2.0 * h);
-      }
-    }
-  }
+  if (!og.ok) return nan;
+  const Eigen::MatrixXd& Gf = og.f;
+  const std::vector<Eigen::MatrixXd>& Gg = og.g;
   // Candidates per node, output and side.
   struct Block {
     Eigen::Index r, o;
@@ -514,6 +534,186 @@ PeakMeasure peak_measure(const Problem& p, const std::vector<double>& x, const E
   return best;
 }
 
+// Every peak of every node as a linear function of the step, with the
+// objective's and constraints' gradients in the node outputs: the data of the
+// minimax linear programme of peak_step (Madsen's trust-region method for
+// minimax problems: the ranges are max - min of smooth peaks, so their
+// linearisation is exact to first order at any point, kinks included).
+struct PeakBlock {
+  Eigen::Index r = 0, o = 0;
+  PeakSide max, min;  // every matched candidate, not only those within a radius
+};
+
+struct PeakLinearisation {
+  OutputGradients grads;
+  std::vector<PeakBlock> blocks;
+};
+
+PeakLinearisation peak_linearisation(const PeakFlights& pf, const Eigen::MatrixXd& Yc,
+                                     const OutputGradients& og) {
+  PeakLinearisation lin;
+  if (Yc.cols() != 2 || pf.centre.cols() != static_cast<Eigen::Index>(2 + 8 * kPeakCandidates)) {
+    return lin;
+  }
+  for (Eigen::Index r = 0; r < Yc.rows(); ++r) {
+    for (Eigen::Index o = 0; o < 2; ++o) {
+      const Eigen::Index at = 2 + o * static_cast<Eigen::Index>(4 * kPeakCandidates);
+      PeakBlock b;
+      b.r = r;
+      b.o = o;
+      b.max = peak_side(pf, r, at, 1, kInf);
+      b.min = peak_side(pf, r, at + static_cast<Eigen::Index>(2 * kPeakCandidates), -1, kInf);
+      if (b.max.grads.empty() || b.min.grads.empty()) return {};
+      lin.blocks.push_back(std::move(b));
+    }
+  }
+  lin.grads = og;
+  return lin;
+}
+
+// The minimax linear programme of one peak step: within |d|_inf <= radius in
+// the box, minimise the linearised merit
+//   f + sum_b Wf_b dR_b(d) + mu sum_k max(0, g_k + sum_b Wg_kb dR_b(d)),
+// dR_b(d) = max_j (P_j + p_j d) - P_0 - (min_l (Q_l + q_l d) - Q_0),
+// with epigraph variables u_b >= P_j + p_j d and l_b <= Q_l + q_l d for every
+// block whose objective weight Wf_b is >= 0 (where the programme is convex);
+// a block with a negative weight keeps its current extremes (linearised).
+// Returns the step and the model merit at it (NaN if the solver failed).
+struct PeakStep {
+  std::vector<double> x;
+  double merit = std::numeric_limits<double>::quiet_NaN();
+};
+
+PeakStep solve_peak_lp(const PeakLinearisation& lin, const std::vector<double>& xc,
+                       const Values& vc, const DesignProblem& problem, double mu, double radius) {
+  const int n = static_cast<int>(xc.size());
+  const std::size_t m = problem.constraints.size();
+  glp_term_out(GLP_OFF);  // GLPK prints to stdout, which carries the command's JSON
+  glp_prob* lp = glp_create_prob();
+  struct Guard {
+    glp_prob* p;
+    ~Guard() { glp_delete_prob(p); }
+  } guard{lp};
+  glp_set_obj_dir(lp, GLP_MIN);
+  // Columns: d (1..n), then u_b, l_b of the convex blocks, then the slacks s_k.
+  glp_add_cols(lp, n);
+  for (int i = 0; i < n; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    const double lo = std::max(-radius, -xc[ui]), hi = std::min(radius, 1.0 - xc[ui]);
+    if (hi > lo) {
+      glp_set_col_bnds(lp, i + 1, GLP_DB, lo, hi);
+    } else {
+      glp_set_col_bnds(lp, i + 1, GLP_FX, 0.0, 0.0);
+    }
+  }
+  std::vector<int> ia{0}, ja{0};
+  std::vector<double> ar{0.0};
+  auto put = [&](int row, int col, double v) {
+    // Below this the coefficient is rounding of a difference quotient; it
+    // would only worsen the programme's scaling.
+    if (std::abs(v) < 1e-10) return;
+    ia.push_back(row);
+    ja.push_back(col);
+    ar.push_back(v);
+  };
+  // dR_b as a sparse row: coefficients on d and on (u_b, l_b) or a d-only linear form.
+  struct Term {
+    int u = 0, l = 0;       // columns of u_b and l_b (0: none)
+    double shift = 0.0;     // -(P_0 - Q_0) when u, l exist
+    Eigen::VectorXd dlin;   // d-coefficients otherwise
+  };
+  std::vector<Term> terms(lin.blocks.size());
+  std::vector<double> dobj(static_cast<std::size_t>(n), 0.0);
+  double constant = vc.f;
+  for (std::size_t b = 0; b < lin.blocks.size(); ++b) {
+    const PeakBlock& blk = lin.blocks[b];
+    const double w = lin.grads.f(blk.r, blk.o);
+    Term& t = terms[b];
+    // The epigraph is exact only where every use of R_b has a non-negative
+    // weight (a bound u_b >= max pushed down from everywhere); elsewhere the
+    // programme could raise u_b to buy a constraint, so R_b keeps its extremes.
+    bool convex = w >= 0.0;
+    for (std::size_t k = 0; k < m; ++k) convex = convex && lin.grads.g[k](blk.r, blk.o) >= 0.0;
+    if (convex) {
+      t.u = glp_add_cols(lp, 2);
+      t.l = t.u + 1;
+      glp_set_col_bnds(lp, t.u, GLP_FR, 0.0, 0.0);
+      glp_set_col_bnds(lp, t.l, GLP_FR, 0.0, 0.0);
+      glp_set_obj_coef(lp, t.u, w);
+      glp_set_obj_coef(lp, t.l, -w);
+      t.shift = -(blk.max.values.front() - blk.min.values.front());
+      constant += w * t.shift;
+      for (std::size_t j = 0; j < blk.max.grads.size(); ++j) {
+        // P_j + p_j d <= u_b
+        const int row = glp_add_rows(lp, 1);
+        glp_set_row_bnds(lp, row, GLP_UP, 0.0, -blk.max.values[j]);
+        for (int i = 0; i < n; ++i) put(row, i + 1, blk.max.grads[j](i));
+        put(row, t.u, -1.0);
+      }
+      for (std::size_t j = 0; j < blk.min.grads.size(); ++j) {
+        // Q_l + q_l d >= l_b
+        const int row = glp_add_rows(lp, 1);
+        glp_set_row_bnds(lp, row, GLP_LO, -blk.min.values[j], 0.0);
+        for (int i = 0; i < n; ++i) put(row, i + 1, blk.min.grads[j](i));
+        put(row, t.l, -1.0);
+      }
+    } else {
+      t.dlin = blk.max.grads.front() - blk.min.grads.front();
+      for (int i = 0; i < n; ++i) dobj[static_cast<std::size_t>(i)] += w * t.dlin(i);
+    }
+  }
+  for (int i = 0; i < n; ++i) glp_set_obj_coef(lp, i + 1, dobj[static_cast<std::size_t>(i)]);
+  // The constraints, each with its slack: g_k + sum_b Wg_kb dR_b - s_k <= 0.
+  for (std::size_t k = 0; k < m; ++k) {
+    const auto& dc = problem.constraints[k];
+    const double g0 = dc.upper ? vc.c[k] - dc.limit : dc.limit - vc.c[k];
+    const int s_col = glp_add_cols(lp, 1);
+    glp_set_col_bnds(lp, s_col, GLP_LO, 0.0, 0.0);
+    glp_set_obj_coef(lp, s_col, mu);
+    const int row = glp_add_rows(lp, 1);
+    double rhs = -g0;
+    std::vector<double> dcoef(static_cast<std::size_t>(n), 0.0);
+    for (std::size_t b = 0; b < lin.blocks.size(); ++b) {
+      const double w = lin.grads.g[k](lin.blocks[b].r, lin.blocks[b].o);
+      const Term& t = terms[b];
+      if (t.u != 0) {
+        put(row, t.u, w);
+        put(row, t.l, -w);
+        rhs -= w * t.shift;
+      } else {
+        for (int i = 0; i < n; ++i) dcoef[static_cast<std::size_t>(i)] += w * t.dlin(i);
+      }
+    }
+    for (int i = 0; i < n; ++i) put(row, i + 1, dcoef[static_cast<std::size_t>(i)]);
+    put(row, s_col, -1.0);
+    glp_set_row_bnds(lp, row, GLP_UP, 0.0, rhs);
+  }
+  glp_load_matrix(lp, static_cast<int>(ia.size()) - 1, ia.data(), ja.data(), ar.data());
+  glp_smcp parm;
+  glp_init_smcp(&parm);
+  parm.msg_lev = GLP_MSG_OFF;
+  parm.presolve = GLP_ON;
+  parm.meth = GLP_DUALP;  // the dual simplex, primal if it fails
+  // Bounds on a degenerate programme's cycling: a programme of ~2,000 rows
+  // solves in well under a thousand iterations; one that does not is given up
+  // (no step), never waited for.
+  parm.it_lim = 20000;
+  parm.tm_lim = 2000;  // [ms]
+  glp_scale_prob(lp, GLP_SF_AUTO);
+  PeakStep out;
+  if (glp_simplex(lp, &parm) != 0 || glp_get_status(lp) != GLP_OPT) return out;
+  out.x = xc;
+  for (int i = 0; i < n; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    // Clamped to the programme's bounds: the simplex may leave them by its
+    // feasibility tolerance.
+    const double lo = std::max(-radius, -xc[ui]), hi = std::min(radius, 1.0 - xc[ui]);
+    out.x[ui] = std::clamp(xc[ui] + std::clamp(glp_get_col_prim(lp, i + 1), lo, hi), 0.0, 1.0);
+  }
+  out.merit = constant + glp_get_obj_val(lp);
+  return out;
+}
+
 // The first-order measurements at a centre: the node Jacobian by forward
 // differences of full flights (n estimates in one batch; with the peaks model
 // the centre once more, for its peaks), the KKT residual of the forward
@@ -524,6 +724,7 @@ struct Measured {
   Eigen::VectorXd residual;
   std::vector<double> lambda;
   PeakMeasure peaks;
+  PeakLinearisation linear;  // empty blocks: no peaks model, or a peak structure missing
 };
 
 using FlyFn = std::function<NodeEstimator::Runs(const std::vector<std::vector<double>>&,
@@ -564,7 +765,9 @@ Measured measure_at(const Problem& p, const std::vector<double>& xc, const Eigen
     const PeakFlights pf{runs.outputs[n],
                          {runs.outputs.begin(), runs.outputs.begin() + static_cast<std::ptrdiff_t>(n)},
                          steps};
-    m.peaks = peak_measure(p, xc, Yc, vc, pf, kBundleRadius, m.lambda);
+    const OutputGradients og = output_gradients(p, Yc);
+    m.peaks = peak_measure(p, xc, Yc, vc, pf, kBundleRadius, m.lambda, og);
+    if (og.ok) m.linear = peak_linearisation(pf, Yc, og);
   }
   return m;
 }
@@ -657,6 +860,60 @@ class TrustRegionRun {
     need_jacobian = true;
     ++result.bundle_steps;
     return true;
+  }
+
+  // The peaks' linearisation at the current centre (empty blocks: none), the
+  // radius of the peak steps (kept between calls, like a trust radius) and
+  // whether the run has switched to them.
+  PeakLinearisation linear;
+  double peak_radius = kBundleRadius;
+
+  // Madsen's trust-region step on the minimax linear programme of the peaks
+  // at the current centre: a trial is flown for the programme's step; it is
+  // taken when the flights deliver at least a tenth of the predicted
+  // decrease, else the radius shrinks and the programme is solved again
+  // (same linearisation, no new Jacobian). True: moved (a new Jacobian is due).
+  // Measured on the paper's problem and the redesign (docs/benchmarks.md):
+  // these steps gain where the corrected cheap model stalls, since its
+  // smooth-looking R hides which peak is the extreme.
+  bool peak_step() {
+    if (linear.blocks.empty()) return false;
+    // A radius that failed at an earlier centre is not carried below a few
+    // minimum radii: a new centre gets a new chance.
+    peak_radius = std::max(peak_radius, 16.0 * options.min_radius);
+    while (peak_radius >= options.min_radius && used + 1 <= options.max_evaluations) {
+      const PeakStep st = solve_peak_lp(linear, xc, vc, problem, mu, peak_radius);
+      const double phi_c = merit(vc);
+      const double predicted = phi_c - st.merit;
+      if (std::getenv("GSASHAPE_DEBUG_TR")) {
+        std::fprintf(stderr, "TR peak LP radius %.3g predicted %.3g\n", peak_radius, predicted);
+      }
+      if (!(predicted > 1e-12 * (1.0 + std::abs(phi_c)))) return false;
+      double step = 0.0;
+      for (std::size_t i = 0; i < n; ++i) step = std::max(step, std::abs(st.x[i] - xc[i]));
+      const auto trial = fly({st.x});
+      if (!trial.failures[0].empty()) return false;
+      const Values vt = p.values(trial.outputs[0]);
+      if (!vt.ok) return false;
+      note(vt);
+      const double rho = (phi_c - merit(vt)) / predicted;
+      if (std::getenv("GSASHAPE_DEBUG_TR")) {
+        std::fprintf(stderr, "TR peak step radius %.3g step %.3g predicted %.3g actual %.3g\n",
+                     peak_radius, step, predicted, phi_c - merit(vt));
+      }
+      if (rho >= 0.1) {
+        xc = st.x;
+        vc = vt;
+        Yc = trial.outputs[0];
+        if (rho >= 0.75 && step >= 0.8 * peak_radius) peak_radius = std::min(1.0, 2.0 * peak_radius);
+        linear = {};
+        need_jacobian = true;
+        ++result.peak_steps;
+        return true;
+      }
+      peak_radius = 0.25 * step;
+    }
+    return false;
   }
 
   // Full flights of several points in one batch.
@@ -804,10 +1061,15 @@ class TrustRegionRun {
         const std::vector<Eigen::MatrixXd>& Dfull = m.D;
         const std::vector<double>& lambda = m.lambda;
         ++result.iterations;
-        bundle.emplace_back(xc, m.residual);
+        // Each centre contributes its least element: the peaks' one where there
+        // is a peak structure (an element of that centre's subdifferential),
+        // else the forward differences' residual.
+        const bool peaked = std::isfinite(m.peaks.chi);
+        bundle.emplace_back(xc, peaked ? m.peaks.residual : m.residual);
         chi = std::min(m.residual.lpNorm<Eigen::Infinity>(), bundle_measure(bundle, xc, kBundleRadius));
-        descent = std::isfinite(m.peaks.chi) ? m.peaks.residual : Eigen::VectorXd();
-        if (std::isfinite(m.peaks.chi)) chi = std::min(chi, m.peaks.chi);
+        descent = peaked ? m.peaks.residual : Eigen::VectorXd();
+        linear = m.linear;
+        if (peaked) chi = std::min(chi, m.peaks.chi);
         for (double l : lambda) mu = std::max(mu, 2.0 * l);
         if (std::getenv("GSASHAPE_DEBUG_TR")) {
           std::fprintf(stderr, "TR jacobian %d f %.6f chi %.4g radius %.3g used %d\n",
@@ -821,6 +1083,9 @@ class TrustRegionRun {
         }
         // A whole cycle (Jacobian, steps) that bought less than stall_tolerance
         // of the merit: further cycles cost n estimates each for less.
+        // The peaks' minimax programme first: exact to first order at the
+        // kinks, where the corrected cheap model is not.
+        if (peak_step()) continue;
         const double phi_now = merit(vc);
         if (std::isfinite(phi_last_jacobian) &&
             phi_last_jacobian - phi_now < options.stall_tolerance * (1.0 + std::abs(phi_now))) {

@@ -33,9 +33,19 @@
 //    peak that can overtake a node's max (min) within the radius contributes
 //    its own forward-difference gradient (one more estimate per Jacobian),
 //    and Frank-Wolfe finds the least projected residual of the chain rule over
-//    those hulls. Where the corrected model stalls at a kink, a step along
-//    the negative of (b)'s residual (four lengths around the radius, one
-//    batch) moves the centre, and a new Jacobian follows. Otherwise it stops,
+//    those hulls.
+// 4. Peak steps (with a peaks model): after the test, every peak of every
+//    node (up to kPeakCandidates per side) is a smooth function of x with a
+//    forward-difference gradient, so R = max - min is linearised exactly to
+//    first order, kinks included. The linearised merit is minimised within
+//    a max-norm radius by a linear programme (GLPK's simplex; Madsen's
+//    trust-region method for minimax problems) and the step is flown; it is
+//    taken on the same ratio test, else the radius shrinks and the programme
+//    is solved again without new flights. A taken step is followed by a new
+//    Jacobian; a failed one hands the centre to the cheap model (2.). Where
+//    that also stalls at a kink, a step along the negative of (b)'s residual
+//    (four lengths around the radius, one batch) moves the centre, and a new
+//    Jacobian follows. Otherwise it stops,
 //    not converged, when a whole cycle gains less than stall_tolerance, the
 //    radius falls below min_radius at an exact Jacobian, or the budget ends.
 // Gradients of the statistics with respect to Y are exact for the cheap

@@ -195,3 +195,41 @@ TEST_CASE("stationarity: the peaks find Clarke stationarity at a kink, and agree
   CHECK(std::isnan(none.peak_measure));
   CHECK(none.kkt_residual == at.kkt_residual);
 }
+
+TEST_CASE("peak steps: the minimax programme lands on a kink and converges there",
+          "[shaping][trust_region]") {
+  // R = |s| is piecewise linear, so the peaks' linear programme is exact: from
+  // s = 0.05 s the trust region must reach s = 0 (objective 0) and declare
+  // convergence by the peak measure, which the forward differences alone never
+  // could (their residual stays 2 |dT_1/dx| > 1 at the kink).
+  Fixture f;
+  Kink kink;
+  kink.c = f.start.times()[1] - 0.05;
+  const gs::ShapedModel plain = [&](const dyn::Shaper& sh, const auto&) {
+    return kink.plain(sh);
+  };
+  const gs::ShapedModel peaks = [&](const dyn::Shaper& sh, const auto&) {
+    return kink.peaks(sh);
+  };
+  gs::PceEstimatorOptions po;
+  po.nodes = 2;
+  const gs::PceEstimator estimator(plain, f.inputs, po);
+  const gs::SuperpositionModel cheap(f.scenario, f.inputs.names(), estimator.design());
+  gs::OptimizerOptions oo;
+  oo.algorithm = gs::DesignAlgorithm::kTrustRegion;
+  oo.cheap_model = &cheap;
+  oo.peaks_model = peaks;
+  oo.starts = {f.start};
+  oo.max_evaluations = 120;
+  const auto r = gs::optimize_shaper(f.problem, estimator, oo);
+  REQUIRE(r.estimate.ok());
+  // The objective is 2 |s| (two outputs); the programme is solved to the
+  // simplex's feasibility tolerance (~1e-9) in box units, ~1e-8 s in T_1.
+  const double kSolverTolerance = 1e-6;
+  CHECK(r.peak_steps >= 1);
+  CHECK(r.objective <= kSolverTolerance);
+  CHECK(std::abs(r.shaper.times()[1] - kink.c) <= kSolverTolerance);
+  CHECK(r.converged);
+  CHECK(r.optimality <= r.kkt_threshold);
+  CHECK(r.status.find("converged") != std::string::npos);
+}
