@@ -880,7 +880,7 @@ class TrustRegionRun {
     if (linear.blocks.empty()) return false;
     // A radius that failed at an earlier centre is not carried below a few
     // minimum radii: a new centre gets a new chance.
-    peak_radius = std::max(peak_radius, 16.0 * options.min_radius);
+    if (peak_radius < options.min_radius) peak_radius = 16.0 * options.min_radius;
     while (peak_radius >= options.min_radius && used + 1 <= options.max_evaluations) {
       const PeakStep st = solve_peak_lp(linear, xc, vc, problem, mu, peak_radius);
       const double phi_c = merit(vc);
@@ -1044,6 +1044,7 @@ class TrustRegionRun {
     bool exact_here = false;  // a finite-difference Jacobian was taken at this centre
     int broyden = 0;
     double phi_last_jacobian = std::numeric_limits<double>::quiet_NaN();
+    int stalled_cycles = 0;
     while (true) {
       if (need_jacobian) {
         if (used + static_cast<int>(n) + (options.peaks_model ? 1 : 0) > options.max_evaluations) {
@@ -1081,20 +1082,31 @@ class TrustRegionRun {
           status = "converged: KKT residual below tolerance";
           break;
         }
-        // A whole cycle (Jacobian, steps) that bought less than stall_tolerance
-        // of the merit: further cycles cost n estimates each for less.
+        // A cycle (Jacobian to Jacobian) that bought less than stall_tolerance
+        // of the merit is stalled; two in a row stop the run, since each
+        // further cycle costs n estimates for less. One stalled cycle gets a
+        // second chance from the peaks' programme or a bundle step.
+        const double phi_now = merit(vc);
+        const bool stalled =
+            std::isfinite(phi_last_jacobian) &&
+            phi_last_jacobian - phi_now < options.stall_tolerance * (1.0 + std::abs(phi_now));
+        phi_last_jacobian = phi_now;
+        stalled_cycles = stalled ? stalled_cycles + 1 : 0;
+        const char* stall_status =
+            "stopped: two trust-region cycles in a row improved the merit by less than "
+            "stall_tolerance (KKT test not passed)";
+        if (stalled_cycles >= 2) {
+          status = stall_status;
+          break;
+        }
         // The peaks' minimax programme first: exact to first order at the
         // kinks, where the corrected cheap model is not.
         if (peak_step()) continue;
-        const double phi_now = merit(vc);
-        if (std::isfinite(phi_last_jacobian) &&
-            phi_last_jacobian - phi_now < options.stall_tolerance * (1.0 + std::abs(phi_now))) {
+        if (stalled) {
           if (bundle_step()) continue;
-          status = "stopped: the last trust-region cycle improved the merit by less than "
-                   "stall_tolerance (KKT test not passed)";
+          status = stall_status;
           break;
         }
-        phi_last_jacobian = phi_now;
         const Linearised lc = p.cheap_at(xc, true);
         model = Corrected{&p, xc, Yc - lc.Y, {}, mu};
         for (std::size_t i = 0; i < n; ++i) model.C.push_back(Dfull[i] - lc.D[i]);

@@ -46,8 +46,9 @@
 //    that also stalls at a kink, a step along the negative of (b)'s residual
 //    (four lengths around the radius, one batch) moves the centre, and a new
 //    Jacobian follows. Otherwise it stops,
-//    not converged, when a whole cycle gains less than stall_tolerance, the
-//    radius falls below min_radius at an exact Jacobian, or the budget ends.
+//    not converged, when two cycles (Jacobian to Jacobian) in a row each gain
+//    less than stall_tolerance of the merit, the radius falls below
+//    min_radius at an exact Jacobian, or the budget ends.
 // Gradients of the statistics with respect to Y are exact for the cheap
 // steps up to rounding: from_outputs is differentiated along each column of
 // dY/dx by central differences, which are exact for the mean (linear in Y)
