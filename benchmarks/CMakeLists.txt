@@ -30,6 +30,13 @@ add_executable(bench_gradients bench_gradients.cpp)
 target_link_libraries(bench_gradients PRIVATE gsashape::design gsashape::shaping gsashape::dynamics)
 gsashape_set_warnings(bench_gradients)
 
+# The design's first-order measure at a given shaper against the difference step and the
+# integrator tolerance (issue 13).
+add_executable(bench_stationarity bench_stationarity.cpp)
+target_link_libraries(bench_stationarity PRIVATE gsashape::design gsashape::dynamics gsashape::uq
+                                                 nlohmann_json::nlohmann_json)
+gsashape_set_warnings(bench_stationarity)
+
 # The six-input example's quadrature reference (issue 15, docs/uncertain-inputs.md):
 # composite Gauss in mass and length, Gauss in the four smooth inputs.
 add_executable(six_input_reference six_input_reference.cpp)
