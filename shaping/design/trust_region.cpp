@@ -124,7 +124,7 @@ class Problem {
 // The cheap model corrected to the full one at a centre xc:
 //   Y(x) = Y_cheap(x) + B + sum_i C_i (x_i - xc_i).
 struct Corrected {
-  const Problem* p;
+  const Problem* p = nullptr;
   std::vector<double> xc;
   Eigen::MatrixXd B;
   std::vector<Eigen::MatrixXd> C;  // empty: zeroth order
@@ -1028,162 +1028,184 @@ class TrustRegionRun {
     return true;
   }
 
-  // 2. and 3. The trust region from the best start, to its stopping test. False: failed.
+  // 2. and 3. The trust region from the best. The Jacobian correction C of the
+  // cheap model is exact after a finite-difference Jacobian of full flights (n
+  // estimates) and is kept up to date by Broyden's rank-one update from every
+  // trial (one estimate each) in between; a fresh Jacobian is taken for the
+  // stationarity test, after kBroydenSteps updates, or when the updated model
+  // stops predicting progress.
+  static constexpr int kBroydenSteps = 6;
+  enum class Next { kGoOn, kStop, kFailed };
+  double radius = 0.0;
+  std::vector<std::pair<std::vector<double>, Eigen::VectorXd>> bundle;
+  Corrected model;
+  bool exact_here = false;  // a finite-difference Jacobian was taken at this centre
+  int broyden = 0;
+  double phi_last_jacobian = std::numeric_limits<double>::quiet_NaN();
+  int stalled_cycles = 0;
+
+  // To the stopping test. False: failed.
   bool iterate() {
-    // 2. The trust region from the best. The Jacobian correction C of the cheap
-    // model is exact after a finite-difference Jacobian of full flights (n
-    // estimates) and is kept up to date by Broyden's rank-one update from every
-    // trial (one estimate each) in between; a fresh Jacobian is taken for the
-    // stationarity test, after kBroydenSteps updates, or when the updated model
-    // stops predicting progress.
-    constexpr int kBroydenSteps = 6;
-    double radius = options.initial_radius;
-    std::vector<std::pair<std::vector<double>, Eigen::VectorXd>> bundle;
-    const double threshold_scale = options.kkt_tolerance;
-    Corrected model{&p, xc, {}, {}, mu};
-    bool exact_here = false;  // a finite-difference Jacobian was taken at this centre
-    int broyden = 0;
-    double phi_last_jacobian = std::numeric_limits<double>::quiet_NaN();
-    int stalled_cycles = 0;
+    radius = options.initial_radius;
+    model = Corrected{&p, xc, {}, {}, mu};
     while (true) {
       if (need_jacobian) {
-        if (used + static_cast<int>(n) + (options.peaks_model ? 1 : 0) > options.max_evaluations) {
-          budget_hit = true;
-          break;
-        }
-        const Measured m = measure_at(p, xc, Yc, vc, options.peaks_model,
-                                      [this](const auto& xs, const ShapedModel& model) {
-                                        return fly(xs, model);
-                                      });
-        if (!m.failure.empty()) {
-          fail(m.failure);
-          return false;
-        }
-        const std::vector<Eigen::MatrixXd>& Dfull = m.D;
-        const std::vector<double>& lambda = m.lambda;
-        ++result.iterations;
-        // Each centre contributes its least element: the peaks' one where there
-        // is a peak structure (an element of that centre's subdifferential),
-        // else the forward differences' residual.
-        const bool peaked = std::isfinite(m.peaks.chi);
-        bundle.emplace_back(xc, peaked ? m.peaks.residual : m.residual);
-        chi = std::min(m.residual.lpNorm<Eigen::Infinity>(), bundle_measure(bundle, xc, kBundleRadius));
-        descent = peaked ? m.peaks.residual : Eigen::VectorXd();
-        linear = m.linear;
-        if (peaked) chi = std::min(chi, m.peaks.chi);
-        for (double l : lambda) mu = std::max(mu, 2.0 * l);
-        if (std::getenv("GSASHAPE_DEBUG_TR")) {
-          std::fprintf(stderr, "TR jacobian %d f %.6f chi %.4g radius %.3g used %d\n",
-                       result.iterations, vc.f, chi, radius, used);
-        }
-        if (chi <= threshold_scale * (1.0 + std::abs(vc.f)) &&
-            vc.worst <= options.constraint_tolerance) {
-          converged = true;
-          status = "converged: KKT residual below tolerance";
-          break;
-        }
-        // A cycle (Jacobian to Jacobian) that bought less than stall_tolerance
-        // of the merit is stalled; two in a row stop the run, since each
-        // further cycle costs n estimates for less. One stalled cycle gets a
-        // second chance from the peaks' programme or a bundle step.
-        const double phi_now = merit(vc);
-        const bool stalled =
-            std::isfinite(phi_last_jacobian) &&
-            phi_last_jacobian - phi_now < options.stall_tolerance * (1.0 + std::abs(phi_now));
-        phi_last_jacobian = phi_now;
-        stalled_cycles = stalled ? stalled_cycles + 1 : 0;
-        const char* stall_status =
-            "stopped: two trust-region cycles in a row improved the merit by less than "
-            "stall_tolerance (KKT test not passed)";
-        if (stalled_cycles >= 2) {
-          status = stall_status;
-          break;
-        }
-        // The peaks' minimax programme first: exact to first order at the
-        // kinks, where the corrected cheap model is not.
-        if (peak_step()) continue;
-        if (stalled) {
-          if (bundle_step()) continue;
-          status = stall_status;
-          break;
-        }
-        const Linearised lc = p.cheap_at(xc, true);
-        model = Corrected{&p, xc, Yc - lc.Y, {}, mu};
-        for (std::size_t i = 0; i < n; ++i) model.C.push_back(Dfull[i] - lc.D[i]);
-        exact_here = true;
-        broyden = 0;
-        need_jacobian = false;
+        const Next next = at_jacobian();
+        if (next == Next::kFailed) return false;
+        if (next == Next::kStop) break;
+        if (need_jacobian) continue;  // a peak or bundle step moved the centre
       }
-      model.mu = mu;
-      const SubproblemResult sub = solve_subproblem(model, radius);
-      const double phi_c = merit(vc);
-      const double predicted = phi_c - sub.merit;
-      double step = 0.0;
-      for (std::size_t i = 0; i < n; ++i) step = std::max(step, std::abs(sub.x[i] - xc[i]));
-      if (!(predicted > 1e-12 * (1.0 + std::abs(phi_c))) || step == 0.0) {
-        // No predicted progress: an updated model may be stale; an exact one is not.
-        if (!exact_here) {
-          need_jacobian = true;
-          continue;
-        }
-        radius *= 0.25;
-      } else {
-        if (used + 1 > options.max_evaluations) {
-          budget_hit = true;
-          break;
-        }
-        const auto trial = fly({sub.x});
-        if (!trial.failures[0].empty()) {
-        fail("trial flights: " + trial.failures[0]);
-        return false;
-      }
-        const Values vt = p.values(trial.outputs[0]);
-        if (!vt.ok) {
-        fail(vt.estimate.message);
-        return false;
-      }
-        note(vt);
-        // Broyden: the correction's Jacobian takes up the model's miss at the trial.
-        const Linearised predicted_at = model.at(sub.x, false);
-        const Eigen::MatrixXd miss = trial.outputs[0] - predicted_at.Y;
-        double ss = 0.0;
-        for (std::size_t i = 0; i < n; ++i) ss += std::pow(sub.x[i] - xc[i], 2);
-        const double rho = (phi_c - merit(vt)) / predicted;
-        if (ss > 0.0) {
-          for (std::size_t i = 0; i < n; ++i) model.C[i] += ((sub.x[i] - xc[i]) / ss) * miss;
-        }
-        if (rho >= 0.1) {
-          // Re-centre: the value correction is exact again at the new centre.
-          const Linearised lt = p.cheap_at(sub.x, false);
-          model.xc = sub.x;
-          model.B = trial.outputs[0] - lt.Y;
-          xc = sub.x;
-          vc = vt;
-          Yc = trial.outputs[0];
-          chi = std::numeric_limits<double>::quiet_NaN();  // measured at the next Jacobian
-          if (rho >= 0.75 && step >= 0.8 * radius) radius = std::min(1.0, 2.0 * radius);
-          exact_here = false;
-          if (++broyden >= kBroydenSteps) need_jacobian = true;
-        } else {
-          radius = 0.25 * step;
-        }
-      }
-      if (radius < options.min_radius) {
-        if (!exact_here) {
-          // Stalled on an updated model: one exact Jacobian decides.
-          need_jacobian = true;
-          radius = options.min_radius * 4.0;
-          continue;
-        }
-        if (bundle_step()) {
-          radius = options.initial_radius;
-          continue;
-        }
-        status = "stopped: trust radius below min_radius before the KKT test passed";
-        break;
-      }
+      const Next next = cheap_step();
+      if (next == Next::kFailed) return false;
+      if (next == Next::kStop) break;
     }
     return true;
+  }
+
+  // A Jacobian at the centre, the stationarity and stall tests, then a peak
+  // step, or else the cheap model corrected to first order here (need_jacobian
+  // false on return). kStop with `status` set, or on the budget.
+  Next at_jacobian() {
+    if (used + static_cast<int>(n) + (options.peaks_model ? 1 : 0) > options.max_evaluations) {
+      budget_hit = true;
+      return Next::kStop;
+    }
+    const Measured m = measure_at(p, xc, Yc, vc, options.peaks_model,
+                                  [this](const auto& xs, const ShapedModel& model) {
+                                    return fly(xs, model);
+                                  });
+    if (!m.failure.empty()) {
+      fail(m.failure);
+      return Next::kFailed;
+    }
+    ++result.iterations;
+    // Each centre contributes its least element: the peaks' one where there
+    // is a peak structure (an element of that centre's subdifferential),
+    // else the forward differences' residual.
+    const bool peaked = std::isfinite(m.peaks.chi);
+    bundle.emplace_back(xc, peaked ? m.peaks.residual : m.residual);
+    chi = std::min(m.residual.lpNorm<Eigen::Infinity>(), bundle_measure(bundle, xc, kBundleRadius));
+    descent = peaked ? m.peaks.residual : Eigen::VectorXd();
+    linear = m.linear;
+    if (peaked) chi = std::min(chi, m.peaks.chi);
+    for (double l : m.lambda) mu = std::max(mu, 2.0 * l);
+    if (std::getenv("GSASHAPE_DEBUG_TR")) {
+      std::fprintf(stderr, "TR jacobian %d f %.6f chi %.4g radius %.3g used %d\n",
+                   result.iterations, vc.f, chi, radius, used);
+    }
+    if (chi <= options.kkt_tolerance * (1.0 + std::abs(vc.f)) &&
+        vc.worst <= options.constraint_tolerance) {
+      converged = true;
+      status = "converged: KKT residual below tolerance";
+      return Next::kStop;
+    }
+    // A cycle (Jacobian to Jacobian) that bought less than stall_tolerance
+    // of the merit is stalled; two in a row stop the run, since each
+    // further cycle costs n estimates for less. One stalled cycle gets a
+    // second chance from the peaks' programme or a bundle step.
+    const double phi_now = merit(vc);
+    const bool stalled =
+        std::isfinite(phi_last_jacobian) &&
+        phi_last_jacobian - phi_now < options.stall_tolerance * (1.0 + std::abs(phi_now));
+    phi_last_jacobian = phi_now;
+    stalled_cycles = stalled ? stalled_cycles + 1 : 0;
+    const char* stall_status =
+        "stopped: two trust-region cycles in a row improved the merit by less than "
+        "stall_tolerance (KKT test not passed)";
+    if (stalled_cycles >= 2) {
+      status = stall_status;
+      return Next::kStop;
+    }
+    // The peaks' minimax programme first: exact to first order at the
+    // kinks, where the corrected cheap model is not.
+    if (peak_step()) return Next::kGoOn;
+    if (stalled) {
+      if (bundle_step()) return Next::kGoOn;
+      status = stall_status;
+      return Next::kStop;
+    }
+    const Linearised lc = p.cheap_at(xc, true);
+    model = Corrected{&p, xc, Yc - lc.Y, {}, mu};
+    for (std::size_t i = 0; i < n; ++i) model.C.push_back(m.D[i] - lc.D[i]);
+    exact_here = true;
+    broyden = 0;
+    need_jacobian = false;
+    return Next::kGoOn;
+  }
+
+  // One step of the corrected cheap model within the radius: its minimum is
+  // flown and taken on the ratio test (Broyden-updating the correction), and
+  // the radius follows. kStop with `status` set, or on the budget.
+  Next cheap_step() {
+    model.mu = mu;
+    const SubproblemResult sub = solve_subproblem(model, radius);
+    const double phi_c = merit(vc);
+    const double predicted = phi_c - sub.merit;
+    double step = 0.0;
+    for (std::size_t i = 0; i < n; ++i) step = std::max(step, std::abs(sub.x[i] - xc[i]));
+    if (!(predicted > 1e-12 * (1.0 + std::abs(phi_c))) || step == 0.0) {
+      // No predicted progress: an updated model may be stale; an exact one is not.
+      if (!exact_here) {
+        need_jacobian = true;
+        return Next::kGoOn;
+      }
+      radius *= 0.25;
+    } else {
+      if (used + 1 > options.max_evaluations) {
+        budget_hit = true;
+        return Next::kStop;
+      }
+      const auto trial = fly({sub.x});
+      if (!trial.failures[0].empty()) {
+        fail("trial flights: " + trial.failures[0]);
+        return Next::kFailed;
+      }
+      const Values vt = p.values(trial.outputs[0]);
+      if (!vt.ok) {
+        fail(vt.estimate.message);
+        return Next::kFailed;
+      }
+      note(vt);
+      // Broyden: the correction's Jacobian takes up the model's miss at the trial.
+      const Linearised predicted_at = model.at(sub.x, false);
+      const Eigen::MatrixXd miss = trial.outputs[0] - predicted_at.Y;
+      double ss = 0.0;
+      for (std::size_t i = 0; i < n; ++i) ss += std::pow(sub.x[i] - xc[i], 2);
+      const double rho = (phi_c - merit(vt)) / predicted;
+      if (ss > 0.0) {
+        for (std::size_t i = 0; i < n; ++i) model.C[i] += ((sub.x[i] - xc[i]) / ss) * miss;
+      }
+      if (rho >= 0.1) {
+        // Re-centre: the value correction is exact again at the new centre.
+        const Linearised lt = p.cheap_at(sub.x, false);
+        model.xc = sub.x;
+        model.B = trial.outputs[0] - lt.Y;
+        xc = sub.x;
+        vc = vt;
+        Yc = trial.outputs[0];
+        chi = std::numeric_limits<double>::quiet_NaN();  // measured at the next Jacobian
+        if (rho >= 0.75 && step >= 0.8 * radius) radius = std::min(1.0, 2.0 * radius);
+        exact_here = false;
+        if (++broyden >= kBroydenSteps) need_jacobian = true;
+      } else {
+        radius = 0.25 * step;
+      }
+    }
+    if (radius < options.min_radius) {
+      if (!exact_here) {
+        // Stalled on an updated model: one exact Jacobian decides.
+        need_jacobian = true;
+        radius = options.min_radius * 4.0;
+        return Next::kGoOn;
+      }
+      if (bundle_step()) {
+        radius = options.initial_radius;
+        return Next::kGoOn;
+      }
+      status = "stopped: trust radius below min_radius before the KKT test passed";
+      return Next::kStop;
+    }
+    return Next::kGoOn;
   }
 
   DesignResult finish() {
