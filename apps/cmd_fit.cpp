@@ -133,6 +133,35 @@ nlohmann::json fit_json(const Options& opt, const std::vector<std::string>& name
   return j;
 }
 
+// The --input NAME=SPEC laws and the --output columns, each named once and
+// no column both.
+void parse_columns(const Options& opt, std::vector<std::string>& names,
+                   std::vector<uq::Distribution>& dists) {
+  for (const auto& spec : opt.inputs) {
+    const auto eq = spec.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      throw UsageError("--input = " + spec + ": expected NAME=SPEC, e.g. x1=uniform:0:1");
+    }
+    const std::string name = spec.substr(0, eq);
+    if (std::find(names.begin(), names.end(), name) != names.end()) {
+      throw UsageError("--input = " + spec + ": input '" + name +
+                       "' given twice: expected each input once");
+    }
+    names.push_back(name);
+    dists.push_back(parse_distribution("--input " + names.back(), spec.substr(eq + 1)));
+  }
+  for (std::size_t j = 0; j < opt.outputs.size(); ++j) {
+    const std::string& o = opt.outputs[j];
+    if (std::find(opt.outputs.begin(), opt.outputs.begin() + static_cast<long>(j), o) !=
+        opt.outputs.begin() + static_cast<long>(j)) {
+      throw UsageError("--output = " + o + ": given twice: expected each output once");
+    }
+    if (std::find(names.begin(), names.end(), o) != names.end()) {
+      throw UsageError("--output = " + o + ": is also an --input: expected an output column");
+    }
+  }
+}
+
 Runner setup(CLI::App& sub) {
   auto opt = std::make_shared<Options>();
   sub.add_option("--data", opt->data, "CSV of runs: a header row, one run per line")->required();
@@ -156,29 +185,7 @@ Runner setup(CLI::App& sub) {
     const auto& cfg = ctx.config.get<PceConfig>();
     std::vector<std::string> names;
     std::vector<uq::Distribution> dists;
-    for (const auto& spec : opt->inputs) {
-      const auto eq = spec.find('=');
-      if (eq == std::string::npos || eq == 0) {
-        throw UsageError("--input = " + spec + ": expected NAME=SPEC, e.g. x1=uniform:0:1");
-      }
-      const std::string name = spec.substr(0, eq);
-      if (std::find(names.begin(), names.end(), name) != names.end()) {
-        throw UsageError("--input = " + spec + ": input '" + name +
-                         "' given twice: expected each input once");
-      }
-      names.push_back(name);
-      dists.push_back(parse_distribution("--input " + names.back(), spec.substr(eq + 1)));
-    }
-    for (std::size_t j = 0; j < opt->outputs.size(); ++j) {
-      const std::string& o = opt->outputs[j];
-      if (std::find(opt->outputs.begin(), opt->outputs.begin() + static_cast<long>(j), o) !=
-          opt->outputs.begin() + static_cast<long>(j)) {
-        throw UsageError("--output = " + o + ": given twice: expected each output once");
-      }
-      if (std::find(names.begin(), names.end(), o) != names.end()) {
-        throw UsageError("--output = " + o + ": is also an --input: expected an output column");
-      }
-    }
+    parse_columns(*opt, names, dists);
     const std::string method_text = opt->method.value_or(cfg.method.empty() ? "lars" : cfg.method);
     surrogate::FitMethod method;
     try {

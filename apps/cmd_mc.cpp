@@ -95,6 +95,87 @@ double mc_memory(const std::string& samples_field, const uq::SensitivityOptions&
   return chunk + static_cast<double>(so.samples) * held;
 }
 
+// Before a large run, what it costs: one pilot flight at the inputs' means
+// times the flights over the threads, and the memory.
+void announce(const Context& ctx, const dynamics::FlightScenario& flight,
+              const uq::JointDistribution& inputs, const uq::SensitivityOptions& so,
+              std::size_t flights, double memory, unsigned threads_flag) {
+  const uq::Model pilot = design::flight_model(flight, inputs.names());
+  Eigen::VectorXd centre(static_cast<Eigen::Index>(inputs.dimension()));
+  for (std::size_t i = 0; i < inputs.dimension(); ++i) {
+    centre[static_cast<Eigen::Index>(i)] = inputs.marginal(i).mean();
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    pilot(centre);
+  } catch (const std::exception&) {
+    // The run reports failed flights itself; the estimate is only advice.
+  }
+  const double one =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const unsigned threads =
+      threads_flag != 0 ? threads_flag : std::max(1u, std::thread::hardware_concurrency());
+  ctx.err << "gsashape: mc: " << flights << " flights, estimated "
+          << human_seconds(one * static_cast<double>(flights) / threads) << " on " << threads
+          << " threads, ~" << human_bytes(memory) << " of memory";
+  if (so.samples > so.chunk_rows) {
+    ctx.err << " (streamed in " << (so.samples + so.chunk_rows - 1) / so.chunk_rows
+            << " chunks of " << so.chunk_rows << " base samples)";
+  }
+  ctx.err << "\n";
+}
+
+// The run's settings from flags and file, each checked under the name the user gave it.
+struct Settings {
+  long long samples;
+  std::string samples_field;  // "--samples" or "mc.samples"
+  long long seed;
+  uq::DesignKind design;
+  uq::JointDistribution inputs;
+  uq::SensitivityOptions so;
+};
+
+Settings settings(const Context& ctx, const Options& o) {
+  const auto& mc = ctx.config.get<McConfig>();
+  const long long samples = o.samples.value_or(mc.samples);
+  // A value from the file is named by its key, one from the flag by the flag.
+  const std::string samples_field = o.samples ? "--samples" : "mc.samples";
+  if (samples < 2) {  // the library's own check, under the right name
+    throw UsageError(samples_field + " = " + std::to_string(samples) +
+                     ": expected a base sample size of at least 2");
+  }
+  const long long seed = o.seed.value_or(mc.seed);
+  if (seed < 0) {
+    throw UsageError("--seed = " + std::to_string(seed) + ": expected a non-negative integer");
+  }
+  const std::string design_text = o.design.value_or(mc.design);
+  uq::DesignKind design;
+  try {
+    design = uq::parse_design_kind(design_text);
+  } catch (const std::invalid_argument&) {
+    throw UsageError("--design = \"" + design_text + "\": expected one of mc, lhs, sobol");
+  }
+  const uq::JointDistribution inputs = uncertain_inputs(ctx, o.uncertain);
+  uq::SensitivityOptions so;
+  so.samples = static_cast<std::size_t>(samples);
+  so.seed = static_cast<std::uint64_t>(seed);
+  so.design = design;
+  so.confidence = o.confidence;
+  so.shapley = !o.no_shapley;
+  so.batch.threads = o.threads;
+  if (o.chunk < 1) {
+    throw UsageError("--chunk-samples = " + std::to_string(o.chunk) +
+                     ": expected at least 1 base sample per chunk");
+  }
+  so.chunk_rows = static_cast<std::size_t>(o.chunk);
+  try {  // the library's field names are the flags' ("samples = 1: expected ...")
+    so.validate(inputs.dimension());
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--") + e.what());
+  }
+  return {samples, samples_field, seed, design, inputs, so};
+}
+
 Runner setup(CLI::App& sub) {
   auto opt = std::make_shared<Options>();
   sub.add_option("--samples", opt->samples,
@@ -124,43 +205,12 @@ Runner setup(CLI::App& sub) {
   add_flight_flags(sub, opt->flight);
 
   return [opt](const Context& ctx) {
-    const auto& mc = ctx.config.get<McConfig>();
-    const long long samples = opt->samples.value_or(mc.samples);
-    // A value from the file is named by its key, one from the flag by the flag.
-    const std::string samples_field = opt->samples ? "--samples" : "mc.samples";
-    if (samples < 2) {  // the library's own check, under the right name
-      throw UsageError(samples_field + " = " + std::to_string(samples) +
-                       ": expected a base sample size of at least 2");
-    }
-    const long long seed = opt->seed.value_or(mc.seed);
-    if (seed < 0) {
-      throw UsageError("--seed = " + std::to_string(seed) + ": expected a non-negative integer");
-    }
-    const std::string design_text = opt->design.value_or(mc.design);
-    uq::DesignKind design;
-    try {
-      design = uq::parse_design_kind(design_text);
-    } catch (const std::invalid_argument&) {
-      throw UsageError("--design = \"" + design_text + "\": expected one of mc, lhs, sobol");
-    }
-    const uq::JointDistribution inputs = uncertain_inputs(ctx, opt->uncertain);
-    uq::SensitivityOptions so;
-    so.samples = static_cast<std::size_t>(samples);
-    so.seed = static_cast<std::uint64_t>(seed);
-    so.design = design;
-    so.confidence = opt->confidence;
-    so.shapley = !opt->no_shapley;
-    so.batch.threads = opt->threads;
-    if (opt->chunk < 1) {
-      throw UsageError("--chunk-samples = " + std::to_string(opt->chunk) +
-                       ": expected at least 1 base sample per chunk");
-    }
-    so.chunk_rows = static_cast<std::size_t>(opt->chunk);
-    try {  // the library's field names are the flags' ("samples = 1: expected ...")
-      so.validate(inputs.dimension());
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(std::string("--") + e.what());
-    }
+    const Settings st = settings(ctx, *opt);
+    const long long samples = st.samples, seed = st.seed;
+    const std::string& samples_field = st.samples_field;
+    const uq::DesignKind design = st.design;
+    const uq::JointDistribution& inputs = st.inputs;
+    uq::SensitivityOptions so = st.so;
     const std::size_t blocks = uq::model_runs(1, inputs.dimension(), so.shapley);
     check_mc_countable(samples_field, samples, blocks);
     const double memory =
@@ -181,33 +231,7 @@ Runner setup(CLI::App& sub) {
       so.batch.cache = cache.get();
     }
 
-    if (flights > kEstimateAboveFlights) {
-      // Say what a large run costs before starting it: one pilot flight at
-      // the inputs' means times the flights over the threads.
-      const uq::Model pilot = design::flight_model(flight, inputs.names());
-      Eigen::VectorXd centre(static_cast<Eigen::Index>(inputs.dimension()));
-      for (std::size_t i = 0; i < inputs.dimension(); ++i) {
-        centre[static_cast<Eigen::Index>(i)] = inputs.marginal(i).mean();
-      }
-      const auto t0 = std::chrono::steady_clock::now();
-      try {
-        pilot(centre);
-      } catch (const std::exception&) {
-        // The run reports failed flights itself; the estimate is only advice.
-      }
-      const double one =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const unsigned threads =
-          opt->threads != 0 ? opt->threads : std::max(1u, std::thread::hardware_concurrency());
-      ctx.err << "gsashape: mc: " << flights << " flights, estimated "
-              << human_seconds(one * static_cast<double>(flights) / threads) << " on " << threads
-              << " threads, ~" << human_bytes(memory) << " of memory";
-      if (so.samples > so.chunk_rows) {
-        ctx.err << " (streamed in " << (so.samples + so.chunk_rows - 1) / so.chunk_rows
-                << " chunks of " << so.chunk_rows << " base samples)";
-      }
-      ctx.err << "\n";
-    }
+    if (flights > kEstimateAboveFlights) announce(ctx, flight, inputs, so, flights, memory, opt->threads);
 
     Progress progress(ctx.err, ctx.progress, "flights", static_cast<long>(flights));
     so.batch.progress = [&progress](std::size_t done, std::size_t) {
