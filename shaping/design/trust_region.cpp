@@ -576,9 +576,10 @@ PeakLinearisation peak_linearisation(const PeakFlights& pf, const Eigen::MatrixX
 //   f + sum_b Wf_b dR_b(d) + mu sum_k max(0, g_k + sum_b Wg_kb dR_b(d)),
 // dR_b(d) = max_j (P_j + p_j d) - P_0 - (min_l (Q_l + q_l d) - Q_0),
 // with epigraph variables u_b >= P_j + p_j d and l_b <= Q_l + q_l d for every
-// block whose objective weight Wf_b is >= 0 (where the programme is convex);
-// a block with a negative weight keeps its current extremes (linearised).
-// Returns the step and the model merit at it (NaN if the solver failed).
+// block whose objective and constraint weights are all >= 0 (where the
+// programme is convex); any other block keeps its current extremes
+// (linearised). Returns the step and the model merit at it (NaN if a
+// coefficient is not finite or the solver failed).
 struct PeakStep {
   std::vector<double> x;
   double merit = std::numeric_limits<double>::quiet_NaN();
@@ -590,9 +591,14 @@ PeakStep solve_peak_lp(const PeakLinearisation& lin, const std::vector<double>& 
   const std::size_t m = problem.constraints.size();
   glp_term_out(GLP_OFF);  // GLPK prints to stdout, which carries the command's JSON
   glp_prob* lp = glp_create_prob();
+  // The problem and GLPK's per-thread environment go on every return: nothing
+  // of GLPK outlives the call (so no allocation of it is left at exit either).
   struct Guard {
     glp_prob* p;
-    ~Guard() { glp_delete_prob(p); }
+    ~Guard() {
+      glp_delete_prob(p);
+      glp_free_env();
+    }
   } guard{lp};
   glp_set_obj_dir(lp, GLP_MIN);
   // Columns: d (1..n), then u_b, l_b of the convex blocks, then the slacks s_k.
@@ -608,10 +614,14 @@ PeakStep solve_peak_lp(const PeakLinearisation& lin, const std::vector<double>& 
   }
   std::vector<int> ia{0}, ja{0};
   std::vector<double> ar{0.0};
+  bool finite = lin.grads.f.allFinite() && std::isfinite(mu) && std::isfinite(vc.f);
+  for (const auto& g : lin.grads.g) finite = finite && g.allFinite();
+  for (double c : vc.c) finite = finite && std::isfinite(c);
   auto put = [&](int row, int col, double v) {
+    finite = finite && std::isfinite(v);
     // Below this the coefficient is rounding of a difference quotient; it
     // would only worsen the programme's scaling.
-    if (std::abs(v) < 1e-10) return;
+    if (!(std::abs(v) >= 1e-10)) return;
     ia.push_back(row);
     ja.push_back(col);
     ar.push_back(v);
@@ -688,6 +698,12 @@ PeakStep solve_peak_lp(const PeakLinearisation& lin, const std::vector<double>& 
     put(row, s_col, -1.0);
     glp_set_row_bnds(lp, row, GLP_UP, 0.0, rhs);
   }
+  for (const auto& blk : lin.blocks) {
+    for (double v : blk.max.values) finite = finite && std::isfinite(v);
+    for (double v : blk.min.values) finite = finite && std::isfinite(v);
+  }
+  PeakStep out;
+  if (!finite) return out;
   glp_load_matrix(lp, static_cast<int>(ia.size()) - 1, ia.data(), ja.data(), ar.data());
   glp_smcp parm;
   glp_init_smcp(&parm);
@@ -700,7 +716,6 @@ PeakStep solve_peak_lp(const PeakLinearisation& lin, const std::vector<double>& 
   parm.it_lim = 20000;
   parm.tm_lim = 2000;  // [ms]
   glp_scale_prob(lp, GLP_SF_AUTO);
-  PeakStep out;
   if (glp_simplex(lp, &parm) != 0 || glp_get_status(lp) != GLP_OPT) return out;
   out.x = xc;
   for (int i = 0; i < n; ++i) {
