@@ -305,9 +305,11 @@ Table designs_table(const Context& ctx, const PaperRuns& p) {
          has_c ? Cell::num(j["constraints"][0]["check"].get<double>()) : Cell{},
          Cell::str(has_c ? (j["constraints"][0]["satisfied"].get<bool>() ? "yes" : "NO") : "-")});
     if (!d->design.converged || !d->design.feasible) {
+      // The status says which test stopped it ("stopped: ...", "converged: ...").
+      const bool c = d->design.converged, f = d->design.feasible;
       ctx.err << "gsashape paper: warning: the " << (standard ? "standard" : "Shapley")
-              << " design " << (d->design.feasible ? "" : "is infeasible and ")
-              << "stopped: " << d->design.status << "\n";
+              << " design " << (f ? "" : c ? "is infeasible" : "is infeasible and ")
+              << (c ? "" : "did not converge") << " (" << d->design.status << ")\n";
     }
   }
   return t;
