@@ -394,6 +394,33 @@ PeakSide peak_side(const PeakFlights& pf, Eigen::Index r, Eigen::Index at, int s
   return out;
 }
 
+// One node's output (row r, output o): its max and min sides.
+struct PeakBlock {
+  Eigen::Index r = 0, o = 0;
+  PeakSide max, min;
+};
+
+// Every node's two outputs with the candidates that can overtake within rho
+// (kInf: every matched candidate); empty if some node's extreme has no match
+// in a probe or the rows are not the two ranges with their peaks.
+std::vector<PeakBlock> peak_blocks(const PeakFlights& pf, Eigen::Index nodes, double rho) {
+  if (pf.centre.cols() != static_cast<Eigen::Index>(2 + 8 * kPeakCandidates)) return {};
+  std::vector<PeakBlock> out;
+  for (Eigen::Index r = 0; r < nodes; ++r) {
+    for (Eigen::Index o = 0; o < 2; ++o) {
+      const Eigen::Index at = 2 + o * static_cast<Eigen::Index>(4 * kPeakCandidates);
+      PeakBlock b;
+      b.r = r;
+      b.o = o;
+      b.max = peak_side(pf, r, at, 1, rho);
+      b.min = peak_side(pf, r, at + static_cast<Eigen::Index>(2 * kPeakCandidates), -1, rho);
+      if (b.max.grads.empty() || b.min.grads.empty()) return {};
+      out.push_back(std::move(b));
+    }
+  }
+  return out;
+}
+
 // dL/dY entry by entry: central differences, exact for the mean (linear) and
 // the variance (quadratic), O(h^2) for ratios. g[k] is of g_k = sign (c_k - limit).
 struct OutputGradients {
@@ -447,27 +474,19 @@ PeakMeasure peak_measure(const Problem& p, const std::vector<double>& x, const E
   const Eigen::MatrixXd& Gf = og.f;
   const std::vector<Eigen::MatrixXd>& Gg = og.g;
   // Candidates per node, output and side.
-  struct Block {
-    Eigen::Index r, o;
-    PeakSide max, min;
+  struct Block : PeakBlock {
     std::size_t a = 0, b = 0;     // FW vertex of each side (for the LMO)
     Eigen::VectorXd A, B;         // current convex combinations
   };
   std::vector<Block> blocks;
-  for (Eigen::Index r = 0; r < N; ++r) {
-    for (Eigen::Index o = 0; o < O; ++o) {
-      const Eigen::Index at = 2 + o * static_cast<Eigen::Index>(4 * kPeakCandidates);
-      Block b;
-      b.r = r;
-      b.o = o;
-      b.max = peak_side(pf, r, at, 1, rho);
-      b.min = peak_side(pf, r, at + static_cast<Eigen::Index>(2 * kPeakCandidates), -1, rho);
-      if (b.max.grads.empty() || b.min.grads.empty()) return nan;
-      b.A = b.max.grads.front();
-      b.B = b.min.grads.front();
-      blocks.push_back(std::move(b));
-    }
+  for (auto& pb : peak_blocks(pf, N, rho)) {
+    Block b;
+    static_cast<PeakBlock&>(b) = std::move(pb);
+    b.A = b.max.grads.front();
+    b.B = b.min.grads.front();
+    blocks.push_back(std::move(b));
   }
+  if (blocks.empty()) return nan;
   PeakMeasure best;
   best.chi = std::numeric_limits<double>::infinity();
   // 80 golden-section steps bracket the step to 0.618^80 ~ 2e-17 of its range.
@@ -539,35 +558,19 @@ PeakMeasure peak_measure(const Problem& p, const std::vector<double>& x, const E
 // minimax linear programme of peak_step (Madsen's trust-region method for
 // minimax problems: the ranges are max - min of smooth peaks, so their
 // linearisation is exact to first order at any point, kinks included).
-struct PeakBlock {
-  Eigen::Index r = 0, o = 0;
-  PeakSide max, min;  // every matched candidate, not only those within a radius
-};
-
 struct PeakLinearisation {
   OutputGradients grads;
   std::vector<PeakBlock> blocks;
 };
 
+// Every matched candidate, not only those within a radius: the programme
+// decides which can overtake within its own radius.
 PeakLinearisation peak_linearisation(const PeakFlights& pf, const Eigen::MatrixXd& Yc,
                                      const OutputGradients& og) {
   PeakLinearisation lin;
-  if (Yc.cols() != 2 || pf.centre.cols() != static_cast<Eigen::Index>(2 + 8 * kPeakCandidates)) {
-    return lin;
-  }
-  for (Eigen::Index r = 0; r < Yc.rows(); ++r) {
-    for (Eigen::Index o = 0; o < 2; ++o) {
-      const Eigen::Index at = 2 + o * static_cast<Eigen::Index>(4 * kPeakCandidates);
-      PeakBlock b;
-      b.r = r;
-      b.o = o;
-      b.max = peak_side(pf, r, at, 1, kInf);
-      b.min = peak_side(pf, r, at + static_cast<Eigen::Index>(2 * kPeakCandidates), -1, kInf);
-      if (b.max.grads.empty() || b.min.grads.empty()) return {};
-      lin.blocks.push_back(std::move(b));
-    }
-  }
-  lin.grads = og;
+  if (Yc.cols() != 2) return lin;
+  lin.blocks = peak_blocks(pf, Yc.rows(), kInf);
+  if (!lin.blocks.empty()) lin.grads = og;
   return lin;
 }
 

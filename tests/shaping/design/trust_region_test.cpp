@@ -154,6 +154,19 @@ struct Kink {
     }
     return y;
   }
+  gs::ShapedModel plain_model() const {
+    return [this](const dyn::Shaper& sh, const auto&) { return plain(sh); };
+  }
+  gs::ShapedModel peaks_model() const {
+    return [this](const dyn::Shaper& sh, const auto&) { return peaks(sh); };
+  }
+  // The 2 x 2 PCE on the kinked outputs, exact for them: they do not depend
+  // on the inputs (the kink is in the shaper). The models refer to *this.
+  gs::PceEstimator estimator(const Fixture& f) const {
+    gs::PceEstimatorOptions po;
+    po.nodes = 2;
+    return gs::PceEstimator(plain_model(), f.inputs, po);
+  }
 };
 
 }  // namespace
@@ -163,15 +176,8 @@ TEST_CASE("stationarity: the peaks find Clarke stationarity at a kink, and agree
   Fixture f;
   Kink kink;
   kink.c = f.start.times()[1];
-  const gs::ShapedModel plain = [&](const dyn::Shaper& sh, const auto&) {
-    return kink.plain(sh);
-  };
-  const gs::ShapedModel peaks = [&](const dyn::Shaper& sh, const auto&) {
-    return kink.peaks(sh);
-  };
-  gs::PceEstimatorOptions po;
-  po.nodes = 2;
-  const gs::PceEstimator estimator(plain, f.inputs, po);
+  const gs::ShapedModel peaks = kink.peaks_model();
+  const gs::PceEstimator estimator = kink.estimator(f);
   gs::OptimizerOptions oo;
   // At the kink: the forward differences see one side's slope, 2 |dT_1/dx| per output
   // pair; the hull of the two peaks' gradients holds 0, up to the rounding of
@@ -205,15 +211,8 @@ TEST_CASE("peak steps: the minimax programme lands on a kink and converges there
   Fixture f;
   Kink kink;
   kink.c = f.start.times()[1] - 0.05;
-  const gs::ShapedModel plain = [&](const dyn::Shaper& sh, const auto&) {
-    return kink.plain(sh);
-  };
-  const gs::ShapedModel peaks = [&](const dyn::Shaper& sh, const auto&) {
-    return kink.peaks(sh);
-  };
-  gs::PceEstimatorOptions po;
-  po.nodes = 2;
-  const gs::PceEstimator estimator(plain, f.inputs, po);
+  const gs::ShapedModel peaks = kink.peaks_model();
+  const gs::PceEstimator estimator = kink.estimator(f);
   const gs::SuperpositionModel cheap(f.scenario, f.inputs.names(), estimator.design());
   gs::OptimizerOptions oo;
   oo.algorithm = gs::DesignAlgorithm::kTrustRegion;
