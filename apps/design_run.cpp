@@ -461,6 +461,10 @@ void print_report(std::ostream& o, const design::DesignReport& rep, const Design
     o << "first-order optimality: KKT residual " << fixed(result.optimality, 6) << " (threshold "
       << fixed(result.kkt_threshold, 6) << ")\n";
   }
+  if (result.algorithm == design::DesignAlgorithm::kTrustRegion) {
+    o << "trust region: " << result.iterations << " Jacobians, " << result.peak_steps
+      << " peak steps, " << result.bundle_steps << " bundle steps\n";
+  }
   if (result.starts.size() > 1) {
     o << "starts:";
     for (const auto& s : result.starts) {
