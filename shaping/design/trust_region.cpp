@@ -880,9 +880,8 @@ class TrustRegionRun {
     return true;
   }
 
-  // The peaks' linearisation at the current centre (empty blocks: none), the
-  // radius of the peak steps (kept between calls, like a trust radius) and
-  // whether the run has switched to them.
+  // The peaks' linearisation at the current centre (empty blocks: none) and
+  // the radius of the peak steps (kept between calls, like a trust radius).
   PeakLinearisation linear;
   double peak_radius = kBundleRadius;
 
@@ -910,9 +909,17 @@ class TrustRegionRun {
       double step = 0.0;
       for (std::size_t i = 0; i < n; ++i) step = std::max(step, std::abs(st.x[i] - xc[i]));
       const auto trial = fly({st.x});
-      if (!trial.failures[0].empty()) return false;
+      // A failed flight or estimate ends the design, as for any trial (the
+      // caller sees `failed`): never skipped silently.
+      if (!trial.failures[0].empty()) {
+        fail("peak-step trial flights: " + trial.failures[0]);
+        return false;
+      }
       const Values vt = p.values(trial.outputs[0]);
-      if (!vt.ok) return false;
+      if (!vt.ok) {
+        fail(vt.estimate.message);
+        return false;
+      }
       note(vt);
       const double rho = (phi_c - merit(vt)) / predicted;
       if (std::getenv("GSASHAPE_DEBUG_TR")) {
@@ -1137,6 +1144,7 @@ class TrustRegionRun {
     // The peaks' minimax programme first: exact to first order at the
     // kinks, where the corrected cheap model is not.
     if (peak_step()) return Next::kGoOn;
+    if (failed) return Next::kFailed;
     if (stalled) {
       if (bundle_step()) return Next::kGoOn;
       status = stall_status;
