@@ -40,6 +40,13 @@ endif()
 if(GSASHAPE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
+  # Executables linked non-PIE here (Debian's GCC links PIE by default): the
+  # sanitizers' metadata (ASan's global descriptors, UBSan's check sites) made
+  # 1.8 million run-time relocations in the program, applied at every process
+  # start, which was 0.12 of the 0.28 s each sanitized gsashape start took;
+  # the command-line tests start it thousands of times. The checks are the
+  # same; the Release build keeps the default (PIE).
+  add_link_options($<$<STREQUAL:$<TARGET_PROPERTY:TYPE>,EXECUTABLE>:-no-pie>)
 endif()
 
 # --- Dependencies: all from Debian packages (scripts/setup installs them). ---
