@@ -11,10 +11,93 @@ endfunction()
 # build that catches it (CI builds with the PCH).
 set(GSASHAPE_PCH_STD <algorithm> <cmath> <cstddef> <cstdint> <functional> <limits> <map>
     <memory> <optional> <sstream> <stdexcept> <string> <string_view> <vector>)
+# gsashape_collect_definitions(target out): the compile definitions of the
+# target and of everything it links, transitively, as configured so far.
+function(gsashape_collect_definitions target out)
+  set(seen ${target})
+  set(queue ${target})
+  set(definitions "")
+  while(queue)
+    list(POP_FRONT queue t)
+    get_target_property(aliased ${t} ALIASED_TARGET)
+    if(aliased)
+      set(t ${aliased})
+    endif()
+    set(props INTERFACE_COMPILE_DEFINITIONS INTERFACE_LINK_LIBRARIES)
+    if(t STREQUAL target)
+      list(APPEND props COMPILE_DEFINITIONS LINK_LIBRARIES)
+    endif()
+    foreach(prop IN LISTS props)
+      get_target_property(values ${t} ${prop})
+      if(NOT values)
+        continue()
+      endif()
+      if(prop MATCHES "DEFINITIONS")
+        list(APPEND definitions ${values})
+      else()
+        foreach(lib IN LISTS values)
+          string(REGEX REPLACE "^\\$<LINK_ONLY:(.*)>$" "\\1" lib "${lib}")
+          if(TARGET ${lib} AND NOT lib IN_LIST seen)
+            list(APPEND seen ${lib})
+            list(APPEND queue ${lib})
+          endif()
+        endforeach()
+      endif()
+    endforeach()
+  endwhile()
+  list(REMOVE_DUPLICATES definitions)
+  list(SORT definitions)
+  set(${out} "${definitions}" PARENT_SCOPE)
+endfunction()
+
 # gsashape_precompile(target <header>...): the headers as the target's PCH.
+# With GCC, the first target of a given header list and kind (position-
+# independent or not) compiles it and later ones reuse that PCH
+# (PRECOMPILE_HEADERS_REUSE_FROM): the libraries share one, the libraries'
+# tests another. Each PCH took 5-12 s of one core, per target, per build tree.
+# GCC checks that a reused PCH fits (same code-generation options, no macro
+# of the command line changing it) and -Winvalid-pch names any that does not.
+# Clang (the fuzz build) rejects any mismatch outright, so it keeps one per target.
 function(gsashape_precompile target)
-  if(GSASHAPE_PCH)
+  if(NOT GSASHAPE_PCH)
+    return()
+  endif()
+  get_target_property(pic ${target} POSITION_INDEPENDENT_CODE)
+  if(pic)
+    set(pic ON)
+  else()
+    set(pic OFF)
+  endif()
+  # Macros reach a target through what it links (Boost's BOOST_ALL_NO_LIB).
+  # GCC needs every macro defined when the PCH was compiled to be defined the
+  # same way where it is used: a donor's definitions must be a subset of the
+  # target's (a macro only the target has is fine unless the headers test it,
+  # which GCC also checks).
+  gsashape_collect_definitions(${target} definitions)
+  string(MD5 key "${pic};${ARGN}")
+  get_property(donors GLOBAL PROPERTY gsashape_pch_donors_${key})
+  set(donor "")
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    foreach(candidate IN LISTS donors)
+      get_property(donor_definitions GLOBAL PROPERTY gsashape_pch_definitions_${candidate})
+      set(subset TRUE)
+      foreach(d IN LISTS donor_definitions)
+        if(NOT d IN_LIST definitions)
+          set(subset FALSE)
+        endif()
+      endforeach()
+      if(subset)
+        set(donor ${candidate})
+        break()
+      endif()
+    endforeach()
+  endif()
+  if(donor)
+    set_target_properties(${target} PROPERTIES PRECOMPILE_HEADERS_REUSE_FROM ${donor})
+  else()
     target_precompile_headers(${target} PRIVATE ${ARGN})
+    set_property(GLOBAL APPEND PROPERTY gsashape_pch_donors_${key} ${target})
+    set_property(GLOBAL PROPERTY gsashape_pch_definitions_${target} "${definitions}")
   endif()
 endfunction()
 
