@@ -181,18 +181,15 @@ int run_split_pce(const Context& ctx, const SplitRequest& r) {
   auto est = std::make_unique<design::SplitRegressionEstimator>(model, r.inputs, so, batch);
   Eigen::MatrixXd y = fly(est->design());
   if (allocation == "error" && total > first) {
-    std::vector<surrogate::SplitRegression::Result> fits;
+    surrogate::Refinement more;
     try {
-      for (Eigen::Index k = 0; k < y.cols(); ++k) fits.push_back(est->regression().fit(y.col(k)));
+      more = surrogate::refine_by_error(r.inputs, est->regression(), y, total - first, fly);
     } catch (const std::invalid_argument& ex) {
       throw ComputationError(std::string("pce --split: first stage: ") + ex.what());
     }
-    const auto extra = surrogate::allocate_by_error(fits, total - first);
-    for (std::size_t k = 0; k < elements; ++k) so.runs[k] += extra[k];
-    auto est2 = std::make_unique<design::SplitRegressionEstimator>(model, r.inputs, so, batch);
-    Eigen::MatrixXd y2 = surrogate::extend_values(est->regression(), est2->regression(), y, fly);
-    est = std::move(est2);
-    y = std::move(y2);
+    so.runs = more.options.runs;
+    est = std::make_unique<design::SplitRegressionEstimator>(model, r.inputs, so, batch);
+    y = std::move(more.values);
   }
   const design::Estimate e = est->from_outputs(y);
   if (!e.ok()) throw ComputationError("pce --split: " + e.message);

@@ -109,16 +109,10 @@ int main(int argc, char** argv) {
   surrogate::SplitRegression sr(inputs, so);
   Eigen::MatrixXd y = fly(sr.points());
   if (two_stage) {
-    std::vector<surrogate::SplitRegression::Result> fits;
-    for (Eigen::Index k = 0; k < y.cols(); ++k) fits.push_back(sr.fit(y.col(k)));
-    const auto extra = surrogate::allocate_by_error(fits, samples - first);
-    surrogate::SplitRegressionOptions so2 = so;
-    for (std::size_t k = 0; k < extra.size(); ++k) so2.runs[k] += extra[k];
-    const surrogate::SplitRegression sr2(inputs, so2);
-    const Eigen::MatrixXd y2 = surrogate::extend_values(sr, sr2, y, fly);
-    so = so2;
-    sr = sr2;
-    y = y2;
+    surrogate::Refinement more = surrogate::refine_by_error(inputs, sr, y, samples - first, fly);
+    so = more.options;
+    sr = surrogate::SplitRegression(inputs, so);
+    y = std::move(more.values);
   }
   nlohmann::json j{{"flights", sr.points().rows()}, {"breaks", breaks}, {"runs", so.runs},
                    {"outputs", nlohmann::json::object()}};

@@ -177,8 +177,9 @@ Eigen::MatrixXd extend_values(
     throw std::invalid_argument("larger: " + std::to_string(b.size()) +
                                 " elements, expected " + std::to_string(a.size()));
   }
-  // Where the rows of each element's kept and new runs are.
-  std::vector<Eigen::Index> from_a, from_b, kept, fresh;
+  // Each element's kept runs are copied; its new ones are flown together.
+  Eigen::MatrixXd out(larger.points().rows(), values.cols());
+  std::vector<Eigen::Index> fresh;
   Eigen::Index ra = 0, rb = 0;
   for (std::size_t k = 0; k < a.size(); ++k) {
     if (b[k] < a[k]) {
@@ -192,13 +193,11 @@ Eigen::MatrixXd extend_values(
                                   " does not start with the smaller design's points (another "
                                   "seed, split or design kind?)");
     }
-    for (Eigen::Index i = 0; i < na; ++i) from_a.push_back(ra + i), kept.push_back(rb + i);
+    out.middleRows(rb, na) = values.middleRows(ra, na);
     for (Eigen::Index i = na; i < nb; ++i) fresh.push_back(rb + i);
     ra += na;
     rb += nb;
   }
-  Eigen::MatrixXd out(larger.points().rows(), values.cols());
-  for (std::size_t i = 0; i < kept.size(); ++i) out.row(kept[i]) = values.row(from_a[i]);
   if (!fresh.empty()) {
     Eigen::MatrixXd x(static_cast<Eigen::Index>(fresh.size()), larger.points().cols());
     for (std::size_t i = 0; i < fresh.size(); ++i) {
@@ -209,6 +208,18 @@ Eigen::MatrixXd extend_values(
       out.row(fresh[i]) = y.row(static_cast<Eigen::Index>(i));
     }
   }
+  return out;
+}
+
+Refinement refine_by_error(const uq::JointDistribution& inputs, const SplitRegression& first,
+                           const Eigen::Ref<const Eigen::MatrixXd>& values, std::size_t extra,
+                           const std::function<Eigen::MatrixXd(const Eigen::MatrixXd&)>& evaluate) {
+  std::vector<SplitRegression::Result> fits;
+  for (Eigen::Index k = 0; k < values.cols(); ++k) fits.push_back(first.fit(values.col(k)));
+  const std::vector<std::size_t> more = allocate_by_error(fits, extra);
+  Refinement out{first.options(), {}};
+  for (std::size_t k = 0; k < more.size(); ++k) out.options.runs[k] += more[k];
+  out.values = extend_values(first, SplitRegression(inputs, out.options), values, evaluate);
   return out;
 }
 

@@ -92,4 +92,18 @@ Eigen::MatrixXd extend_values(
     const Eigen::Ref<const Eigen::MatrixXd>& values,
     const std::function<Eigen::MatrixXd(const Eigen::MatrixXd&)>& evaluate);
 
+/// The second stage of a two-stage design: `values` at `first`'s points (one
+/// column per output) are fitted, `extra` more runs are shared by
+/// allocate_by_error, and the values at the larger design follow by
+/// extend_values (one call of `evaluate`). Returns the larger design's options
+/// (`first`'s with the runs added) and its values.
+/// @throws std::invalid_argument as SplitRegression::fit (naming "values").
+struct Refinement {
+  SplitRegressionOptions options;
+  Eigen::MatrixXd values;
+};
+Refinement refine_by_error(const uq::JointDistribution& inputs, const SplitRegression& first,
+                           const Eigen::Ref<const Eigen::MatrixXd>& values, std::size_t extra,
+                           const std::function<Eigen::MatrixXd(const Eigen::MatrixXd&)>& evaluate);
+
 }  // namespace gsashape::surrogate

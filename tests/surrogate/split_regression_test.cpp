@@ -138,3 +138,27 @@ TEST_CASE("extend_values keeps the smaller design's values and evaluates only th
   CHECK_THROWS_WITH(surrogate::extend_values(s, surrogate::SplitRegression(square(), fewer), ys, f),
                     Contains("element 0 has 8 runs, expected at least 10"));
 }
+
+TEST_CASE("refine_by_error adds exactly the extra runs where the error is, in one evaluation") {
+  const auto first = at_kink({10, 10});
+  const surrogate::SplitRegression s(square(), first);
+  const Eigen::MatrixXd ys = kinked(s.points());
+  std::size_t calls = 0, rows = 0;
+  const auto f = [&](const Eigen::MatrixXd& x) {
+    ++calls;
+    rows += static_cast<std::size_t>(x.rows());
+    return Eigen::MatrixXd(kinked(x));
+  };
+  const auto r = surrogate::refine_by_error(square(), s, ys, 9, f);
+  CHECK(calls == 1);
+  CHECK(rows == 9);
+  // The runs are the first stage's plus allocate_by_error's shares of the 9.
+  std::vector<surrogate::SplitRegression::Result> fits;
+  for (Eigen::Index k = 0; k < ys.cols(); ++k) fits.push_back(s.fit(ys.col(k)));
+  const auto extra = surrogate::allocate_by_error(fits, 9);
+  REQUIRE(r.options.runs.size() == 2);
+  for (std::size_t k = 0; k < 2; ++k) CHECK(r.options.runs[k] == first.runs[k] + extra[k]);
+  // Every value is the function's at the larger design's points, kept or new.
+  const surrogate::SplitRegression l(square(), r.options);
+  CHECK(r.values == Eigen::MatrixXd(kinked(l.points())));
+}
