@@ -3,6 +3,7 @@
 #include "surrogate/split_regression.hpp"
 
 #include <cmath>
+#include <functional>
 #include <utility>
 #include <vector>
 
@@ -112,30 +113,35 @@ TEST_CASE("a larger split regression keeps the smaller one's points as each elem
   CHECK(s.points().middleRows(10, 10) == l.points().middleRows(15, 10));
 }
 
+// The kinked function as an evaluator that counts its calls and rows.
+struct Counted {
+  std::size_t calls = 0, rows = 0;
+  Eigen::MatrixXd operator()(const Eigen::MatrixXd& x) {
+    ++calls;
+    rows += static_cast<std::size_t>(x.rows());
+    return kinked(x);
+  }
+};
+
 TEST_CASE("extend_values keeps the smaller design's values and evaluates only the new runs") {
   auto small = at_kink({10, 10});
   auto large = small;
   large.runs = {15, 12};
   const surrogate::SplitRegression s(square(), small), l(square(), large);
   const Eigen::MatrixXd ys = kinked(s.points());
-  std::size_t calls = 0, rows = 0;
-  const auto f = [&](const Eigen::MatrixXd& x) {
-    ++calls;
-    rows += static_cast<std::size_t>(x.rows());
-    return Eigen::MatrixXd(kinked(x));
-  };
-  const Eigen::MatrixXd yl = surrogate::extend_values(s, l, ys, f);
-  CHECK(calls == 1);  // every new run in one batch
-  CHECK(rows == 7);   // 5 + 2 new runs
+  Counted f;
+  const Eigen::MatrixXd yl = surrogate::extend_values(s, l, ys, std::ref(f));
+  CHECK(f.calls == 1);  // every new run in one batch
+  CHECK(f.rows == 7);   // 5 + 2 new runs
   CHECK(yl == Eigen::MatrixXd(kinked(l.points())));
   // Not an extension: another seed, or fewer runs in an element.
   auto other = large;
   other.seed = 2;
-  CHECK_THROWS_WITH(surrogate::extend_values(s, surrogate::SplitRegression(square(), other), ys, f),
+  CHECK_THROWS_WITH(surrogate::extend_values(s, surrogate::SplitRegression(square(), other), ys, std::ref(f)),
                     Contains("does not start with the smaller design's points"));
   auto fewer = small;
   fewer.runs = {8, 12};
-  CHECK_THROWS_WITH(surrogate::extend_values(s, surrogate::SplitRegression(square(), fewer), ys, f),
+  CHECK_THROWS_WITH(surrogate::extend_values(s, surrogate::SplitRegression(square(), fewer), ys, std::ref(f)),
                     Contains("element 0 has 8 runs, expected at least 10"));
 }
 
@@ -143,15 +149,10 @@ TEST_CASE("refine_by_error adds exactly the extra runs where the error is, in on
   const auto first = at_kink({10, 10});
   const surrogate::SplitRegression s(square(), first);
   const Eigen::MatrixXd ys = kinked(s.points());
-  std::size_t calls = 0, rows = 0;
-  const auto f = [&](const Eigen::MatrixXd& x) {
-    ++calls;
-    rows += static_cast<std::size_t>(x.rows());
-    return Eigen::MatrixXd(kinked(x));
-  };
-  const auto r = surrogate::refine_by_error(square(), s, ys, 9, f);
-  CHECK(calls == 1);
-  CHECK(rows == 9);
+  Counted f;
+  const auto r = surrogate::refine_by_error(square(), s, ys, 9, std::ref(f));
+  CHECK(f.calls == 1);
+  CHECK(f.rows == 9);
   // The runs are the first stage's plus allocate_by_error's shares of the 9.
   std::vector<surrogate::SplitRegression::Result> fits;
   for (Eigen::Index k = 0; k < ys.cols(); ++k) fits.push_back(s.fit(ys.col(k)));
