@@ -50,6 +50,9 @@ Parallel::Parallel([[maybe_unused]] int* argc, [[maybe_unused]] char*** argv)
     : state_(std::make_unique<State>()) {
 #ifdef GSASHAPE_WITH_MPI
   if (!uq::mpi::launched_by_mpi()) return;
+  // One rank flies everything itself: the threaded path, without MPI's 0.1 s
+  // of start-up and shutdown (docs/parallel.md).
+  if (uq::mpi::launched_world_size() == 1) return;
   state_->session.emplace(argc, argv);
   if (state_->session->size() == 1) return;  // one rank: the threaded path, unchanged
   state_->executor.emplace(*state_->session);

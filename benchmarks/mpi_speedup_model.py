@@ -6,7 +6,7 @@ for chunks (uq::mpi::next_chunk: a share of what remains, at least MIN_CHUNK,
 at most 512 samples), each chunk costs the sum of its flights' times (flight
 costs drawn between 0.6 and 1.8 times the mean, the 3x spread of short and long
 cables, from a fixed seed), and every request waits one round trip plus, at
-worst, the dispatcher's 200 us poll interval. After the last chunk, every
+worst, the dispatcher's longest sleep between polls (2 ms). After the last chunk, every
 outcome (bytes per sample as packed by uq/mpi/executor.cpp) is broadcast.
 
   benchmarks/mpi_speedup_model.py FLIGHT_S [--flights N] [--ranks P ...]
@@ -21,7 +21,7 @@ import math
 import random
 
 MAX_CHUNK = 512
-POLL_S = 200e-6
+POLL_S = 2e-3
 
 
 def next_chunk(remaining, ranks, min_chunk, max_chunk=MAX_CHUNK):

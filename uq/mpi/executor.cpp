@@ -25,6 +25,9 @@ constexpr int kTagAssign = 7102;   // rank 0 -> worker: [begin, end) into the pe
 // of flights (>= 1 ms each), and it keeps the dispatcher off the cores the
 // flights need (OpenMPI's blocking calls spin).
 constexpr auto kPollInterval = std::chrono::microseconds(200);
+// The dispatcher's longest sleep: a worker that asks waits at most this long,
+// a few flights' time, once per chunk (tens of chunks per batch).
+constexpr auto kMaxPollInterval = std::chrono::microseconds(2000);
 
 // --- What rank 0 would say if the launcher stops the run (a rank died). ---
 // A signal handler may read it, so the text is kept ready in one of two
@@ -138,7 +141,27 @@ bool launched_by_mpi() {
   return false;
 }
 
+int launched_world_size() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "MV2_COMM_WORLD_SIZE"}) {
+    const char* text = std::getenv(v);
+    if (text == nullptr) continue;
+    char* end = nullptr;
+    const long size = std::strtol(text, &end, 10);
+    if (end != text && *end == '\0' && size > 0 && size <= std::numeric_limits<int>::max()) {
+      return static_cast<int>(size);
+    }
+  }
+  return 0;
+}
+
 Session::Session(int* argc, char*** argv) {
+  // Open MPI's default selection of the point-to-point layer probes UCX and
+  // the MTLs (OFI, PSM2) first: 0.2 s of every start-up on a machine without
+  // such fabrics (docs/parallel.md), for messages of a few bytes per flight,
+  // which ob1 over shared memory or TCP carries as well. A pml the user or the
+  // site set (mpirun --mca pml ucx, OMPI_MCA_pml) is kept: setenv does not
+  // overwrite. Other MPI libraries ignore the variable.
+  if (std::getenv("OMPI_COMM_WORLD_SIZE") != nullptr) setenv("OMPI_MCA_pml", "ob1", 0);
   int provided = 0;
   check(MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided), "MPI_Init_thread");
   if (provided < MPI_THREAD_FUNNELED) {
@@ -276,15 +299,21 @@ std::vector<SampleOutcome> Executor::execute(const Model& model,
       }
     });
     int working = ranks - 1;
+    // The dispatcher shares the cores with the flights: every wake-up preempts
+    // one (3 threads on 2 cores at 2 ranks x 1 thread), so its sleep grows while
+    // nobody asks and is short again after a request.
+    auto pause = kPollInterval;
     try {
     while (working > 0) {
       int flag = 0;
       MPI_Status status;
       check(MPI_Iprobe(MPI_ANY_SOURCE, kTagRequest, MPI_COMM_WORLD, &flag, &status), "MPI_Iprobe");
       if (!flag) {
-        std::this_thread::sleep_for(kPollInterval);
+        std::this_thread::sleep_for(pause);
+        pause = std::min(pause * 3 / 2, kMaxPollInterval);
         continue;
       }
+      pause = kPollInterval;
       int who = 0;
       const std::vector<char> msg = receive_bytes(status.MPI_SOURCE, kTagRequest, &who);
       std::size_t at = 0, count = 0;

@@ -20,10 +20,16 @@ namespace gsashape::uq::mpi {
 /// initialises MPI and behaves exactly as a plain threaded program.
 bool launched_by_mpi();
 
+/// The number of ranks the launcher announced (Open MPI, PMI-1/2, MVAPICH), or
+/// 0 when it did not say (PMIx alone does not). A world of 1 needs no MPI at all.
+int launched_world_size();
+
 /// MPI for the lifetime of the object (MPI_THREAD_FUNNELED: only the thread
 /// that made the session calls MPI). One per process.
 class Session {
  public:
+  /// Under Open MPI, selects the ob1 point-to-point layer unless OMPI_MCA_pml
+  /// is already set (it starts 0.2 s faster than the default probe of UCX).
   /// @throws std::runtime_error if MPI cannot be initialised.
   Session(int* argc, char*** argv);
   ~Session();

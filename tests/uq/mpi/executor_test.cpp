@@ -97,6 +97,12 @@ TEST_CASE("next_chunk shares out every sample in shrinking chunks within bounds"
   CHECK(uq::mpi::next_chunk(0, 2, 4, 512) == 0);
 }
 
+TEST_CASE("the launcher's announced world size is the session's", "[mpi]") {
+  // CTest starts this binary under Open MPI's mpirun at 1, 2 and 3 ranks.
+  REQUIRE(uq::mpi::launched_by_mpi());
+  CHECK(uq::mpi::launched_world_size() == session().size());
+}
+
 TEST_CASE("every rank gets the threaded outcomes bit for bit", "[mpi]") {
   const auto& s = session();
   uq::mpi::Executor executor(s, 1);
