@@ -13,7 +13,10 @@
 //   bench_adaptive_me [--out DIR] [--cache FILE] [--threads N] [--quick]
 //                     [--budgets 40,60,80,100] [--degree 5] [--oversampling 1.5]
 //                     [--indicator max|loo|decay] [--cases unshaped,robust,robust_wide]
+//                     [--gauss 3,4,5]
 //
+// --gauss adds the adaptive multi-element projection (gauss_adaptive below) with P x P Gauss
+// points per element, total-degree ("gaussP_total") and tensor ("gaussP_tensor") bases, at each budget.
 // --cache keeps every flight in FILE.<case> (binary, bitwise keys), so a rerun flies only new
 // points. DIR gets results.csv, elements_<case>.csv, nodes_<case>.csv, grid_<case>.csv
 // (the reference nodes with R, for the heat map of scripts/plot_adaptive_me.sh).
@@ -152,6 +155,125 @@ struct Case {
   bool hand_split;                       // the study's split at L = 0.5 m applies
 };
 
+
+// A variant measured against the library's adaptive PCE (--gauss P,...;
+// docs/surrogate-accuracy.md): adaptive multi-element projection, the
+// Wan-Karniadakis ME-gPC with a hand split's integration. Every element
+// carries its own p x p tensor Gauss grid and a projection of degree p - 1
+// (tensor or total); the element with the largest top-degree variance share
+// P_k v_top / V (worst output) is bisected along the input that carries most
+// of it, both children flying fresh grids, until the next split would exceed
+// the budget.
+struct GaussAdaptive {
+  std::vector<surrogate::PiecewiseExpansion> expansions;
+  std::vector<surrogate::GermBox> boxes;
+  std::size_t flights = 0;
+  double estimate = 0.0;
+};
+
+GaussAdaptive gauss_adaptive(const uq::Model& model, const uq::JointDistribution& inputs,
+                             std::size_t budget, unsigned p, bool tensor,
+                             const uq::BatchOptions& batch) {
+  using namespace surrogate;
+  const std::vector<OrthonormalFamily> fam(2, OrthonormalFamily::legendre());
+  const Rule1D g = OrthonormalFamily::legendre().gauss(p);
+  const MultiIndexSet set =
+      tensor ? MultiIndexSet::tensor({p - 1, p - 1}) : MultiIndexSet::total_degree(2, p - 1);
+  const PolynomialBasis basis(fam, set);
+  Eigen::MatrixXd local(p * p, 2);
+  Eigen::VectorXd w(p * p);
+  for (unsigned i = 0; i < p; ++i) {
+    for (unsigned j = 0; j < p; ++j) {
+      local(i * p + j, 0) = g.nodes(i);
+      local(i * p + j, 1) = g.nodes(j);
+      w(i * p + j) = g.weights(i) * g.weights(j);
+    }
+  }
+  w /= w.sum();
+  const Eigen::MatrixXd psi = basis.design_matrix(local);
+  struct El {
+    GermBox box;
+    Eigen::MatrixXd coef;  // terms x outputs
+  };
+  auto fly = [&](const std::vector<GermBox>& boxes) {
+    Eigen::MatrixXd x(static_cast<Eigen::Index>(boxes.size() * p * p), 2);
+    for (std::size_t b = 0; b < boxes.size(); ++b) {
+      for (Eigen::Index q = 0; q < local.rows(); ++q) {
+        Eigen::VectorXd z(2);
+        for (int d = 0; d < 2; ++d) {
+          z(d) = boxes[b].lower(d) + 0.5 * (local(q, d) + 1.0) * (boxes[b].upper(d) - boxes[b].lower(d));
+        }
+        x.row(static_cast<Eigen::Index>(b * p * p) + q) = inputs.from_germ(z).transpose();
+      }
+    }
+    const auto y = uq::evaluate_batch(model, x, batch);
+    if (!y.ok()) throw std::runtime_error("flights failed");
+    std::vector<El> out;
+    for (std::size_t b = 0; b < boxes.size(); ++b) {
+      const Eigen::MatrixXd yb = y.outputs.middleRows(static_cast<Eigen::Index>(b * p * p), p * p);
+      out.push_back({boxes[b], psi.transpose() * w.asDiagonal() * yb});
+    }
+    return out;
+  };
+  GaussAdaptive r;
+  std::vector<El> els = fly({full_box(fam)});
+  r.flights = p * p;
+  auto assemble = [&] {
+    r.expansions.clear();
+    r.boxes.clear();
+    for (const auto& e : els) r.boxes.push_back(e.box);
+    for (Eigen::Index o = 0; o < 2; ++o) {
+      std::vector<ChaosExpansion> ce;
+      for (const auto& e : els) ce.emplace_back(basis, e.coef.col(o));
+      r.expansions.emplace_back(r.boxes, std::move(ce));
+    }
+  };
+  for (;;) {
+    assemble();
+    // Indicator: top-degree variance (|alpha| = p - 1 for total, max alpha_i = p - 1 for
+    // tensor) times the element's probability over the global variance, worst output.
+    std::size_t worst = 0;
+    int dir = 0;
+    double top_worst = -1.0;
+    r.estimate = 0.0;
+    for (std::size_t k = 0; k < els.size(); ++k) {
+      const double pk = r.expansions[0].probability(k);
+      double eta = 0.0;
+      Eigen::Vector2d by_dir = Eigen::Vector2d::Zero();
+      for (Eigen::Index o = 0; o < 2; ++o) {
+        const double V = r.expansions[static_cast<std::size_t>(o)].variance();
+        double top = 0.0;
+        Eigen::Vector2d bd = Eigen::Vector2d::Zero();
+        for (std::size_t t = 0; t < set.size(); ++t) {
+          const auto& a = set[t];
+          const bool is_top = tensor ? std::max(a[0], a[1]) == p - 1 : a[0] + a[1] == p - 1;
+          if (!is_top) continue;
+          const double c2 = std::pow(els[k].coef(static_cast<Eigen::Index>(t), o), 2);
+          top += c2;
+          for (int d = 0; d < 2; ++d) bd(d) += c2 * (tensor ? (a[d] == p - 1) : a[d]);
+        }
+        const double e = pk * top / V;
+        if (e > eta) eta = e, by_dir = bd;
+      }
+      r.estimate += eta;
+      if (eta > top_worst) {
+        top_worst = eta;
+        worst = k;
+        dir = by_dir(1) > by_dir(0) ? 1 : 0;
+      }
+    }
+    if (r.flights + 2 * p * p > budget) break;
+    GermBox lo = els[worst].box, hi = els[worst].box;
+    const double mid = 0.5 * (lo.lower(dir) + lo.upper(dir));
+    lo.upper(dir) = mid;
+    hi.lower(dir) = mid;
+    auto kids = fly({lo, hi});
+    r.flights += 2 * p * p;
+    els.erase(els.begin() + static_cast<std::ptrdiff_t>(worst));
+    els.insert(els.end(), kids.begin(), kids.end());
+  }
+  return r;
+}
 }  // namespace
 
 // The final partition of a case: its elements (with the true error in each, from the
@@ -205,12 +327,13 @@ struct Args {
   bool quick = false;
   std::string only;  // ",name,name," or empty = every case
   std::vector<double> budgets = {40, 60, 80, 100};
+  std::vector<unsigned> gauss_points;
   surrogate::AdaptiveMultiElementOptions ao;
 };
 
 // The command line; false (after a message) for an unknown argument.
 bool parse_args(int argc, char** argv, Args& args) {
-  auto& [out_dir, cache_path, threads, quick, only, budgets, ao] = args;
+  auto& [out_dir, cache_path, threads, quick, only, budgets, gauss_points, ao] = args;
   for (int a = 1; a < argc; ++a) {
     const std::string k = argv[a];
     auto next = [&]() -> std::string {
@@ -230,6 +353,7 @@ bool parse_args(int argc, char** argv, Args& args) {
     else if (k == "--candidates") ao.candidates = surrogate::candidate_rule_from_string(next());
     else if (k == "--indicator") ao.element.indicator = surrogate::error_indicator_from_string(next());
     else if (k == "--weighted") ao.element.christoffel_weighting = true;
+    else if (k == "--gauss") for (double v : parse_list(next())) gauss_points.push_back(static_cast<unsigned>(v));
     else {
       std::fprintf(stderr, "unknown argument %s\n", k.c_str());
       return false;
@@ -242,7 +366,7 @@ int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress lines as they come, also into a file
   Args args;
   if (!parse_args(argc, argv, args)) return 2;
-  auto& [out_dir, cache_path, threads, quick, only, budgets, ao] = args;
+  auto& [out_dir, cache_path, threads, quick, only, budgets, gauss_points, ao] = args;
   std::filesystem::create_directories(out_dir);
 
   const dynamics::Shaper robust = robust_shaper();
@@ -344,6 +468,28 @@ int main(int argc, char** argv) {
       if (b == budgets.back()) write_partition(out_dir, c, r, ref, at);
     }
 
+    for (unsigned p : gauss_points) {
+      for (bool tensor : {false, true}) {
+        for (double b : budgets) {
+          const auto r = gauss_adaptive(model, c.inputs, static_cast<std::size_t>(b), p, tensor, batch);
+          std::vector<surrogate::SensitivitySummary> s;
+          std::vector<Eigen::VectorXd> at;
+          for (const auto& e : r.expansions) {
+            s.push_back(e.sensitivity());
+            at.push_back(e.evaluate_rows(ref.germ_points));
+          }
+          report(std::string("gauss") + std::to_string(p) + (tensor ? "_tensor" : "_total"),
+                 static_cast<std::size_t>(b), r.flights, r.boxes.size(), errors_of(s, ref, at),
+                 r.estimate, "budget_reached");
+          if (b == budgets.back()) {
+            for (const auto& bx : r.boxes) {
+              const Eigen::VectorXd a = c.inputs.from_germ(bx.lower), z = c.inputs.from_germ(bx.upper);
+              std::printf("      m [%.3f %.3f] L [%.3f %.3f]\n", a(0), z(0), a(1), z(1));
+            }
+          }
+        }
+      }
+    }
     if (c.hand_split) {
       std::vector<surrogate::OrthonormalFamily> fam(2, surrogate::OrthonormalFamily::legendre());
       const std::vector<double> edges{-1.0, c.inputs.marginal(1).to_germ(0.5), 1.0};
