@@ -353,7 +353,6 @@ bool parse_args(int argc, char** argv, Args& args) {
     else if (k == "--candidates") ao.candidates = surrogate::candidate_rule_from_string(next());
     else if (k == "--indicator") ao.element.indicator = surrogate::error_indicator_from_string(next());
     else if (k == "--weighted") ao.element.christoffel_weighting = true;
-    else if (k == "--split-rule") ao.split_rule = surrogate::split_rule_from_string(next());
     else if (k == "--gauss") for (double v : parse_list(next())) gauss_points.push_back(static_cast<unsigned>(v));
     else {
       std::fprintf(stderr, "unknown argument %s\n", k.c_str());

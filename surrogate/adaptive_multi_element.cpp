@@ -591,16 +591,6 @@ void AdaptiveMultiElementOptions::validate(const std::vector<OrthonormalFamily>&
   }
 }
 
-SplitRule split_rule_from_string(const std::string& name) {
-  if (name == "midpoint") return SplitRule::kMidpoint;
-  if (name == "fitted") return SplitRule::kFitted;
-  throw std::invalid_argument("split_rule = \"" + name + "\": expected midpoint or fitted");
-}
-
-std::string to_string(SplitRule rule) {
-  return rule == SplitRule::kFitted ? "fitted" : "midpoint";
-}
-
 CandidateRule candidate_rule_from_string(const std::string& name) {
   if (name == "chebyshev_lobatto") return CandidateRule::kChebyshevLobatto;
   if (name == "gauss") return CandidateRule::kGaussLegendre;
@@ -854,37 +844,6 @@ double loo_score(const std::vector<OrthonormalFamily>& families, const GermBox& 
   return score;
 }
 
-// SplitRule::kFitted: the eighth of the parent along input ii whose two sides,
-// fitted at degree q (one below the element's) on the parent's nodes, leave the least probability-weighted
-// corrected LOO (a side narrower than min_width, or with too few nodes, rules
-// its cut out); the midpoint unless another cut is strictly better.
-double fitted_cut(const std::vector<OrthonormalFamily>& families, const GermBox& parent,
-                  Eigen::Index ii, const Eigen::MatrixXd& nodes, const Eigen::MatrixXd& values,
-                  const Eigen::VectorXd& scale, unsigned q,
-                  const AdaptiveMultiElementOptions& options) {
-  const double lo = parent.lower(ii), hi = parent.upper(ii), width = hi - lo;
-  double best_cut = (lo + hi) / 2.0, best = kInf;
-  for (int k : {4, 2, 3, 5, 6}) {  // the midpoint first: it wins ties
-    const double cut = lo + width * k / 8.0;  // dyadic: exact in binary
-    if (cut - lo < options.min_width * (1.0 - 1e-12) ||
-        hi - cut < options.min_width * (1.0 - 1e-12)) {
-      continue;
-    }
-    GermBox a = parent, b = parent;
-    a.upper(ii) = cut;
-    b.lower(ii) = cut;
-    const double la = loo_score(families, a, nodes, values, scale, q, options.element.least_squares);
-    const double lb = loo_score(families, b, nodes, values, scale, q, options.element.least_squares);
-    const double score = (cut - lo) * la + (hi - cut) * lb;
-    if (std::getenv("GSASHAPE_DEBUG_CUT")) std::fprintf(stderr, "cut %g: %g %g -> %g\n", cut, la, lb, score);
-    if (score < best) {
-      best = score;
-      best_cut = cut;
-    }
-  }
-  return best_cut;
-}
-
 }  // namespace
 
 AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFamily>& families,
@@ -1116,10 +1075,7 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
     const unsigned q = cells[chosen].degree;
     const std::size_t child_target = nodes_for(q);
     const unsigned child_candidates = candidates_per_input(options, d, q);
-    double cut = (parent.lower(ii) + parent.upper(ii)) / 2.0;
-    if (options.split_rule == SplitRule::kFitted) {
-      cut = fitted_cut(families, parent, ii, nodes, values, scale, q > 1 ? q - 1 : 1, options);
-    }
+    const double cut = (parent.lower(ii) + parent.upper(ii)) / 2.0;
     Cell lower{parent, cells[chosen].depth + 1, q}, upper{parent, cells[chosen].depth + 1, q};
     lower.box.upper(ii) = cut;
     upper.box.lower(ii) = cut;

@@ -225,16 +225,8 @@ class PartitionDesign {
 
 /// Where a split element is cut along the chosen input.
 enum class SplitRule {
-  kMidpoint,  ///< bisection; faces stay dyadic, so neighbours share faces and face nodes
-  /// The cut among the element's eighths 2/8 .. 6/8 along the input where the two sides,
-  /// each fitted one degree below the element's (at least 1) on the parent's nodes, leave the least corrected LOO error
-  /// (weighted by the sides' probabilities): a cut that straddles no kink. Ties and sides
-  /// with too few nodes fall back to the midpoint. Faces stay dyadic.
-  kFitted
+  kMidpoint  ///< bisection; faces stay dyadic, so neighbours share faces and face nodes
 };
-/// "midpoint", "fitted". @throws std::invalid_argument naming "split_rule" otherwise.
-SplitRule split_rule_from_string(const std::string& name);
-std::string to_string(SplitRule rule);
 
 /// Candidate nodes of an element along a Legendre input.
 enum class CandidateRule {

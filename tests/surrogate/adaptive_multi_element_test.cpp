@@ -201,31 +201,6 @@ TEST_CASE("adaptation reproduces a piecewise polynomial with a kink on a dyadic 
   CHECK_NEAR(r.design->mean_weights().sum(), 1.0, fit_tol);
 }
 
-// A kink at 3/8 of the box, which bisection reaches only after three cuts.
-double kinked_at_three_eighths(double x, double y) { return std::abs(x + 0.25) * (1.0 + y) + y * y; }
-
-TEST_CASE("the fitted split rule cuts at the kink among the eighths, the midpoint cuts halves") {
-  const std::vector<OrthonormalFamily> fam(2, kLeg);
-  AdaptiveMultiElementOptions o;
-  o.degree = 3;
-  o.max_flights = 60;
-  o.element.indicator = ErrorIndicator::kLoo;
-  o.split_rule = SplitRule::kFitted;
-  const auto fitted = adapt_multi_element(fam, batch_of(&kinked_at_three_eighths), o);
-  REQUIRE(fitted.ok());
-  REQUIRE(fitted.history.size() >= 2);
-  CHECK(fitted.history[1].split_input == 0);
-  CHECK(fitted.history[1].split_at == -0.25);
-  o.split_rule = SplitRule::kMidpoint;
-  const auto midpoint = adapt_multi_element(fam, batch_of(&kinked_at_three_eighths), o);
-  REQUIRE(midpoint.ok());
-  REQUIRE(midpoint.history.size() >= 2);
-  CHECK(midpoint.history[1].split_at == 0.0);
-  CHECK(split_rule_from_string(to_string(SplitRule::kFitted)) == SplitRule::kFitted);
-  CHECK(split_rule_from_string("midpoint") == SplitRule::kMidpoint);
-  CHECK_THROWS_WITH(split_rule_from_string("kink"), Catch::Contains("split_rule = \"kink\""));
-}
-
 TEST_CASE("the flight budget is never exceeded and every run is counted") {
   const std::vector<OrthonormalFamily> fam(2, kLeg);
   auto sharp = +[](double x, double y) { return std::abs(x - 0.3) + std::abs(y + 0.1137); };
