@@ -1,19 +1,16 @@
 #include "apps/format.hpp"
 
-#include <charconv>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
+
+#include "uq/format.hpp"
 
 namespace gsashape::app {
 
 std::string fmt(double x) {
   if (!std::isfinite(x)) return "nan";  // gnuplot data files read "nan" as missing
-  // Shortest decimal that reads back to the same double: "0.6", not
-  // "0.59999999999999998"; exact, so a value can be found in its file.
-  char buf[32];
-  const auto res = std::to_chars(buf, buf + sizeof buf, x);
-  return std::string(buf, res.ptr);
+  return uq::format_number(x);
 }
 
 nlohmann::json number(double x) {

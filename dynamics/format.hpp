@@ -1,15 +1,18 @@
 #pragma once
-// Internal: numbers in error messages, with every digit a user needs to find
-// the offending value in a file (%.16g round-trips a typed decimal).
-#include <cstdio>
+// Internal: numbers in error messages, as the shortest decimal that reads back
+// to the same double, so a user finds the offending value in a file. The same
+// rule as uq::format_number, which the libraries built on uq use; dynamics may
+// not depend on uq, so it keeps this one.
+#include <array>
+#include <charconv>
 #include <string>
 
 namespace gsashape::dynamics::detail {
 
 inline std::string fmt(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.16g", v);
-  return buf;
+  std::array<char, 32> buf{};
+  const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), v);
+  return std::string(buf.data(), res.ptr);
 }
 
 }  // namespace gsashape::dynamics::detail

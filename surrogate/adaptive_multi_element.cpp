@@ -1,5 +1,7 @@
 #include "surrogate/adaptive_multi_element.hpp"
 
+#include "uq/format.hpp"
+
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
@@ -25,13 +27,6 @@ constexpr double kMaxLeverage = 1.0 - 1e-10;
 // Greedy design, rank phase: a candidate adds a direction only if its residual after
 // projection on the current span keeps this fraction of its norm (squared: 1e-16).
 constexpr double kRankFraction = 1e-8;
-
-std::string num(double x) {
-  std::ostringstream o;
-  o.precision(17);
-  o << x;
-  return o.str();
-}
 
 bool is_legendre(const OrthonormalFamily& f) { return f.kind() == OrthonormalFamily::Kind::kLegendre; }
 
@@ -71,19 +66,19 @@ void check_boxes(const std::vector<GermBox>& boxes, const std::vector<Orthonorma
       const std::string where = "boxes[" + std::to_string(k) + "] input " + std::to_string(i);
       if (is_legendre(fam)) {
         if (!(b.lower(i) >= -1.0 && b.upper(i) <= 1.0 && b.lower(i) < b.upper(i))) {
-          throw std::invalid_argument(where + " = [" + num(b.lower(i)) + ", " + num(b.upper(i)) +
+          throw std::invalid_argument(where + " = [" + uq::format_number(b.lower(i)) + ", " + uq::format_number(b.upper(i)) +
                                       "]: expected -1 <= lower < upper <= 1");
         }
       } else if (b.lower(i) != lo || b.upper(i) != hi) {
-        throw std::invalid_argument(where + " = [" + num(b.lower(i)) + ", " + num(b.upper(i)) +
-                                    "]: expected the whole support [" + num(lo) + ", " + num(hi) +
+        throw std::invalid_argument(where + " = [" + uq::format_number(b.lower(i)) + ", " + uq::format_number(b.upper(i)) +
+                                    "]: expected the whole support [" + uq::format_number(lo) + ", " + uq::format_number(hi) +
                                     "] of " + fam.describe() + " (only Legendre inputs are split)");
       }
     }
     total += box_probability(b, f);
   }
   if (!(std::abs(total - 1.0) <= kTilingTolerance)) {
-    throw std::invalid_argument("boxes: probabilities sum to " + num(total) +
+    throw std::invalid_argument("boxes: probabilities sum to " + uq::format_number(total) +
                                 ": expected 1 (the boxes must tile the germ space)");
   }
   for (std::size_t k = 0; k < boxes.size(); ++k) {
@@ -546,15 +541,15 @@ void AdaptiveMultiElementOptions::validate(const std::vector<OrthonormalFamily>&
   }
   if (max_flights == 0) throw std::invalid_argument("max_flights = 0: expected >= 1");
   if (!(tolerance >= 0.0)) {
-    throw std::invalid_argument("tolerance = " + num(tolerance) + ": expected >= 0");
+    throw std::invalid_argument("tolerance = " + uq::format_number(tolerance) + ": expected >= 0");
   }
   if (!(oversampling > 1.0) || !std::isfinite(oversampling)) {
-    throw std::invalid_argument("oversampling = " + num(oversampling) +
+    throw std::invalid_argument("oversampling = " + uq::format_number(oversampling) +
                                 ": expected a finite value > 1 (runs > terms for the LOO)");
   }
   if (max_elements == 0) throw std::invalid_argument("max_elements = 0: expected >= 1");
   if (!(min_width > 0.0 && min_width <= 2.0)) {
-    throw std::invalid_argument("min_width = " + num(min_width) +
+    throw std::invalid_argument("min_width = " + uq::format_number(min_width) +
                                 ": expected 0 < min_width <= 2 (germ units)");
   }
   if (!splittable.empty() && splittable.size() != families.size()) {
@@ -581,7 +576,7 @@ void AdaptiveMultiElementOptions::validate(const std::vector<OrthonormalFamily>&
                                 std::to_string(degree));
   }
   if (!(p_gain > 0.0 && p_gain <= 1.0)) {
-    throw std::invalid_argument("p_gain = " + num(p_gain) + ": expected 0 < p_gain <= 1");
+    throw std::invalid_argument("p_gain = " + uq::format_number(p_gain) + ": expected 0 < p_gain <= 1");
   }
   for (const auto& f : families) {
     if (std::max(degree, max_degree) > f.max_degree()) {
@@ -954,8 +949,8 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
     };
 
     if (estimate <= options.tolerance) {
-      finish(AdaptiveStatus::kToleranceMet, "error estimate " + num(estimate) + " <= tolerance " +
-                                                num(options.tolerance));
+      finish(AdaptiveStatus::kToleranceMet, "error estimate " + uq::format_number(estimate) + " <= tolerance " +
+                                                uq::format_number(options.tolerance));
       break;
     }
     if (K >= options.max_elements) {
@@ -1024,7 +1019,7 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
     }
     if (chosen == K) {
       finish(AdaptiveStatus::kNoSplittableElement,
-             "every element is at min_width = " + num(options.min_width) +
+             "every element is at min_width = " + uq::format_number(options.min_width) +
                  " in every split-able input");
       break;
     }

@@ -1,5 +1,7 @@
 #include "surrogate/multi_element.hpp"
 
+#include "uq/format.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -9,11 +11,6 @@
 namespace gsashape::surrogate {
 namespace {
 
-std::string num(double x) {
-  std::string s = std::to_string(x);
-  return s;
-}
-
 void check_edges(const std::vector<double>& edges) {
   if (edges.size() < 2 || edges.front() != -1.0 || edges.back() != 1.0) {
     throw std::invalid_argument("edges = [" + std::to_string(edges.size()) +
@@ -21,7 +18,7 @@ void check_edges(const std::vector<double>& edges) {
   }
   for (std::size_t k = 1; k < edges.size(); ++k) {
     if (!(edges[k] > edges[k - 1])) {
-      throw std::invalid_argument("edges[" + std::to_string(k) + "] = " + num(edges[k]) +
+      throw std::invalid_argument("edges[" + std::to_string(k) + "] = " + uq::format_number(edges[k]) +
                                   ": expected strictly increasing edges");
     }
   }

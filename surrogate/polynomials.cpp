@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "uq/format.hpp"
+
 namespace gsashape::surrogate {
 namespace {
 
@@ -257,11 +259,7 @@ Rule1D OrthonormalFamily::gauss(unsigned n) const {
 }
 
 std::string OrthonormalFamily::describe() const {
-  auto num = [](double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    return std::string(buf);
-  };
+  const auto num = uq::format_number;
   switch (kind_) {
     case Kind::kLegendre:
       return "legendre";

@@ -6,17 +6,9 @@
 #include <string>
 
 #include "surrogate/polynomials.hpp"
+#include "uq/format.hpp"
 
 namespace gsashape::surrogate {
-namespace {
-
-std::string text(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.12g", v);
-  return buf;
-}
-
-}  // namespace
 
 AdaptiveOptions SplitRegressionOptions::default_fit() {
   AdaptiveOptions a;
@@ -41,9 +33,9 @@ void SplitRegressionOptions::validate(const uq::JointDistribution& inputs) const
   for (std::size_t k = 0; k < breaks.size(); ++k) {
     const double lo = k == 0 ? m.lower() : breaks[k - 1];
     if (!(breaks[k] > lo && breaks[k] < m.upper())) {
-      throw std::invalid_argument("breaks = " + text(breaks[k]) + ": expected increasing breaks of " +
-                                  inputs.names()[split_input] + " inside (" + text(m.lower()) +
-                                  ", " + text(m.upper()) + ")");
+      throw std::invalid_argument("breaks = " + uq::format_number(breaks[k]) + ": expected increasing breaks of " +
+                                  inputs.names()[split_input] + " inside (" + uq::format_number(m.lower()) +
+                                  ", " + uq::format_number(m.upper()) + ")");
     }
   }
   if (runs.size() != breaks.size() + 1) {

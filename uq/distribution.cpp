@@ -1,5 +1,7 @@
 #include "uq/distribution.hpp"
 
+#include "uq/format.hpp"
+
 #include <algorithm>
 #include <array>
 #include <boost/math/distributions/beta.hpp>
@@ -18,15 +20,8 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// Shortest decimal that reads back to the same double ("0.2", not "0.20000000000000001").
-std::string num(double x) {
-  std::array<char, 64> buf{};
-  const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), x);
-  return std::string(buf.data(), res.ptr);
-}
-
 [[noreturn]] void bad(std::string_view field, double value, std::string_view expected) {
-  throw std::invalid_argument(std::string(field) + " = " + num(value) + ": expected " +
+  throw std::invalid_argument(std::string(field) + " = " + format_number(value) + ": expected " +
                               std::string(expected));
 }
 
@@ -39,7 +34,7 @@ void require_positive(std::string_view field, double v) {
 void require_interval(double lo, double hi) {
   require_finite("lo", lo);
   require_finite("hi", hi);
-  if (!(lo < hi)) bad("hi", hi, "a number > lo = " + num(lo));
+  if (!(lo < hi)) bad("hi", hi, "a number > lo = " + format_number(lo));
 }
 
 // Standard normal cdf that accepts +-inf.
@@ -81,7 +76,7 @@ Distribution Distribution::truncated_normal(double mu, double sigma, double lo, 
   require_positive("sigma", sigma);
   if (std::isnan(lo) || lo == kInf) bad("lo", lo, "a number < +inf");
   if (std::isnan(hi) || hi == -kInf) bad("hi", hi, "a number > -inf");
-  if (!(lo < hi)) bad("hi", hi, "a number > lo = " + num(lo));
+  if (!(lo < hi)) bad("hi", hi, "a number > lo = " + format_number(lo));
   Distribution d(Kind::kTruncatedNormal, {mu, sigma, lo, hi});
   const double a = (lo - mu) / sigma, b = (hi - mu) / sigma;
   d.mirrored_ = a > 0.0;
@@ -303,7 +298,7 @@ std::string Distribution::describe() const {
   }
   for (double v : params_) {
     s += ':';
-    s += num(v);
+    s += format_number(v);
   }
   return s;
 }

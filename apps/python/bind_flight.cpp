@@ -11,6 +11,7 @@
 
 #include "apps/config_flight.hpp"
 #include "apps/io.hpp"
+#include "apps/format.hpp"
 #include "apps/python/common.hpp"
 #include "dynamics/scenario.hpp"
 #include "shaping/analysis.hpp"
@@ -24,9 +25,8 @@ namespace {
 
 std::string numbers(const std::vector<double>& v) {
   std::ostringstream o;
-  o.precision(17);
   o << "[";
-  for (std::size_t i = 0; i < v.size(); ++i) o << (i ? ", " : "") << v[i];
+  for (std::size_t i = 0; i < v.size(); ++i) o << (i ? ", " : "") << app::fmt(v[i]);
   return o.str() + "]";
 }
 
@@ -159,9 +159,8 @@ void bind_flight(py::module_& m) {
       .def_readonly("damping_ratio", &shaping::Mode::damping_ratio)
       .def("__repr__", [](const shaping::Mode& md) {
         std::ostringstream o;
-        o.precision(17);
-        o << "Mode(frequency_hz=" << md.frequency_hz << ", damping_ratio=" << md.damping_ratio
-          << ")";
+        o << "Mode(frequency_hz=" << app::fmt(md.frequency_hz)
+          << ", damping_ratio=" << app::fmt(md.damping_ratio) << ")";
         return o.str();
       });
 

@@ -10,6 +10,7 @@
 
 #include "apps/config_surrogate.hpp"
 #include "apps/io.hpp"
+#include "apps/format.hpp"
 #include "apps/python/common.hpp"
 #include "surrogate/fit.hpp"
 #include "surrogate/grid_match.hpp"
@@ -62,8 +63,7 @@ Eigen::MatrixXd germ_points(const uq::JointDistribution& j, const Eigen::MatrixX
       const auto& d = j.marginal(i);
       if (!(v >= d.lower() && v <= d.upper())) {
         std::ostringstream o;
-        o.precision(17);
-        o << "row " << k << ", input " << j.names()[i] << " = " << v
+        o << "row " << k << ", input " << j.names()[i] << " = " << app::fmt(v)
           << ": expected a value in the support of " << d.describe();
         bad_argument(field, o.str());
       }

@@ -7,6 +7,7 @@
 #include <limits>
 #include <sstream>
 
+#include "apps/format.hpp"
 #include "apps/python/common.hpp"
 #include "uq/design.hpp"
 #include "uq/distribution_text.hpp"
@@ -19,10 +20,9 @@ std::string repr(const uq::Distribution& d) {
   static const char* const kNames[] = {"Uniform",   "Normal", "TruncatedNormal",
                                        "Lognormal", "Beta",   "Gamma"};
   std::ostringstream o;
-  o.precision(17);
   o << kNames[static_cast<int>(d.kind())] << "(";
   for (std::size_t i = 0; i < d.parameters().size(); ++i) {
-    o << (i ? ", " : "") << d.parameters()[i];
+    o << (i ? ", " : "") << app::fmt(d.parameters()[i]);
   }
   o << ")";
   return o.str();

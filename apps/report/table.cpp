@@ -5,6 +5,8 @@
 #include <iomanip>
 #include <sstream>
 
+#include "apps/format.hpp"
+
 namespace gsashape::app {
 
 Cell Cell::num(double v, int precision) {
@@ -114,12 +116,12 @@ std::string Table::text() const {
 std::string Table::csv() const {
   std::ostringstream s;
   for (std::size_t j = 0; j < columns.size(); ++j) s << (j ? "," : "") << csv_field(columns[j]);
-  s << "\n" << std::setprecision(17);
+  s << "\n";
   for (const auto& r : rows) {
     for (std::size_t j = 0; j < r.size(); ++j) {
       s << (j ? "," : "");
       if (r[j].number)
-        s << *r[j].number;
+        s << fmt(*r[j].number);
       else
         s << csv_field(r[j].text);
     }

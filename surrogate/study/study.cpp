@@ -11,6 +11,7 @@
 #include "surrogate/combination.hpp"
 #include "surrogate/index_set.hpp"
 #include "surrogate/quadrature.hpp"
+#include "uq/format.hpp"
 
 namespace gsashape::study {
 namespace {
@@ -20,13 +21,6 @@ using surrogate::MultiIndexSet;
 using surrogate::PolynomialBasis;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-// A number in a message with the digits a user typed (%.16g round-trips a decimal).
-std::string text(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.16g", v);
-  return buf;
-}
 
 std::vector<double> to_vector(const Eigen::VectorXd& v) {
   return std::vector<double>(v.data(), v.data() + v.size());
@@ -253,12 +247,12 @@ void StudyOptions::validate(const uq::JointDistribution& inputs) const {
     const double lo = inputs.marginal(input).lower(), hi = inputs.marginal(input).upper();
     for (std::size_t k = 0; k < at.size(); ++k) {
       if (!(at[k] > lo && at[k] < hi)) {
-        throw std::invalid_argument(field + " = " + text(at[k]) + ": expected a break of " +
-                                    inputs.names()[input] + " inside (" + text(lo) + ", " +
-                                    text(hi) + ")");
+        throw std::invalid_argument(field + " = " + uq::format_number(at[k]) + ": expected a break of " +
+                                    inputs.names()[input] + " inside (" + uq::format_number(lo) + ", " +
+                                    uq::format_number(hi) + ")");
       }
       if (k > 0 && !(at[k] > at[k - 1])) {
-        throw std::invalid_argument(field + " = " + text(at[k]) +
+        throw std::invalid_argument(field + " = " + uq::format_number(at[k]) +
                                     ": expected increasing breaks");
       }
     }
@@ -277,7 +271,7 @@ void StudyOptions::validate(const uq::JointDistribution& inputs) const {
     }
     if (nodes > static_cast<double>(reference.max_runs)) {
       throw std::invalid_argument("reference.max_runs = " + std::to_string(reference.max_runs) +
-                                  ": expected at least " + text(nodes) +
+                                  ": expected at least " + uq::format_number(nodes) +
                                   " flights, the quadrature reference's first level");
     }
   }
@@ -290,7 +284,7 @@ void TargetOptions::validate() const {
                                                        {"shapley_tolerance", shapley_tolerance}};
   for (const auto& [name, value] : tolerances) {
     if (!(value > 0.0)) {
-      throw std::invalid_argument(std::string(name) + " = " + text(value) +
+      throw std::invalid_argument(std::string(name) + " = " + uq::format_number(value) +
                                   ": expected a tolerance > 0");
     }
   }

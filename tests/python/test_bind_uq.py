@@ -28,7 +28,7 @@ def test_distributions_are_the_librarys():
         # quantile inverts cdf (vectorised over NumPy arrays)
         p = np.array([0.1, 0.5, 0.9])
         assert np.allclose(d.cdf(d.quantile(p)), p, rtol=1e-12)
-    assert repr(gsashape.Uniform(0.2, 1)) == "Uniform(0.20000000000000001, 1)"
+    assert repr(gsashape.Uniform(0.2, 1)) == "Uniform(0.2, 1)"
 
 
 def test_joint_distribution_from_a_dict_keeps_its_order():

@@ -1,0 +1,28 @@
+#include "uq/format.hpp"
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <limits>
+#include <string>
+
+using gsashape::uq::format_number;
+
+TEST_CASE("format_number writes the shortest decimal that reads back exactly") {
+  // Typed decimals come back as typed, not as their binary expansion.
+  CHECK(format_number(0.2) == "0.2");
+  CHECK(format_number(1.0) == "1");
+  CHECK(format_number(-3.5606) == "-3.5606");
+  CHECK(format_number(1e-300) == "1e-300");
+  // Computed values keep every digit they need: the text parses to the same double.
+  for (double x : {1.0 / 3.0, 0.1 + 0.2, std::nextafter(1.0, 2.0), 2.2250738585072014e-308,
+                   -std::numeric_limits<double>::max()}) {
+    CHECK(std::stod(format_number(x)) == x);
+  }
+  CHECK(format_number(0.1 + 0.2) == "0.30000000000000004");
+}
+
+TEST_CASE("format_number names values that are not finite") {
+  CHECK(format_number(std::numeric_limits<double>::quiet_NaN()) == "nan");
+  CHECK(format_number(std::numeric_limits<double>::infinity()) == "inf");
+  CHECK(format_number(-std::numeric_limits<double>::infinity()) == "-inf");
+}
