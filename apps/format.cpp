@@ -36,16 +36,4 @@ std::string fixed(double x, int decimals) {
   return o.str();
 }
 
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> parts;
-  std::size_t b = 0;
-  while (true) {
-    const auto e = s.find(sep, b);
-    parts.push_back(s.substr(b, e == std::string::npos ? e : e - b));
-    if (e == std::string::npos) break;
-    b = e + 1;
-  }
-  return parts;
-}
-
 }  // namespace gsashape::app

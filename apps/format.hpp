@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "uq/format.hpp"
 #include "uq/statistics.hpp"
 
 namespace gsashape::app {
@@ -17,7 +18,7 @@ std::string fmt(double x);
 std::string fixed(double x, int decimals = 4);
 
 /// The parts of `s` between `sep`s (empty parts kept: "a::b" -> a, "", b).
-std::vector<std::string> split(const std::string& s, char sep);
+using uq::split;
 
 /// A JSON number, or null when not finite (never a fake value).
 nlohmann::json number(double x);

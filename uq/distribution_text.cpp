@@ -5,19 +5,10 @@
 #include <stdexcept>
 #include <vector>
 
+#include "uq/format.hpp"
+
 namespace gsashape::uq {
 namespace {
-
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> parts;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t pos = s.find(sep, start);
-    parts.push_back(s.substr(start, pos - start));
-    if (pos == std::string::npos) return parts;
-    start = pos + 1;
-  }
-}
 
 struct Form {
   const char* name;

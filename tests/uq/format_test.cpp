@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <vector>
 
 using gsashape::uq::format_number;
 
@@ -25,4 +26,14 @@ TEST_CASE("format_number names values that are not finite") {
   CHECK(format_number(std::numeric_limits<double>::quiet_NaN()) == "nan");
   CHECK(format_number(std::numeric_limits<double>::infinity()) == "inf");
   CHECK(format_number(-std::numeric_limits<double>::infinity()) == "-inf");
+}
+
+TEST_CASE("split keeps empty parts, so a field count is the separator count plus one") {
+  using gsashape::uq::split;
+  using V = std::vector<std::string>;
+  CHECK(split("uniform:0.2:1", ':') == V{"uniform", "0.2", "1"});
+  CHECK(split("a::b", ':') == V{"a", "", "b"});
+  CHECK(split(":", ':') == V{"", ""});
+  CHECK(split("", ':') == V{""});
+  CHECK(split("no separator", ':') == V{"no separator"});
 }
