@@ -5,6 +5,7 @@
 //
 //   six_input_split [--samples 500] [--breaks 0.5] [--shares 1,1] [--allocate equal|error]
 //                   [--seed 1] [--threads 0] [--shaper T1,T2,...:A1,A2,...]   (default: unshaped)
+//                   [--split-input 1]   (the input the breaks cut, by position below; 1 = length)
 // --shares: the runs per element in proportion (default equal). --allocate error: half the
 // samples shared by --shares, the other half by the elements' estimated error contributions
 // (surrogate::allocate_by_error), every first-stage flight kept.
@@ -44,6 +45,7 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 1;
   unsigned threads = 0;
   std::string allocate = "equal";
+  std::size_t split_input = 1;  // cable length
   std::optional<dynamics::Shaper> shaper;  // none: unshaped
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i], value = argv[i + 1];
@@ -55,6 +57,8 @@ int main(int argc, char** argv) {
       shares = parse_list(value);
     } else if (flag == "--allocate") {
       allocate = value;
+    } else if (flag == "--split-input") {
+      split_input = std::stoul(value);
     } else if (flag == "--seed") {
       seed = std::stoull(value);
     } else if (flag == "--threads") {
@@ -83,7 +87,7 @@ int main(int argc, char** argv) {
   double total = 0.0;
   for (double s : shares) total += s;
   surrogate::SplitRegressionOptions so;
-  so.split_input = 1;
+  so.split_input = split_input;
   so.breaks = breaks;
   so.seed = seed;
   const bool two_stage = allocate == "error";
@@ -114,7 +118,8 @@ int main(int argc, char** argv) {
     sr = surrogate::SplitRegression(inputs, so);
     y = std::move(more.values);
   }
-  nlohmann::json j{{"flights", sr.points().rows()}, {"breaks", breaks}, {"runs", so.runs},
+  nlohmann::json j{{"flights", sr.points().rows()}, {"split_input", inputs.names()[split_input]},
+                   {"breaks", breaks}, {"runs", so.runs},
                    {"outputs", nlohmann::json::object()}};
   const auto& outputs = design::flight_outputs();
   for (std::size_t k = 0; k < outputs.size(); ++k) {
