@@ -133,7 +133,7 @@ double moment(const design::Estimate& e, int q) {
 }
 double moment_half_ci(const design::Estimate& e, int q) {
   const auto& s = e.outputs.at(q / 2);
-  return 0.5 * (q % 2 == 0 ? s.mean_ci.width() : s.std_ci.width());
+  return uq::half_width(q % 2 == 0 ? s.mean_ci : s.std_ci);
 }
 
 Table moments_table(const std::string& id, const std::string& title, const std::string& note,

@@ -71,15 +71,21 @@ nlohmann::json record_json(const study::StatisticsRecord& r,
                            const std::vector<std::string>& inputs) {
   nlohmann::json j{{"mean", number(r.mean)},
                    {"std", number(r.std)},
-                   {"sobol_first", per_input(inputs, r.first)},
-                   {"sobol_total", per_input(inputs, r.total)},
+                   {"sobol_first", per_input(inputs, r.sobol_first)},
+                   {"sobol_total", per_input(inputs, r.sobol_total)},
                    {"shapley", per_input(inputs, r.shapley)}};
-  if (std::isfinite(r.mean_halfwidth)) {
-    j["mean_ci_halfwidth"] = r.mean_halfwidth;
-    j["std_ci_halfwidth"] = r.std_halfwidth;
-    j["sobol_first_ci_halfwidth"] = number(r.first_halfwidth);
-    j["sobol_total_ci_halfwidth"] = number(r.total_halfwidth);
-    j["shapley_ci_halfwidth"] = number(r.shapley_halfwidth);
+  // Monte Carlo's intervals, each index kind by its widest (NaN when none).
+  auto widest = [](const std::vector<uq::Interval>& v) {
+    double h = 0.0;
+    for (const auto& i : v) h = std::max(h, i.width() / 2.0);
+    return v.empty() ? std::numeric_limits<double>::quiet_NaN() : h;
+  };
+  if (r.mean_ci && r.std_ci) {
+    j["mean_ci_halfwidth"] = r.mean_ci->width() / 2.0;
+    j["std_ci_halfwidth"] = r.std_ci->width() / 2.0;
+    j["sobol_first_ci_halfwidth"] = number(widest(r.sobol_first_ci));
+    j["sobol_total_ci_halfwidth"] = number(widest(r.sobol_total_ci));
+    j["shapley_ci_halfwidth"] = number(widest(r.shapley_ci));
   }
   return j;
 }

@@ -226,20 +226,10 @@ std::vector<OutputReport> reports_of(const design::Estimate& e,
                                      const std::vector<std::string>& inputs) {
   std::vector<OutputReport> out;
   for (std::size_t k = 0; k < e.outputs.size(); ++k) {
-    const auto& s = e.outputs[k];
     OutputReport r;
+    static_cast<uq::OutputStatistics&>(r) = e.outputs[k];  // the same type: no field left behind
     r.name = kOutputs.at(k);
-    r.mean = s.mean;
-    r.std = s.std;
-    r.mean_ci = s.mean_ci;
-    r.std_ci = s.std_ci;
     r.inputs = inputs;
-    r.sobol_first = s.sobol_first;
-    r.sobol_total = s.sobol_total;
-    r.shapley = s.shapley;
-    r.sobol_first_ci = s.sobol_first_ci;
-    r.sobol_total_ci = s.sobol_total_ci;
-    r.shapley_ci = s.shapley_ci;
     out.push_back(std::move(r));
   }
   return out;

@@ -100,7 +100,7 @@ int run_multi_element_pce(const Context& ctx, const MultiElementRequest& r) {
   const auto& names = design::flight_outputs();
   for (std::size_t k = 0; k < e.outputs.size(); ++k) {
     const auto& s = e.outputs[k];
-    o << names[k] << ": mean " << s.mean << " +- " << 0.5 * s.mean_ci.width() << ", std "
+    o << names[k] << ": mean " << s.mean << " +- " << uq::half_width(s.mean_ci) << ", std "
       << s.std << ", Shapley";
     for (std::size_t i = 0; i < s.shapley.size(); ++i) {
       o << " " << r.inputs.names()[i] << " " << s.shapley[i];
@@ -226,7 +226,7 @@ int run_split_pce(const Context& ctx, const SplitRequest& r) {
   const auto& outputs = design::flight_outputs();
   for (std::size_t k = 0; k < e.outputs.size(); ++k) {
     const auto& s = e.outputs[k];
-    o << outputs[k] << ": mean " << s.mean << " +- " << 0.5 * s.mean_ci.width() << ", std "
+    o << outputs[k] << ": mean " << s.mean << " +- " << uq::half_width(s.mean_ci) << ", std "
       << s.std << ", LOO " << std::scientific << std::setprecision(2) << s.loo_error
       << std::fixed << std::setprecision(4) << ", Shapley";
     for (std::size_t i = 0; i < s.shapley.size(); ++i) o << " " << names[i] << " " << s.shapley[i];

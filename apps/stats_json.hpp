@@ -18,21 +18,11 @@
 
 namespace gsashape::app {
 
-/// One output's statistics; index vectors are per input (same order as `inputs`).
-struct OutputReport {
-  std::string name;  ///< e.g. "range_alpha_deg"
-  double mean = 0.0, std = 0.0;
-  std::optional<uq::Interval> mean_ci, std_ci;
-  std::vector<std::string> inputs;                             ///< e.g. {"mass", "length"}
-  std::vector<double> sobol_first, sobol_total, shapley;       ///< empty = not estimated
-  std::vector<uq::Interval> sobol_first_ci, sobol_total_ci, shapley_ci;  ///< empty = no intervals
-  /// Quantiles (level, value, interval); empty = not estimated. JSON:
-  /// "quantiles": {"0.05": {"value": .., "ci": [lo, hi]}, ...}.
-  struct Quantile {
-    double level, value;
-    std::optional<uq::Interval> ci;
-  };
-  std::vector<Quantile> quantiles;
+/// One output's statistics with the names they are reported under. Quantiles
+/// in JSON: "quantiles": {"0.05": {"value": .., "ci": [lo, hi]}, ...}.
+struct OutputReport : uq::OutputStatistics {
+  std::string name;                 ///< e.g. "range_alpha_deg"
+  std::vector<std::string> inputs;  ///< e.g. {"mass", "length"}: the index vectors' order
 };
 
 /// Whether an output varies enough for its indices to mean something: a

@@ -128,8 +128,8 @@ Errors errors_of(const std::vector<surrogate::SensitivitySummary>& est,
     e.std = std::max(e.std, std::abs(std::sqrt(s.variance) - r.std) / r.std);
     for (Eigen::Index i = 0; i < s.first.size(); ++i) {
       const auto ii = static_cast<std::size_t>(i);
-      e.first = std::max(e.first, std::abs(s.first(i) - r.first[ii]));
-      e.total = std::max(e.total, std::abs(s.total(i) - r.total[ii]));
+      e.first = std::max(e.first, std::abs(s.first(i) - r.sobol_first[ii]));
+      e.total = std::max(e.total, std::abs(s.total(i) - r.sobol_total[ii]));
       e.shapley = std::max(e.shapley, std::abs(s.shapley(i) - r.shapley[ii]));
       e.shapley_min = std::min(e.shapley_min, s.shapley(i));
     }
@@ -423,8 +423,8 @@ int main(int argc, char** argv) {
     for (std::size_t j = 0; j < ref.outputs.size(); ++j) {
       const auto& r = ref.outputs[j];
       std::printf("  %s: mu %.4f sigma %.4f S (%.4f %.4f) ST (%.4f %.4f) Sh (%.4f %.4f)\n",
-                  j == 0 ? "R_alpha" : "R_beta", r.mean, r.std, r.first[0], r.first[1],
-                  r.total[0], r.total[1], r.shapley[0], r.shapley[1]);
+                  j == 0 ? "R_alpha" : "R_beta", r.mean, r.std, r.sobol_first[0],
+                  r.sobol_first[1], r.sobol_total[0], r.sobol_total[1], r.shapley[0], r.shapley[1]);
     }
     {  // Heat-map data: the reference nodes in physical units with both outputs.
       std::ofstream g(out_dir + "/grid_" + c.name + ".csv");

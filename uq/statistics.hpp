@@ -4,6 +4,9 @@
 // they do not depend on how the samples were produced in parallel.
 #include <Eigen/Core>
 #include <cstddef>
+#include <limits>
+#include <optional>
+#include <vector>
 
 namespace gsashape::uq {
 
@@ -11,6 +14,30 @@ struct Interval {
   double lo = 0.0, hi = 0.0;
   double width() const { return hi - lo; }
   bool contains(double x) const { return lo <= x && x <= hi; }
+};
+
+/// Half the width of an interval, NaN when there is none (so that a test
+/// against it fails rather than passes).
+inline double half_width(const std::optional<Interval>& i) {
+  return i ? 0.5 * i->width() : std::numeric_limits<double>::quiet_NaN();
+}
+
+/// One output's statistics as every estimator reports them (Monte Carlo, a PCE,
+/// a quadrature rule, the design's estimators; the commands' JSON "outputs"
+/// block): index vectors are per input, in the inputs' order. An empty vector
+/// or an absent interval means "not estimated", never a placeholder.
+struct OutputStatistics {
+  double mean = 0.0, std = 0.0;
+  /// Monte Carlo: confidence intervals; a surrogate: its own error band.
+  std::optional<Interval> mean_ci, std_ci;
+  std::vector<double> sobol_first, sobol_total, shapley;
+  /// Monte Carlo only (a surrogate's indices are exact for the surrogate).
+  std::vector<Interval> sobol_first_ci, sobol_total_ci, shapley_ci;
+  struct Quantile {
+    double level = 0.0, value = 0.0;
+    std::optional<Interval> ci;
+  };
+  std::vector<Quantile> quantiles;  ///< at the requested levels
 };
 
 /// Mean and standard deviation with confidence intervals.

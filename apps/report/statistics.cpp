@@ -11,6 +11,10 @@
 namespace gsashape::app::report {
 namespace {
 
+// Drawn as a gap: every design estimator gives its moments a band.
+const uq::Interval kNoInterval{std::numeric_limits<double>::quiet_NaN(),
+                               std::numeric_limits<double>::quiet_NaN()};
+
 using design::ShaperStatistics;
 
 Table statistics_table(const std::vector<ReportShaper>& shapers,
@@ -31,8 +35,8 @@ Table statistics_table(const std::vector<ReportShaper>& shapers,
       const auto& b = e->outputs.at(1);
       t.rows.push_back({Cell::str(shapers[i].label), Cell::str(name),
                         Cell::num(static_cast<double>(e->flights), 0), Cell::num(a.mean),
-                        Cell::num(0.5 * a.mean_ci.width()), Cell::num(a.std), Cell::num(b.mean),
-                        Cell::num(0.5 * b.mean_ci.width()), Cell::num(b.std),
+                        Cell::num(uq::half_width(a.mean_ci)), Cell::num(a.std), Cell::num(b.mean),
+                        Cell::num(uq::half_width(b.mean_ci)), Cell::num(b.std),
                         Cell::str(std::string(name) == "MC" ? stats[i].mc_note
                                                             : stats[i].pce_note)});
     }
@@ -97,9 +101,9 @@ void write_moments(const ReportDir& out, const std::vector<ShaperStatistics>& st
     for (std::size_t o = 0; o < 2; ++o) {
       const auto& mc = stats[i].mc.outputs[o];
       const auto& pce = stats[i].pce.outputs[o];
-      r.insert(r.end(), {mc.mean, mc.mean_ci.lo, mc.mean_ci.hi, pce.mean, pce.mean_ci.lo,
-                         pce.mean_ci.hi, mc.std, mc.std_ci.lo, mc.std_ci.hi, pce.std,
-                         pce.std_ci.lo, pce.std_ci.hi});
+      r.insert(r.end(), {mc.mean, mc.mean_ci.value_or(kNoInterval).lo, mc.mean_ci.value_or(kNoInterval).hi, pce.mean, pce.mean_ci.value_or(kNoInterval).lo,
+                         pce.mean_ci.value_or(kNoInterval).hi, mc.std, mc.std_ci.value_or(kNoInterval).lo, mc.std_ci.value_or(kNoInterval).hi, pce.std,
+                         pce.std_ci.value_or(kNoInterval).lo, pce.std_ci.value_or(kNoInterval).hi});
     }
     rows.push_back(std::move(r));
   }

@@ -409,8 +409,8 @@ double statistic_value(const Estimate& estimate, const StatisticRef& ref) {
     case K::kSobolTotal: return indexed(s.sobol_total);
     case K::kShapley: return indexed(s.shapley);
     case K::kQuantile:
-      for (const auto& [p, q] : s.quantiles) {
-        if (p == ref.p) return q;
+      for (const auto& q : s.quantiles) {
+        if (q.level == ref.p) return q.value;
       }
       throw std::invalid_argument("quantile p = " + std::to_string(ref.p) +
                                   ": expected one of the estimator's quantiles");

@@ -35,17 +35,10 @@ namespace gsashape::design {
 using ShapedModel = std::function<Eigen::VectorXd(const dynamics::Shaper& shaper,
                                                   const Eigen::Ref<const Eigen::VectorXd>& x)>;
 
-/// Statistics of one output under the uncertain inputs.
-struct OutputStatistics {
-  double mean = 0.0, std = 0.0;
-  /// MC: confidence intervals. PCE: mean +- and std +- the surrogate's own
-  /// error band (see PceEstimator).
-  uq::Interval mean_ci, std_ci;
-  std::vector<double> sobol_first, sobol_total, shapley;  ///< per input
-  /// MC only (empty for the PCE, whose indices are exact for the surrogate).
-  std::vector<uq::Interval> sobol_first_ci, sobol_total_ci, shapley_ci;
-  /// (p, quantile) for every requested p.
-  std::vector<std::pair<double, double>> quantiles;
+/// Statistics of one output under the uncertain inputs (uq::OutputStatistics; every design estimator sets mean_ci
+/// and std_ci: MC its confidence intervals, a PCE mean +- and std +- its own
+/// error band, see PceEstimator) with the surrogate's diagnostics.
+struct OutputStatistics : uq::OutputStatistics {
   double loo_error = std::numeric_limits<double>::quiet_NaN();  ///< PCE: relative LOO error
   unsigned degree = 0;                                          ///< PCE: total degree
   std::size_t terms = 0;                                        ///< PCE: basis size

@@ -1,6 +1,8 @@
 #include "shaping/design/verify.hpp"
 
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <stdexcept>
 
 namespace gsashape::design {
@@ -75,7 +77,12 @@ std::vector<Agreement> compare_means(const Estimate& design, const Estimate& che
     a.check = m.mean;
     const double diff = std::abs(s.mean - m.mean);
     a.relative_difference = diff / std::abs(m.mean);
-    a.allowed = 0.5 * (s.mean_ci.width() + m.mean_ci.width());
+    // Every design estimator gives the mean a band; without one the allowance is
+    // NaN and the two are not called consistent.
+    auto width = [](const std::optional<uq::Interval>& i) {
+      return i ? i->width() : std::numeric_limits<double>::quiet_NaN();
+    };
+    a.allowed = 0.5 * (width(s.mean_ci) + width(m.mean_ci));
     a.consistent = diff <= a.allowed;
     out.push_back(a);
   }

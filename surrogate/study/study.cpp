@@ -30,8 +30,8 @@ StatisticsRecord record_of(const surrogate::SensitivitySummary& s) {
   StatisticsRecord r;
   r.mean = s.mean;
   r.std = std::sqrt(std::max(0.0, s.variance));
-  r.first = to_vector(s.first);
-  r.total = to_vector(s.total);
+  r.sobol_first = to_vector(s.first);
+  r.sobol_total = to_vector(s.total);
   r.shapley = to_vector(s.shapley);
   return r;
 }
@@ -40,30 +40,28 @@ StatisticsRecord record_of(const ChaosExpansion& e) {
   StatisticsRecord r;
   r.mean = e.mean();
   r.std = std::sqrt(e.variance());
-  r.first = to_vector(e.sobol_first());
-  r.total = to_vector(e.sobol_total());
+  r.sobol_first = to_vector(e.sobol_first());
+  r.sobol_total = to_vector(e.sobol_total());
   r.shapley = to_vector(e.shapley());
   return r;
-}
-
-double max_halfwidth(const std::vector<uq::IndexEstimate>& v) {
-  double h = 0.0;
-  for (const auto& e : v) h = std::max(h, e.ci.width() / 2.0);
-  return v.empty() ? kNaN : h;
 }
 
 StatisticsRecord record_of(const uq::OutputSensitivity& s) {
   StatisticsRecord r;
   r.mean = s.moments.mean;
   r.std = s.moments.std;
-  for (const auto& e : s.first) r.first.push_back(e.value);
-  for (const auto& e : s.total) r.total.push_back(e.value);
-  for (const auto& e : s.shapley) r.shapley.push_back(e.value);
-  r.mean_halfwidth = s.moments.mean_ci.width() / 2.0;
-  r.std_halfwidth = s.moments.std_ci.width() / 2.0;
-  r.first_halfwidth = max_halfwidth(s.first);
-  r.total_halfwidth = max_halfwidth(s.total);
-  r.shapley_halfwidth = max_halfwidth(s.shapley);
+  r.mean_ci = s.moments.mean_ci;
+  r.std_ci = s.moments.std_ci;
+  auto take = [](const std::vector<uq::IndexEstimate>& from, std::vector<double>& value,
+                 std::vector<uq::Interval>& ci) {
+    for (const auto& e : from) {
+      value.push_back(e.value);
+      ci.push_back(e.ci);
+    }
+  };
+  take(s.first, r.sobol_first, r.sobol_first_ci);
+  take(s.total, r.sobol_total, r.sobol_total_ci);
+  take(s.shapley, r.shapley, r.shapley_ci);
   return r;
 }
 
@@ -79,7 +77,7 @@ struct Errors {
 };
 Errors errors_of(const StatisticsRecord& e, const StatisticsRecord& ref) {
   return {std::abs(e.mean - ref.mean) / std::abs(ref.mean), std::abs(e.std - ref.std) / ref.std,
-          max_abs_diff(e.first, ref.first), max_abs_diff(e.total, ref.total),
+          max_abs_diff(e.sobol_first, ref.sobol_first), max_abs_diff(e.sobol_total, ref.sobol_total),
           max_abs_diff(e.shapley, ref.shapley)};
 }
 

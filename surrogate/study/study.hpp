@@ -43,6 +43,7 @@
 #include "uq/design.hpp"
 #include "uq/distribution.hpp"
 #include "uq/sensitivity.hpp"
+#include "uq/statistics.hpp"
 
 namespace gsashape::study {
 
@@ -73,17 +74,9 @@ struct ReferenceOptions {
   void validate(std::size_t dimension) const;
 };
 
-/// One output's statistics (reference or estimate).
-struct StatisticsRecord {
-  double mean = 0.0, std = 0.0;
-  std::vector<double> first, total, shapley;  ///< per input
-  /// "mc" only: 95% half-widths of the intervals (NaN otherwise).
-  double mean_halfwidth = std::numeric_limits<double>::quiet_NaN();
-  double std_halfwidth = std::numeric_limits<double>::quiet_NaN();
-  double first_halfwidth = std::numeric_limits<double>::quiet_NaN();  ///< max over inputs
-  double total_halfwidth = std::numeric_limits<double>::quiet_NaN();
-  double shapley_halfwidth = std::numeric_limits<double>::quiet_NaN();
-};
+/// One output's statistics (reference or estimate): the shared type, whose
+/// intervals only "mc" gives (its 95% confidence intervals).
+using StatisticsRecord = uq::OutputStatistics;
 
 /// One refinement level of the quadrature reference.
 struct ReferenceLevel {

@@ -119,7 +119,8 @@ TEST_CASE("MC estimator brackets the exact statistics", "[shaping][design_estima
   REQUIRE(e.ok());
   const Bilinear b = coefficients(s);
   const auto& o = e.outputs[0];
-  CHECK(o.mean_ci.contains(b.mean()));
+  REQUIRE(o.mean_ci);
+  CHECK(o.mean_ci->contains(b.mean()));
   CHECK(o.shapley_ci[0].contains(b.shapley_m()));
   CHECK(o.shapley_ci[1].contains(b.shapley_l()));
 }

@@ -70,8 +70,8 @@ TEST_CASE("the quadrature reference is exact on a kink at a panel break and stop
   const auto& s = ref.outputs[0];
   CHECK_NEAR(s.mean, kMean, kExactTol);
   CHECK_NEAR(s.std, std::sqrt(kVarX + kVarY), kExactTol);
-  CHECK_NEAR(s.first[0], kVarX / (kVarX + kVarY), kExactTol);
-  CHECK_NEAR(s.total[1], kVarY / (kVarX + kVarY), kExactTol);
+  CHECK_NEAR(s.sobol_first[0], kVarX / (kVarX + kVarY), kExactTol);
+  CHECK_NEAR(s.sobol_total[1], kVarY / (kVarX + kVarY), kExactTol);
   CHECK_NEAR(s.shapley[0] + s.shapley[1], 1.0, kExactTol);
   CHECK(ref.germ_points.rows() == ref.values.rows());
   CHECK_NEAR(ref.weights.sum(), 1.0, kExactTol);
@@ -87,8 +87,9 @@ TEST_CASE("a Monte Carlo reference covers the exact mean with its interval") {
   CHECK(ref.runs == 4000);
   const auto& s = ref.outputs[0];
   // Fails only with the interval's 5% chance for this fixed seed; checked once.
-  CHECK(std::abs(s.mean - kMean) <= s.mean_halfwidth);
-  CHECK(s.mean_halfwidth > 0.0);
+  REQUIRE(s.mean_ci);
+  CHECK(s.mean_ci->contains(kMean));
+  CHECK(s.mean_ci->width() > 0.0);
 }
 
 TEST_CASE("study: PCE error falls with grid size and the multi-element split beats it") {
