@@ -21,9 +21,10 @@ namespace {
 
 constexpr int kTagRequest = 7101;  // worker -> rank 0: results of the last chunk, asks for more
 constexpr int kTagAssign = 7102;   // rank 0 -> worker: [begin, end) into the pending list, or stop
-// Between polls, rank 0's dispatcher sleeps this long: short against a chunk
-// of flights (>= 1 ms each), and it keeps the dispatcher off the cores the
-// flights need (OpenMPI's blocking calls spin).
+// Between polls, rank 0's dispatcher (and a worker waiting for its chunk)
+// sleeps this long, the dispatcher more while nobody asks: short against a
+// chunk of flights (>= 1 ms each), and it keeps the waiting thread off the
+// cores the flights need (OpenMPI's blocking calls spin).
 constexpr auto kPollInterval = std::chrono::microseconds(200);
 // The dispatcher's longest sleep: a worker that asks waits at most this long,
 // a few flights' time, once per chunk (tens of chunks per batch).
