@@ -66,6 +66,10 @@ struct CommandSpec {
 
 /// Registers a subcommand at static-initialisation time:
 ///   static const CommandRegistrar kReg{{"simulate", "one flight", "...", 10, &setup}};
+/// Each cmd_NAME.cpp keeps its code in an anonymous namespace inside its own
+/// gsashape::app::cmd_NAME: the unity build (apps/CMakeLists.txt) compiles the
+/// command files as one source, where a shared anonymous namespace would hold
+/// every command's Options, setup and kReg (and mix same-named helpers' overloads).
 struct CommandRegistrar {
   explicit CommandRegistrar(CommandSpec spec);
 };

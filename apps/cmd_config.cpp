@@ -8,7 +8,7 @@
 
 #include "apps/cli.hpp"
 
-namespace gsashape::app {
+namespace gsashape::app::cmd_config {
 namespace {
 
 Runner setup(CLI::App&) {
@@ -37,4 +37,4 @@ const CommandRegistrar kReg{{"config", "Print every configuration key with its v
                              90, &setup}};
 
 }  // namespace
-}  // namespace gsashape::app
+}  // namespace gsashape::app::cmd_config

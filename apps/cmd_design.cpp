@@ -9,7 +9,7 @@
 #include "apps/format.hpp"
 #include "apps/io.hpp"
 
-namespace gsashape::app {
+namespace gsashape::app::cmd_design {
 namespace {
 
 struct Options {
@@ -162,4 +162,4 @@ const CommandRegistrar kReg{
      60, &setup}};
 
 }  // namespace
-}  // namespace gsashape::app
+}  // namespace gsashape::app::cmd_design

@@ -7,7 +7,7 @@
 #include "apps/format.hpp"
 #include "apps/io.hpp"
 
-namespace gsashape::app {
+namespace gsashape::app::cmd_eval {
 namespace {
 
 struct Options {
@@ -75,4 +75,4 @@ const CommandRegistrar kReg{
      61, &setup}};
 
 }  // namespace
-}  // namespace gsashape::app
+}  // namespace gsashape::app::cmd_eval

@@ -20,7 +20,7 @@
 #include "surrogate/fit.hpp"
 #include "surrogate/grid_match.hpp"
 
-namespace gsashape::app {
+namespace gsashape::app::cmd_fit {
 namespace {
 
 struct Options {
@@ -305,4 +305,4 @@ const CommandRegistrar kReg{
      60, &setup}};
 
 }  // namespace
-}  // namespace gsashape::app
+}  // namespace gsashape::app::cmd_fit

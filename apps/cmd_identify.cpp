@@ -8,7 +8,7 @@
 #include "apps/io.hpp"
 #include "shaping/identify.hpp"
 
-namespace gsashape::app {
+namespace gsashape::app::cmd_identify {
 namespace {
 
 struct Options {
@@ -136,4 +136,4 @@ const CommandRegistrar kReg{
      20, &setup}};
 
 }  // namespace
-}  // namespace gsashape::app
+}  // namespace gsashape::app::cmd_identify

@@ -21,7 +21,7 @@
 #include "shaping/design/flight_model.hpp"
 #include "uq/sensitivity.hpp"
 
-namespace gsashape::app {
+namespace gsashape::app::cmd_mc {
 namespace {
 
 constexpr std::size_t kShownFailures = 5;
@@ -328,4 +328,4 @@ const CommandRegistrar kReg{
      40, &setup}};
 
 }  // namespace
-}  // namespace gsashape::app
+}  // namespace gsashape::app::cmd_mc

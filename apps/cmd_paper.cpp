@@ -22,7 +22,7 @@
 #include "shaping/classic.hpp"
 #include "uq/sensitivity.hpp"
 
-namespace gsashape::app {
+namespace gsashape::app::cmd_paper {
 namespace {
 
 // ---- The paper's reported numbers (shared/spec/model.md §7 and the paper's
@@ -530,4 +530,4 @@ const CommandRegistrar kReg{
      5, &setup}};
 
 }  // namespace
-}  // namespace gsashape::app
+}  // namespace gsashape::app::cmd_paper

@@ -23,7 +23,7 @@
 #include "uq/batch.hpp"
 #include "uq/design.hpp"
 
-namespace gsashape::app {
+namespace gsashape::app::cmd_pce {
 namespace {
 
 constexpr std::size_t kShownFailures = 5;
@@ -461,4 +461,4 @@ const CommandRegistrar kReg{
      45, &setup}};
 
 }  // namespace
-}  // namespace gsashape::app
+}  // namespace gsashape::app::cmd_pce

@@ -17,7 +17,7 @@
 #include "apps/report/report.hpp"
 #include "shaping/classic.hpp"
 
-namespace gsashape::app {
+namespace gsashape::app::cmd_report {
 namespace {
 
 struct Options {
@@ -344,4 +344,4 @@ const CommandRegistrar kReg{
      75, &setup}};
 
 }  // namespace
-}  // namespace gsashape::app
+}  // namespace gsashape::app::cmd_report

@@ -12,7 +12,7 @@
 #include "shaping/analysis.hpp"
 #include "shaping/classic.hpp"
 
-namespace gsashape::app {
+namespace gsashape::app::cmd_shapers {
 namespace {
 
 struct Options {
@@ -171,4 +171,4 @@ const CommandRegistrar kReg{
      30, &setup}};
 
 }  // namespace
-}  // namespace gsashape::app
+}  // namespace gsashape::app::cmd_shapers

@@ -10,7 +10,7 @@
 #include "apps/format.hpp"
 #include "apps/io.hpp"
 
-namespace gsashape::app {
+namespace gsashape::app::cmd_simulate {
 namespace {
 
 // Most points a trace may hold: ~100 B each in memory and ~150 B of CSV, so
@@ -137,4 +137,4 @@ const CommandRegistrar kReg{{"simulate", "Fly one closed-loop mission and report
                              10, &setup}};
 
 }  // namespace
-}  // namespace gsashape::app
+}  // namespace gsashape::app::cmd_simulate

@@ -30,7 +30,7 @@
 #include "shaping/classic.hpp"
 #include "surrogate/study/study.hpp"
 
-namespace gsashape::app {
+namespace gsashape::app::cmd_study {
 namespace {
 
 namespace fs = std::filesystem;
@@ -728,4 +728,4 @@ const CommandRegistrar kReg{
      90, &setup}};
 
 }  // namespace
-}  // namespace gsashape::app
+}  // namespace gsashape::app::cmd_study

@@ -29,7 +29,7 @@ std::string node_text(const toml::node& node) {
   return text;
 }
 
-std::string first_line(const std::string& text) { return text.substr(0, text.find('\n')); }
+std::string first_line_of(const std::string& text) { return text.substr(0, text.find('\n')); }
 
 [[noreturn]] void wrong_type(const std::string& key, const toml::node& node, const char* expected) {
   throw UsageError("config: key '" + key + "' = " + node_text(node) + ": expected " + expected);
@@ -267,7 +267,7 @@ AppConfig AppConfig::parse(std::string_view text, const std::string& path) {
     const auto& where = e.source().begin;
     throw UsageError("config: " + path + ":" + std::to_string(where.line) + ":" +
                      std::to_string(where.column) + ": " +
-                     first_line(std::string(e.description())));
+                     first_line_of(std::string(e.description())));
   }
   AppConfig config;
   std::set<std::string> known;

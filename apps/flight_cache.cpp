@@ -66,7 +66,7 @@ bool parse_line(const std::string& line, std::size_t count, std::vector<double>&
   throw UsageError("--cache = " + path + ": " + what);
 }
 
-void write_all(int fd, const std::string& s, const std::string& path) {
+void write_all_or_throw(int fd, const std::string& s, const std::string& path) {
   std::size_t off = 0;
   while (off < s.size()) {
     const ssize_t w = ::write(fd, s.data() + off, s.size() - off);
@@ -133,7 +133,7 @@ FileBatchCache::FileBatchCache(std::string path, const std::string& key, std::si
   if (dropped_ && ::ftruncate(fd_, static_cast<off_t>(good_end)) != 0) {
     cache_error(path_, std::string("cannot cut the torn last line: ") + std::strerror(errno));
   }
-  if (need_header) write_all(fd_, header + "\n", path_);
+  if (need_header) write_all_or_throw(fd_, header + "\n", path_);
 }
 
 FileBatchCache::~FileBatchCache() {
@@ -154,7 +154,7 @@ void FileBatchCache::store(const Eigen::VectorXd& x, const Eigen::VectorXd& y) {
   for (Eigen::Index i = 0; i < y.size(); ++i) body += " " + hexfloat(y(i));
   const std::string line = body + " #" + hex64(fnv1a(body.data(), body.size())) + "\n";
   std::lock_guard lock(mutex_);
-  if (fd_ >= 0) write_all(fd_, line, path_);
+  if (fd_ >= 0) write_all_or_throw(fd_, line, path_);
   map_[bytes_key(x)] = y;
 }
 
