@@ -44,11 +44,12 @@ target_compile_definitions(gsashape PRIVATE GSASHAPE_VERSION="${PROJECT_VERSION}
 gsashape_set_warnings(gsashape)
 gsashape_precompile(gsashape ${GSASHAPE_PCH_APPS})
 install(TARGETS gsashape RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-# Unity builds: each apps source paid 7-10 s of one core before its own code
-# (CLI11's namespace-scope validators and the JSON code every source
-# instantiates again, PCH or not); batches of sources pay it once. Batches of
-# GSASHAPE_UNITY_BATCH sources keep two or three per target, so both cores stay
-# busy. Each command file keeps its own namespace for this (apps/cli.hpp).
-set(GSASHAPE_UNITY_BATCH 8 CACHE STRING "Sources per unity batch of the apps targets (0: one)")
-set_target_properties(gsashape_appcore gsashape PROPERTIES
-  UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${GSASHAPE_UNITY_BATCH})
+# Unity builds: every apps source paid 5-10 s of one core before its own code
+# (CLI11's namespace-scope validators, built in each translation unit, and the
+# JSON code each one instantiates again, PCH or not); one unity source per
+# target pays it once. One, not batches: the commands and the config sections
+# register in static initialisers, and one source runs them in the order of its
+# sources, as the link order of separate objects did (CMake links batches last
+# first), so `--help` and the config's section order stay as they were. Each
+# command file keeps its own namespace for this (apps/cli.hpp).
+set_target_properties(gsashape_appcore gsashape PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)

@@ -15,6 +15,9 @@ target_include_directories(gsashape_fuzz_parsers PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(gsashape_fuzz_parsers PUBLIC
   gsashape::uq gsashape::dynamics gsashape::surrogate
   CLI11::CLI11 nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus Threads::Threads)
+# One unity source, as for gsashape_appcore (apps/CMakeLists.txt): its sources'
+# order is the order their config sections register in.
+set_target_properties(gsashape_fuzz_parsers PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
 gsashape_precompile(gsashape_fuzz_parsers ${GSASHAPE_PCH_STD} <Eigen/Core> <nlohmann/json.hpp>
                     <CLI/CLI.hpp>)
 
