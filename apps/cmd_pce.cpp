@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 #include <ostream>
+#include <stdexcept>
 
 #include "apps/cli.hpp"
 #include "apps/config_flight.hpp"
@@ -17,6 +18,7 @@
 #include "apps/pce_multi_element.hpp"
 #include "apps/progress.hpp"
 #include "apps/stats_json.hpp"
+#include "dynamics/scenario.hpp"
 #include "shaping/design/flight_model.hpp"
 #include "surrogate/fit.hpp"
 #include "surrogate/index_set.hpp"
@@ -46,7 +48,8 @@ struct Options {
   std::optional<std::string> design, method, solver;
   std::optional<double> qnorm, tolerance;
   std::optional<long> max_flights;
-  std::vector<double> split;  ///< --split: cable length breaks [m] (multi-element)
+  std::vector<double> split;  ///< --split: breaks of split_input (multi-element)
+  std::optional<std::string> split_input;  ///< --split-input (default length)
   std::optional<std::string> allocate;  ///< --allocate: equal | error (with --split)
   UncertainFlags uncertain;
   unsigned threads = 0;
@@ -354,6 +357,16 @@ int run_split(const Context& ctx, const Options& opt) {
   }
   if (opt.degree) sr.max_degree = *opt.degree;
   if (opt.allocate) sr.allocate = *opt.allocate;
+  if (opt.split_input) {
+    try {
+      sr.split_input = dynamics::canonical_parameter(*opt.split_input);
+    } catch (const std::invalid_argument& e) {
+      // "input = "KEY": expected ...": the flag's name in place of the field's.
+      const std::string what = e.what();
+      throw UsageError(what.rfind("input", 0) == 0 ? "--split-input" + what.substr(5)
+                                                   : "--split-input = " + *opt.split_input + ": " + what);
+    }
+  }
   sr.threads = opt.threads;
   return run_split_pce(ctx, sr);
 }
@@ -363,6 +376,9 @@ int run(const Context& ctx, const Options& opt) {
   const bool multi = opt.method.value_or(cfg.method) == "multi-element";
   if (!opt.split.empty() && !multi) {
     throw UsageError("--split: expected --method multi-element with it");
+  }
+  if (opt.split_input && opt.split.empty()) {
+    throw UsageError("--split-input: expected --method multi-element --split with it");
   }
   if (opt.allocate && opt.split.empty()) {
     throw UsageError("--allocate: expected --method multi-element --split with it");
@@ -433,6 +449,9 @@ Runner setup(CLI::App& sub) {
                  "element (default samples max(100, 50 d)); --degree caps each element's degree "
                  "(default 8)")
       ->delimiter(',');
+  sub.add_option("--split-input", opt->split_input,
+                 "with --split: the uncertain input the breaks cut, by its key (default length; "
+                 "any uniform input, e.g. reference.scale with --uncertain reference.scale=...)");
   sub.add_option("--allocate", opt->allocate,
                  "with --split: error (default: half the flights shared equally, the rest by the "
                  "elements' estimated error contributions, keeping every flight) or equal");

@@ -114,13 +114,15 @@ int run_multi_element_pce(const Context& ctx, const MultiElementRequest& r) {
 
 int run_split_pce(const Context& ctx, const SplitRequest& r) {
   const auto& names = r.inputs.names();
-  const auto length = std::find(names.begin(), names.end(), "length");
-  if (length == names.end()) {
-    throw UsageError("--split: expected length among the uncertain inputs (the breaks are cable "
-                     "lengths)");
+  const auto cut = std::find(names.begin(), names.end(), r.split_input);
+  if (cut == names.end()) {
+    std::string known;
+    for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+    throw UsageError("--split-input = " + r.split_input +
+                     ": expected one of the uncertain inputs (" + known + ")");
   }
   surrogate::SplitRegressionOptions so;
-  so.split_input = static_cast<std::size_t>(length - names.begin());
+  so.split_input = static_cast<std::size_t>(cut - names.begin());
   so.breaks = r.breaks;
   const std::size_t elements = r.breaks.size() + 1;
   const long samples =
@@ -159,6 +161,8 @@ int run_split_pce(const Context& ctx, const SplitRequest& r) {
   } catch (const std::invalid_argument& e) {
     const std::string what = e.what();
     if (what.rfind("breaks", 0) == 0) throw UsageError("--split: " + what);
+    // "split_input = NAME: expected ...": the flag's name in place of the field's.
+    if (what.rfind("split_input", 0) == 0) throw UsageError("--split-input" + what.substr(11));
     if (what.rfind("runs", 0) == 0) throw UsageError("--samples = " + std::to_string(samples) + ": " + what);
     throw UsageError(what);
   }
@@ -198,7 +202,7 @@ int run_split_pce(const Context& ctx, const SplitRequest& r) {
     nlohmann::json j{{"flights", e.flights},
                      {"estimator", "pce"},
                      {"method", "multi-element"},
-                     {"split", {{"input", "length"},
+                     {"split", {{"input", r.split_input},
                                 {"breaks", r.breaks},
                                 {"runs_per_element", so.runs},
                                 {"allocation", allocation},
@@ -218,9 +222,9 @@ int run_split_pce(const Context& ctx, const SplitRequest& r) {
     return kExitSuccess;
   }
   auto& o = ctx.out;
-  o << "multi-element PCE split in length at";
+  o << "multi-element PCE split in " << r.split_input << " at";
   for (double b : r.breaks) o << " " << b;
-  o << " m: " << e.flights << " flights (" << elements << " elements, " << r.design
+  o << (r.split_input == "length" ? " m: " : ": ") << e.flights << " flights (" << elements << " elements, " << r.design
     << " design each, lars, runs shared by " << allocation << "), " << std::fixed << std::setprecision(1) << wall << " s\n\n"
     << std::setprecision(4);
   const auto& outputs = design::flight_outputs();

@@ -29,7 +29,10 @@ int run_multi_element_pce(const Context& ctx, const MultiElementRequest& request
 struct SplitRequest {
   uq::JointDistribution inputs;
   dynamics::FlightScenario flight;
-  std::vector<double> breaks;  ///< cable length [m]
+  std::vector<double> breaks;  ///< of split_input, in its units (cable length: m)
+  /// The input the breaks cut, by its name among the uncertain inputs (a key
+  /// such as reference.scale; plant.cable_length is "length").
+  std::string split_input = "length";
   long samples = 0;            ///< all elements together; 0 = max(100, 50 d)
   std::string design = "sobol";
   long seed = 1;

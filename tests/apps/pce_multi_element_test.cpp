@@ -93,3 +93,33 @@ TEST_CASE("pce --split --allocate equal shares every flight equally", "[apps][pc
   // 41 flights over two elements: the first gets the odd one.
   CHECK(split["runs_per_element"] == nlohmann::json::array({21, 20}));
 }
+
+TEST_CASE("pce --split-input cuts another uniform input, named by its key", "[apps][pce]") {
+  const auto r = run_cli(
+      "pce --method multi-element --uncertain reference.scale=uniform:0.75:1.25 "
+      "--split-input reference.scale --split 1.0 --samples 40 --horizon 4 --json");
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto j = r.json();
+  CHECK(j["split"]["input"] == "reference.scale");
+  CHECK(j["split"]["breaks"] == nlohmann::json::array({1.0}));
+  CHECK(j["flights"] == 40);
+  // Three inputs: each has a Shapley effect, and they sum to one.
+  double sum = 0.0;
+  for (const auto& [name, v] : j["outputs"]["range_alpha_deg"]["shapley"].items()) {
+    REQUIRE(v.is_number());
+    sum += v.get<double>();
+  }
+  CHECK(j["outputs"]["range_alpha_deg"]["shapley"].size() == 3);
+  CHECK(sum == Approx(1.0).margin(1e-12));
+  // The cable length's key names the same input as its short name.
+  const auto by_key = run_cli(
+      "pce --method multi-element --split-input plant.cable_length --split 0.5 --samples 41 "
+      "--horizon 4 --json");
+  const auto by_name =
+      run_cli("pce --method multi-element --split 0.5 --samples 41 --horizon 4 --json");
+  REQUIRE(by_key.exit_code == 0);
+  REQUIRE(by_name.exit_code == 0);
+  CHECK(by_key.json()["outputs"] == by_name.json()["outputs"]);
+  CHECK(by_key.json()["split"]["input"] == "length");
+}
