@@ -8,7 +8,6 @@
 #include <memory>
 #include <optional>
 #include <ostream>
-#include <stdexcept>
 
 #include "apps/cli.hpp"
 #include "apps/config_flight.hpp"
@@ -18,7 +17,6 @@
 #include "apps/pce_multi_element.hpp"
 #include "apps/progress.hpp"
 #include "apps/stats_json.hpp"
-#include "dynamics/scenario.hpp"
 #include "shaping/design/flight_model.hpp"
 #include "surrogate/fit.hpp"
 #include "surrogate/index_set.hpp"
@@ -357,16 +355,7 @@ int run_split(const Context& ctx, const Options& opt) {
   }
   if (opt.degree) sr.max_degree = *opt.degree;
   if (opt.allocate) sr.allocate = *opt.allocate;
-  if (opt.split_input) {
-    try {
-      sr.split_input = dynamics::canonical_parameter(*opt.split_input);
-    } catch (const std::invalid_argument& e) {
-      // "input = "KEY": expected ...": the flag's name in place of the field's.
-      const std::string what = e.what();
-      throw UsageError(what.rfind("input", 0) == 0 ? "--split-input" + what.substr(5)
-                                                   : "--split-input = " + *opt.split_input + ": " + what);
-    }
-  }
+  if (opt.split_input) sr.split_input = canonical_or_throw("--split-input", *opt.split_input);
   sr.threads = opt.threads;
   return run_split_pce(ctx, sr);
 }

@@ -14,13 +14,8 @@
 #include "dynamics/scenario.hpp"
 
 namespace gsashape::app {
-namespace {
 
-// The parameter's one name by the library's own rules; an unknown or non-numeric
-// key is a UsageError "<named> = "<key>": expected ..." (`named` is the flag, or
-// "config: key 'uncertainty.<key>'" with `quoted` false).
-std::string canonical_or_throw(const std::string& named, const std::string& key,
-                               bool quoted = true) {
+std::string canonical_or_throw(const std::string& named, const std::string& key, bool quoted) {
   try {
     return dynamics::canonical_parameter(key);
   } catch (const std::invalid_argument& e) {
@@ -30,6 +25,8 @@ std::string canonical_or_throw(const std::string& named, const std::string& key,
                      (expected == std::string::npos ? ": " + what : what.substr(expected)));
   }
 }
+
+namespace {
 
 void read_uncertainty(const ConfigTable& t, UncertaintyConfig& c) {
   t.get("mass", c.mass);

@@ -98,6 +98,14 @@ struct UncertainFlags {
 /// Adds --mass, --length and the repeatable --uncertain KEY=DIST to `sub`.
 void add_uncertain_flags(CLI::App& sub, UncertainFlags& flags);
 
+/// The parameter's one name by the library's own rules
+/// (dynamics::canonical_parameter: "length" for plant.cable_length).
+/// @throws UsageError `<named> = "<key>": expected ...` for an unknown or
+/// non-numeric key (`named` is the flag; with `quoted` false, a config key's
+/// text that already names the key).
+std::string canonical_or_throw(const std::string& named, const std::string& key,
+                               bool quoted = true);
+
 /// The joint distribution of the uncertain inputs: mass and length first (from
 /// [uncertainty], overridden by --mass/--length: "LO:HI", uniform on them, or any
 /// distribution spec "uniform:LO:HI", "normal:MU:SIGMA", ...), then the other

@@ -101,9 +101,10 @@ void write_moments(const ReportDir& out, const std::vector<ShaperStatistics>& st
     for (std::size_t o = 0; o < 2; ++o) {
       const auto& mc = stats[i].mc.outputs[o];
       const auto& pce = stats[i].pce.outputs[o];
-      r.insert(r.end(), {mc.mean, mc.mean_ci.value_or(kNoInterval).lo, mc.mean_ci.value_or(kNoInterval).hi, pce.mean, pce.mean_ci.value_or(kNoInterval).lo,
-                         pce.mean_ci.value_or(kNoInterval).hi, mc.std, mc.std_ci.value_or(kNoInterval).lo, mc.std_ci.value_or(kNoInterval).hi, pce.std,
-                         pce.std_ci.value_or(kNoInterval).lo, pce.std_ci.value_or(kNoInterval).hi});
+      const uq::Interval mm = mc.mean_ci.value_or(kNoInterval), ms = mc.std_ci.value_or(kNoInterval);
+      const uq::Interval pm = pce.mean_ci.value_or(kNoInterval), ps = pce.std_ci.value_or(kNoInterval);
+      r.insert(r.end(), {mc.mean, mm.lo, mm.hi, pce.mean, pm.lo, pm.hi, mc.std, ms.lo, ms.hi, pce.std,
+                         ps.lo, ps.hi});
     }
     rows.push_back(std::move(r));
   }
