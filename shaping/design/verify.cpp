@@ -1,7 +1,6 @@
 #include "shaping/design/verify.hpp"
 
 #include <cmath>
-#include <limits>
 #include <optional>
 #include <stdexcept>
 
@@ -79,10 +78,7 @@ std::vector<Agreement> compare_means(const Estimate& design, const Estimate& che
     a.relative_difference = diff / std::abs(m.mean);
     // Every design estimator gives the mean a band; without one the allowance is
     // NaN and the two are not called consistent.
-    auto width = [](const std::optional<uq::Interval>& i) {
-      return i ? i->width() : std::numeric_limits<double>::quiet_NaN();
-    };
-    a.allowed = 0.5 * (width(s.mean_ci) + width(m.mean_ci));
+    a.allowed = uq::half_width(s.mean_ci) + uq::half_width(m.mean_ci);
     a.consistent = diff <= a.allowed;
     out.push_back(a);
   }
