@@ -588,6 +588,35 @@ struct PeakStep {
   double merit = std::numeric_limits<double>::quiet_NaN();
 };
 
+// Whether a candidate peak `gap` below (above) the extreme of its side can
+// overtake it for some step d in [lo, hi]: max_d diff . d >= gap, diff the
+// candidate's gradient minus the extreme's (signed so that a positive diff . d
+// closes the gap). One that cannot is implied by the extreme's row everywhere
+// in the box, so it is never a row of the programme. The margin keeps rows
+// that touch within rounding.
+bool can_overtake(double gap, const Eigen::VectorXd& diff, const Eigen::VectorXd& lo,
+                  const Eigen::VectorXd& hi) {
+  const double reach = diff.cwiseMax(0.0).dot(hi) + diff.cwiseMin(0.0).dot(lo);
+  return !(gap > reach + 1e-12 * (1.0 + std::abs(gap)));
+}
+
+// A candidate peak's row, kept out of the programme until the solution
+// violates it: P_j + p_j d <= u_b (side +1) or Q_l + q_l d >= l_b (side -1).
+struct PendingRow {
+  int col = 0;  // u_b or l_b
+  int side = 1;
+  const Eigen::VectorXd* grad = nullptr;
+  double value = 0.0;
+};
+// A pending row is added when the solution violates it by more than this
+// (relative to 1 + |value| [deg]): far below the programme's own feasibility
+// tolerance (GLPK's 1e-7), so the final solution satisfies every row as the
+// full programme's would.
+constexpr double kRowViolation = 1e-9;
+// Rounds of row generation; each adds every violated row, so the count is
+// bounded by the candidates, and in practice a few rounds end it.
+constexpr int kMaxRowRounds = 100;
+
 PeakStep solve_peak_lp(const PeakLinearisation& lin, const std::vector<double>& xc,
                        const Values& vc, const DesignProblem& problem, double mu, double radius) {
   const int n = static_cast<int>(xc.size());
@@ -606,9 +635,12 @@ PeakStep solve_peak_lp(const PeakLinearisation& lin, const std::vector<double>& 
   glp_set_obj_dir(lp, GLP_MIN);
   // Columns: d (1..n), then u_b, l_b of the convex blocks, then the slacks s_k.
   glp_add_cols(lp, n);
+  Eigen::VectorXd lo_d(n), hi_d(n);  // the step's box
   for (int i = 0; i < n; ++i) {
     const auto ui = static_cast<std::size_t>(i);
     const double lo = std::max(-radius, -xc[ui]), hi = std::min(radius, 1.0 - xc[ui]);
+    lo_d(i) = std::min(lo, 0.0);
+    hi_d(i) = std::max(hi, 0.0);
     if (hi > lo) {
       glp_set_col_bnds(lp, i + 1, GLP_DB, lo, hi);
     } else {
@@ -620,14 +652,26 @@ PeakStep solve_peak_lp(const PeakLinearisation& lin, const std::vector<double>& 
   bool finite = lin.grads.f.allFinite() && std::isfinite(mu) && std::isfinite(vc.f);
   for (const auto& g : lin.grads.g) finite = finite && g.allFinite();
   for (double c : vc.c) finite = finite && std::isfinite(c);
+  // Below this a coefficient is rounding of a difference quotient; it would
+  // only worsen the programme's scaling.
+  auto kept = [](double v) { return std::abs(v) >= 1e-10; };
   auto put = [&](int row, int col, double v) {
     finite = finite && std::isfinite(v);
-    // Below this the coefficient is rounding of a difference quotient; it
-    // would only worsen the programme's scaling.
-    if (!(std::abs(v) >= 1e-10)) return;
+    if (!kept(v)) return;
     ia.push_back(row);
     ja.push_back(col);
     ar.push_back(v);
+  };
+  // One candidate's row: side (P + p d - u) <= 0 written as P + p d - u <= 0
+  // (side +1) or Q + q d - l >= 0 (side -1).
+  auto add_row = [&](const PendingRow& r, auto&& set_coefficients) {
+    const int row = glp_add_rows(lp, 1);
+    if (r.side > 0) {
+      glp_set_row_bnds(lp, row, GLP_UP, 0.0, -r.value);
+    } else {
+      glp_set_row_bnds(lp, row, GLP_LO, -r.value, 0.0);
+    }
+    set_coefficients(row);
   };
   // dR_b as a sparse row: coefficients on d and on (u_b, l_b) or a d-only linear form.
   struct Term {
@@ -636,6 +680,7 @@ PeakStep solve_peak_lp(const PeakLinearisation& lin, const std::vector<double>& 
     Eigen::VectorXd dlin;   // d-coefficients otherwise
   };
   std::vector<Term> terms(lin.blocks.size());
+  std::vector<PendingRow> pending;
   std::vector<double> dobj(static_cast<std::size_t>(n), 0.0);
   double constant = vc.f;
   for (std::size_t b = 0; b < lin.blocks.size(); ++b) {
@@ -656,19 +701,24 @@ PeakStep solve_peak_lp(const PeakLinearisation& lin, const std::vector<double>& 
       glp_set_obj_coef(lp, t.l, -w);
       t.shift = -(blk.max.values.front() - blk.min.values.front());
       constant += w * t.shift;
-      for (std::size_t j = 0; j < blk.max.grads.size(); ++j) {
-        // P_j + p_j d <= u_b
-        const int row = glp_add_rows(lp, 1);
-        glp_set_row_bnds(lp, row, GLP_UP, 0.0, -blk.max.values[j]);
-        for (int i = 0; i < n; ++i) put(row, i + 1, blk.max.grads[j](i));
-        put(row, t.u, -1.0);
-      }
-      for (std::size_t j = 0; j < blk.min.grads.size(); ++j) {
-        // Q_l + q_l d >= l_b
-        const int row = glp_add_rows(lp, 1);
-        glp_set_row_bnds(lp, row, GLP_LO, -blk.min.values[j], 0.0);
-        for (int i = 0; i < n; ++i) put(row, i + 1, blk.min.grads[j](i));
-        put(row, t.l, -1.0);
+      // The extremes' rows now; a candidate's only once a solution violates it
+      // (row generation: most of the ~2,400 candidates never bind).
+      for (int side : {1, -1}) {
+        const PeakSide& ps = side > 0 ? blk.max : blk.min;
+        const int col = side > 0 ? t.u : t.l;
+        for (std::size_t j = 0; j < ps.grads.size(); ++j) {
+          for (double v : ps.grads[j]) finite = finite && std::isfinite(v);
+          const PendingRow r{col, side, &ps.grads[j], ps.values[j]};
+          if (j == 0) {
+            add_row(r, [&](int row) {
+              for (int i = 0; i < n; ++i) put(row, i + 1, ps.grads[j](i));
+              put(row, col, -1.0);
+            });
+          } else if (can_overtake(side * (ps.values.front() - ps.values[j]),
+                                  side * (ps.grads[j] - ps.grads.front()), lo_d, hi_d)) {
+            pending.push_back(r);
+          }
+        }
       }
     } else {
       t.dlin = blk.max.grads.front() - blk.min.grads.front();
@@ -711,24 +761,63 @@ PeakStep solve_peak_lp(const PeakLinearisation& lin, const std::vector<double>& 
   glp_smcp parm;
   glp_init_smcp(&parm);
   parm.msg_lev = GLP_MSG_OFF;
-  parm.presolve = GLP_ON;
+  // No presolve: each round starts from the last round's basis, which stays
+  // valid (a new row's slack enters it) and dual feasible, so the dual simplex
+  // only repairs the new rows' violations.
+  parm.presolve = GLP_OFF;
   parm.meth = GLP_DUALP;  // the dual simplex, primal if it fails
-  // Bounds on a degenerate programme's cycling: a programme of ~2,000 rows
-  // solves in well under a thousand iterations; one that does not is given up
-  // (no step), never waited for.
+  // A bound on a degenerate programme's cycling: one that does not solve in
+  // this many iterations is given up (no step). An iteration count, not a time
+  // limit: a time limit made the step depend on the machine's speed and load.
   parm.it_lim = 20000;
-  parm.tm_lim = 2000;  // [ms]
-  glp_scale_prob(lp, GLP_SF_AUTO);
-  if (glp_simplex(lp, &parm) != 0 || glp_get_status(lp) != GLP_OPT) return out;
+  std::vector<int> ind(static_cast<std::size_t>(n) + 2);
+  std::vector<double> val(static_cast<std::size_t>(n) + 2);
+  std::vector<double> d(static_cast<std::size_t>(n));
+  for (int round = 0;; ++round) {
+    glp_scale_prob(lp, GLP_SF_AUTO);
+    if (glp_simplex(lp, &parm) != 0 || glp_get_status(lp) != GLP_OPT) return out;
+    for (int i = 0; i < n; ++i) d[static_cast<std::size_t>(i)] = glp_get_col_prim(lp, i + 1);
+    std::size_t added = 0;
+    for (std::size_t q = 0; q < pending.size();) {
+      const PendingRow& r = pending[q];
+      double lhs = r.value - glp_get_col_prim(lp, r.col);
+      for (int i = 0; i < n; ++i) lhs += (*r.grad)(i) * d[static_cast<std::size_t>(i)];
+      if (!(r.side * lhs > kRowViolation * (1.0 + std::abs(r.value)))) {
+        ++q;
+        continue;
+      }
+      add_row(r, [&](int row) {
+        int len = 0;
+        for (int i = 0; i < n; ++i) {
+          if (!kept((*r.grad)(i))) continue;
+          ++len;
+          ind[static_cast<std::size_t>(len)] = i + 1;
+          val[static_cast<std::size_t>(len)] = (*r.grad)(i);
+        }
+        ++len;
+        ind[static_cast<std::size_t>(len)] = r.col;
+        val[static_cast<std::size_t>(len)] = -1.0;
+        glp_set_mat_row(lp, row, len, ind.data(), val.data());
+      });
+      pending[q] = pending.back();
+      pending.pop_back();
+      ++added;
+    }
+    if (added == 0) break;
+    if (round + 1 >= kMaxRowRounds) return out;
+  }
   out.x = xc;
   for (int i = 0; i < n; ++i) {
     const auto ui = static_cast<std::size_t>(i);
     // Clamped to the programme's bounds: the simplex may leave them by its
     // feasibility tolerance.
     const double lo = std::max(-radius, -xc[ui]), hi = std::min(radius, 1.0 - xc[ui]);
-    out.x[ui] = std::clamp(xc[ui] + std::clamp(glp_get_col_prim(lp, i + 1), lo, hi), 0.0, 1.0);
+    out.x[ui] = std::clamp(xc[ui] + std::clamp(d[ui], lo, hi), 0.0, 1.0);
   }
   out.merit = constant + glp_get_obj_val(lp);
+  if (std::getenv("GSASHAPE_DEBUG_TR")) {
+    std::fprintf(stderr, "TR peak LP rows %d pending %zu\n", glp_get_num_rows(lp), pending.size());
+  }
   return out;
 }
 
@@ -1069,6 +1158,26 @@ class TrustRegionRun {
   double phi_last_jacobian = std::numeric_limits<double>::quiet_NaN();
   int stalled_cycles = 0;
 
+  // Broyden: the correction's Jacobian takes up the model's miss at a flown
+  // trial x (outputs Y), whether or not the step is taken.
+  void broyden_update(const std::vector<double>& x, const Eigen::MatrixXd& Y) {
+    const Eigen::MatrixXd miss = Y - model.at(x, false).Y;
+    double ss = 0.0;
+    for (std::size_t i = 0; i < n; ++i) ss += std::pow(x[i] - model.xc[i], 2);
+    if (!(ss > 0.0)) return;
+    for (std::size_t i = 0; i < n; ++i) model.C[i] += ((x[i] - model.xc[i]) / ss) * miss;
+  }
+  // A taken step to x (outputs Y): the value correction is exact again there,
+  // the Jacobian's is an update, and a fresh Jacobian is due after
+  // kBroydenSteps of them.
+  void recentre(const std::vector<double>& x, const Eigen::MatrixXd& Y) {
+    model.xc = x;
+    model.B = Y - p.cheap_at(x, false).Y;
+    chi = std::numeric_limits<double>::quiet_NaN();  // measured at the next Jacobian
+    exact_here = false;
+    need_jacobian = ++broyden >= kBroydenSteps;
+  }
+
   // To the stopping test. False: failed.
   bool iterate() {
     radius = options.initial_radius;
@@ -1192,27 +1301,14 @@ class TrustRegionRun {
         return Next::kFailed;
       }
       note(vt);
-      // Broyden: the correction's Jacobian takes up the model's miss at the trial.
-      const Linearised predicted_at = model.at(sub.x, false);
-      const Eigen::MatrixXd miss = trial.outputs[0] - predicted_at.Y;
-      double ss = 0.0;
-      for (std::size_t i = 0; i < n; ++i) ss += std::pow(sub.x[i] - xc[i], 2);
+      broyden_update(sub.x, trial.outputs[0]);
       const double rho = (phi_c - merit(vt)) / predicted;
-      if (ss > 0.0) {
-        for (std::size_t i = 0; i < n; ++i) model.C[i] += ((sub.x[i] - xc[i]) / ss) * miss;
-      }
       if (rho >= 0.1) {
-        // Re-centre: the value correction is exact again at the new centre.
-        const Linearised lt = p.cheap_at(sub.x, false);
-        model.xc = sub.x;
-        model.B = trial.outputs[0] - lt.Y;
+        recentre(sub.x, trial.outputs[0]);
         xc = sub.x;
         vc = vt;
         Yc = trial.outputs[0];
-        chi = std::numeric_limits<double>::quiet_NaN();  // measured at the next Jacobian
         if (rho >= 0.75 && step >= 0.8 * radius) radius = std::min(1.0, 2.0 * radius);
-        exact_here = false;
-        if (++broyden >= kBroydenSteps) need_jacobian = true;
       } else {
         radius = 0.25 * step;
       }

@@ -38,10 +38,14 @@
 //    node (up to kPeakCandidates per side) is a smooth function of x with a
 //    forward-difference gradient, so R = max - min is linearised exactly to
 //    first order, kinks included. The linearised merit is minimised within
-//    a max-norm radius by a linear programme (GLPK's simplex; Madsen's
+//    a max-norm radius by a linear programme (GLPK's dual simplex; Madsen's
 //    trust-region method for minimax problems) and the step is flown; it is
 //    taken on the same ratio test, else the radius shrinks and the programme
-//    is solved again without new flights. A taken step is followed by a new
+//    is solved again without new flights. The programme starts from the
+//    extremes' rows and adds a candidate peak's row only when its solution
+//    violates it (row generation, warm-started; the optimum is the full
+//    programme's), and is bounded by an iteration count, never by time, so
+//    a step does not depend on the machine's speed. A taken step is followed by a new
 //    Jacobian; a failed one hands the centre to the cheap model (2.). Where
 //    that also stalls at a kink, a step along the negative of (b)'s residual
 //    (four lengths around the radius, one batch) moves the centre, and a new
