@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "dynamics/format.hpp"
+#include "dynamics/vern98.hpp"
 
 namespace gsashape::dynamics {
 namespace {
@@ -52,8 +53,6 @@ double bracketed_root(G&& g, double a, double b, double ga, double gb) {
   return 0.5 * (a + b);
 }
 
-using Step = Dop853<kStateSize>::Step;
-
 // Whether d(t), with values d0, d1 and slopes s0, s1 at the ends of a step of length h,
 // may vanish inside it: an end-point sign change, or one of the cubic Hermite
 // interpolant at s = 1/4, 1/2, 3/4 (catches a pair of close roots; cheap, no RHS calls).
@@ -70,7 +69,7 @@ bool may_vanish(double d0, double d1, double s0, double s1, double h) {
 
 // Adds the interior extremes of value(t) on the step to `range`: roots of deriv(t)
 // on the dense output, bracketed on 8 sub-intervals and refined by Illinois.
-template <class Deriv, class Value>
+template <class Step, class Deriv, class Value>
 void add_interior_extremes(const Step& s, Deriv&& deriv, Value&& value, double d0, double d1,
                            Range& range, Range* also, std::vector<Extremum>* extremes = nullptr) {
   constexpr int kSub = 8;
@@ -91,6 +90,8 @@ void add_interior_extremes(const Step& s, Deriv&& deriv, Value&& value, double d
   }
 }
 
+// Step: Dop853<kStateSize>::Step or Vern98<kStateSize>::Step.
+template <class Step>
 void scan_angle(const Step& s, int qi, Range& range, Range* residual,
                 std::vector<Extremum>* extremes) {
   const int vi = kStateQd + qi;
@@ -124,6 +125,7 @@ double cos_tilt_rate(double phi, double theta, double phid, double thd) {
   return -std::sin(phi) * std::cos(theta) * phid - std::cos(phi) * std::sin(theta) * thd;
 }
 
+template <class Step>
 void scan_tilt(const Step& s, Range& cos_range) {
   const auto& y0 = s.y0();
   const auto& y1 = s.y1();
@@ -151,6 +153,86 @@ void record(Trace& tr, double t, const State& x) {
   tr.psi.push_back(x[kPsi]);
   tr.alpha_deg.push_back(x[kAlpha] * kRadToDeg);
   tr.beta_deg.push_back(x[kBeta] * kRadToDeg);
+}
+
+// The flight on the pieces between `breaks` with the stepper Integrator (Dop853 or
+// Vern98 over the closed-loop state).
+template <class Integrator>
+FlightResult fly(const PlantParams& plant, const ControllerParams& ctrl, const Reference& reference,
+                 const FlightOptions& options, const std::vector<double>& breaks,
+                 double t_residual) {
+  const double T = options.duration;
+  FlightResult res;
+  Integrator integ(options.integrator);
+  State x = State::Zero();
+  Range alpha, beta, alpha_res, beta_res, cos_tilt_range;
+  alpha.add(0.0);
+  beta.add(0.0);
+  cos_tilt_range.add(1.0);
+  if (t_residual <= 0.0) {
+    alpha_res.add(0.0);
+    beta_res.add(0.0);
+  }
+
+  const bool tracing = options.trace_interval > 0.0;
+  long n_samples = 0, next_sample = 1;
+  if (tracing) {
+    n_samples = static_cast<long>(std::floor(T / options.trace_interval * (1.0 + 1e-12))) + 1;
+    record(res.trace, 0.0, x);
+  }
+
+  auto observer = [&](const typename Integrator::Step& s) {
+    const bool after = s.t0() >= t_residual;
+    scan_angle(s, kAlpha, alpha, after ? &alpha_res : nullptr,
+               options.record_extremes ? &res.alpha_extremes : nullptr);
+    scan_angle(s, kBeta, beta, after ? &beta_res : nullptr,
+               options.record_extremes ? &res.beta_extremes : nullptr);
+    scan_tilt(s, cos_tilt_range);
+    while (tracing && next_sample < n_samples) {
+      const double ts = std::min(T, next_sample * options.trace_interval);
+      if (ts > s.t1()) break;
+      if (ts == s.t1()) {
+        record(res.trace, ts, s.y1());
+      } else {
+        record(res.trace, ts, s.state(ts));
+      }
+      ++next_sample;
+    }
+    if (options.on_step) options.on_step(s.t0(), s.t1(), s.y1());
+  };
+
+  res.t_reached = 0.0;
+  for (std::size_t k = 0; k + 1 < breaks.size(); ++k) {
+    const double a = breaks[k], b = breaks[k + 1];
+    const ClosedLoop sys{plant, ctrl, reference.affine_on(a, b)};
+    const IntegrationStatus st = integ.integrate(sys, a, b, x, observer);
+    res.t_reached = integ.t_reached();
+    if (st != IntegrationStatus::kSuccess) {
+      res.status = st;
+      res.message = to_string(st) + " at t = " + fmt(res.t_reached) + " s";
+      break;
+    }
+  }
+
+  if (options.record_extremes) {
+    complete_extremes(res.alpha_extremes, alpha, res.t_reached, x[kAlpha]);
+    complete_extremes(res.beta_extremes, beta, res.t_reached, x[kBeta]);
+  }
+  res.alpha_min_deg = alpha.lo * kRadToDeg;
+  res.alpha_max_deg = alpha.hi * kRadToDeg;
+  res.beta_min_deg = beta.lo * kRadToDeg;
+  res.beta_max_deg = beta.hi * kRadToDeg;
+  res.range_alpha_deg = alpha.width() * kRadToDeg;
+  res.range_beta_deg = beta.width() * kRadToDeg;
+  res.residual_alpha_deg = alpha_res.width() * kRadToDeg;
+  res.residual_beta_deg = beta_res.width() * kRadToDeg;
+  res.max_tilt_deg = std::acos(std::clamp(cos_tilt_range.lo, -1.0, 1.0)) * kRadToDeg;
+  for (int i = 0; i < 3; ++i) res.final_position[i] = x[i];
+  res.final_position_error = (x.head<3>() - reference.evaluate(res.t_reached).position).norm();
+  res.steps = integ.stats().steps;
+  res.rejected_steps = integ.stats().rejected_steps;
+  res.rhs_evaluations = integ.stats().rhs_evaluations;
+  return res;
 }
 
 }  // namespace
@@ -267,77 +349,13 @@ FlightResult simulate_flight(const PlantParams& plant, const ControllerParams& c
   breaks.swap(merged);
   const double t_residual = std::min(std::max(reference.last_discontinuity(), 0.0), T);
 
-  FlightResult res;
-  Dop853<kStateSize> integ(options.integrator);
-  State x = State::Zero();
-  Range alpha, beta, alpha_res, beta_res, cos_tilt_range;
-  alpha.add(0.0);
-  beta.add(0.0);
-  cos_tilt_range.add(1.0);
-  if (t_residual <= 0.0) {
-    alpha_res.add(0.0);
-    beta_res.add(0.0);
-  }
-
-  const bool tracing = options.trace_interval > 0.0;
-  long n_samples = 0, next_sample = 1;
-  if (tracing) {
-    n_samples = static_cast<long>(std::floor(T / options.trace_interval * (1.0 + 1e-12))) + 1;
-    record(res.trace, 0.0, x);
-  }
-
-  auto observer = [&](const Step& s) {
-    const bool after = s.t0() >= t_residual;
-    scan_angle(s, kAlpha, alpha, after ? &alpha_res : nullptr,
-               options.record_extremes ? &res.alpha_extremes : nullptr);
-    scan_angle(s, kBeta, beta, after ? &beta_res : nullptr,
-               options.record_extremes ? &res.beta_extremes : nullptr);
-    scan_tilt(s, cos_tilt_range);
-    while (tracing && next_sample < n_samples) {
-      const double ts = std::min(T, next_sample * options.trace_interval);
-      if (ts > s.t1()) break;
-      if (ts == s.t1()) {
-        record(res.trace, ts, s.y1());
-      } else {
-        record(res.trace, ts, s.state(ts));
-      }
-      ++next_sample;
-    }
-    if (options.on_step) options.on_step(s.t0(), s.t1(), s.y1());
-  };
-
-  res.t_reached = 0.0;
-  for (std::size_t k = 0; k + 1 < breaks.size(); ++k) {
-    const double a = breaks[k], b = breaks[k + 1];
-    const ClosedLoop sys{plant, ctrl, reference.affine_on(a, b)};
-    const IntegrationStatus st = integ.integrate(sys, a, b, x, observer);
-    res.t_reached = integ.t_reached();
-    if (st != IntegrationStatus::kSuccess) {
-      res.status = st;
-      res.message = to_string(st) + " at t = " + fmt(res.t_reached) + " s";
+  switch (options.integrator.method) {
+    case IntegrationMethod::kVern98:
+      return fly<Vern98<kStateSize>>(plant, ctrl, reference, options, breaks, t_residual);
+    case IntegrationMethod::kDop853:
       break;
-    }
   }
-
-  if (options.record_extremes) {
-    complete_extremes(res.alpha_extremes, alpha, res.t_reached, x[kAlpha]);
-    complete_extremes(res.beta_extremes, beta, res.t_reached, x[kBeta]);
-  }
-  res.alpha_min_deg = alpha.lo * kRadToDeg;
-  res.alpha_max_deg = alpha.hi * kRadToDeg;
-  res.beta_min_deg = beta.lo * kRadToDeg;
-  res.beta_max_deg = beta.hi * kRadToDeg;
-  res.range_alpha_deg = alpha.width() * kRadToDeg;
-  res.range_beta_deg = beta.width() * kRadToDeg;
-  res.residual_alpha_deg = alpha_res.width() * kRadToDeg;
-  res.residual_beta_deg = beta_res.width() * kRadToDeg;
-  res.max_tilt_deg = std::acos(std::clamp(cos_tilt_range.lo, -1.0, 1.0)) * kRadToDeg;
-  for (int i = 0; i < 3; ++i) res.final_position[i] = x[i];
-  res.final_position_error = (x.head<3>() - reference.evaluate(res.t_reached).position).norm();
-  res.steps = integ.stats().steps;
-  res.rejected_steps = integ.stats().rejected_steps;
-  res.rhs_evaluations = integ.stats().rhs_evaluations;
-  return res;
+  return fly<Dop853<kStateSize>>(plant, ctrl, reference, options, breaks, t_residual);
 }
 
 }  // namespace gsashape::dynamics
