@@ -5,7 +5,9 @@
 // Verner's 9(8) pair (IntegratorOptions::method = kVern98) over a tolerance grid.
 //
 // Usage: bench_flight [repetitions=51]   full benchmark
-//        bench_flight --flights N          only N default flights (for callgrind/perf)
+//        bench_flight --flights N [vern98 TOL]
+//                                          only N default flights (for callgrind/perf), or
+//                                          N flights of Verner's 9(8) pair at rtol = atol = TOL
 //        bench_flight --sweep [vern98]     worst |ΔR| per tolerance over the (m, L) grids,
 //                                          with DOP853 (default) or Verner's 9(8) pair
 // Every time is reported as the minimum and the median of `repetitions` runs, with the
@@ -278,7 +280,11 @@ int main(int argc, char** argv) {
     // Fixed work for instruction counting: callgrind's count per flight is this run's
     // total over N minus the setup, independent of the machine's load.
     const int n = std::atoi(argv[2]);
-    const gsa::FlightOptions def;
+    gsa::FlightOptions def;
+    if (argc > 4 && std::strcmp(argv[3], "vern98") == 0) {
+      def.integrator.method = gsa::IntegrationMethod::kVern98;
+      def.integrator.rtol = def.integrator.atol = std::atof(argv[4]);
+    }
     double sink = 0;
     long rhs = 0;
     for (int i = 0; i < n; ++i) {
@@ -286,7 +292,8 @@ int main(int argc, char** argv) {
       sink += f.range_alpha_deg;
       rhs = f.rhs_evaluations;
     }
-    std::printf("%d default flights, %ld rhs evaluations each, mean R_alpha %.10f deg\n", n, rhs,
+    std::printf("%d %s flights at tol %.0e, %ld rhs evaluations each, mean R_alpha %.10f deg\n", n,
+                gsa::to_string(def.integrator.method).c_str(), def.integrator.rtol, rhs,
                 n > 0 ? sink / n : 0.0);
     return 0;
   }
