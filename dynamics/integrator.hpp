@@ -39,8 +39,8 @@ struct IntegratorOptions {
   double min_factor = 0.333;  ///< lower bound on h_new / h
   double max_factor = 6.0;    ///< upper bound on h_new / h
   /// The pair simulate_flight() integrates with. The tolerance defaults above are
-  /// DOP853's; Verner's 9(8) pair reaches a given accuracy in R at a different tolerance
-  /// (docs/benchmarks.md, "Verner 9(8)").
+  /// DOP853's; Verner's 9(8) pair needs 1e-7 for the same accuracy in R and is then 1.4x
+  /// slower on the paper's flight (docs/benchmarks.md, "Verner 9(8) against DOP853").
   IntegrationMethod method = IntegrationMethod::kDop853;
 
   /// @throws std::invalid_argument naming the field, e.g. "integrator.rtol = 0: expected a
