@@ -136,15 +136,46 @@ double moment_half_ci(const design::Estimate& e, int q) {
   return uq::half_width(q % 2 == 0 ? s.mean_ci : s.std_ci);
 }
 
+// The columns of our independent estimate: the classic flights' own Monte
+// Carlo, or the GSA designs' checks (quadrature by default, whose band is its
+// error estimate, not a confidence interval).
+// The design's own estimate is its estimator's: a PCE (standard) or a
+// composite quadrature (with an index constraint, the `auto` choice).
+struct OursColumns {
+  const char* value;
+  const char* band;
+  const char* own;
+};
+constexpr OursColumns kMcColumns{"MC (this project)", "± 95 % CI", "PCE (this project)"};
+constexpr OursColumns kCheckColumns{"check (this project)", "± check's band",
+                                    "estimator (this project)"};
+
+// A design's estimator, as its result JSON says: "pce, 100 flights".
+std::string estimator_label(const DesignOutcome& o) {
+  return o.result.value("estimator", std::string("?")) + ", " +
+         std::to_string(o.result.value("flights_per_evaluation", 0L)) + " flights";
+}
+
+// What a design's check was, as its result JSON says: "composite Gauss quadrature,
+// 320 flights" or "Monte Carlo, 10000 flights, seed 20251215".
+std::string check_label(const DesignOutcome& o) {
+  if (!o.result.contains("check")) return "no check";
+  const auto& c = o.result["check"];
+  const std::string kind = c.value("estimator", std::string());
+  std::string s = kind == "mc"           ? std::string("Monte Carlo")
+                  : kind == "quadrature" ? std::string("composite Gauss quadrature")
+                                         : kind;
+  s += ", " + std::to_string(c.value("flights", 0L)) + " flights";
+  if (c.contains("seed")) s += ", seed " + c["seed"].dump();
+  return s;
+}
+
 Table moments_table(const std::string& id, const std::string& title, const std::string& note,
                     const std::vector<std::string>& names, const std::vector<int>& paper_rows,
                     const std::vector<const design::Estimate*>& mc,
-                    const std::vector<const design::Estimate*>& pce) {
-  Table t{id,
-          title,
-          note,
-          {"shaper", "statistic", "paper", "MC (this project)", "± 95 % CI", "PCE (this project)"},
-          {}};
+                    const std::vector<const design::Estimate*>& pce,
+                    const OursColumns& ours = kMcColumns) {
+  Table t{id, title, note, {"shaper", "statistic", "paper", ours.value, ours.band, ours.own}, {}};
   for (std::size_t i = 0; i < names.size(); ++i) {
     for (int q = 0; q < 4; ++q) {
       t.rows.push_back({Cell::str(names[i]), Cell::str(std::string(kStatNames[q]) + " [deg]"),
@@ -233,7 +264,7 @@ PaperRuns run_paper(const Context& ctx, const Options& opt, long mc_samples, lon
   p.timings["shapley_design_s"] = seconds_since(t0);
 
   // 4. Monte Carlo statistics of the unshaped and classic flights (the GSA
-  // shapers' are their designs' independent checks, same N).
+  // shapers' are their designs' independent checks).
   t0 = std::chrono::steady_clock::now();
   const auto model = design::shaped_flight_model(p.flight, p.inputs.names());
   p.seqs = {dynamics::Shaper()};  // unshaped
@@ -255,9 +286,14 @@ Table shapley_table(const PaperRuns& p) {
   Table t{"table_VI",
           "Table VI: Shapley effects of the GSA shapers",
           "Sh_m: payload mass, Sh_L: cable length (the paper's two inputs; any other is named by "
-          "its key and has no paper value). MC: the designs' checks; PCE: analytic from the "
-          "surrogate. The Shapley design's constraint is Sh_L(R_α) <= 0.85.",
-          {"shaper", "effect", "paper", "MC (this project)", "± 95 % CI", "PCE (this project)"},
+          "its key and has no paper value). Check: the designs' independent checks (standard: " +
+              check_label(*p.standard) + "; Shapley: " + check_label(*p.constrained) +
+              "); estimator: the design's own (standard: " + estimator_label(*p.standard) +
+              "; Shapley: " + estimator_label(*p.constrained) +
+              "), analytic from its coefficients or weights. The Shapley design's constraint is "
+              "Sh_L(R_α) <= 0.85.",
+          {"shaper", "effect", "paper", kCheckColumns.value, kCheckColumns.band,
+           kCheckColumns.own},
           {}};
   const auto& names = p.inputs.names();
   auto symbol = [&](std::size_t in) {
@@ -347,9 +383,12 @@ std::vector<Table> paper_tables(const Context& ctx, const PaperRuns& p, long mc_
       {&paper::kStandardGsa, &paper::kShapleyGsa}));
   tables.push_back(moments_table(
       "table_V", "Table V: mean and standard deviation, GSA shapers",
-      "MC: each design's independent check, N = " + std::to_string(mc_samples) +
-          " (seed 20251215); PCE: the design's own surrogate at its optimum.",
-      {"standard GSA", "Shapley GSA"}, {4, 5}, {&mc[4], &mc[5]}, {&pce[4], &pce[5]}));
+      "Check: each design's independent check on nodes apart from its own (standard: " +
+          check_label(*p.standard) + "; Shapley: " + check_label(*p.constrained) +
+          "); estimator: the design's own at its optimum (standard: " +
+          estimator_label(*p.standard) + "; Shapley: " + estimator_label(*p.constrained) + ").",
+      {"standard GSA", "Shapley GSA"}, {4, 5}, {&mc[4], &mc[5]}, {&pce[4], &pce[5]},
+      kCheckColumns));
   tables.push_back(shapley_table(p));
   tables.push_back(designs_table(ctx, p));
   return tables;
@@ -363,12 +402,22 @@ ReportInput report_input(const PaperRuns& p, const Options& opt, std::vector<Tab
   for (std::size_t i = 0; i < 4; ++i) in.shapers.push_back({kKeys[i], kLabels[i], p.seqs[i]});
   in.shapers.push_back({"gsa", "standard GSA", p.standard->design.shaper});
   in.shapers.push_back({"gsa_shapley", "Shapley GSA", p.constrained->design.shaper});
-  for (std::size_t i = 0; i < 6; ++i) {
-    in.given.push_back(
-        {p.mc[i], p.pce[i],
-         i < 4 ? "N = " + std::to_string(mc_samples) + ", seed " + std::to_string(seed)
-               : "design check, N = " + std::to_string(mc_samples) + ", seed 20251215",
-         i < 4 ? "standard design's PCE" : "the design's PCE"});
+  for (std::size_t i = 0; i < 4; ++i) {
+    in.given.push_back({p.mc[i], p.pce[i],
+                        "N = " + std::to_string(mc_samples) + ", seed " + std::to_string(seed),
+                        "standard design's PCE"});
+  }
+  for (const DesignOutcome* o : {&*p.standard, &*p.constrained}) {
+    const std::size_t i = in.given.size();
+    const std::string check = o->result.contains("check")
+                                  ? o->result["check"].value("estimator", std::string("check"))
+                                  : std::string("check");
+    in.given.push_back({p.mc[i], p.pce[i], "design check: " + check_label(*o),
+                        "the design's estimator: " + estimator_label(*o),
+                        (check == "mc" ? std::string("MC") : check) + " check",
+                        o->result.value("estimator", std::string("PCE")) == "pce"
+                            ? std::string("PCE")
+                            : o->result.value("estimator", std::string("PCE"))});
   }
   const std::string reading =
       "model reading " + reading_name(p.flight) +
@@ -497,8 +546,9 @@ Runner setup(CLI::App& sub) {
                  "HTML report (index.html)");
   sub.add_option("--mc-samples", opt->mc_samples,
                  "Monte Carlo base size N of the statistics tables: N 2^d flights per shaper (4N for "
-                 "the paper's two inputs), and "
-                 "the designs' independent check (default 2500 = 10,000 flights, as the paper)");
+                 "the paper's two inputs; default 2500 = 10,000 flights, as the paper), and of the "
+                 "designs' independent check when it is Monte Carlo ([design] check = \"mc\"; the "
+                 "default check is a composite Gauss quadrature of 320 flights)");
   sub.add_option("--grid", opt->grid, "Heat-map points per input (default 15)");
   sub.add_option("--reading", opt->reading,
                  "Model reading: spec (rx_ry, thrust, tracking), literal (ry_rx, inertial_force, "

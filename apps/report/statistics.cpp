@@ -3,6 +3,7 @@
 #include <iterator>
 #include <limits>
 #include <sstream>
+#include <tuple>
 
 #include "apps/design_run.hpp"
 #include "apps/report/plot.hpp"
@@ -23,22 +24,22 @@ Table statistics_table(const std::vector<ReportShaper>& shapers,
           "Mean and standard deviation of the swing ranges [deg]",
           "Monte Carlo: pick-freeze design, ± = half width of the 95 % confidence "
           "interval of the mean. PCE: ± = the surrogate's own error band (from its "
-          "leave-one-out error).",
+          "leave-one-out error). A quadrature (a design's check or estimator): ± = its "
+          "error estimate from the coarser rule.",
           {"shaper", "estimator", "flights", "μ(R_α)", "± μ(R_α)", "σ(R_α)", "μ(R_β)", "± μ(R_β)",
            "σ(R_β)", "source"},
           {}};
   for (std::size_t i = 0; i < shapers.size(); ++i) {
-    const std::pair<const char*, const design::Estimate*> both[] = {{"MC", &stats[i].mc},
-                                                                     {"PCE", &stats[i].pce}};
-    for (const auto& [name, e] : both) {
+    const std::tuple<const std::string&, const design::Estimate*, const std::string&> both[] = {
+        {stats[i].mc_name, &stats[i].mc, stats[i].mc_note},
+        {stats[i].pce_name, &stats[i].pce, stats[i].pce_note}};
+    for (const auto& [name, e, source] : both) {
       const auto& a = e->outputs.at(0);
       const auto& b = e->outputs.at(1);
       t.rows.push_back({Cell::str(shapers[i].label), Cell::str(name),
                         Cell::num(static_cast<double>(e->flights), 0), Cell::num(a.mean),
                         Cell::num(uq::half_width(a.mean_ci)), Cell::num(a.std), Cell::num(b.mean),
-                        Cell::num(uq::half_width(b.mean_ci)), Cell::num(b.std),
-                        Cell::str(std::string(name) == "MC" ? stats[i].mc_note
-                                                            : stats[i].pce_note)});
+                        Cell::num(uq::half_width(b.mean_ci)), Cell::num(b.std), Cell::str(source)});
     }
   }
   return t;
@@ -67,8 +68,8 @@ Table index_table(const std::vector<ReportShaper>& shapers,
   }
   Table t{"indices", "Sobol indices and Shapley effects of the swing ranges", note, columns, {}};
   for (std::size_t i = 0; i < shapers.size(); ++i) {
-    const std::pair<const char*, const design::Estimate*> both[] = {{"MC", &stats[i].mc},
-                                                                     {"PCE", &stats[i].pce}};
+    const std::pair<const std::string&, const design::Estimate*> both[] = {
+        {stats[i].mc_name, &stats[i].mc}, {stats[i].pce_name, &stats[i].pce}};
     for (const auto& [name, e] : both) {
       for (std::size_t o = 0; o < 2; ++o) {
         const auto& s = e->outputs[o];
@@ -240,6 +241,8 @@ nlohmann::json statistics_section(ReportDir& out, const ReportInput& in,
         {"label", in.shapers[i].label}, {"mc", estimate_json(s.mc, in.inputs.names())}, {"pce", estimate_json(s.pce, in.inputs.names())}};
     js["mc"]["flights"] = s.mc.flights;
     js["mc"]["source"] = s.mc_note;
+    js["mc"]["estimator"] = s.mc_name;
+    js["pce"]["estimator"] = s.pce_name;
     js["pce"]["flights"] = s.pce.flights;
     js["pce"]["source"] = s.pce_note;
     j[in.shapers[i].key] = js;

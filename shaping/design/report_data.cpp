@@ -225,12 +225,14 @@ void estimate_all(const ShapedModel& model, const uq::JointDistribution& inputs,
     if (g && g->pce) {
       s.pce = *g->pce;
       s.pce_note = g->pce_note;
+      s.pce_name = g->pce_name;
     } else {
       need_pce.push_back(i);
     }
     if (g && g->mc) {
       s.mc = *g->mc;
       s.mc_note = g->mc_note;
+      s.mc_name = g->mc_name;
       continue;
     }
     s.mc = mc_statistics(model, inputs, shapers[i].shaper, static_cast<std::size_t>(opt.mc_samples),

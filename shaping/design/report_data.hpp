@@ -35,6 +35,10 @@ struct ReportShaper {
 struct GivenStatistics {
   std::optional<Estimate> mc, pce;
   std::string mc_note, pce_note;  ///< where they came from (seed, flights)
+  /// What estimated them, for the tables' "estimator" column: a design's
+  /// independent check is "quadrature check" by default, not Monte Carlo, and a
+  /// constrained design's own estimator is a quadrature, not a PCE.
+  std::string mc_name = "MC", pce_name = "PCE";
 };
 
 struct ReportDataOptions {
@@ -105,6 +109,7 @@ struct GridFlights {
 struct ShaperStatistics {
   Estimate mc, pce;
   std::string mc_note, pce_note;
+  std::string mc_name = "MC", pce_name = "PCE";  ///< as GivenStatistics
 };
 
 struct ReportData {

@@ -89,14 +89,25 @@ TEST_CASE("paper --quick writes every table, file and figure", "[apps][paper]") 
     CHECK(ours > 0);
     CHECK(non_empty_file(fs::path(dir) / "data" / (std::string(id) + ".csv")));
   }
-  // Tables III and V: every statistic of ours is a finite number.
+  // Tables III and V: every statistic of ours is a finite number. Table V's
+  // column is the designs' check, named as such (it is a quadrature by default).
   for (const char* id : {"table_III", "table_V"}) {
     const auto& t = tables[id];
-    const std::size_t mc = column(t, "MC (this project)"), pce = column(t, "PCE (this project)");
+    const std::size_t mc =
+        column(t, std::string(id) == "table_V" ? "check (this project)" : "MC (this project)");
+    const std::size_t pce = column(
+        t, std::string(id) == "table_V" ? "estimator (this project)" : "PCE (this project)");
     for (const auto& row : t["rows"]) {
       CHECK(row[mc].is_number());
       CHECK(row[pce].is_number());
     }
+  }
+  // The GSA columns say which check ran (quadrature by default), never "MC" for it.
+  for (const char* id : {"table_V", "table_VI"}) {
+    INFO(id);
+    const std::string note = tables[id]["note"];
+    CHECK(note.find("composite Gauss quadrature") != std::string::npos);
+    CHECK(note.find("MC:") == std::string::npos);
   }
   CHECK(tables["table_III"]["rows"].size() == 16);  // 4 shapers x 4 statistics
   CHECK(tables["table_VI"]["rows"].size() == 8);    // 2 designs x 4 effects
