@@ -1,5 +1,6 @@
 // Report section "Statistics": mean, standard deviation, Sobol indices and
 // Shapley effects of every shaper over every input, by Monte Carlo and by PCE.
+#include <algorithm>
 #include <iterator>
 #include <limits>
 #include <sstream>
@@ -144,11 +145,19 @@ std::string xtics(const std::vector<ReportShaper>& shapers) {
   return x + ") noenhanced rotate by -20\n";
 }
 
-void moments_figure(ReportDir& out, const std::vector<ReportShaper>& shapers) {
+// `mixed`: some shaper's statistics come from other estimators (a design's
+// quadrature check and estimator), so the legend says so.
+void moments_figure(ReportDir& out, const std::vector<ReportShaper>& shapers, bool mixed) {
+  const char* reference = mixed ? "Monte Carlo; a GSA design: its check" : "Monte Carlo";
+  const char* surrogate = mixed ? "PCE; a GSA design: its estimator" : "PCE";
   std::ostringstream gp;
   gp << gp_preamble("figures/pce_vs_mc.png", 1100, 760)
-     << "set multiplot layout 2,2 title 'PCE against Monte Carlo: mean and standard deviation "
-        "of the swing ranges (error bars: 95 % CI for MC, the surrogate error band for PCE)'\n"
+     << "set multiplot layout 2,2 title '"
+     << (mixed ? "Reference against surrogate: mean and standard deviation of the swing ranges "
+                 "(error bars: 95 % CI for MC, error estimates for PCE and quadrature)"
+               : "PCE against Monte Carlo: mean and standard deviation of the swing ranges "
+                 "(error bars: 95 % CI for MC, the surrogate error band for PCE)")
+     << "'\n"
      << xtics(shapers) << "set xrange [-0.6:" << shapers.size() - 0.4 << "]\nset yrange [0:*]\n"
      << "set boxwidth 0.36\nset style fill solid 0.75 noborder\nset key top right\n";
   const char* names[4] = {"μ(R_α) [deg]", "σ(R_α) [deg]", "μ(R_β) [deg]", "σ(R_β) [deg]"};
@@ -156,9 +165,11 @@ void moments_figure(ReportDir& out, const std::vector<ReportShaper>& shapers) {
     const int c = 2 + 6 * q;  // mc value column (1-based)
     gp << "set title '" << names[q] << "'\nset ylabel '" << names[q] << "'\n"
        << "plot 'data/moments.csv' using ($1-0.19):" << c
-       << " with boxes lc rgb '#56B4E9' title 'Monte Carlo', '' using ($1-0.19):" << c << ":"
+       << " with boxes lc rgb '#56B4E9' title '" << reference << "', '' using ($1-0.19):" << c
+       << ":"
        << c + 1 << ":" << c + 2 << " with yerrorbars lc rgb '#000000' pt 0 notitle, "
-       << "'' using ($1+0.19):" << c + 3 << " with boxes lc rgb '#E69F00' title 'PCE', "
+       << "'' using ($1+0.19):" << c + 3 << " with boxes lc rgb '#E69F00' title '" << surrogate
+       << "', "
        << "'' using ($1+0.19):" << c + 3 << ":" << c + 4 << ":" << c + 5
        << " with yerrorbars lc rgb '#000000' pt 0 notitle\n";
   }
@@ -232,7 +243,10 @@ nlohmann::json statistics_section(ReportDir& out, const ReportInput& in,
   out.tables.push_back(index_table(in.shapers, stats, in.inputs.names()));
   write_moments(out, stats);
   write_indices(out, stats, in.inputs.names());
-  moments_figure(out, in.shapers);
+  const bool mixed = std::any_of(stats.begin(), stats.end(), [](const ShaperStatistics& s) {
+    return s.mc_name != "MC" || s.pce_name != "PCE";
+  });
+  moments_figure(out, in.shapers, mixed);
   indices_figure(out, in.shapers, in.inputs.names());
   nlohmann::json j = nlohmann::json::object();
   for (std::size_t i = 0; i < in.shapers.size(); ++i) {
