@@ -52,10 +52,11 @@ void validate_design_config(const DesignConfig& c,
                      std::to_string(c.check_flights) + ": expected 0 (skip) or >= 8");
   }
   check_mc_fits(n("check_flights", "--check-flights"), c.check_flights / 4);
-  if (c.max_evaluations < 1 || c.max_evaluations > std::numeric_limits<int>::max()) {
+  if (c.max_evaluations < 2 || c.max_evaluations > std::numeric_limits<int>::max()) {
     throw UsageError(n("max_evaluations", "--max-evaluations") + " = " +
-                     std::to_string(c.max_evaluations) + ": expected 1 .. " +
-                     std::to_string(std::numeric_limits<int>::max()));
+                     std::to_string(c.max_evaluations) + ": expected 2 .. " +
+                     std::to_string(std::numeric_limits<int>::max()) +
+                     " (a start and at least one step)");
   }
   if (c.random_starts < 0 || c.random_starts > kMaxRandomStarts) {
     throw UsageError(n("random_starts", "--random-starts") + " = " +

@@ -34,10 +34,23 @@ void DesignProblem::validate() const {
       throw std::invalid_argument("objective weight = " + fmt(t.weight) + ": expected finite");
     }
   }
+  using Kind = StatisticRef::Kind;
   for (const auto& c : constraints) {
     if (!std::isfinite(c.limit)) {
       throw std::invalid_argument("constraint " + c.name + " limit = " + fmt(c.limit) +
                                   ": expected finite");
+    }
+    // An index lies in [0, 1] and a spread is >= 0: a limit outside would make
+    // the constraint always hold or never, which is a typo, not a design.
+    const Kind k = c.statistic.kind;
+    if ((k == Kind::kSobolFirst || k == Kind::kSobolTotal || k == Kind::kShapley) &&
+        !(c.limit > 0.0 && c.limit < 1.0)) {
+      throw std::invalid_argument("constraint " + c.name + " limit = " + fmt(c.limit) +
+                                  ": expected a limit in (0, 1) (an index lies in [0, 1])");
+    }
+    if ((k == Kind::kStd || k == Kind::kVariance) && !(c.limit > 0.0)) {
+      throw std::invalid_argument("constraint " + c.name + " limit = " + fmt(c.limit) +
+                                  ": expected a limit > 0 (a spread is >= 0)");
     }
   }
 }

@@ -5,6 +5,7 @@
 #include <mutex>
 #include <random>
 #include <stdexcept>
+#include <tuple>
 
 #include <catch2/catch.hpp>
 
@@ -185,6 +186,27 @@ TEST_CASE("bad problems and options are rejected naming the field", "[shaping][d
   gs::DesignProblem p = problem(3, 1.0);
   p.objective.clear();
   CHECK_THROWS_WITH(p.validate(), Catch::Contains("objective"));
+  // A limit an index or a spread cannot cross: the constraint always or never holds.
+  for (const auto& [kind, limit, upper] :
+       {std::tuple{gs::StatisticRef::Kind::kShapley, 1.5, true},
+        std::tuple{gs::StatisticRef::Kind::kShapley, 0.0, true},
+        std::tuple{gs::StatisticRef::Kind::kSobolTotal, -0.1, false},
+        std::tuple{gs::StatisticRef::Kind::kSobolFirst, 1.0, false},
+        std::tuple{gs::StatisticRef::Kind::kStd, 0.0, true},
+        std::tuple{gs::StatisticRef::Kind::kVariance, -1.0, true}}) {
+    gs::DesignProblem c = problem(3, 1.0);
+    gs::DesignConstraint dc;
+    dc.statistic.kind = kind;
+    dc.limit = limit;
+    dc.upper = upper;
+    dc.name = "the constraint";
+    c.constraints.push_back(dc);
+    CHECK_THROWS_WITH(c.validate(), Catch::Contains("the constraint limit = ") &&
+                                        Catch::Contains("expected a limit"));
+  }
+  gs::DesignProblem ok = problem(3, 1.0);
+  ok.constraints.push_back({{gs::StatisticRef::Kind::kShapley, 0, 1, 0.5}, true, 0.85, "sh"});
+  CHECK_NOTHROW(ok.validate());
   gs::OptimizerOptions o;
   o.max_evaluations = 0;
   CHECK_THROWS_WITH(o.validate(), Catch::Contains("max_evaluations"));
