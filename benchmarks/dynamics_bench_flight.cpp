@@ -2,16 +2,14 @@
 // tolerance, the cost of one right-hand-side evaluation, and Boost.Odeint's
 // runge_kutta_dopri5 (dense output) and runge_kutta_fehlberg78 (controlled) on the
 // same right-hand side at the loosest tolerance that reaches the same accuracy in R; and
-// Verner's 9(8) pair (IntegratorOptions::method = kVern98) and the Lawson DOP853 with the
-// derivative filters integrated exactly (kLawson853, kLawson853Diagonal) over a tolerance grid.
+// Verner's 9(8) pair (IntegratorOptions::method = kVern98) over a tolerance grid.
 //
 // Usage: bench_flight [repetitions=51]   full benchmark
-//        bench_flight --flights N [METHOD TOL]
+//        bench_flight --flights N [vern98 TOL]
 //                                          only N default flights (for callgrind/perf), or
-//                                          N flights of METHOD (vern98, lawson853,
-//                                          lawson853-diagonal) at rtol = atol = TOL
-//        bench_flight --sweep [METHOD]     worst |ΔR| per tolerance over the (m, L) grids,
-//                                          with DOP853 (default) or METHOD
+//                                          N flights of Verner's 9(8) pair at rtol = atol = TOL
+//        bench_flight --sweep [vern98]     worst |ΔR| per tolerance over the (m, L) grids,
+//                                          with DOP853 (default) or Verner's 9(8) pair
 // Every time is reported as the minimum and the median of `repetitions` runs, with the
 // load average before and after: on a shared machine the minimum is the least disturbed
 // run and the median the typical one; ratios are taken from the same run only.
@@ -37,15 +35,6 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 constexpr double kDuration = 15.0;
-
-// The method named `name` (vern98, lawson853, lawson853-diagonal), or DOP853.
-gsa::IntegrationMethod method_from_name(const char* name) {
-  for (const auto m : {gsa::IntegrationMethod::kVern98, gsa::IntegrationMethod::kLawson853,
-                       gsa::IntegrationMethod::kLawson853Diagonal}) {
-    if (gsa::to_string(m) == name) return m;
-  }
-  return gsa::IntegrationMethod::kDop853;
-}
 using Clock = std::chrono::steady_clock;
 using OdeState = std::array<double, gsa::kStateSize>;
 
@@ -207,27 +196,26 @@ gsa::Shaper zv2() {
 // The evidence behind the default tolerance: for each tolerance, the worst |ΔR| over a
 // 5 x 17 grid of (m, L), shaped and unshaped, against the same flight at 1e-13, in the
 // paper's box and in the wider one; plus the reference's own spread (1e-12 vs 1e-13).
-// With another method, the flights under test use it (the reference stays DOP853 at
-// 1e-13), on a grid from 1e-6 (Verner matches DOP853's default accuracy at 1e-7).
-int sweep(gsa::IntegrationMethod method) {
-  const bool other = method != gsa::IntegrationMethod::kDop853;
+// With vern98, the flights under test use Verner's pair (the reference stays DOP853 at
+// 1e-13), on the grid around 1e-7, the loosest matching DOP853's default accuracy.
+int sweep(bool vern98) {
   struct Box {
     const char* name;
     double m0, m1, l0, l1;
   };
   const std::vector<double> tols =
-      other ? std::vector<double>{1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 3e-9, 1e-9}
-            : std::vector<double>{1e-7, 3e-8, 1e-8, 5e-9, 3e-9, 2e-9, 1e-9};
+      vern98 ? std::vector<double>{1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 3e-9, 1e-9}
+             : std::vector<double>{1e-7, 3e-8, 1e-8, 5e-9, 3e-9, 2e-9, 1e-9};
   const gsa::ControllerParams ctrl;
   const auto fly = [&](const gsa::PlantParams& p, const gsa::Reference& r, double tol,
                        bool reference = false) {
     gsa::FlightOptions o;
     if (tol > 0) o.integrator.rtol = o.integrator.atol = tol;
-    if (other && !reference) o.integrator.method = method;
+    if (vern98 && !reference) o.integrator.method = gsa::IntegrationMethod::kVern98;
     return gsa::simulate_flight(p, ctrl, r, o);
   };
   const gsa::IntegratorOptions def;
-  std::printf("method %s; default rtol = %.1e, atol = %.1e\n", gsa::to_string(method).c_str(),
+  std::printf("method %s; default rtol = %.1e, atol = %.1e\n", vern98 ? "vern98" : "dop853",
               def.rtol, def.atol);
   for (const Box& box : {Box{"paper box m [0.2, 1], L [0.2, 1.8]", 0.2, 1.0, 0.2, 1.8},
                          Box{"wide box m [0.5, 2], L [0.5, 3]", 0.5, 2.0, 0.5, 3.0}}) {
@@ -286,15 +274,15 @@ int main(int argc, char** argv) {
   const gsa::ClosedLoop cl{plant, ctrl, ref.affine_on(0.0, kDuration)};
 
   if (argc > 1 && std::strcmp(argv[1], "--sweep") == 0) {
-    return sweep(argc > 2 ? method_from_name(argv[2]) : gsa::IntegrationMethod::kDop853);
+    return sweep(argc > 2 && std::strcmp(argv[2], "vern98") == 0);
   }
   if (argc > 2 && std::strcmp(argv[1], "--flights") == 0) {
     // Fixed work for instruction counting: callgrind's count per flight is this run's
     // total over N minus the setup, independent of the machine's load.
     const int n = std::atoi(argv[2]);
     gsa::FlightOptions def;
-    if (argc > 4 && method_from_name(argv[3]) != gsa::IntegrationMethod::kDop853) {
-      def.integrator.method = method_from_name(argv[3]);
+    if (argc > 4 && std::strcmp(argv[3], "vern98") == 0) {
+      def.integrator.method = gsa::IntegrationMethod::kVern98;
       def.integrator.rtol = def.integrator.atol = std::atof(argv[4]);
     }
     double sink = 0;
@@ -354,18 +342,15 @@ int main(int argc, char** argv) {
               conv.range_alpha_deg, conv.range_beta_deg);
   std::printf("rhs evaluation: min %.1f ns, median %.1f ns\n", t_rhs.min / n_rhs * 1e9,
               t_rhs.median / n_rhs * 1e9);
-  std::printf("%-34s %9s %9s %9s %7s %5s %8s %11s\n", "integrator", "tol", "min [ms]", "med [ms]",
-              "steps", "rej", "rhs", "|dR| [deg]");
-  // rejected < 0: not counted (odeint's steppers).
-  const auto row = [](const char* name, double tol, const Timing& t, long steps, long rejected,
-                      long rhs, double err, const char* note) {
-    char rej[24] = "-";
-    if (rejected >= 0) std::snprintf(rej, sizeof rej, "%ld", rejected);
-    std::printf("%-34s %9.0e %9.3f %9.3f %7ld %5s %8ld %11.2e  %s\n", name, tol, t.min * 1e3,
-                t.median * 1e3, steps, rej, rhs, err, note);
+  std::printf("%-34s %9s %9s %9s %7s %8s %11s\n", "integrator", "tol", "min [ms]", "med [ms]",
+              "steps", "rhs", "|dR| [deg]");
+  const auto row = [](const char* name, double tol, const Timing& t, long steps, long rhs,
+                      double err, const char* note) {
+    std::printf("%-34s %9.0e %9.3f %9.3f %7ld %8ld %11.2e  %s\n", name, tol, t.min * 1e3,
+                t.median * 1e3, steps, rhs, err, note);
   };
-  row("gsashape DOP853 (default)", def.integrator.rtol, t_ours, ours.steps, ours.rejected_steps,
-      ours.rhs_evaluations, e_ours, "");
+  row("gsashape DOP853 (default)", def.integrator.rtol, t_ours, ours.steps, ours.rhs_evaluations,
+      e_ours, "");
 
   // Ours at the loosest grid tolerance that still meets the 1e-6 deg contract.
   const std::vector<double> grid{1e-6,  3e-7,  1e-7,  3e-8,  1e-8,  3e-9, 1e-9,
@@ -379,8 +364,8 @@ int main(int argc, char** argv) {
     const double e = r_error(f.range_alpha_deg, f.range_beta_deg);
     if (e > kContract) continue;
     t_ours_contract = time_runs(reps, [&] { f = gsa::simulate_flight(plant, ctrl, ref, o); });
-    row("gsashape DOP853 (loosest)", tol, t_ours_contract, f.steps, f.rejected_steps,
-        f.rhs_evaluations, e, "(target 1.0e-06 deg)");
+    row("gsashape DOP853 (loosest)", tol, t_ours_contract, f.steps, f.rhs_evaluations, e,
+        "(target 1.0e-06 deg)");
     break;
   }
 
@@ -416,7 +401,7 @@ int main(int argc, char** argv) {
       }
       char note[64];
       std::snprintf(note, sizeof note, "(target %.1e deg)", target);
-      row(name, tol_ok, tp, pr.steps, -1, pr.rhs, r_error(pr.range_alpha_deg, pr.range_beta_deg),
+      row(name, tol_ok, tp, pr.steps, pr.rhs, r_error(pr.range_alpha_deg, pr.range_beta_deg),
           note);
     }
   }
@@ -439,46 +424,16 @@ int main(int argc, char** argv) {
       tol_vern_same = tol;
       t_vern_same = tv;
     }
-    row("gsashape Verner 9(8)", tol, tv, f.steps, f.rejected_steps, f.rhs_evaluations, e,
+    row("gsashape Verner 9(8)", tol, tv, f.steps, f.rhs_evaluations, e,
         first_same ? "(loosest reaching ours)" : "");
-  }
-  // 5. The Lawson DOP853 (filters integrated exactly), both linear parts, over the grid.
-  struct LawsonSame {
-    gsa::IntegrationMethod method;
-    double tol = 0;
-    Timing t{0, 0};
-  };
-  std::vector<LawsonSame> lawson_same;
-  for (const auto method :
-       {gsa::IntegrationMethod::kLawson853, gsa::IntegrationMethod::kLawson853Diagonal}) {
-    LawsonSame same{method};
-    const std::string name = "gsashape " + gsa::to_string(method);
-    for (double tol : grid) {
-      gsa::FlightOptions o;
-      o.integrator.rtol = o.integrator.atol = tol;
-      o.integrator.method = method;
-      gsa::FlightResult f;
-      const Timing tl = time_runs(reps, [&] { f = gsa::simulate_flight(plant, ctrl, ref, o); });
-      const double e = f.status == gsa::IntegrationStatus::kSuccess
-                           ? r_error(f.range_alpha_deg, f.range_beta_deg)
-                           : 1e300;
-      const bool first_same = same.tol == 0 && e <= e_ours;
-      if (first_same) {
-        same.tol = tol;
-        same.t = tl;
-      }
-      row(name.c_str(), tol, tl, f.steps, f.rejected_steps, f.rhs_evaluations, e,
-          first_same ? "(loosest reaching ours)" : "");
-    }
-    lawson_same.push_back(same);
   }
   std::printf("load average after: %s\n", load_average().c_str());
   std::printf("Verner 9(8) at 1e-13 vs the reference: |dR| = %.2e deg\n",
               r_error(vern_conv.range_alpha_deg, vern_conv.range_beta_deg));
-  std::printf(
-      "ratio ours(default) / best peer (%s) at the same accuracy (%.1e deg): "
-      "median %.2f, min %.2f\n",
-      best_same_name, e_ours, t_ours.median / best_same.median, t_ours.min / best_same.min);
+  std::printf("ratio ours(default) / best peer (%s) at the same accuracy (%.1e deg): "
+              "median %.2f, min %.2f\n",
+              best_same_name, e_ours, t_ours.median / best_same.median,
+              t_ours.min / best_same.min);
   std::printf("ratio ours(loosest) / best peer at the 1e-6 deg contract: median %.2f, min %.2f\n",
               t_ours_contract.median / best_contract.median,
               t_ours_contract.min / best_contract.min);
@@ -494,18 +449,6 @@ int main(int argc, char** argv) {
         t_vern_same.min / best_same.min);
   } else {
     std::printf("Verner 9(8): no grid tolerance reaches %.1e deg\n", e_ours);
-  }
-  for (const LawsonSame& l : lawson_same) {
-    const std::string name = gsa::to_string(l.method);
-    if (l.tol == 0) {
-      std::printf("%s: no grid tolerance reaches %.1e deg\n", name.c_str(), e_ours);
-      continue;
-    }
-    std::printf("ratio %s at %.0e / ours(default) at the same accuracy: median %.2f, min %.2f\n",
-                name.c_str(), l.tol, l.t.median / t_ours.median, l.t.min / t_ours.min);
-    std::printf("ratio %s at %.0e / best peer (%s) at the same accuracy: median %.2f, min %.2f\n",
-                name.c_str(), l.tol, best_same_name, l.t.median / best_same.median,
-                l.t.min / best_same.min);
   }
   return 0;
 }

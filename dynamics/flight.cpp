@@ -129,9 +129,6 @@ FlightResult simulate_flight(const PlantParams& plant, const ControllerParams& c
   switch (options.integrator.method) {
     case IntegrationMethod::kVern98:
       return detail::fly_vern98(plant, ctrl, reference, options, breaks, t_residual);
-    case IntegrationMethod::kLawson853:
-    case IntegrationMethod::kLawson853Diagonal:
-      return detail::fly_lawson853(plant, ctrl, reference, options, breaks, t_residual);
     case IntegrationMethod::kDop853:
       break;
   }

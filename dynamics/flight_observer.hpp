@@ -90,7 +90,7 @@ void add_interior_extremes(const Step& s, Deriv&& deriv, Value&& value, double d
   }
 }
 
-// Step: Dop853<kStateSize>::Step, Vern98<kStateSize>::Step or Lawson853<kStateSize>::Step.
+// Step: Dop853<kStateSize>::Step or Vern98<kStateSize>::Step.
 template <class Step>
 void scan_angle(const Step& s, int qi, Range& range, Range* residual,
                 std::vector<Extremum>* extremes) {
@@ -241,10 +241,5 @@ FlightResult fly(const PlantParams& plant, const ControllerParams& ctrl, const R
 FlightResult fly_vern98(const PlantParams& plant, const ControllerParams& ctrl,
                         const Reference& reference, const FlightOptions& options,
                         const std::vector<double>& breaks, double t_residual);
-/// The Lawson853 flight (flight_lawson853.cpp), with the linear part that
-/// options.integrator.method names.
-FlightResult fly_lawson853(const PlantParams& plant, const ControllerParams& ctrl,
-                           const Reference& reference, const FlightOptions& options,
-                           const std::vector<double>& breaks, double t_residual);
 
 }  // namespace gsashape::dynamics::detail

@@ -250,10 +250,9 @@ void IntegratorOptions::validate() const {
           min_factor, "a value in (0, 1)");
   require(std::isfinite(max_factor) && max_factor > 1.0, "max_factor", max_factor,
           "a finite value > 1");
-  if (method != IntegrationMethod::kDop853 && method != IntegrationMethod::kVern98 &&
-      method != IntegrationMethod::kLawson853 && method != IntegrationMethod::kLawson853Diagonal) {
+  if (method != IntegrationMethod::kDop853 && method != IntegrationMethod::kVern98) {
     throw std::invalid_argument("integrator.method = " + std::to_string(static_cast<int>(method)) +
-                                ": expected dop853, vern98, lawson853 or lawson853-diagonal");
+                                ": expected dop853 or vern98");
   }
 }
 
@@ -263,10 +262,6 @@ std::string to_string(IntegrationMethod method) {
       return "dop853";
     case IntegrationMethod::kVern98:
       return "vern98";
-    case IntegrationMethod::kLawson853:
-      return "lawson853";
-    case IntegrationMethod::kLawson853Diagonal:
-      return "lawson853-diagonal";
   }
   return "unknown";
 }

@@ -11,13 +11,10 @@
 
 namespace gsashape::dynamics {
 
-/// The Runge–Kutta pair of simulate_flight(): Dop853 (dynamics/integrator.hpp), Vern98
-/// (dynamics/vern98.hpp), or Lawson853 (dynamics/lawson853.hpp: DOP853 with the
-/// controller's derivative filters' linear part integrated exactly), either the whole
-/// filter v̇_f = N (v − v_f), ω̇_f = N (η̇ − ω_f) (kLawson853) or only its diagonal −N x_f
-/// (kLawson853Diagonal). The stepper classes themselves ignore the field.
-enum class IntegrationMethod { kDop853, kVern98, kLawson853, kLawson853Diagonal };
-/// "dop853", "vern98", "lawson853", "lawson853-diagonal".
+/// The Runge–Kutta pair of simulate_flight(): Dop853 (dynamics/integrator.hpp) or Vern98
+/// (dynamics/vern98.hpp). The stepper classes themselves ignore the field.
+enum class IntegrationMethod { kDop853, kVern98 };
+/// "dop853", "vern98".
 std::string to_string(IntegrationMethod method);
 
 /// Step control options. Error per step, per component i:
@@ -49,8 +46,7 @@ struct IntegratorOptions {
   /// @throws std::invalid_argument naming the field, e.g. "integrator.rtol = 0: expected a
   ///         finite value > 0" (also atol, min_step > 0; initial_step, max_step >= 0;
   ///         max_steps > 0; 0 <= pi_beta < 0.2; 0 < safety <= 1; 0 < min_factor < 1 < max_factor;
-  ///         method one of the enumerators: "integrator.method = 7: expected dop853, vern98,
-  ///         lawson853 or lawson853-diagonal").
+  ///         method one of the enumerators: "integrator.method = 7: expected dop853 or vern98").
   void validate() const;
 };
 

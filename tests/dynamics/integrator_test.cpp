@@ -338,9 +338,8 @@ TEST_CASE("integrator: method selects the flight's pair and is validated",
   CHECK(o.method == IntegrationMethod::kDop853);  // the default stays DOP853
   CHECK(to_string(IntegrationMethod::kVern98) == "vern98");
   o.method = static_cast<IntegrationMethod>(7);
-  CHECK_THAT(
-      invalid_argument_message([&] { o.validate(); }),
-      Contains("integrator.method = 7: expected dop853, vern98, lawson853 or lawson853-diagonal"));
+  CHECK_THAT(invalid_argument_message([&] { o.validate(); }),
+             Contains("integrator.method = 7: expected dop853 or vern98"));
   CHECK_THAT(invalid_argument_message([&] { Vern98<2>{o}; }), Contains("integrator.method"));
   FlightOptions f;
   f.integrator.method = static_cast<IntegrationMethod>(-1);
