@@ -1,15 +1,11 @@
 // bench_flight: times the nominal unshaped 15-s flight (spec §3) at the default
 // tolerance, the cost of one right-hand-side evaluation, and Boost.Odeint's
 // runge_kutta_dopri5 (dense output) and runge_kutta_fehlberg78 (controlled) on the
-// same right-hand side at the loosest tolerance that reaches the same accuracy in R; and
-// Verner's 9(8) pair (IntegratorOptions::method = kVern98) over a tolerance grid.
+// same right-hand side at the loosest tolerance that reaches the same accuracy in R.
 //
 // Usage: bench_flight [repetitions=51]   full benchmark
-//        bench_flight --flights N [vern98 TOL]
-//                                          only N default flights (for callgrind/perf), or
-//                                          N flights of Verner's 9(8) pair at rtol = atol = TOL
-//        bench_flight --sweep [vern98]     worst |ΔR| per tolerance over the (m, L) grids,
-//                                          with DOP853 (default) or Verner's 9(8) pair
+//        bench_flight --flights N          only N default flights (for callgrind/perf)
+//        bench_flight --sweep              worst |ΔR| per tolerance over the (m, L) grids
 // Every time is reported as the minimum and the median of `repetitions` runs, with the
 // load average before and after: on a shared machine the minimum is the least disturbed
 // run and the median the typical one; ratios are taken from the same run only.
@@ -196,27 +192,20 @@ gsa::Shaper zv2() {
 // The evidence behind the default tolerance: for each tolerance, the worst |ΔR| over a
 // 5 x 17 grid of (m, L), shaped and unshaped, against the same flight at 1e-13, in the
 // paper's box and in the wider one; plus the reference's own spread (1e-12 vs 1e-13).
-// With vern98, the flights under test use Verner's pair (the reference stays DOP853 at
-// 1e-13), on the grid around 1e-7, the loosest matching DOP853's default accuracy.
-int sweep(bool vern98) {
+int sweep() {
   struct Box {
     const char* name;
     double m0, m1, l0, l1;
   };
-  const std::vector<double> tols =
-      vern98 ? std::vector<double>{1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 3e-9, 1e-9}
-             : std::vector<double>{1e-7, 3e-8, 1e-8, 5e-9, 3e-9, 2e-9, 1e-9};
+  const std::vector<double> tols{1e-7, 3e-8, 1e-8, 5e-9, 3e-9, 2e-9, 1e-9};
   const gsa::ControllerParams ctrl;
-  const auto fly = [&](const gsa::PlantParams& p, const gsa::Reference& r, double tol,
-                       bool reference = false) {
+  const auto fly = [&](const gsa::PlantParams& p, const gsa::Reference& r, double tol) {
     gsa::FlightOptions o;
     if (tol > 0) o.integrator.rtol = o.integrator.atol = tol;
-    if (vern98 && !reference) o.integrator.method = gsa::IntegrationMethod::kVern98;
     return gsa::simulate_flight(p, ctrl, r, o);
   };
   const gsa::IntegratorOptions def;
-  std::printf("method %s; default rtol = %.1e, atol = %.1e\n", vern98 ? "vern98" : "dop853",
-              def.rtol, def.atol);
+  std::printf("default rtol = %.1e, atol = %.1e\n", def.rtol, def.atol);
   for (const Box& box : {Box{"paper box m [0.2, 1], L [0.2, 1.8]", 0.2, 1.0, 0.2, 1.8},
                          Box{"wide box m [0.5, 2], L [0.5, 3]", 0.5, 2.0, 0.5, 3.0}}) {
     std::vector<double> worst(tols.size(), 0.0);
@@ -232,14 +221,14 @@ int sweep(bool vern98) {
           gsa::PlantParams p;
           p.payload_mass = box.m0 + (box.m1 - box.m0) * i / 4.0;
           p.cable_length = box.l0 + (box.l1 - box.l0) * j / 16.0;
-          const gsa::FlightResult ref = fly(p, r, 1e-13, true);
+          const gsa::FlightResult ref = fly(p, r, 1e-13);
           const auto err = [&](const gsa::FlightResult& f) {
             // NaN-safe: a failed or non-finite flight counts as an infinite error.
             const double e = std::max(std::abs(f.range_alpha_deg - ref.range_alpha_deg),
                                       std::abs(f.range_beta_deg - ref.range_beta_deg));
             return f.status == gsa::IntegrationStatus::kSuccess && std::isfinite(e) ? e : 1e300;
           };
-          ref_spread = std::max(ref_spread, err(fly(p, r, 1e-12, true)));
+          ref_spread = std::max(ref_spread, err(fly(p, r, 1e-12)));
           for (std::size_t t = 0; t < tols.size(); ++t) {
             const gsa::FlightResult f = fly(p, r, tols[t]);
             worst[t] = std::max(worst[t], err(f));
@@ -273,18 +262,12 @@ int main(int argc, char** argv) {
   const gsa::Reference ref = gsa::Reference::paper_step();
   const gsa::ClosedLoop cl{plant, ctrl, ref.affine_on(0.0, kDuration)};
 
-  if (argc > 1 && std::strcmp(argv[1], "--sweep") == 0) {
-    return sweep(argc > 2 && std::strcmp(argv[2], "vern98") == 0);
-  }
+  if (argc > 1 && std::strcmp(argv[1], "--sweep") == 0) return sweep();
   if (argc > 2 && std::strcmp(argv[1], "--flights") == 0) {
     // Fixed work for instruction counting: callgrind's count per flight is this run's
     // total over N minus the setup, independent of the machine's load.
     const int n = std::atoi(argv[2]);
-    gsa::FlightOptions def;
-    if (argc > 4 && std::strcmp(argv[3], "vern98") == 0) {
-      def.integrator.method = gsa::IntegrationMethod::kVern98;
-      def.integrator.rtol = def.integrator.atol = std::atof(argv[4]);
-    }
+    const gsa::FlightOptions def;
     double sink = 0;
     long rhs = 0;
     for (int i = 0; i < n; ++i) {
@@ -292,8 +275,7 @@ int main(int argc, char** argv) {
       sink += f.range_alpha_deg;
       rhs = f.rhs_evaluations;
     }
-    std::printf("%d %s flights at tol %.0e, %ld rhs evaluations each, mean R_alpha %.10f deg\n", n,
-                gsa::to_string(def.integrator.method).c_str(), def.integrator.rtol, rhs,
+    std::printf("%d default flights, %ld rhs evaluations each, mean R_alpha %.10f deg\n", n, rhs,
                 n > 0 ? sink / n : 0.0);
     return 0;
   }
@@ -405,31 +387,7 @@ int main(int argc, char** argv) {
           note);
     }
   }
-  // 4. Verner's 9(8) pair over the grid; the loosest tolerance that reaches our default's
-  // accuracy is the one compared with DOP853 and the best peer below.
-  gsa::FlightOptions vern_tight = tight;
-  vern_tight.integrator.method = gsa::IntegrationMethod::kVern98;
-  const gsa::FlightResult vern_conv = gsa::simulate_flight(plant, ctrl, ref, vern_tight);
-  Timing t_vern_same{0, 0};
-  double tol_vern_same = 0;
-  for (double tol : grid) {
-    gsa::FlightOptions o;
-    o.integrator.rtol = o.integrator.atol = tol;
-    o.integrator.method = gsa::IntegrationMethod::kVern98;
-    gsa::FlightResult f;
-    const Timing tv = time_runs(reps, [&] { f = gsa::simulate_flight(plant, ctrl, ref, o); });
-    const double e = r_error(f.range_alpha_deg, f.range_beta_deg);
-    const bool first_same = tol_vern_same == 0 && e <= e_ours;
-    if (first_same) {
-      tol_vern_same = tol;
-      t_vern_same = tv;
-    }
-    row("gsashape Verner 9(8)", tol, tv, f.steps, f.rhs_evaluations, e,
-        first_same ? "(loosest reaching ours)" : "");
-  }
   std::printf("load average after: %s\n", load_average().c_str());
-  std::printf("Verner 9(8) at 1e-13 vs the reference: |dR| = %.2e deg\n",
-              r_error(vern_conv.range_alpha_deg, vern_conv.range_beta_deg));
   std::printf("ratio ours(default) / best peer (%s) at the same accuracy (%.1e deg): "
               "median %.2f, min %.2f\n",
               best_same_name, e_ours, t_ours.median / best_same.median,
@@ -437,18 +395,5 @@ int main(int argc, char** argv) {
   std::printf("ratio ours(loosest) / best peer at the 1e-6 deg contract: median %.2f, min %.2f\n",
               t_ours_contract.median / best_contract.median,
               t_ours_contract.min / best_contract.min);
-  if (tol_vern_same > 0) {
-    std::printf(
-        "ratio Verner 9(8) at %.0e / ours(default) at the same accuracy: median %.2f, "
-        "min %.2f\n",
-        tol_vern_same, t_vern_same.median / t_ours.median, t_vern_same.min / t_ours.min);
-    std::printf(
-        "ratio Verner 9(8) at %.0e / best peer (%s) at the same accuracy: median %.2f, "
-        "min %.2f\n",
-        tol_vern_same, best_same_name, t_vern_same.median / best_same.median,
-        t_vern_same.min / best_same.min);
-  } else {
-    std::printf("Verner 9(8): no grid tolerance reaches %.1e deg\n", e_ours);
-  }
   return 0;
 }

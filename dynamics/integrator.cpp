@@ -250,20 +250,6 @@ void IntegratorOptions::validate() const {
           min_factor, "a value in (0, 1)");
   require(std::isfinite(max_factor) && max_factor > 1.0, "max_factor", max_factor,
           "a finite value > 1");
-  if (method != IntegrationMethod::kDop853 && method != IntegrationMethod::kVern98) {
-    throw std::invalid_argument("integrator.method = " + std::to_string(static_cast<int>(method)) +
-                                ": expected dop853 or vern98");
-  }
-}
-
-std::string to_string(IntegrationMethod method) {
-  switch (method) {
-    case IntegrationMethod::kDop853:
-      return "dop853";
-    case IntegrationMethod::kVern98:
-      return "vern98";
-  }
-  return "unknown";
 }
 
 std::string to_string(IntegrationStatus status) {

@@ -11,12 +11,6 @@
 
 namespace gsashape::dynamics {
 
-/// The Runge–Kutta pair of simulate_flight(): Dop853 (dynamics/integrator.hpp) or Vern98
-/// (dynamics/vern98.hpp). The stepper classes themselves ignore the field.
-enum class IntegrationMethod { kDop853, kVern98 };
-/// "dop853", "vern98".
-std::string to_string(IntegrationMethod method);
-
 /// Step control options. Error per step, per component i:
 /// |err_i| <= atol + rtol * max(|y_i(t)|, |y_i(t+h)|), combined in the RMS norm.
 struct IntegratorOptions {
@@ -38,15 +32,10 @@ struct IntegratorOptions {
   double safety = 0.9;        ///< step-size safety factor
   double min_factor = 0.333;  ///< lower bound on h_new / h
   double max_factor = 6.0;    ///< upper bound on h_new / h
-  /// The pair simulate_flight() integrates with. The tolerance defaults above are
-  /// DOP853's; Verner's 9(8) pair needs 1e-7 for the same accuracy in R and is then 1.4x
-  /// slower on the paper's flight (docs/benchmarks.md, "Verner 9(8) against DOP853").
-  IntegrationMethod method = IntegrationMethod::kDop853;
 
   /// @throws std::invalid_argument naming the field, e.g. "integrator.rtol = 0: expected a
   ///         finite value > 0" (also atol, min_step > 0; initial_step, max_step >= 0;
-  ///         max_steps > 0; 0 <= pi_beta < 0.2; 0 < safety <= 1; 0 < min_factor < 1 < max_factor;
-  ///         method one of the enumerators: "integrator.method = 7: expected dop853 or vern98").
+  ///         max_steps > 0; 0 <= pi_beta < 0.2; 0 < safety <= 1; 0 < min_factor < 1 < max_factor).
   void validate() const;
 };
 
