@@ -18,7 +18,7 @@ struct Options {
       check_flights;
   std::string duration, objective, estimator, algorithm, start, modes, out, check;
   std::vector<std::string> shapley_limits, constraints;
-  std::optional<double> max_duration, horizon, rtol, atol, loop_tolerance;
+  std::optional<double> max_duration, horizon, rtol, atol, loop_tolerance, stall_tolerance;
   bool duration_alias = false;  ///< t_f came as the deprecated --duration
   bool no_comparison = false;
   unsigned threads = 0;
@@ -63,6 +63,11 @@ Runner setup(CLI::App& sub) {
                  "Budget of estimates over the whole design, every start included; one "
                  "estimate is one shaper's flights, a gradient costs one per parameter "
                  "(default 300; never exceeded)");
+  sub.add_option("--stall-tolerance", opt->stall_tolerance,
+                 "Trust region: stop (not converged) after two cycles in a row that each lower "
+                 "the objective by less than this fraction of it (default 1e-3); smaller runs on "
+                 "towards the KKT test or the budget, e.g. 1e-6 (docs/benchmarks.md), 0 never "
+                 "stops on a stall");
   sub.add_option("--start", opt->start,
                  "Starting shaper: classic (default: robust, minimax and nonrobust, each a "
                  "start), robust (the paper's), minimax, nonrobust, or a shaper JSON file");
@@ -107,6 +112,7 @@ Runner setup(CLI::App& sub) {
     if (opt->seed) c.seed = *opt->seed;
     if (opt->check_flights) c.check_flights = *opt->check_flights;
     if (opt->loop_tolerance) c.loop_tolerance = *opt->loop_tolerance;
+    if (opt->stall_tolerance) c.stall_tolerance = *opt->stall_tolerance;
     if (!opt->objective.empty()) c.objective = opt->objective;
     if (!opt->estimator.empty()) c.estimator = opt->estimator;
     if (!opt->algorithm.empty()) c.algorithm = opt->algorithm;

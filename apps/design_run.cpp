@@ -66,6 +66,10 @@ void validate_design_config(const DesignConfig& c,
   if (c.seed < 0) {
     throw UsageError(n("seed", "--seed") + " = " + std::to_string(c.seed) + ": expected >= 0");
   }
+  if (!(c.stall_tolerance >= 0.0 && c.stall_tolerance < 1.0)) {
+    throw UsageError(n("stall_tolerance", "--stall-tolerance") + " = " + fmt(c.stall_tolerance) +
+                     ": expected a fraction in [0, 1) (0: never stop on a stall)");
+  }
   if (!(c.loop_tolerance >= 0.0 && c.loop_tolerance < 1e-2)) {
     throw UsageError(n("loop_tolerance", "--loop-tolerance") + " = " + fmt(c.loop_tolerance) +
                      ": expected 0 (the flights' own tolerances) or a tolerance below 1e-2");
@@ -110,6 +114,7 @@ void read_design(const ConfigTable& t, DesignConfig& c) {
   t.get("seed", c.seed);
   t.get("check_flights", c.check_flights);
   t.get("loop_tolerance", c.loop_tolerance);
+  t.get("stall_tolerance", c.stall_tolerance);
   t.get("check", c.check);
   t.get("modes", c.modes);
   validate_design_config(c, [&t](const char* key, const char*) { return t.full_key(key); });
@@ -276,6 +281,7 @@ design::DesignSpec design_spec(const Context& ctx, const DesignRequest& request)
   oo.algorithm = design::design_algorithm_from_string(c.algorithm);
   oo.max_evaluations = static_cast<int>(c.max_evaluations);
   oo.xtol_rel = c.xtol_rel;
+  oo.stall_tolerance = c.stall_tolerance;
   oo.random_starts = static_cast<int>(c.random_starts);
   oo.seed = static_cast<std::uint64_t>(c.seed);
   spec.estimator.kind = c.estimator;
@@ -359,6 +365,7 @@ nlohmann::json report_json(const design::DesignReport& rep, const DesignConfig& 
       {"peak_steps", result.peak_steps},
       {"superposition_flights", rep.cheap_flights},
       {"loop_tolerance", rep.loop_tolerance},
+      {"stall_tolerance", c.stall_tolerance},
       {"estimator_setup_flights", rep.setup_flights},
       {"start_spread", result.start_spread},
       {"feasible", result.feasible},

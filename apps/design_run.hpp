@@ -37,6 +37,9 @@ struct DesignConfig {
   /// Integrator rtol/atol inside the optimisation loop (design::DesignSpec::loop_tolerance);
   /// 0 = the flights' own tolerances.
   double loop_tolerance = 1e-6;
+  /// Trust region: stop, not converged, after two cycles in a row that each
+  /// lower the merit by less than this fraction (design::OptimizerOptions).
+  double stall_tolerance = 1e-3;
   std::string modes;           ///< "f:zeta,..."; empty = identified from the nominal flight
 };
 

@@ -257,6 +257,10 @@ void OptimizerOptions::validate() const {
   positive("initial_step", initial_step);
   positive("constraint_tolerance", constraint_tolerance);
   positive("fd_step", fd_step);
+  if (!(stall_tolerance >= 0.0 && stall_tolerance < 1.0)) {
+    throw std::invalid_argument("stall_tolerance = " + fmt(stall_tolerance) +
+                                ": expected a fraction in [0, 1)");
+  }
   if (!(max_time_s >= 0.0))
     throw std::invalid_argument("max_time_s = " + fmt(max_time_s) + ": expected >= 0");
   if (random_starts < 0)

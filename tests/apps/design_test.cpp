@@ -105,3 +105,25 @@ TEST_CASE("design checks by quadrature by default and reports its optimality", "
   for (const auto& s : j["starts"]) best_start = std::min(best_start, s["start_objective"].get<double>());
   CHECK(j["objective"]["value"].get<double>() <= best_start);
 }
+
+TEST_CASE("design --stall-tolerance sets the stall rule and the JSON says it", "[apps][design]") {
+  const std::string base =
+      "design --nodes 3 --max-evaluations 80 --random-starts 0 --horizon 4 --impulses 5 "
+      "--no-comparison --check none --modes 0.5615:0.0318 --json --stall-tolerance ";
+  // A cycle never gains 90 % of the merit: the second and third Jacobians stall
+  // (this small problem does not pass the KKT test within the budget).
+  const auto loose = run_cli(base + "0.9");
+  INFO(loose.err);
+  REQUIRE((loose.exit_code == 0 || loose.exit_code == 1));
+  const auto jl = loose.json();
+  CHECK(jl["stall_tolerance"].get<double>() == 0.9);
+  CHECK(jl["status"].get<std::string>().find("stall_tolerance") != std::string::npos);
+  // 0 never stops on a stall: the KKT test, the radius or the budget does.
+  const auto never = run_cli(base + "0");
+  INFO(never.err);
+  REQUIRE((never.exit_code == 0 || never.exit_code == 1));
+  const auto jn = never.json();
+  CHECK(jn["stall_tolerance"].get<double>() == 0.0);
+  CHECK(jn["status"].get<std::string>().find("stall_tolerance") == std::string::npos);
+  CHECK(jn["evaluations"].get<int>() >= jl["evaluations"].get<int>());
+}

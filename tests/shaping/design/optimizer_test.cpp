@@ -210,6 +210,9 @@ TEST_CASE("bad problems and options are rejected naming the field", "[shaping][d
   gs::OptimizerOptions o;
   o.max_evaluations = 0;
   CHECK_THROWS_WITH(o.validate(), Catch::Contains("max_evaluations"));
+  o = {};
+  o.stall_tolerance = std::nan("");
+  CHECK_THROWS_WITH(o.validate(), Catch::Contains("stall_tolerance = nan"));
   CHECK_THROWS_WITH(gs::design_algorithm_from_string("fmincon"), Catch::Contains("algorithm"));
 }
 
