@@ -409,15 +409,15 @@ ReportInput report_input(const PaperRuns& p, const Options& opt, std::vector<Tab
   }
   for (const DesignOutcome* o : {&*p.standard, &*p.constrained}) {
     const std::size_t i = in.given.size();
+    // The tables' estimator names: "quadrature check" and "PCE" or "quadrature".
     const std::string check = o->result.contains("check")
                                   ? o->result["check"].value("estimator", std::string("check"))
                                   : std::string("check");
+    const std::string own = o->result.value("estimator", std::string("pce"));
     in.given.push_back({p.mc[i], p.pce[i], "design check: " + check_label(*o),
                         "the design's estimator: " + estimator_label(*o),
                         (check == "mc" ? std::string("MC") : check) + " check",
-                        o->result.value("estimator", std::string("PCE")) == "pce"
-                            ? std::string("PCE")
-                            : o->result.value("estimator", std::string("PCE"))});
+                        own == "pce" ? std::string("PCE") : own});
   }
   const std::string reading =
       "model reading " + reading_name(p.flight) +

@@ -662,8 +662,8 @@ PeakStep solve_peak_lp(const PeakLinearisation& lin, const std::vector<double>& 
     ja.push_back(col);
     ar.push_back(v);
   };
-  // One candidate's row: side (P + p d - u) <= 0 written as P + p d - u <= 0
-  // (side +1) or Q + q d - l >= 0 (side -1).
+  // Adds a candidate's row, P + p d - u <= 0 (side +1) or Q + q d - l >= 0
+  // (side -1); set_coefficients(row) writes its coefficients.
   auto add_row = [&](const PendingRow& r, auto&& set_coefficients) {
     const int row = glp_add_rows(lp, 1);
     if (r.side > 0) {
