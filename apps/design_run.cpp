@@ -477,18 +477,19 @@ void print_report(std::ostream& o, const design::DesignReport& rep, const Design
   // Moments, then the Shapley effects with one column per input (d may be large).
   std::vector<std::pair<std::string, const design::Estimate*>> rows;
   for (const auto& [name, e] : rep.table) rows.emplace_back(name + " (" + rep.estimator + ")", &e);
-  if (rep.check) rows.emplace_back("gsa (" + rep.check_kind + ")", &*rep.check);
+  // The check is named as such: with a quadrature estimator it is a quadrature too.
+  if (rep.check) rows.emplace_back("gsa (check: " + rep.check_kind + ")", &*rep.check);
   auto short_name = [](const std::string& out) { return out.substr(6, out.find("_deg") - 6); };
-  o << "\n\n" << std::left << std::setw(18) << "shaper";
+  o << "\n\n" << std::left << std::setw(26) << "shaper";
   for (const auto& name : kOutputs) o << std::setw(10) << ("mu " + short_name(name)) << std::setw(10) << "sigma";
   o << "\n";
   for (const auto& [name, e] : rows) {
-    o << std::setw(18) << name;
+    o << std::setw(26) << name;
     for (const auto& s : e->outputs) o << std::setw(10) << fixed(s.mean) << std::setw(10) << fixed(s.std);
     o << "\n";
   }
   std::vector<int> width;
-  o << "\n" << std::setw(18) << "Shapley effects" << std::setw(8) << "output";
+  o << "\n" << std::setw(26) << "Shapley effects" << std::setw(8) << "output";
   for (const auto& input : inputs.names()) {
     width.push_back(std::max(10, static_cast<int>(input.size()) + 2));
     o << std::setw(width.back()) << input;
@@ -496,7 +497,7 @@ void print_report(std::ostream& o, const design::DesignReport& rep, const Design
   o << "\n";
   for (const auto& [name, e] : rows) {
     for (std::size_t k = 0; k < e->outputs.size(); ++k) {
-      o << std::setw(18) << (k == 0 ? name : "") << std::setw(8) << short_name(kOutputs[k]);
+      o << std::setw(26) << (k == 0 ? name : "") << std::setw(8) << short_name(kOutputs[k]);
       for (std::size_t i = 0; i < e->outputs[k].shapley.size() && i < width.size(); ++i) {
         o << std::setw(width[i]) << fixed(e->outputs[k].shapley[i]);
       }

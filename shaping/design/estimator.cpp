@@ -270,8 +270,9 @@ Estimate QuadratureEstimator::from_outputs(const Eigen::Ref<const Eigen::MatrixX
     OutputStatistics s;
     s.mean = st.mean;
     s.std = std::sqrt(std::max(0.0, st.variance));
-    s.mean_ci = {s.mean, s.mean};
-    s.std_ci = {s.std, s.std};
+    // No band: one rule gives no estimate of its own error (the check's
+    // comes from a second, coarser rule, run_design), and a zero-width interval
+    // would claim exactness.
     s.sobol_first = to_std(st.first);
     s.sobol_total = to_std(st.total);
     s.shapley = to_std(st.shapley);

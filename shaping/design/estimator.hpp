@@ -163,7 +163,8 @@ struct QuadratureOptions {
 /// themselves (no surrogate): mean, variance and the closed variances of
 /// every subset of inputs are the rule's (exact for the tensor rule), so
 /// Sobol indices and Shapley effects follow exactly for the discrete measure.
-/// The independent check of a design: its nodes are not the design's.
+/// The independent check of a design: its nodes are not the design's. Its
+/// statistics carry no intervals (one rule has no error estimate of its own).
 class QuadratureEstimator : public NodeEstimator {
  public:
   /// @throws std::invalid_argument for invalid options.

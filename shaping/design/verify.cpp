@@ -76,9 +76,11 @@ std::vector<Agreement> compare_means(const Estimate& design, const Estimate& che
     a.check = m.mean;
     const double diff = std::abs(s.mean - m.mean);
     a.relative_difference = diff / std::abs(m.mean);
-    // Every design estimator gives the mean a band; without one the allowance is
-    // NaN and the two are not called consistent.
-    a.allowed = uq::half_width(s.mean_ci) + uq::half_width(m.mean_ci);
+    // The check's band, plus the design estimator's where it states one (a
+    // quadrature estimator does not: its own error counts as 0, as the check's
+    // rule differs); without a check band the allowance is NaN and the two are
+    // not called consistent.
+    a.allowed = (s.mean_ci ? uq::half_width(s.mean_ci) : 0.0) + uq::half_width(m.mean_ci);
     a.consistent = diff <= a.allowed;
     out.push_back(a);
   }

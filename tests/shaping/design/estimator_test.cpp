@@ -198,4 +198,7 @@ TEST_CASE("the quadrature estimator is exact for piecewise polynomials", "[shapi
   CHECK_NEAR(e.outputs[0].sobol_first[0], var_m / var, 1e-12);
   CHECK_NEAR(e.outputs[0].sobol_first[1], var_l / var, 1e-12);
   CHECK_NEAR(e.outputs[0].shapley[0] + e.outputs[0].shapley[1], 1.0, 1e-12);
+  // One rule has no error estimate of its own: no interval, not a zero-width one.
+  CHECK_FALSE(e.outputs[0].mean_ci);
+  CHECK_FALSE(e.outputs[0].std_ci);
 }
