@@ -136,11 +136,11 @@ double moment_half_ci(const design::Estimate& e, int q) {
   return uq::half_width(q % 2 == 0 ? s.mean_ci : s.std_ci);
 }
 
-// The columns of our independent estimate: the classic flights' own Monte
-// Carlo, or the GSA designs' checks (quadrature by default, whose band is its
-// error estimate, not a confidence interval).
-// The design's own estimate is its estimator's: a PCE (standard) or a
-// composite quadrature (with an index constraint, the `auto` choice).
+// The columns of our estimates: the classic flights' own Monte Carlo and the
+// standard design's PCE, or for the GSA designs their independent checks
+// (quadrature by default, whose band is its error estimate, not a confidence
+// interval) and their own estimators (a PCE, or a composite quadrature with an
+// index constraint: the `auto` choice).
 struct OursColumns {
   const char* value;
   const char* band;
@@ -156,12 +156,18 @@ std::string estimator_label(const DesignOutcome& o) {
          std::to_string(o.result.value("flights_per_evaluation", 0L)) + " flights";
 }
 
-// What a design's check was, as its result JSON says: "composite Gauss quadrature,
-// 320 flights" or "Monte Carlo, 10000 flights, seed 20251215".
+// A design's check kind as its result JSON says ("quadrature", "mc"; empty: none).
+std::string check_kind(const DesignOutcome& o) {
+  return o.result.contains("check") ? o.result["check"].value("estimator", std::string())
+                                    : std::string();
+}
+
+// What a design's check was: "composite Gauss quadrature, 320 flights" or
+// "Monte Carlo, 10000 flights, seed 20251215".
 std::string check_label(const DesignOutcome& o) {
-  if (!o.result.contains("check")) return "no check";
+  const std::string kind = check_kind(o);
+  if (kind.empty()) return "no check";
   const auto& c = o.result["check"];
-  const std::string kind = c.value("estimator", std::string());
   std::string s = kind == "mc"           ? std::string("Monte Carlo")
                   : kind == "quadrature" ? std::string("composite Gauss quadrature")
                                          : kind;
@@ -282,14 +288,19 @@ PaperRuns run_paper(const Context& ctx, const Options& opt, long mc_samples, lon
   return p;
 }
 
+// "standard: <label of the standard design>; Shapley: <of the Shapley design>".
+template <class Label>
+std::string per_design(const PaperRuns& p, Label&& label) {
+  return "standard: " + label(*p.standard) + "; Shapley: " + label(*p.constrained);
+}
+
 Table shapley_table(const PaperRuns& p) {
   Table t{"table_VI",
           "Table VI: Shapley effects of the GSA shapers",
           "Sh_m: payload mass, Sh_L: cable length (the paper's two inputs; any other is named by "
-          "its key and has no paper value). Check: the designs' independent checks (standard: " +
-              check_label(*p.standard) + "; Shapley: " + check_label(*p.constrained) +
-              "); estimator: the design's own (standard: " + estimator_label(*p.standard) +
-              "; Shapley: " + estimator_label(*p.constrained) +
+          "its key and has no paper value). Check: the designs' independent checks (" +
+              per_design(p, check_label) + "); estimator: the design's own (" +
+              per_design(p, estimator_label) +
               "), analytic from its coefficients or weights. The Shapley design's constraint is "
               "Sh_L(R_α) <= 0.85.",
           {"shaper", "effect", "paper", kCheckColumns.value, kCheckColumns.band,
@@ -383,10 +394,9 @@ std::vector<Table> paper_tables(const Context& ctx, const PaperRuns& p, long mc_
       {&paper::kStandardGsa, &paper::kShapleyGsa}));
   tables.push_back(moments_table(
       "table_V", "Table V: mean and standard deviation, GSA shapers",
-      "Check: each design's independent check on nodes apart from its own (standard: " +
-          check_label(*p.standard) + "; Shapley: " + check_label(*p.constrained) +
-          "); estimator: the design's own at its optimum (standard: " +
-          estimator_label(*p.standard) + "; Shapley: " + estimator_label(*p.constrained) + ").",
+      "Check: each design's independent check on nodes apart from its own (" +
+          per_design(p, check_label) + "); estimator: the design's own at its optimum (" +
+          per_design(p, estimator_label) + ").",
       {"standard GSA", "Shapley GSA"}, {4, 5}, {&mc[4], &mc[5]}, {&pce[4], &pce[5]},
       kCheckColumns));
   tables.push_back(shapley_table(p));
@@ -410,14 +420,12 @@ ReportInput report_input(const PaperRuns& p, const Options& opt, std::vector<Tab
   for (const DesignOutcome* o : {&*p.standard, &*p.constrained}) {
     const std::size_t i = in.given.size();
     // The tables' estimator names: "quadrature check" and "PCE" or "quadrature".
-    const std::string check = o->result.contains("check")
-                                  ? o->result["check"].value("estimator", std::string("check"))
-                                  : std::string("check");
+    const std::string check = check_kind(*o);
     const std::string own = o->result.value("estimator", std::string("pce"));
     in.given.push_back({p.mc[i], p.pce[i], "design check: " + check_label(*o),
                         "the design's estimator: " + estimator_label(*o),
-                        (check == "mc" ? std::string("MC") : check) + " check",
-                        own == "pce" ? std::string("PCE") : own});
+                        (check == "mc" ? std::string(design::kMcName) : check) + " check",
+                        own == "pce" ? std::string(design::kPceName) : own});
   }
   const std::string reading =
       "model reading " + reading_name(p.flight) +

@@ -244,7 +244,7 @@ nlohmann::json statistics_section(ReportDir& out, const ReportInput& in,
   write_moments(out, stats);
   write_indices(out, stats, in.inputs.names());
   const bool mixed = std::any_of(stats.begin(), stats.end(), [](const ShaperStatistics& s) {
-    return s.mc_name != "MC" || s.pce_name != "PCE";
+    return s.mc_name != design::kMcName || s.pce_name != design::kPceName;
   });
   moments_figure(out, in.shapers, mixed);
   indices_figure(out, in.shapers, in.inputs.names());

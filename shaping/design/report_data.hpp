@@ -32,13 +32,17 @@ struct ReportShaper {
 
 /// Statistics already computed elsewhere (e.g. by a design run); the missing
 /// ones the report computes itself.
+/// The default estimator names of the report's tables.
+inline constexpr const char* kMcName = "MC";
+inline constexpr const char* kPceName = "PCE";
+
 struct GivenStatistics {
   std::optional<Estimate> mc, pce;
   std::string mc_note, pce_note;  ///< where they came from (seed, flights)
   /// What estimated them, for the tables' "estimator" column: a design's
   /// independent check is "quadrature check" by default, not Monte Carlo, and a
   /// constrained design's own estimator is a quadrature, not a PCE.
-  std::string mc_name = "MC", pce_name = "PCE";
+  std::string mc_name = kMcName, pce_name = kPceName;
 };
 
 struct ReportDataOptions {
@@ -109,7 +113,7 @@ struct GridFlights {
 struct ShaperStatistics {
   Estimate mc, pce;
   std::string mc_note, pce_note;
-  std::string mc_name = "MC", pce_name = "PCE";  ///< as GivenStatistics
+  std::string mc_name = kMcName, pce_name = kPceName;  ///< as GivenStatistics
 };
 
 struct ReportData {

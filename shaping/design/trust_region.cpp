@@ -635,12 +635,12 @@ PeakStep solve_peak_lp(const PeakLinearisation& lin, const std::vector<double>& 
   glp_set_obj_dir(lp, GLP_MIN);
   // Columns: d (1..n), then u_b, l_b of the convex blocks, then the slacks s_k.
   glp_add_cols(lp, n);
-  Eigen::VectorXd lo_d(n), hi_d(n);  // the step's box
+  Eigen::VectorXd lo_d(n), hi_d(n);  // the step's box: lo <= 0 <= hi (xc is in the box)
   for (int i = 0; i < n; ++i) {
     const auto ui = static_cast<std::size_t>(i);
     const double lo = std::max(-radius, -xc[ui]), hi = std::min(radius, 1.0 - xc[ui]);
-    lo_d(i) = std::min(lo, 0.0);
-    hi_d(i) = std::max(hi, 0.0);
+    lo_d(i) = lo;
+    hi_d(i) = hi;
     if (hi > lo) {
       glp_set_col_bnds(lp, i + 1, GLP_DB, lo, hi);
     } else {
@@ -811,8 +811,7 @@ PeakStep solve_peak_lp(const PeakLinearisation& lin, const std::vector<double>& 
     const auto ui = static_cast<std::size_t>(i);
     // Clamped to the programme's bounds: the simplex may leave them by its
     // feasibility tolerance.
-    const double lo = std::max(-radius, -xc[ui]), hi = std::min(radius, 1.0 - xc[ui]);
-    out.x[ui] = std::clamp(xc[ui] + std::clamp(d[ui], lo, hi), 0.0, 1.0);
+    out.x[ui] = std::clamp(xc[ui] + std::clamp(d[ui], lo_d(i), hi_d(i)), 0.0, 1.0);
   }
   out.merit = constant + glp_get_obj_val(lp);
   if (std::getenv("GSASHAPE_DEBUG_TR")) {
