@@ -11,7 +11,10 @@
 #include <memory>
 #include <new>
 #include <sstream>
+#include <stdexcept>
 #include <vector>
+
+#include "uq/format.hpp"
 
 #ifndef GSASHAPE_VERSION
 #define GSASHAPE_VERSION "unknown"
@@ -161,19 +164,11 @@ void warn_deprecated(const Context& ctx, bool used, const std::string& old_name,
 }
 
 double parse_double(const std::string& field, const std::string& text) {
-  std::size_t used = 0;
-  double value = 0.0;
   try {
-    value = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
+    return uq::parse_number(field, text);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
   }
-  // Decimal only: strtod would also take hexadecimal ("0x10" = 16).
-  const bool hex = text.find_first_of("xX") != std::string::npos;
-  if (used == 0 || used != text.size() || !std::isfinite(value) || hex) {
-    throw UsageError(field + " = \"" + text + "\": expected a finite number");
-  }
-  return value;
 }
 
 std::pair<double, double> parse_bounds(const std::string& field, const std::string& text) {

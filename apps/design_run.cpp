@@ -7,6 +7,7 @@
 #include <memory>
 #include <numbers>
 #include <ostream>
+#include <stdexcept>
 
 #include "apps/config_flight.hpp"
 #include "apps/config_uq.hpp"
@@ -18,6 +19,7 @@
 #include "shaping/design/flight_model.hpp"
 #include "shaping/design/optimizer.hpp"
 #include "shaping/design/pipeline.hpp"
+#include "shaping/design/problem_text.hpp"
 
 namespace gsashape::app {
 
@@ -122,112 +124,6 @@ void read_design(const ConfigTable& t, DesignConfig& c) {
 const ConfigSection<DesignConfig> kDesignSection{"design", &read_design};
 
 const std::vector<std::string>& kOutputs = design::flight_outputs();
-std::size_t output_index(const std::string& field, const std::string& s) {
-  if (s == "alpha" || s == "range_alpha_deg" || s == "a") return 0;
-  if (s == "beta" || s == "range_beta_deg" || s == "b") return 1;
-  throw UsageError(field + " output = \"" + s + "\": expected alpha or beta");
-}
-
-// An input by its name (m and L are short for mass and length), among `inputs`.
-std::size_t input_index(const std::string& field, const std::string& s,
-                        const std::vector<std::string>& inputs) {
-  const std::string name = s == "m" ? kMassInput : (s == "L" || s == "l") ? kLengthInput : s;
-  for (std::size_t i = 0; i < inputs.size(); ++i) {
-    if (inputs[i] == name) return i;
-  }
-  std::string choices;
-  for (const auto& n : inputs) choices += (choices.empty() ? "" : ", ") + n;
-  throw UsageError(field + " input = \"" + s + "\": expected one of the uncertain inputs (" +
-                   choices + "; m and L for mass and length)");
-}
-
-// "mean:alpha", "std:beta", "q0.9:alpha", "shapley:length:alpha", ...
-design::StatisticRef parse_statistic(const std::string& field, const std::string& text,
-                                     const std::vector<std::string>& inputs) {
-  using K = design::StatisticRef::Kind;
-  const auto parts = split(text, ':');
-  design::StatisticRef r;
-  const std::string& kind = parts[0];
-  const bool indexed = kind == "sobol_first" || kind == "sobol_total" || kind == "shapley";
-  if (parts.size() != (indexed ? 3u : 2u)) {
-    throw UsageError(field + " = \"" + text +
-                     "\": expected KIND:OUTPUT (mean, std, variance, qP) "
-                     "or KIND:INPUT:OUTPUT (sobol_first, sobol_total, shapley)");
-  }
-  if (kind == "mean")
-    r.kind = K::kMean;
-  else if (kind == "std")
-    r.kind = K::kStd;
-  else if (kind == "variance")
-    r.kind = K::kVariance;
-  else if (kind == "sobol_first")
-    r.kind = K::kSobolFirst;
-  else if (kind == "sobol_total")
-    r.kind = K::kSobolTotal;
-  else if (kind == "shapley")
-    r.kind = K::kShapley;
-  else if (kind.size() > 1 && kind[0] == 'q') {
-    r.kind = K::kQuantile;
-    r.p = parse_double(field + " quantile level", kind.substr(1));
-    if (!(r.p > 0.0 && r.p < 1.0)) {
-      throw UsageError(field + " = \"" + text + "\": expected a quantile level 0 < P < 1");
-    }
-  } else {
-    throw UsageError(field + " kind = \"" + kind +
-                     "\": expected mean, std, variance, qP, sobol_first, sobol_total or shapley");
-  }
-  if (indexed) r.input = input_index(field, parts[1], inputs);
-  r.output = output_index(field, parts.back());
-  return r;
-}
-
-// "mean:alpha,mean:beta" or "1*mean:alpha,0.5*std:beta"
-std::vector<design::ObjectiveTerm> parse_objective(const std::string& field,
-                                                   const std::string& text,
-                                                   const std::vector<std::string>& inputs) {
-  std::vector<design::ObjectiveTerm> terms;
-  for (const auto& item : split(text, ',')) {
-    design::ObjectiveTerm t;
-    std::string stat = item;
-    if (const auto star = item.find('*'); star != std::string::npos) {
-      t.weight = parse_double(field + " weight", item.substr(0, star));
-      stat = item.substr(star + 1);
-    }
-    t.statistic = parse_statistic(field, stat, inputs);
-    terms.push_back(t);
-  }
-  return terms;
-}
-
-// "shapley:length:alpha<=0.85"
-design::DesignConstraint parse_constraint(const std::string& field, const std::string& text,
-                                          const std::vector<std::string>& inputs) {
-  const auto le = text.find("<="), ge = text.find(">=");
-  if ((le == std::string::npos) == (ge == std::string::npos)) {
-    throw UsageError(field + " = \"" + text + "\": expected STATISTIC<=LIMIT or STATISTIC>=LIMIT");
-  }
-  const auto pos = le != std::string::npos ? le : ge;
-  design::DesignConstraint c;
-  c.statistic = parse_statistic(field, text.substr(0, pos), inputs);
-  c.upper = le != std::string::npos;
-  c.limit = parse_double(field + " limit", text.substr(pos + 2));
-  c.name = design::describe(c.statistic, inputs, kOutputs) + (c.upper ? " <= " : " >= ") +
-           text.substr(pos + 2);
-  return c;
-}
-
-// "L:alpha:0.85" -> shapley(length, range_alpha_deg) <= 0.85
-design::DesignConstraint parse_shapley_limit(const std::string& text,
-                                             const std::vector<std::string>& inputs) {
-  const auto parts = split(text, ':');
-  if (parts.size() != 3) {
-    throw UsageError("--shapley-limit = \"" + text +
-                     "\": expected INPUT:OUTPUT:MAX, e.g. L:alpha:0.85");
-  }
-  return parse_constraint("--shapley-limit",
-                          "shapley:" + parts[0] + ":" + parts[1] + "<=" + parts[2], inputs);
-}
-
 std::vector<OutputReport> reports_of(const design::Estimate& e,
                                      const std::vector<std::string>& inputs) {
   std::vector<OutputReport> out;
@@ -267,13 +163,20 @@ design::DesignSpec design_spec(const Context& ctx, const DesignRequest& request)
   spec.inputs = uncertain_inputs(ctx, request.uncertain);
   const std::vector<std::string>& names = spec.inputs.names();
   spec.problem.impulses = static_cast<std::size_t>(c.impulses);
-  spec.problem.objective = parse_objective("--objective", c.objective, names);
-  for (const auto& s : c.constraints)
-    spec.problem.constraints.push_back(parse_constraint("design.constraints", s, names));
-  for (const auto& s : request.constraints)
-    spec.problem.constraints.push_back(parse_constraint("--constraint", s, names));
-  for (const auto& s : request.shapley_limits)
-    spec.problem.constraints.push_back(parse_shapley_limit(s, names));
+  try {
+    spec.problem.objective = design::parse_objective("--objective", c.objective, names);
+    for (const auto& s : c.constraints) {
+      spec.problem.constraints.push_back(design::parse_constraint("design.constraints", s, names));
+    }
+    for (const auto& s : request.constraints) {
+      spec.problem.constraints.push_back(design::parse_constraint("--constraint", s, names));
+    }
+    for (const auto& s : request.shapley_limits) {
+      spec.problem.constraints.push_back(design::parse_shapley_limit("--shapley-limit", s, names));
+    }
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
   spec.duration = c.duration;
   spec.free_duration = c.free_duration;
   spec.max_duration = c.max_duration;

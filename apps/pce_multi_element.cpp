@@ -141,15 +141,10 @@ int run_split_pce(const Context& ctx, const SplitRequest& r) {
     throw UsageError("--allocate = error: expected --design sobol or mc (a larger Latin "
                      "hypercube does not start with the smaller one's points)");
   }
-  // The first stage shares equally: where the kinks are, not where the
-  // probability is, decides what an element needs, and neither is known before
-  // the flights. With "error" it has half the flights, and the elements' error
-  // contributions share the rest.
+  // With "error" the first stage has half the flights (design::fit_split_pce).
   const auto total = static_cast<std::size_t>(samples);
   const std::size_t first = allocation == "error" ? total / 2 : total;
-  for (std::size_t k = 0; k < elements; ++k) {
-    so.runs.push_back(first / elements + (k < first % elements ? 1 : 0));
-  }
+  so.runs = design::share_equally(first, elements);  // as fit_split_pce will; checked here
   so.seed = static_cast<std::uint64_t>(r.seed);
   if (r.max_degree < 1 || r.max_degree > 30) {
     throw UsageError("--degree = " + std::to_string(r.max_degree) +
@@ -181,22 +176,17 @@ int run_split_pce(const Context& ctx, const SplitRequest& r) {
     }
     return b.outputs;
   };
-  const std::vector<std::size_t> first_runs = so.runs;
-  auto est = std::make_unique<design::SplitRegressionEstimator>(model, r.inputs, so, batch);
-  Eigen::MatrixXd y = fly(est->design());
-  if (allocation == "error" && total > first) {
-    surrogate::Refinement more;
-    try {
-      more = surrogate::refine_by_error(r.inputs, est->regression(), y, total - first, fly);
-    } catch (const std::invalid_argument& ex) {
-      throw ComputationError(std::string("pce --split: first stage: ") + ex.what());
-    }
-    so.runs = more.options.runs;
-    est = std::make_unique<design::SplitRegressionEstimator>(model, r.inputs, so, batch);
-    y = std::move(more.values);
+  design::SplitPceFit fit;
+  try {
+    fit = design::fit_split_pce(model, r.inputs, so, first, total, fly, batch);
+  } catch (const ComputationError&) {
+    throw;  // a flight failed: said by `fly`
+  } catch (const std::runtime_error& ex) {
+    throw ComputationError(std::string("pce --split: ") + ex.what());
   }
-  const design::Estimate e = est->from_outputs(y);
-  if (!e.ok()) throw ComputationError("pce --split: " + e.message);
+  const design::Estimate& e = fit.estimate;
+  so = fit.options;
+  const std::vector<std::size_t>& first_runs = fit.first_stage_runs;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (ctx.json) {
     nlohmann::json j{{"flights", e.flights},

@@ -12,6 +12,10 @@ namespace gsashape::uq {
 /// The shortest round-trip decimal of x; "nan", "inf" or "-inf" when not finite.
 std::string format_number(double x);
 
+/// `text` as a finite decimal number (no hexadecimal, nothing after it).
+/// @throws std::invalid_argument "FIELD = \"TEXT\": expected a finite number".
+double parse_number(const std::string& field, const std::string& text);
+
 /// The parts of `s` between `sep`s, empty parts kept ("a::b" -> a, "", b; "" -> one
 /// empty part).
 std::vector<std::string> split(const std::string& s, char sep);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 
@@ -178,6 +179,43 @@ Estimate SplitRegressionEstimator::from_outputs(
     e.outputs.push_back(std::move(s));
   }
   return e;
+}
+
+std::vector<std::size_t> share_equally(std::size_t runs, std::size_t elements) {
+  std::vector<std::size_t> out;
+  for (std::size_t k = 0; k < elements; ++k) out.push_back(runs / elements + (k < runs % elements ? 1 : 0));
+  return out;
+}
+
+SplitPceFit fit_split_pce(const ShapedModel& model, const uq::JointDistribution& inputs,
+                          surrogate::SplitRegressionOptions options, std::size_t first_stage,
+                          std::size_t total,
+                          const std::function<Eigen::MatrixXd(const Eigen::MatrixXd&)>& fly,
+                          uq::BatchOptions batch) {
+  if (total < first_stage) {
+    throw std::invalid_argument("total = " + std::to_string(total) +
+                                ": expected >= first_stage = " + std::to_string(first_stage));
+  }
+  options.runs = share_equally(first_stage, options.breaks.size() + 1);
+  SplitPceFit out;
+  out.first_stage_runs = options.runs;
+  auto est = std::make_unique<SplitRegressionEstimator>(model, inputs, options, batch);
+  Eigen::MatrixXd y = fly(est->design());
+  if (total > first_stage) {
+    surrogate::Refinement more;
+    try {
+      more = surrogate::refine_by_error(inputs, est->regression(), y, total - first_stage, fly);
+    } catch (const std::invalid_argument& ex) {
+      throw std::runtime_error(std::string("first stage: ") + ex.what());
+    }
+    options.runs = more.options.runs;
+    est = std::make_unique<SplitRegressionEstimator>(model, inputs, options, batch);
+    y = std::move(more.values);
+  }
+  out.estimate = est->from_outputs(y);
+  if (!out.estimate.ok()) throw std::runtime_error(out.estimate.message);
+  out.options = std::move(options);
+  return out;
 }
 
 NodeEstimator::NodeEstimator(ShapedModel model, uq::JointDistribution inputs,

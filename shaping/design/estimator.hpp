@@ -238,6 +238,34 @@ class SplitRegressionEstimator : public NodeEstimator {
   std::shared_ptr<const surrogate::SplitRegression> regression_;
 };
 
+/// A split PCE of the flight whose runs are shared in two stages: the first
+/// stage (`first_stage` runs, shared equally, since where the kinks are, not
+/// where the probability is, decides what an element needs, and neither is
+/// known before the flights) is flown and fitted, then the elements' estimated
+/// error contributions share the rest (surrogate::refine_by_error: each
+/// element's larger design starts with the smaller one's points, so every
+/// first-stage flight is kept). `first_stage == total` is the one-stage fit.
+struct SplitPceFit {
+  Estimate estimate;
+  surrogate::SplitRegressionOptions options;  ///< with the final runs per element
+  std::vector<std::size_t> first_stage_runs;
+};
+
+/// `runs` shared as equally as they go, the first elements taking the remainder.
+std::vector<std::size_t> share_equally(std::size_t runs, std::size_t elements);
+
+/// `options.runs` is ignored; the runs are as above. `fly` gives the outputs at
+/// physical points (rows) and throws what the caller wants said of failed flights.
+/// @throws std::invalid_argument as surrogate::SplitRegressionOptions::validate (for
+/// `first_stage` shared out), or "total = N: expected >= first_stage = M"; std::runtime_error
+/// "first stage: ..." when the first fit cannot share the rest, or the estimate's message
+/// when the last fit is refused; whatever `fly` throws.
+SplitPceFit fit_split_pce(const ShapedModel& model, const uq::JointDistribution& inputs,
+                          surrogate::SplitRegressionOptions options, std::size_t first_stage,
+                          std::size_t total,
+                          const std::function<Eigen::MatrixXd(const Eigen::MatrixXd&)>& fly,
+                          uq::BatchOptions batch = {});
+
 /// Statistics by Monte Carlo pick-freeze (uq::estimate_sensitivity): N 2^d
 /// flights per estimate for Shapley effects (4N for mass and length).
 class McEstimator : public Estimator {

@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -36,4 +37,20 @@ TEST_CASE("split keeps empty parts, so a field count is the separator count plus
   CHECK(split(":", ':') == V{"", ""});
   CHECK(split("", ':') == V{""});
   CHECK(split("no separator", ':') == V{"no separator"});
+}
+
+TEST_CASE("parse_number reads finite decimals and names the field otherwise") {
+  using gsashape::uq::parse_number;
+  CHECK(parse_number("x", "0.85") == 0.85);
+  CHECK(parse_number("x", "-1e-3") == -1e-3);
+  // Each rejected text: trailing junk, empty, hexadecimal, not finite.
+  for (const char* bad : {"0.85x", "", "0x10", "nan", "inf", "1e999", "abc"}) {
+    try {
+      parse_number("--shapley-limit limit", bad);
+      FAIL("accepted \"" << bad << "\"");
+    } catch (const std::invalid_argument& e) {
+      CHECK(std::string(e.what()) ==
+            "--shapley-limit limit = \"" + std::string(bad) + "\": expected a finite number");
+    }
+  }
 }

@@ -7,4 +7,5 @@ gsashape_add_test(NAME test_design
     flight_model_test.cpp
     report_data_test.cpp
     pipeline_test.cpp
+    problem_text_test.cpp
   LIBS gsashape::design)

@@ -202,3 +202,49 @@ TEST_CASE("the quadrature estimator is exact for piecewise polynomials", "[shapi
   CHECK_FALSE(e.outputs[0].mean_ci);
   CHECK_FALSE(e.outputs[0].std_ci);
 }
+
+TEST_CASE("share_equally gives the remainder to the first elements", "[shaping][design_estimator]") {
+  CHECK(gs::share_equally(10, 3) == std::vector<std::size_t>{4, 3, 3});
+  CHECK(gs::share_equally(9, 3) == std::vector<std::size_t>{3, 3, 3});
+  CHECK(gs::share_equally(1, 2) == std::vector<std::size_t>{1, 0});
+}
+
+TEST_CASE("fit_split_pce: the second stage keeps every first-stage flight and the fit is exact",
+          "[shaping][design_estimator]") {
+  // Bilinear: degree 2 in each element, which the degree-adaptive LARS finds
+  // exactly; so the statistics are exact whatever the runs' shares.
+  const auto s = two_impulses();
+  const Bilinear b = coefficients(s);
+  const auto model = bilinear_model();
+  std::vector<Eigen::MatrixXd> flown;
+  auto fly = [&](const Eigen::MatrixXd& x) {
+    flown.push_back(x);
+    Eigen::MatrixXd y(x.rows(), 2);
+    for (Eigen::Index r = 0; r < x.rows(); ++r) y.row(r) = model(s, x.row(r).transpose()).transpose();
+    return y;
+  };
+  gsashape::surrogate::SplitRegressionOptions o;
+  o.split_input = 1;
+  o.breaks = {0.5};
+  o.fit.max_degree = 3;
+  const gs::SplitPceFit one = gs::fit_split_pce(model, paper_inputs(), o, 40, 40, fly);
+  CHECK(flown.size() == 1);
+  CHECK(one.first_stage_runs == std::vector<std::size_t>{20, 20});
+  CHECK(one.options.runs == one.first_stage_runs);
+  flown.clear();
+  const gs::SplitPceFit two = gs::fit_split_pce(model, paper_inputs(), o, 40, 100, fly);
+  REQUIRE(two.estimate.ok());
+  CHECK(two.first_stage_runs == std::vector<std::size_t>{20, 20});
+  CHECK(two.options.runs[0] + two.options.runs[1] == 100);
+  CHECK(two.estimate.flights == 100);
+  // Flown: the first stage, then only the new points (60), never a first-stage point again.
+  std::size_t rows = 0;
+  for (const auto& x : flown) rows += static_cast<std::size_t>(x.rows());
+  CHECK(rows == 100);
+  // Exact: a degree-2 polynomial fitted on each element from >= 20 runs.
+  constexpr double kTol = 1e4 * gsashape::test::kEps;  // least squares on ~50 runs, condition ~1e2
+  CHECK_NEAR(two.estimate.outputs[0].mean, b.mean(), kTol);
+  CHECK_NEAR(two.estimate.outputs[0].std, std::sqrt(b.var()), kTol);
+  CHECK_THROWS_WITH(gs::fit_split_pce(model, paper_inputs(), o, 40, 39, fly),
+                    "total = 39: expected >= first_stage = 40");
+}
