@@ -3,6 +3,7 @@
 #include "uq/format.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -578,6 +579,16 @@ void AdaptiveMultiElementOptions::validate(const std::vector<OrthonormalFamily>&
   if (!(p_gain > 0.0 && p_gain <= 1.0)) {
     throw std::invalid_argument("p_gain = " + uq::format_number(p_gain) + ": expected 0 < p_gain <= 1");
   }
+  if (split_rule == SplitRule::kPilot) {
+    if (pilot_points < 5 || pilot_points > 1000) {
+      throw std::invalid_argument("pilot_points = " + std::to_string(pilot_points) +
+                                  ": expected 5 ... 1000 (interior points to place the cut)");
+    }
+    if (!(pilot_clamp > 0.0 && pilot_clamp < 0.5)) {
+      throw std::invalid_argument("pilot_clamp = " + uq::format_number(pilot_clamp) +
+                                  ": expected 0 < pilot_clamp < 0.5 (fraction of the width)");
+    }
+  }
   for (const auto& f : families) {
     if (std::max(degree, max_degree) > f.max_degree()) {
       throw std::invalid_argument("degree = " + std::to_string(std::max(degree, max_degree)) + ": expected <= " +
@@ -594,6 +605,25 @@ CandidateRule candidate_rule_from_string(const std::string& name) {
 
 std::string to_string(CandidateRule rule) {
   return rule == CandidateRule::kGaussLegendre ? "gauss" : "chebyshev_lobatto";
+}
+
+SplitRule split_rule_from_string(const std::string& name) {
+  if (name == "midpoint") return SplitRule::kMidpoint;
+  if (name == "pilot") return SplitRule::kPilot;
+  throw std::invalid_argument("split_rule = \"" + name + "\": expected midpoint or pilot");
+}
+
+std::string to_string(SplitRule rule) { return rule == SplitRule::kPilot ? "pilot" : "midpoint"; }
+
+KinkDetector kink_detector_from_string(const std::string& name) {
+  if (name == "second_difference") return KinkDetector::kSecondDifference;
+  if (name == "hinge") return KinkDetector::kHinge;
+  throw std::invalid_argument("kink_detector = \"" + name +
+                              "\": expected second_difference or hinge");
+}
+
+std::string to_string(KinkDetector detector) {
+  return detector == KinkDetector::kHinge ? "hinge" : "second_difference";
 }
 
 std::string to_string(AdaptiveStatus status) {
@@ -799,6 +829,67 @@ std::optional<Eigen::MatrixXd> run(const GermBatchModel& model, const Eigen::Mat
   return y;
 }
 
+// The pilot line of a box along Legendre input i: n equispaced points from lower to upper,
+// the other Legendre inputs at the box's centre and the others at their measure's mean (the
+// one-point Gauss node), so every point lies in the box and serves as a regression node.
+Eigen::MatrixXd pilot_line(const GermBox& box, const std::vector<OrthonormalFamily>& families,
+                           std::size_t i, unsigned n) {
+  const auto d = static_cast<Eigen::Index>(families.size());
+  const auto ii = static_cast<Eigen::Index>(i);
+  Eigen::VectorXd centre(d);
+  for (Eigen::Index k = 0; k < d; ++k) {
+    centre(k) = is_legendre(families[static_cast<std::size_t>(k)])
+                    ? (box.lower(k) + box.upper(k)) / 2.0
+                    : families[static_cast<std::size_t>(k)].gauss(1).nodes(0);
+  }
+  Eigen::MatrixXd line(n, d);
+  for (unsigned j = 0; j < n; ++j) {
+    line.row(j) = centre.transpose();
+    // Ends exactly at the faces (shared with neighbours), interior points by the affine map.
+    line(j, ii) = j == 0       ? box.lower(ii)
+                  : j == n - 1 ? box.upper(ii)
+                               : box.lower(ii) + (box.upper(ii) - box.lower(ii)) * j / (n - 1.0);
+  }
+  return line;
+}
+
+// Index of the interior pilot point the detector picks among those in [first, last]; on
+// ties the one nearest the line's centre (then the lower), so the rule is deterministic.
+std::size_t detect_kink(const Eigen::VectorXd& y, std::size_t first, std::size_t last,
+                        KinkDetector detector) {
+  const auto n = static_cast<std::size_t>(y.size());
+  const double centre = (static_cast<double>(n) - 1.0) / 2.0;
+  std::size_t best = first;
+  double best_score = kInf;  // smaller is better
+  for (std::size_t j = first; j <= last; ++j) {
+    double score = 0.0;
+    if (detector == KinkDetector::kSecondDifference) {
+      const auto jj = static_cast<Eigen::Index>(j);
+      score = -std::abs(y(jj - 1) - 2.0 * y(jj) + y(jj + 1));
+    } else {
+      // Abscissae 0 .. n-1 (uniform): the residual does not depend on the scale.
+      Eigen::MatrixXd a(static_cast<Eigen::Index>(n), 3);
+      for (std::size_t r = 0; r < n; ++r) {
+        const double t = static_cast<double>(r);
+        a(static_cast<Eigen::Index>(r), 0) = 1.0;
+        a(static_cast<Eigen::Index>(r), 1) = t;
+        a(static_cast<Eigen::Index>(r), 2) = std::max(0.0, t - static_cast<double>(j));
+      }
+      const Eigen::VectorXd c = a.colPivHouseholderQr().solve(y);
+      score = (y - a * c).squaredNorm();
+    }
+    const double off = std::abs(static_cast<double>(j) - centre);
+    const double best_off = std::abs(static_cast<double>(best) - centre);
+    // Relative slack: scores equal to rounding count as ties.
+    const double slack = 1e-12 * std::max(std::abs(score), std::abs(best_score == kInf ? 0.0 : best_score));
+    if (score < best_score - slack || (std::abs(score - best_score) <= slack && off < best_off)) {
+      best_score = score;
+      best = j;
+    }
+  }
+  return best;
+}
+
 struct Cell {
   GermBox box;
   unsigned depth = 0;
@@ -888,6 +979,9 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
   nodes = first;
   Eigen::MatrixXd values = *y;
   RefinementStep pending;  // the split that produced the current partition
+  // Set when a pilot line was flown but the split then did not fit the budget: the loop
+  // refits once with the pilot's nodes and stops with this message.
+  std::string deferred_stop;
 
   for (;;) {
     std::vector<GermBox> boxes;
@@ -948,6 +1042,10 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
       result.design.emplace(std::move(design));
     };
 
+    if (!deferred_stop.empty()) {
+      finish(AdaptiveStatus::kBudgetReached, std::move(deferred_stop));
+      break;
+    }
     if (estimate <= options.tolerance) {
       finish(AdaptiveStatus::kToleranceMet, "error estimate " + uq::format_number(estimate) + " <= tolerance " +
                                                 uq::format_number(options.tolerance));
@@ -1066,41 +1164,108 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
       continue;
     }
     const auto ii = static_cast<Eigen::Index>(input);
-    const GermBox& parent = cells[chosen].box;
+    const GermBox parent = cells[chosen].box;  // a copy: cells[chosen] is replaced below
     const unsigned q = cells[chosen].degree;
     const std::size_t child_target = nodes_for(q);
     const unsigned child_candidates = candidates_per_input(options, d, q);
-    const double cut = (parent.lower(ii) + parent.upper(ii)) / 2.0;
-    Cell lower{parent, cells[chosen].depth + 1, q}, upper{parent, cells[chosen].depth + 1, q};
-    lower.box.upper(ii) = cut;
-    upper.box.lower(ii) = cut;
-    // Children in order: the lower one's new nodes on the cut face count for the upper one.
-    const Eigen::MatrixXd have_lo = rows_in(lower.box, families, nodes);
-    const Eigen::MatrixXd new_lo = select_nodes(
-        lower.box, families, bases[q], have_lo,
-        child_target > static_cast<std::size_t>(have_lo.rows())
-            ? child_target - static_cast<std::size_t>(have_lo.rows())
-            : 0,
-        child_candidates, options.candidates);
-    const Eigen::MatrixXd have_up = stack(rows_in(upper.box, families, nodes),
-                                          rows_in(upper.box, families, new_lo));
-    const Eigen::MatrixXd new_up = select_nodes(
-        upper.box, families, bases[q], have_up,
-        child_target > static_cast<std::size_t>(have_up.rows())
-            ? child_target - static_cast<std::size_t>(have_up.rows())
-            : 0,
-        child_candidates, options.candidates);
-    const Eigen::MatrixXd fresh = stack(new_lo, new_up);
+    // The children of a cut and their top-up nodes.
+    struct Plan {
+      Cell lower, upper;
+      Eigen::MatrixXd have_lo, new_lo, have_up, new_up, fresh;
+    };
+    auto plan = [&](double at) {
+      Plan p{Cell{parent, cells[chosen].depth + 1, q}, Cell{parent, cells[chosen].depth + 1, q},
+             {}, {}, {}, {}, {}};
+      p.lower.box.upper(ii) = at;
+      p.upper.box.lower(ii) = at;
+      // Children in order: the lower one's new nodes on the cut face count for the upper one.
+      p.have_lo = rows_in(p.lower.box, families, nodes);
+      auto short_of = [&](const Eigen::MatrixXd& have) {
+        return child_target > static_cast<std::size_t>(have.rows())
+                   ? child_target - static_cast<std::size_t>(have.rows())
+                   : 0;
+      };
+      p.new_lo = select_nodes(p.lower.box, families, bases[q], p.have_lo, short_of(p.have_lo),
+                              child_candidates, options.candidates);
+      p.have_up = stack(rows_in(p.upper.box, families, nodes), rows_in(p.upper.box, families, p.new_lo));
+      p.new_up = select_nodes(p.upper.box, families, bases[q], p.have_up, short_of(p.have_up),
+                              child_candidates, options.candidates);
+      p.fresh = stack(p.new_lo, p.new_up);
+      return p;
+    };
+    const double midpoint = (parent.lower(ii) + parent.upper(ii)) / 2.0;
+    double cut = midpoint;
+    std::size_t pilot_new = 0;
+    if (options.split_rule == SplitRule::kPilot && cells[chosen].depth <= options.pilot_max_depth) {
+      const unsigned n = options.pilot_points;
+      const Eigen::MatrixXd line = pilot_line(parent, families, input, n);
+      const double w = parent.upper(ii) - parent.lower(ii);
+      // Interior pilot points allowed as cuts: within the clamp and leaving min_width.
+      std::size_t first = n, last = 0;
+      for (std::size_t j = 1; j + 1 < n; ++j) {
+        const double t = line(static_cast<Eigen::Index>(j), ii);
+        const double lo = std::max(options.pilot_clamp * w, options.min_width) * (1.0 - 1e-12);
+        if (t - parent.lower(ii) >= lo && parent.upper(ii) - t >= lo) {
+          first = std::min(first, j);
+          last = std::max(last, j);
+        }
+      }
+      // Rows of `nodes` already at the pilot points (flown for the element or a neighbour).
+      std::vector<Eigen::Index> row_of(n, -1);
+      std::vector<Eigen::Index> missing;
+      for (unsigned j = 0; j < n; ++j) {
+        for (Eigen::Index r = 0; r < nodes.rows() && row_of[j] < 0; ++r) {
+          if ((nodes.row(r) - line.row(j)).cwiseAbs().maxCoeff() <= kFaceTolerance) row_of[j] = r;
+        }
+        if (row_of[j] < 0) missing.push_back(j);
+      }
+      Eigen::MatrixXd line_new(static_cast<Eigen::Index>(missing.size()), line.cols());
+      for (std::size_t r = 0; r < missing.size(); ++r) {
+        line_new.row(static_cast<Eigen::Index>(r)) = line.row(missing[r]);
+      }
+      // Fly the pilot only if it and (about) the split's top-up fit the budget.
+      const std::size_t guess = static_cast<std::size_t>(plan(midpoint).fresh.rows());
+      if (first <= last && result.flights + missing.size() + guess <= options.max_flights) {
+        if (!missing.empty()) {
+          result.flights += missing.size();
+          std::string msg;
+          std::optional<Eigen::MatrixXd> yn = run(model, line_new, values.cols(), msg);
+          if (!yn) {
+            finish(AdaptiveStatus::kModelFailed,
+                   msg + " (pilot line; the partition before this split is kept)");
+            break;
+          }
+          for (std::size_t r = 0; r < missing.size(); ++r) {
+            row_of[missing[r]] = nodes.rows() + static_cast<Eigen::Index>(r);
+          }
+          nodes = stack(nodes, line_new);
+          values = stack(values, *yn);
+          pilot_new = missing.size();
+        }
+        // The output whose error chose the element.
+        Eigen::VectorXd yl(n);
+        for (unsigned j = 0; j < n; ++j) yl(j) = values(row_of[j], worst_output[chosen]);
+        cut = line(static_cast<Eigen::Index>(detect_kink(yl, first, last, options.kink_detector)), ii);
+      }
+    }
+    Plan p = plan(cut);
+    const Eigen::MatrixXd& fresh = p.fresh;
     if (result.flights + static_cast<std::size_t>(fresh.rows()) > options.max_flights) {
-      finish(AdaptiveStatus::kBudgetReached,
-             "the next split (element " + std::to_string(chosen) + ", input " +
-                 std::to_string(input) + ") needs " + std::to_string(fresh.rows()) +
-                 " flights, " + std::to_string(options.max_flights - result.flights) +
-                 " remain of max_flights = " + std::to_string(options.max_flights));
+      std::string msg = "the next split (element " + std::to_string(chosen) + ", input " +
+                        std::to_string(input) + ") needs " + std::to_string(fresh.rows()) +
+                        " flights, " + std::to_string(options.max_flights - result.flights) +
+                        " remain of max_flights = " + std::to_string(options.max_flights);
+      if (pilot_new > 0) {
+        // The pilot's flights are nodes of the current partition: refit with them first.
+        deferred_stop = std::move(msg);
+        result.history.pop_back();
+        continue;
+      }
+      finish(AdaptiveStatus::kBudgetReached, std::move(msg));
       break;
     }
-    if (have_lo.rows() + new_lo.rows() <= static_cast<Eigen::Index>(bases[q].size()) ||
-        have_up.rows() + new_up.rows() <= static_cast<Eigen::Index>(bases[q].size())) {
+    if (p.have_lo.rows() + p.new_lo.rows() <= static_cast<Eigen::Index>(bases[q].size()) ||
+        p.have_up.rows() + p.new_up.rows() <= static_cast<Eigen::Index>(bases[q].size())) {
       finish(AdaptiveStatus::kNoSplittableElement,
              "the candidate grid of a child has too few points for its nodes");
       break;
@@ -1116,12 +1281,13 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
       nodes = stack(nodes, fresh);
       values = stack(values, *yn);
     }
-    cells[chosen] = lower;
-    cells.insert(cells.begin() + static_cast<std::ptrdiff_t>(chosen) + 1, upper);
+    cells[chosen] = p.lower;
+    cells.insert(cells.begin() + static_cast<std::ptrdiff_t>(chosen) + 1, p.upper);
     pending = RefinementStep{};
     pending.split_element = chosen;
     pending.split_input = input;
     pending.split_at = cut;
+    pending.pilot_flights = pilot_new;
   }
   return result;
 }
