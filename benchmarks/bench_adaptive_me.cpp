@@ -365,7 +365,7 @@ bool parse_args(int argc, char** argv, Args& args) {
     else if (k == "--split-rule") ao.split_rule = surrogate::split_rule_from_string(next());
     else if (k == "--pilot-points") ao.pilot_points = static_cast<unsigned>(std::stoul(next()));
     else if (k == "--kink-detector") ao.kink_detector = surrogate::kink_detector_from_string(next());
-    else if (k == "--pilot-clamp") ao.pilot_clamp = std::stod(next());
+    else if (k == "--pilot-clamp") ao.cut_clamp = std::stod(next());
     else if (k == "--pilot-depth") ao.pilot_max_depth = static_cast<unsigned>(std::stoul(next()));
     else if (k == "--gauss") for (double v : parse_list(next())) gauss_points.push_back(static_cast<unsigned>(v));
     else {
@@ -403,7 +403,7 @@ int main(int argc, char** argv) {
       ao.degree, ao.max_degree, ao.p_gain, ao.oversampling, surrogate::to_string(ao.element.indicator).c_str(),
       surrogate::to_string(ao.candidates).c_str(), ao.tolerance,
       ao.element.christoffel_weighting ? "yes" : "no", surrogate::to_string(ao.split_rule).c_str(),
-      ao.pilot_points, surrogate::to_string(ao.kink_detector).c_str(), ao.pilot_clamp, ao.pilot_max_depth);
+      ao.pilot_points, surrogate::to_string(ao.kink_detector).c_str(), ao.cut_clamp, ao.pilot_max_depth);
 
   for (const Case& c : cases) {
     if (!only.empty() && only.find(std::string(",").append(c.name).append(",")) == std::string::npos) {
@@ -473,8 +473,10 @@ int main(int argc, char** argv) {
                                 std::to_string(ao.pilot_points) + "_d" +
                                 std::to_string(ao.pilot_max_depth),
                             ao);
+    } else if (ao.split_rule != surrogate::SplitRule::kMidpoint) {
+      variants.emplace_back(surrogate::to_string(ao.split_rule), ao);
     }
-    for (const auto& [label, vo] : variants)
+    for (const auto& [label, vo] : variants) {
     for (double b : budgets) {
       surrogate::AdaptiveMultiElementOptions o = vo;
       o.max_flights = static_cast<std::size_t>(b);
@@ -492,6 +494,7 @@ int main(int argc, char** argv) {
       report(label, o.max_flights, r.flights, r.elements.size(), errors_of(s, ref, at),
              r.error_estimate, surrogate::to_string(r.status));
       if (b == budgets.back()) write_partition(out_dir, c, r, ref, at, label == "adaptive" ? "" : "_" + label);
+    }
     }
 
     for (unsigned p : gauss_points) {

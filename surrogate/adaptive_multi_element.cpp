@@ -579,14 +579,14 @@ void AdaptiveMultiElementOptions::validate(const std::vector<OrthonormalFamily>&
   if (!(p_gain > 0.0 && p_gain <= 1.0)) {
     throw std::invalid_argument("p_gain = " + uq::format_number(p_gain) + ": expected 0 < p_gain <= 1");
   }
-  if (split_rule == SplitRule::kPilot) {
-    if (pilot_points < 5 || pilot_points > 1000) {
+  if (split_rule != SplitRule::kMidpoint) {
+    if (split_rule == SplitRule::kPilot && (pilot_points < 5 || pilot_points > 1000)) {
       throw std::invalid_argument("pilot_points = " + std::to_string(pilot_points) +
                                   ": expected 5 ... 1000 (interior points to place the cut)");
     }
-    if (!(pilot_clamp > 0.0 && pilot_clamp < 0.5)) {
-      throw std::invalid_argument("pilot_clamp = " + uq::format_number(pilot_clamp) +
-                                  ": expected 0 < pilot_clamp < 0.5 (fraction of the width)");
+    if (!(cut_clamp > 0.0 && cut_clamp < 0.5)) {
+      throw std::invalid_argument("cut_clamp = " + uq::format_number(cut_clamp) +
+                                  ": expected 0 < cut_clamp < 0.5 (fraction of the width)");
     }
   }
   for (const auto& f : families) {
@@ -610,10 +610,21 @@ std::string to_string(CandidateRule rule) {
 SplitRule split_rule_from_string(const std::string& name) {
   if (name == "midpoint") return SplitRule::kMidpoint;
   if (name == "pilot") return SplitRule::kPilot;
-  throw std::invalid_argument("split_rule = \"" + name + "\": expected midpoint or pilot");
+  if (name == "node_hinge") return SplitRule::kNodeHinge;
+  throw std::invalid_argument("split_rule = \"" + name +
+                              "\": expected midpoint, pilot or node_hinge");
 }
 
-std::string to_string(SplitRule rule) { return rule == SplitRule::kPilot ? "pilot" : "midpoint"; }
+std::string to_string(SplitRule rule) {
+  switch (rule) {
+    case SplitRule::kPilot:
+      return "pilot";
+    case SplitRule::kNodeHinge:
+      return "node_hinge";
+    default:
+      return "midpoint";
+  }
+}
 
 KinkDetector kink_detector_from_string(const std::string& name) {
   if (name == "second_difference") return KinkDetector::kSecondDifference;
@@ -786,6 +797,29 @@ Eigen::MatrixXd select_nodes(const GermBox& box, const std::vector<OrthonormalFa
   return out;
 }
 
+// How many directions the box's nodes (global germ rows) leave the basis short of full
+// rank, by the rank test of select_nodes: a top-up must add at least this many.
+std::size_t rank_deficit(const GermBox& box, const std::vector<OrthonormalFamily>& families,
+                         const PolynomialBasis& basis, const Eigen::MatrixXd& existing) {
+  const auto d = static_cast<Eigen::Index>(families.size());
+  const auto P = static_cast<Eigen::Index>(basis.size());
+  Eigen::MatrixXd l(existing.rows(), d);
+  for (Eigen::Index r = 0; r < existing.rows(); ++r) {
+    l.row(r) = to_local(box, families, existing.row(r).transpose()).transpose();
+  }
+  const Eigen::MatrixXd psi = basis.design_matrix(l);
+  Eigen::MatrixXd q(P, 0);
+  for (Eigen::Index r = 0; r < psi.rows() && q.cols() < P; ++r) {
+    Eigen::VectorXd v = psi.row(r).transpose();
+    const double n0 = v.norm();
+    for (int pass = 0; pass < 2; ++pass) v -= q * (q.transpose() * v);
+    if (!(v.norm() > kRankFraction * n0)) continue;
+    q.conservativeResize(Eigen::NoChange, q.cols() + 1);
+    q.col(q.cols() - 1) = v / v.norm();
+  }
+  return static_cast<std::size_t>(P - q.cols());
+}
+
 Eigen::MatrixXd rows_in(const GermBox& box, const std::vector<OrthonormalFamily>& families,
                         const Eigen::MatrixXd& nodes) {
   std::vector<Eigen::Index> keep;
@@ -885,6 +919,54 @@ std::size_t detect_kink(const Eigen::VectorXd& y, std::size_t first, std::size_t
     if (score < best_score - slack || (std::abs(score - best_score) <= slack && off < best_off)) {
       best_score = score;
       best = j;
+    }
+  }
+  return best;
+}
+
+// SplitRule::kNodeHinge: the sixteenth of the box's width along input i (within the clamp
+// and leaving min_width) where the box's basis plus the hinge (z_i - t)_+ fits the box's
+// nodes with the least squared residual; the midpoint when the nodes cannot tell (too few
+// for the extra column, or no allowed sixteenth). Ties go to the sixteenth nearest the
+// midpoint, then the lower.
+double node_hinge_cut(const std::vector<OrthonormalFamily>& families, const GermBox& box,
+                      std::size_t i, const Eigen::MatrixXd& nodes, const Eigen::VectorXd& y,
+                      const PolynomialBasis& basis, double clamp, double min_width) {
+  constexpr int kSteps = 16;
+  const auto ii = static_cast<Eigen::Index>(i);
+  const double lower = box.lower(ii), upper = box.upper(ii), w = upper - lower;
+  const double midpoint = (lower + upper) / 2.0;
+  std::vector<Eigen::Index> rows;
+  for (Eigen::Index r = 0; r < nodes.rows(); ++r) {
+    if (contains(box, families, nodes.row(r).transpose(), kFaceTolerance)) rows.push_back(r);
+  }
+  const auto n = static_cast<Eigen::Index>(rows.size());
+  const auto P = static_cast<Eigen::Index>(basis.size());
+  if (n <= P + 1) return midpoint;
+  Eigen::MatrixXd local(n, nodes.cols());
+  Eigen::VectorXd yb(n), zi(n);
+  for (Eigen::Index r = 0; r < n; ++r) {
+    const Eigen::Index g = rows[static_cast<std::size_t>(r)];
+    local.row(r) = to_local(box, families, nodes.row(g).transpose()).transpose();
+    yb(r) = y(g);
+    zi(r) = nodes(g, ii);
+  }
+  Eigen::MatrixXd a(n, P + 1);
+  a.leftCols(P) = basis.design_matrix(local);
+  double best = midpoint, best_score = kInf;
+  const double room = std::max(clamp * w, min_width) * (1.0 - 1e-12);
+  for (int k = 1; k < kSteps; ++k) {
+    const double t = lower + w * k / kSteps;
+    if (t - lower < room || upper - t < room) continue;
+    for (Eigen::Index r = 0; r < n; ++r) a(r, P) = std::max(0.0, zi(r) - t) / w;
+    const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
+    if (qr.rank() < P + 1) continue;  // the hinge adds nothing the nodes can see
+    const double score = (yb - a * qr.solve(yb)).squaredNorm();
+    const double slack = 1e-12 * std::max(score, best_score == kInf ? 0.0 : best_score);
+    if (score < best_score - slack ||
+        (std::abs(score - best_score) <= slack && std::abs(t - midpoint) < std::abs(best - midpoint))) {
+      best_score = score;
+      best = t;
     }
   }
   return best;
@@ -1180,16 +1262,18 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
       p.upper.box.lower(ii) = at;
       // Children in order: the lower one's new nodes on the cut face count for the upper one.
       p.have_lo = rows_in(p.lower.box, families, nodes);
-      auto short_of = [&](const Eigen::MatrixXd& have) {
-        return child_target > static_cast<std::size_t>(have.rows())
-                   ? child_target - static_cast<std::size_t>(have.rows())
-                   : 0;
+      // The top-up: to the target count, and at least to full rank (a pilot line's
+      // collinear nodes can make up the count and still leave directions unidentified).
+      auto short_of = [&](const GermBox& box, const Eigen::MatrixXd& have) {
+        const std::size_t n = static_cast<std::size_t>(have.rows());
+        return std::max(child_target > n ? child_target - n : 0,
+                        rank_deficit(box, families, bases[q], have));
       };
-      p.new_lo = select_nodes(p.lower.box, families, bases[q], p.have_lo, short_of(p.have_lo),
-                              child_candidates, options.candidates);
+      p.new_lo = select_nodes(p.lower.box, families, bases[q], p.have_lo,
+                              short_of(p.lower.box, p.have_lo), child_candidates, options.candidates);
       p.have_up = stack(rows_in(p.upper.box, families, nodes), rows_in(p.upper.box, families, p.new_lo));
-      p.new_up = select_nodes(p.upper.box, families, bases[q], p.have_up, short_of(p.have_up),
-                              child_candidates, options.candidates);
+      p.new_up = select_nodes(p.upper.box, families, bases[q], p.have_up,
+                              short_of(p.upper.box, p.have_up), child_candidates, options.candidates);
       p.fresh = stack(p.new_lo, p.new_up);
       return p;
     };
@@ -1204,7 +1288,7 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
       std::size_t first = n, last = 0;
       for (std::size_t j = 1; j + 1 < n; ++j) {
         const double t = line(static_cast<Eigen::Index>(j), ii);
-        const double lo = std::max(options.pilot_clamp * w, options.min_width) * (1.0 - 1e-12);
+        const double lo = std::max(options.cut_clamp * w, options.min_width) * (1.0 - 1e-12);
         if (t - parent.lower(ii) >= lo && parent.upper(ii) - t >= lo) {
           first = std::min(first, j);
           last = std::max(last, j);
@@ -1247,6 +1331,10 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
         for (unsigned j = 0; j < n; ++j) yl(j) = values(row_of[j], worst_output[chosen]);
         cut = line(static_cast<Eigen::Index>(detect_kink(yl, first, last, options.kink_detector)), ii);
       }
+    }
+    if (options.split_rule == SplitRule::kNodeHinge) {
+      cut = node_hinge_cut(families, parent, input, nodes, values.col(worst_output[chosen]),
+                           bases[q], options.cut_clamp, options.min_width);
     }
     Plan p = plan(cut);
     const Eigen::MatrixXd& fresh = p.fresh;

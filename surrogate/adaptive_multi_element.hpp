@@ -231,9 +231,15 @@ enum class SplitRule {
   /// and of the faces), the cut at the interior pilot point the KinkDetector picks. For an
   /// output whose non-smoothness starts off-centre (e.g. a resonance band), bisection
   /// reaches that place only after several levels.
-  kPilot
+  kPilot,
+  /// From the element's own nodes, no extra flight: the cut at the sixteenth t of the width
+  /// (within the clamp) where the element's total-degree basis augmented by the hinge
+  /// (z_i - t)_+ in the chosen input leaves the least squared residual (worst output):
+  /// the place a change of slope along that input explains most of the misfit.
+  kNodeHinge
 };
-/// "midpoint" or "pilot". @throws std::invalid_argument naming "split_rule" otherwise.
+/// "midpoint", "pilot" or "node_hinge". @throws std::invalid_argument naming "split_rule"
+/// otherwise.
 SplitRule split_rule_from_string(const std::string& name);
 std::string to_string(SplitRule rule);
 
@@ -291,15 +297,15 @@ struct AdaptiveMultiElementOptions {
   /// Indicator, weighting and solver of the element fits.
   ElementFitOptions element;
   SplitRule split_rule = SplitRule::kMidpoint;
-  /// SplitRule::kPilot: flights per pilot line (ends included; >= 5), the detector, and the
-  /// clamp: the cut lies in [lower + f w, upper - f w] (w the element's width, 0 < f < 0.5)
-  /// so both children keep room for nodes. Pilot lines are flown only for elements of
+  /// SplitRule::kPilot: flights per pilot line (ends included; >= 5), the detector, and (also
+  /// for kNodeHinge) the clamp: the cut lies in [lower + f w, upper - f w] (w the element's
+  /// width, 0 < f < 0.5) so both children keep room for nodes. Pilot lines are flown only for elements of
   /// depth <= pilot_max_depth (0: the root only); deeper elements are bisected. Pilot
   /// flights count in max_flights; a pilot whose flights and the split's top-up would not
   /// fit the budget is not flown (the element is bisected, or the budget ends the run).
   unsigned pilot_points = 17;
   KinkDetector kink_detector = KinkDetector::kHinge;
-  double pilot_clamp = 0.125;
+  double cut_clamp = 0.125;
   unsigned pilot_max_depth = 0;
   std::size_t max_elements = 64;
   /// Smallest element width along a split input, in germ units (the germ range is 2):
