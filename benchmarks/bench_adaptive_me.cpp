@@ -366,6 +366,7 @@ bool parse_args(int argc, char** argv, Args& args) {
     else if (k == "--pilot-points") ao.pilot_points = static_cast<unsigned>(std::stoul(next()));
     else if (k == "--kink-detector") ao.kink_detector = surrogate::kink_detector_from_string(next());
     else if (k == "--pilot-clamp") ao.cut_clamp = std::stod(next());
+    else if (k == "--pilot-full-top-up") ao.pilot_full_top_up = true;
     else if (k == "--pilot-depth") ao.pilot_max_depth = static_cast<unsigned>(std::stoul(next()));
     else if (k == "--gauss") for (double v : parse_list(next())) gauss_points.push_back(static_cast<unsigned>(v));
     else {
@@ -471,7 +472,7 @@ int main(int argc, char** argv) {
     if (ao.split_rule == surrogate::SplitRule::kPilot) {
       variants.emplace_back("pilot_" + surrogate::to_string(ao.kink_detector).substr(0, 5) + "_" +
                                 std::to_string(ao.pilot_points) + "_d" +
-                                std::to_string(ao.pilot_max_depth),
+                                std::to_string(ao.pilot_max_depth) + (ao.pilot_full_top_up ? "_full" : ""),
                             ao);
     } else if (ao.split_rule != surrogate::SplitRule::kMidpoint) {
       variants.emplace_back(surrogate::to_string(ao.split_rule), ao);

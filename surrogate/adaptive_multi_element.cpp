@@ -1250,6 +1250,7 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
     const unsigned q = cells[chosen].degree;
     const std::size_t child_target = nodes_for(q);
     const unsigned child_candidates = candidates_per_input(options, d, q);
+    Eigen::MatrixXd pilot_line_points(0, static_cast<Eigen::Index>(d));  // once flown
     // The children of a cut and their top-up nodes.
     struct Plan {
       Cell lower, upper;
@@ -1266,7 +1267,13 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
       // collinear nodes can make up the count and still leave directions unidentified).
       auto short_of = [&](const GermBox& box, const Eigen::MatrixXd& have) {
         const std::size_t n = static_cast<std::size_t>(have.rows());
-        return std::max(child_target > n ? child_target - n : 0,
+        std::size_t target = child_target;
+        if (options.pilot_full_top_up && pilot_line_points.rows() > 0) {
+          // A line identifies at most q + 1 directions: its further nodes do not count.
+          const std::size_t on = static_cast<std::size_t>(rows_in(box, families, pilot_line_points).rows());
+          target += on > q + 1 ? on - (q + 1) : 0;
+        }
+        return std::max(target > n ? target - n : 0,
                         rank_deficit(box, families, bases[q], have));
       };
       p.new_lo = select_nodes(p.lower.box, families, bases[q], p.have_lo,
@@ -1326,6 +1333,7 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
           values = stack(values, *yn);
           pilot_new = missing.size();
         }
+        pilot_line_points = line;
         // The output whose error chose the element.
         Eigen::VectorXd yl(n);
         for (unsigned j = 0; j < n; ++j) yl(j) = values(row_of[j], worst_output[chosen]);

@@ -307,6 +307,10 @@ struct AdaptiveMultiElementOptions {
   KinkDetector kink_detector = KinkDetector::kHinge;
   double cut_clamp = 0.125;
   unsigned pilot_max_depth = 0;
+  /// kPilot: a pilot line's nodes count toward a child's node target only up to degree + 1
+  /// (a line identifies at most that many directions of the basis), so the child is topped
+  /// up with that many more spread nodes; false: every node counts.
+  bool pilot_full_top_up = false;
   std::size_t max_elements = 64;
   /// Smallest element width along a split input, in germ units (the germ range is 2):
   /// an element at this width is not split further along that input.
