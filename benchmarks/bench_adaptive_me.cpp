@@ -13,9 +13,7 @@
 //   bench_adaptive_me [--out DIR] [--cache FILE] [--threads N] [--quick]
 //                     [--budgets 40,60,80,100] [--degree 5] [--oversampling 1.5]
 //                     [--indicator max|loo|decay] [--cases unshaped,robust,robust_wide]
-//                     [--gauss 3,4,5] [--split-rule midpoint|pilot] [--pilot-points 17]
-//                     [--kink-detector hinge|second_difference] [--pilot-clamp 0.125]
-//                     [--pilot-depth 0]
+//                     [--gauss 3,4,5]
 //
 // --gauss adds the adaptive multi-element projection (gauss_adaptive below) with P x P Gauss
 // points per element, total-degree ("gaussP_total") and tensor ("gaussP_tensor") bases, at each budget.
@@ -282,8 +280,8 @@ GaussAdaptive gauss_adaptive(const uq::Model& model, const uq::JointDistribution
 // reference nodes inside it), its nodes and its refinement history.
 void write_partition(const std::string& out_dir, const Case& c,
                      const surrogate::AdaptiveMultiElementResult& r, const study::Reference& ref,
-                     const std::vector<Eigen::VectorXd>& at, const std::string& suffix) {
-  std::ofstream e(out_dir + "/elements_" + c.name + suffix + ".csv");
+                     const std::vector<Eigen::VectorXd>& at) {
+  std::ofstream e(out_dir + "/elements_" + c.name + ".csv");
   e << "mass_lo,mass_hi,length_lo,length_hi,probability,nodes,depth,degree,indicator,"
        "true_mse_share_alpha,mean_error_share_alpha\n";
   // True error per element from the reference nodes inside it (worst output's share).
@@ -310,7 +308,7 @@ void write_partition(const std::string& out_dir, const Case& c,
   }
   std::printf("    %zu flights serve %zu element nodes (face nodes shared by neighbours)\n",
               r.flights, used);
-  std::ofstream n(out_dir + "/nodes_" + c.name + suffix + ".csv");
+  std::ofstream n(out_dir + "/nodes_" + c.name + ".csv");
   n << "mass,length\n";
   for (Eigen::Index k = 0; k < r.design->nodes().rows(); ++k) {
     const Eigen::VectorXd x = c.inputs.from_germ(r.design->nodes().row(k).transpose());
@@ -318,14 +316,7 @@ void write_partition(const std::string& out_dir, const Case& c,
   }
   std::printf("    history:");
   for (const auto& h : r.history) {
-    std::printf(" [%zu el, %zu fl, est %.1e", h.elements, h.flights, h.error_estimate);
-    if (h.elements > 1 && !h.degree_raised) {
-      // The cut in physical units (input 0 mass, 1 length), pilot flights if any.
-      const double at = c.inputs.marginal(h.split_input).from_germ(h.split_at);
-      std::printf(", cut %s %.4g", h.split_input == 0 ? "m" : "L", at);
-      if (h.pilot_flights > 0) std::printf(" (pilot %zu)", h.pilot_flights);
-    }
-    std::printf("]");
+    std::printf(" [%zu el, %zu fl, est %.1e]", h.elements, h.flights, h.error_estimate);
   }
   std::printf("\n");
 }
@@ -362,12 +353,6 @@ bool parse_args(int argc, char** argv, Args& args) {
     else if (k == "--candidates") ao.candidates = surrogate::candidate_rule_from_string(next());
     else if (k == "--indicator") ao.element.indicator = surrogate::error_indicator_from_string(next());
     else if (k == "--weighted") ao.element.christoffel_weighting = true;
-    else if (k == "--split-rule") ao.split_rule = surrogate::split_rule_from_string(next());
-    else if (k == "--pilot-points") ao.pilot_points = static_cast<unsigned>(std::stoul(next()));
-    else if (k == "--kink-detector") ao.kink_detector = surrogate::kink_detector_from_string(next());
-    else if (k == "--pilot-clamp") ao.cut_clamp = std::stod(next());
-    else if (k == "--pilot-full-top-up") ao.pilot_full_top_up = true;
-    else if (k == "--pilot-depth") ao.pilot_max_depth = static_cast<unsigned>(std::stoul(next()));
     else if (k == "--gauss") for (double v : parse_list(next())) gauss_points.push_back(static_cast<unsigned>(v));
     else {
       std::fprintf(stderr, "unknown argument %s\n", k.c_str());
@@ -400,11 +385,10 @@ int main(int argc, char** argv) {
          "shapley_error,true_mse,error_estimate,shapley_min,shapley_sum_deviation,status\n";
   std::printf(
       "adaptive options: degree %u (max %u, p_gain %.2f), oversampling %.2f, indicator %s, candidates %s, tolerance "
-      "%g, christoffel weighting %s, split rule %s (pilot %u points, %s, clamp %.3f, depth <= %u)\n",
+      "%g, christoffel weighting %s\n",
       ao.degree, ao.max_degree, ao.p_gain, ao.oversampling, surrogate::to_string(ao.element.indicator).c_str(),
       surrogate::to_string(ao.candidates).c_str(), ao.tolerance,
-      ao.element.christoffel_weighting ? "yes" : "no", surrogate::to_string(ao.split_rule).c_str(),
-      ao.pilot_points, surrogate::to_string(ao.kink_detector).c_str(), ao.cut_clamp, ao.pilot_max_depth);
+      ao.element.christoffel_weighting ? "yes" : "no");
 
   for (const Case& c : cases) {
     if (!only.empty() && only.find(std::string(",").append(c.name).append(",")) == std::string::npos) {
@@ -465,21 +449,8 @@ int main(int argc, char** argv) {
           << "," << status << "\n";
     };
 
-    // The library's rule (midpoint) always, so a variant is compared in the same run.
-    std::vector<std::pair<std::string, surrogate::AdaptiveMultiElementOptions>> variants;
-    variants.emplace_back("adaptive", ao);
-    variants.back().second.split_rule = surrogate::SplitRule::kMidpoint;
-    if (ao.split_rule == surrogate::SplitRule::kPilot) {
-      variants.emplace_back("pilot_" + surrogate::to_string(ao.kink_detector).substr(0, 5) + "_" +
-                                std::to_string(ao.pilot_points) + "_d" +
-                                std::to_string(ao.pilot_max_depth) + (ao.pilot_full_top_up ? "_full" : ""),
-                            ao);
-    } else if (ao.split_rule != surrogate::SplitRule::kMidpoint) {
-      variants.emplace_back(surrogate::to_string(ao.split_rule), ao);
-    }
-    for (const auto& [label, vo] : variants) {
     for (double b : budgets) {
-      surrogate::AdaptiveMultiElementOptions o = vo;
+      surrogate::AdaptiveMultiElementOptions o = ao;
       o.max_flights = static_cast<std::size_t>(b);
       const auto r = surrogate::adapt_multi_element(model, c.inputs, o, batch);
       if (!r.ok()) {
@@ -492,10 +463,9 @@ int main(int argc, char** argv) {
         s.push_back(r.fit.outputs[j].statistics);
         at.push_back(r.fit.expansions[j].evaluate_rows(ref.germ_points));
       }
-      report(label, o.max_flights, r.flights, r.elements.size(), errors_of(s, ref, at),
+      report("adaptive", o.max_flights, r.flights, r.elements.size(), errors_of(s, ref, at),
              r.error_estimate, surrogate::to_string(r.status));
-      if (b == budgets.back()) write_partition(out_dir, c, r, ref, at, label == "adaptive" ? "" : "_" + label);
-    }
+      if (b == budgets.back()) write_partition(out_dir, c, r, ref, at);
     }
 
     for (unsigned p : gauss_points) {

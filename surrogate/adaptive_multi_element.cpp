@@ -3,7 +3,6 @@
 #include "uq/format.hpp"
 
 #include <Eigen/Cholesky>
-#include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -579,16 +578,6 @@ void AdaptiveMultiElementOptions::validate(const std::vector<OrthonormalFamily>&
   if (!(p_gain > 0.0 && p_gain <= 1.0)) {
     throw std::invalid_argument("p_gain = " + uq::format_number(p_gain) + ": expected 0 < p_gain <= 1");
   }
-  if (split_rule != SplitRule::kMidpoint) {
-    if (split_rule == SplitRule::kPilot && (pilot_points < 5 || pilot_points > 1000)) {
-      throw std::invalid_argument("pilot_points = " + std::to_string(pilot_points) +
-                                  ": expected 5 ... 1000 (interior points to place the cut)");
-    }
-    if (!(cut_clamp > 0.0 && cut_clamp < 0.5)) {
-      throw std::invalid_argument("cut_clamp = " + uq::format_number(cut_clamp) +
-                                  ": expected 0 < cut_clamp < 0.5 (fraction of the width)");
-    }
-  }
   for (const auto& f : families) {
     if (std::max(degree, max_degree) > f.max_degree()) {
       throw std::invalid_argument("degree = " + std::to_string(std::max(degree, max_degree)) + ": expected <= " +
@@ -605,36 +594,6 @@ CandidateRule candidate_rule_from_string(const std::string& name) {
 
 std::string to_string(CandidateRule rule) {
   return rule == CandidateRule::kGaussLegendre ? "gauss" : "chebyshev_lobatto";
-}
-
-SplitRule split_rule_from_string(const std::string& name) {
-  if (name == "midpoint") return SplitRule::kMidpoint;
-  if (name == "pilot") return SplitRule::kPilot;
-  if (name == "node_hinge") return SplitRule::kNodeHinge;
-  throw std::invalid_argument("split_rule = \"" + name +
-                              "\": expected midpoint, pilot or node_hinge");
-}
-
-std::string to_string(SplitRule rule) {
-  switch (rule) {
-    case SplitRule::kPilot:
-      return "pilot";
-    case SplitRule::kNodeHinge:
-      return "node_hinge";
-    default:
-      return "midpoint";
-  }
-}
-
-KinkDetector kink_detector_from_string(const std::string& name) {
-  if (name == "second_difference") return KinkDetector::kSecondDifference;
-  if (name == "hinge") return KinkDetector::kHinge;
-  throw std::invalid_argument("kink_detector = \"" + name +
-                              "\": expected second_difference or hinge");
-}
-
-std::string to_string(KinkDetector detector) {
-  return detector == KinkDetector::kHinge ? "hinge" : "second_difference";
 }
 
 std::string to_string(AdaptiveStatus status) {
@@ -797,29 +756,6 @@ Eigen::MatrixXd select_nodes(const GermBox& box, const std::vector<OrthonormalFa
   return out;
 }
 
-// How many directions the box's nodes (global germ rows) leave the basis short of full
-// rank, by the rank test of select_nodes: a top-up must add at least this many.
-std::size_t rank_deficit(const GermBox& box, const std::vector<OrthonormalFamily>& families,
-                         const PolynomialBasis& basis, const Eigen::MatrixXd& existing) {
-  const auto d = static_cast<Eigen::Index>(families.size());
-  const auto P = static_cast<Eigen::Index>(basis.size());
-  Eigen::MatrixXd l(existing.rows(), d);
-  for (Eigen::Index r = 0; r < existing.rows(); ++r) {
-    l.row(r) = to_local(box, families, existing.row(r).transpose()).transpose();
-  }
-  const Eigen::MatrixXd psi = basis.design_matrix(l);
-  Eigen::MatrixXd q(P, 0);
-  for (Eigen::Index r = 0; r < psi.rows() && q.cols() < P; ++r) {
-    Eigen::VectorXd v = psi.row(r).transpose();
-    const double n0 = v.norm();
-    for (int pass = 0; pass < 2; ++pass) v -= q * (q.transpose() * v);
-    if (!(v.norm() > kRankFraction * n0)) continue;
-    q.conservativeResize(Eigen::NoChange, q.cols() + 1);
-    q.col(q.cols() - 1) = v / v.norm();
-  }
-  return static_cast<std::size_t>(P - q.cols());
-}
-
 Eigen::MatrixXd rows_in(const GermBox& box, const std::vector<OrthonormalFamily>& families,
                         const Eigen::MatrixXd& nodes) {
   std::vector<Eigen::Index> keep;
@@ -861,115 +797,6 @@ std::optional<Eigen::MatrixXd> run(const GermBatchModel& model, const Eigen::Mat
     return std::nullopt;
   }
   return y;
-}
-
-// The pilot line of a box along Legendre input i: n equispaced points from lower to upper,
-// the other Legendre inputs at the box's centre and the others at their measure's mean (the
-// one-point Gauss node), so every point lies in the box and serves as a regression node.
-Eigen::MatrixXd pilot_line(const GermBox& box, const std::vector<OrthonormalFamily>& families,
-                           std::size_t i, unsigned n) {
-  const auto d = static_cast<Eigen::Index>(families.size());
-  const auto ii = static_cast<Eigen::Index>(i);
-  Eigen::VectorXd centre(d);
-  for (Eigen::Index k = 0; k < d; ++k) {
-    centre(k) = is_legendre(families[static_cast<std::size_t>(k)])
-                    ? (box.lower(k) + box.upper(k)) / 2.0
-                    : families[static_cast<std::size_t>(k)].gauss(1).nodes(0);
-  }
-  Eigen::MatrixXd line(n, d);
-  for (unsigned j = 0; j < n; ++j) {
-    line.row(j) = centre.transpose();
-    // Ends exactly at the faces (shared with neighbours), interior points by the affine map.
-    line(j, ii) = j == 0       ? box.lower(ii)
-                  : j == n - 1 ? box.upper(ii)
-                               : box.lower(ii) + (box.upper(ii) - box.lower(ii)) * j / (n - 1.0);
-  }
-  return line;
-}
-
-// Index of the interior pilot point the detector picks among those in [first, last]; on
-// ties the one nearest the line's centre (then the lower), so the rule is deterministic.
-std::size_t detect_kink(const Eigen::VectorXd& y, std::size_t first, std::size_t last,
-                        KinkDetector detector) {
-  const auto n = static_cast<std::size_t>(y.size());
-  const double centre = (static_cast<double>(n) - 1.0) / 2.0;
-  std::size_t best = first;
-  double best_score = kInf;  // smaller is better
-  for (std::size_t j = first; j <= last; ++j) {
-    double score = 0.0;
-    if (detector == KinkDetector::kSecondDifference) {
-      const auto jj = static_cast<Eigen::Index>(j);
-      score = -std::abs(y(jj - 1) - 2.0 * y(jj) + y(jj + 1));
-    } else {
-      // Abscissae 0 .. n-1 (uniform): the residual does not depend on the scale.
-      Eigen::MatrixXd a(static_cast<Eigen::Index>(n), 3);
-      for (std::size_t r = 0; r < n; ++r) {
-        const double t = static_cast<double>(r);
-        a(static_cast<Eigen::Index>(r), 0) = 1.0;
-        a(static_cast<Eigen::Index>(r), 1) = t;
-        a(static_cast<Eigen::Index>(r), 2) = std::max(0.0, t - static_cast<double>(j));
-      }
-      const Eigen::VectorXd c = a.colPivHouseholderQr().solve(y);
-      score = (y - a * c).squaredNorm();
-    }
-    const double off = std::abs(static_cast<double>(j) - centre);
-    const double best_off = std::abs(static_cast<double>(best) - centre);
-    // Relative slack: scores equal to rounding count as ties.
-    const double slack = 1e-12 * std::max(std::abs(score), std::abs(best_score == kInf ? 0.0 : best_score));
-    if (score < best_score - slack || (std::abs(score - best_score) <= slack && off < best_off)) {
-      best_score = score;
-      best = j;
-    }
-  }
-  return best;
-}
-
-// SplitRule::kNodeHinge: the sixteenth of the box's width along input i (within the clamp
-// and leaving min_width) where the box's basis plus the hinge (z_i - t)_+ fits the box's
-// nodes with the least squared residual; the midpoint when the nodes cannot tell (too few
-// for the extra column, or no allowed sixteenth). Ties go to the sixteenth nearest the
-// midpoint, then the lower.
-double node_hinge_cut(const std::vector<OrthonormalFamily>& families, const GermBox& box,
-                      std::size_t i, const Eigen::MatrixXd& nodes, const Eigen::VectorXd& y,
-                      const PolynomialBasis& basis, double clamp, double min_width) {
-  constexpr int kSteps = 16;
-  const auto ii = static_cast<Eigen::Index>(i);
-  const double lower = box.lower(ii), upper = box.upper(ii), w = upper - lower;
-  const double midpoint = (lower + upper) / 2.0;
-  std::vector<Eigen::Index> rows;
-  for (Eigen::Index r = 0; r < nodes.rows(); ++r) {
-    if (contains(box, families, nodes.row(r).transpose(), kFaceTolerance)) rows.push_back(r);
-  }
-  const auto n = static_cast<Eigen::Index>(rows.size());
-  const auto P = static_cast<Eigen::Index>(basis.size());
-  if (n <= P + 1) return midpoint;
-  Eigen::MatrixXd local(n, nodes.cols());
-  Eigen::VectorXd yb(n), zi(n);
-  for (Eigen::Index r = 0; r < n; ++r) {
-    const Eigen::Index g = rows[static_cast<std::size_t>(r)];
-    local.row(r) = to_local(box, families, nodes.row(g).transpose()).transpose();
-    yb(r) = y(g);
-    zi(r) = nodes(g, ii);
-  }
-  Eigen::MatrixXd a(n, P + 1);
-  a.leftCols(P) = basis.design_matrix(local);
-  double best = midpoint, best_score = kInf;
-  const double room = std::max(clamp * w, min_width) * (1.0 - 1e-12);
-  for (int k = 1; k < kSteps; ++k) {
-    const double t = lower + w * k / kSteps;
-    if (t - lower < room || upper - t < room) continue;
-    for (Eigen::Index r = 0; r < n; ++r) a(r, P) = std::max(0.0, zi(r) - t) / w;
-    const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
-    if (qr.rank() < P + 1) continue;  // the hinge adds nothing the nodes can see
-    const double score = (yb - a * qr.solve(yb)).squaredNorm();
-    const double slack = 1e-12 * std::max(score, best_score == kInf ? 0.0 : best_score);
-    if (score < best_score - slack ||
-        (std::abs(score - best_score) <= slack && std::abs(t - midpoint) < std::abs(best - midpoint))) {
-      best_score = score;
-      best = t;
-    }
-  }
-  return best;
 }
 
 struct Cell {
@@ -1061,9 +888,6 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
   nodes = first;
   Eigen::MatrixXd values = *y;
   RefinementStep pending;  // the split that produced the current partition
-  // Set when a pilot line was flown but the split then did not fit the budget: the loop
-  // refits once with the pilot's nodes and stops with this message.
-  std::string deferred_stop;
 
   for (;;) {
     std::vector<GermBox> boxes;
@@ -1124,10 +948,6 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
       result.design.emplace(std::move(design));
     };
 
-    if (!deferred_stop.empty()) {
-      finish(AdaptiveStatus::kBudgetReached, std::move(deferred_stop));
-      break;
-    }
     if (estimate <= options.tolerance) {
       finish(AdaptiveStatus::kToleranceMet, "error estimate " + uq::format_number(estimate) + " <= tolerance " +
                                                 uq::format_number(options.tolerance));
@@ -1246,122 +1066,41 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
       continue;
     }
     const auto ii = static_cast<Eigen::Index>(input);
-    const GermBox parent = cells[chosen].box;  // a copy: cells[chosen] is replaced below
+    const GermBox& parent = cells[chosen].box;
     const unsigned q = cells[chosen].degree;
     const std::size_t child_target = nodes_for(q);
     const unsigned child_candidates = candidates_per_input(options, d, q);
-    Eigen::MatrixXd pilot_line_points(0, static_cast<Eigen::Index>(d));  // once flown
-    // The children of a cut and their top-up nodes.
-    struct Plan {
-      Cell lower, upper;
-      Eigen::MatrixXd have_lo, new_lo, have_up, new_up, fresh;
-    };
-    auto plan = [&](double at) {
-      Plan p{Cell{parent, cells[chosen].depth + 1, q}, Cell{parent, cells[chosen].depth + 1, q},
-             {}, {}, {}, {}, {}};
-      p.lower.box.upper(ii) = at;
-      p.upper.box.lower(ii) = at;
-      // Children in order: the lower one's new nodes on the cut face count for the upper one.
-      p.have_lo = rows_in(p.lower.box, families, nodes);
-      // The top-up: to the target count, and at least to full rank (a pilot line's
-      // collinear nodes can make up the count and still leave directions unidentified).
-      auto short_of = [&](const GermBox& box, const Eigen::MatrixXd& have) {
-        const std::size_t n = static_cast<std::size_t>(have.rows());
-        std::size_t target = child_target;
-        if (options.pilot_full_top_up && pilot_line_points.rows() > 0) {
-          // A line identifies at most q + 1 directions: its further nodes do not count.
-          const std::size_t on = static_cast<std::size_t>(rows_in(box, families, pilot_line_points).rows());
-          target += on > q + 1 ? on - (q + 1) : 0;
-        }
-        return std::max(target > n ? target - n : 0,
-                        rank_deficit(box, families, bases[q], have));
-      };
-      p.new_lo = select_nodes(p.lower.box, families, bases[q], p.have_lo,
-                              short_of(p.lower.box, p.have_lo), child_candidates, options.candidates);
-      p.have_up = stack(rows_in(p.upper.box, families, nodes), rows_in(p.upper.box, families, p.new_lo));
-      p.new_up = select_nodes(p.upper.box, families, bases[q], p.have_up,
-                              short_of(p.upper.box, p.have_up), child_candidates, options.candidates);
-      p.fresh = stack(p.new_lo, p.new_up);
-      return p;
-    };
-    const double midpoint = (parent.lower(ii) + parent.upper(ii)) / 2.0;
-    double cut = midpoint;
-    std::size_t pilot_new = 0;
-    if (options.split_rule == SplitRule::kPilot && cells[chosen].depth <= options.pilot_max_depth) {
-      const unsigned n = options.pilot_points;
-      const Eigen::MatrixXd line = pilot_line(parent, families, input, n);
-      const double w = parent.upper(ii) - parent.lower(ii);
-      // Interior pilot points allowed as cuts: within the clamp and leaving min_width.
-      std::size_t first = n, last = 0;
-      for (std::size_t j = 1; j + 1 < n; ++j) {
-        const double t = line(static_cast<Eigen::Index>(j), ii);
-        const double lo = std::max(options.cut_clamp * w, options.min_width) * (1.0 - 1e-12);
-        if (t - parent.lower(ii) >= lo && parent.upper(ii) - t >= lo) {
-          first = std::min(first, j);
-          last = std::max(last, j);
-        }
-      }
-      // Rows of `nodes` already at the pilot points (flown for the element or a neighbour).
-      std::vector<Eigen::Index> row_of(n, -1);
-      std::vector<Eigen::Index> missing;
-      for (unsigned j = 0; j < n; ++j) {
-        for (Eigen::Index r = 0; r < nodes.rows() && row_of[j] < 0; ++r) {
-          if ((nodes.row(r) - line.row(j)).cwiseAbs().maxCoeff() <= kFaceTolerance) row_of[j] = r;
-        }
-        if (row_of[j] < 0) missing.push_back(j);
-      }
-      Eigen::MatrixXd line_new(static_cast<Eigen::Index>(missing.size()), line.cols());
-      for (std::size_t r = 0; r < missing.size(); ++r) {
-        line_new.row(static_cast<Eigen::Index>(r)) = line.row(missing[r]);
-      }
-      // Fly the pilot only if it and (about) the split's top-up fit the budget.
-      const std::size_t guess = static_cast<std::size_t>(plan(midpoint).fresh.rows());
-      if (first <= last && result.flights + missing.size() + guess <= options.max_flights) {
-        if (!missing.empty()) {
-          result.flights += missing.size();
-          std::string msg;
-          std::optional<Eigen::MatrixXd> yn = run(model, line_new, values.cols(), msg);
-          if (!yn) {
-            finish(AdaptiveStatus::kModelFailed,
-                   msg + " (pilot line; the partition before this split is kept)");
-            break;
-          }
-          for (std::size_t r = 0; r < missing.size(); ++r) {
-            row_of[missing[r]] = nodes.rows() + static_cast<Eigen::Index>(r);
-          }
-          nodes = stack(nodes, line_new);
-          values = stack(values, *yn);
-          pilot_new = missing.size();
-        }
-        pilot_line_points = line;
-        // The output whose error chose the element.
-        Eigen::VectorXd yl(n);
-        for (unsigned j = 0; j < n; ++j) yl(j) = values(row_of[j], worst_output[chosen]);
-        cut = line(static_cast<Eigen::Index>(detect_kink(yl, first, last, options.kink_detector)), ii);
-      }
-    }
-    if (options.split_rule == SplitRule::kNodeHinge) {
-      cut = node_hinge_cut(families, parent, input, nodes, values.col(worst_output[chosen]),
-                           bases[q], options.cut_clamp, options.min_width);
-    }
-    Plan p = plan(cut);
-    const Eigen::MatrixXd& fresh = p.fresh;
+    const double cut = (parent.lower(ii) + parent.upper(ii)) / 2.0;
+    Cell lower{parent, cells[chosen].depth + 1, q}, upper{parent, cells[chosen].depth + 1, q};
+    lower.box.upper(ii) = cut;
+    upper.box.lower(ii) = cut;
+    // Children in order: the lower one's new nodes on the cut face count for the upper one.
+    const Eigen::MatrixXd have_lo = rows_in(lower.box, families, nodes);
+    const Eigen::MatrixXd new_lo = select_nodes(
+        lower.box, families, bases[q], have_lo,
+        child_target > static_cast<std::size_t>(have_lo.rows())
+            ? child_target - static_cast<std::size_t>(have_lo.rows())
+            : 0,
+        child_candidates, options.candidates);
+    const Eigen::MatrixXd have_up = stack(rows_in(upper.box, families, nodes),
+                                          rows_in(upper.box, families, new_lo));
+    const Eigen::MatrixXd new_up = select_nodes(
+        upper.box, families, bases[q], have_up,
+        child_target > static_cast<std::size_t>(have_up.rows())
+            ? child_target - static_cast<std::size_t>(have_up.rows())
+            : 0,
+        child_candidates, options.candidates);
+    const Eigen::MatrixXd fresh = stack(new_lo, new_up);
     if (result.flights + static_cast<std::size_t>(fresh.rows()) > options.max_flights) {
-      std::string msg = "the next split (element " + std::to_string(chosen) + ", input " +
-                        std::to_string(input) + ") needs " + std::to_string(fresh.rows()) +
-                        " flights, " + std::to_string(options.max_flights - result.flights) +
-                        " remain of max_flights = " + std::to_string(options.max_flights);
-      if (pilot_new > 0) {
-        // The pilot's flights are nodes of the current partition: refit with them first.
-        deferred_stop = std::move(msg);
-        result.history.pop_back();
-        continue;
-      }
-      finish(AdaptiveStatus::kBudgetReached, std::move(msg));
+      finish(AdaptiveStatus::kBudgetReached,
+             "the next split (element " + std::to_string(chosen) + ", input " +
+                 std::to_string(input) + ") needs " + std::to_string(fresh.rows()) +
+                 " flights, " + std::to_string(options.max_flights - result.flights) +
+                 " remain of max_flights = " + std::to_string(options.max_flights));
       break;
     }
-    if (p.have_lo.rows() + p.new_lo.rows() <= static_cast<Eigen::Index>(bases[q].size()) ||
-        p.have_up.rows() + p.new_up.rows() <= static_cast<Eigen::Index>(bases[q].size())) {
+    if (have_lo.rows() + new_lo.rows() <= static_cast<Eigen::Index>(bases[q].size()) ||
+        have_up.rows() + new_up.rows() <= static_cast<Eigen::Index>(bases[q].size())) {
       finish(AdaptiveStatus::kNoSplittableElement,
              "the candidate grid of a child has too few points for its nodes");
       break;
@@ -1377,13 +1116,12 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
       nodes = stack(nodes, fresh);
       values = stack(values, *yn);
     }
-    cells[chosen] = p.lower;
-    cells.insert(cells.begin() + static_cast<std::ptrdiff_t>(chosen) + 1, p.upper);
+    cells[chosen] = lower;
+    cells.insert(cells.begin() + static_cast<std::ptrdiff_t>(chosen) + 1, upper);
     pending = RefinementStep{};
     pending.split_element = chosen;
     pending.split_input = input;
     pending.split_at = cut;
-    pending.pilot_flights = pilot_new;
   }
   return result;
 }

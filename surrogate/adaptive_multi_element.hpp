@@ -225,36 +225,8 @@ class PartitionDesign {
 
 /// Where a split element is cut along the chosen input.
 enum class SplitRule {
-  kMidpoint,  ///< bisection; faces stay dyadic, so neighbours share faces and face nodes
-  /// At the kink of a pilot line: `pilot_points` equispaced flights along the chosen input
-  /// through the element's centre (its ends included, so they are nodes of both children
-  /// and of the faces), the cut at the interior pilot point the KinkDetector picks. For an
-  /// output whose non-smoothness starts off-centre (e.g. a resonance band), bisection
-  /// reaches that place only after several levels.
-  kPilot,
-  /// From the element's own nodes, no extra flight: the cut at the sixteenth t of the width
-  /// (within the clamp) where the element's total-degree basis augmented by the hinge
-  /// (z_i - t)_+ in the chosen input leaves the least squared residual (worst output):
-  /// the place a change of slope along that input explains most of the misfit.
-  kNodeHinge
+  kMidpoint  ///< bisection; faces stay dyadic, so neighbours share faces and face nodes
 };
-/// "midpoint", "pilot" or "node_hinge". @throws std::invalid_argument naming "split_rule"
-/// otherwise.
-SplitRule split_rule_from_string(const std::string& name);
-std::string to_string(SplitRule rule);
-
-/// How the cut is read off the pilot line's values y_j (uniform abscissae t_j).
-enum class KinkDetector {
-  /// The t_j where y bends most: the largest |y_{j-1} - 2 y_j + y_{j+1}|.
-  kSecondDifference,
-  /// The break t_j of the continuous two-piece linear fit a + b t + c (t - t_j)_+ with the
-  /// least squared residual over the whole line: the change of slope that explains most of
-  /// the line, robust to many small kinks in a rough region.
-  kHinge
-};
-/// "second_difference" or "hinge". @throws std::invalid_argument naming "kink_detector".
-KinkDetector kink_detector_from_string(const std::string& name);
-std::string to_string(KinkDetector detector);
 
 /// Candidate nodes of an element along a Legendre input.
 enum class CandidateRule {
@@ -297,20 +269,6 @@ struct AdaptiveMultiElementOptions {
   /// Indicator, weighting and solver of the element fits.
   ElementFitOptions element;
   SplitRule split_rule = SplitRule::kMidpoint;
-  /// SplitRule::kPilot: flights per pilot line (ends included; >= 5), the detector, and (also
-  /// for kNodeHinge) the clamp: the cut lies in [lower + f w, upper - f w] (w the element's
-  /// width, 0 < f < 0.5) so both children keep room for nodes. Pilot lines are flown only for elements of
-  /// depth <= pilot_max_depth (0: the root only); deeper elements are bisected. Pilot
-  /// flights count in max_flights; a pilot whose flights and the split's top-up would not
-  /// fit the budget is not flown (the element is bisected, or the budget ends the run).
-  unsigned pilot_points = 17;
-  KinkDetector kink_detector = KinkDetector::kHinge;
-  double cut_clamp = 0.125;
-  unsigned pilot_max_depth = 0;
-  /// kPilot: a pilot line's nodes count toward a child's node target only up to degree + 1
-  /// (a line identifies at most that many directions of the basis), so the child is topped
-  /// up with that many more spread nodes; false: every node counts.
-  bool pilot_full_top_up = false;
   std::size_t max_elements = 64;
   /// Smallest element width along a split input, in germ units (the germ range is 2):
   /// an element at this width is not split further along that input.
@@ -361,7 +319,6 @@ struct RefinementStep {
   std::size_t split_element = 0, split_input = 0;  ///< the split made (not for step 0)
   double split_at = 0.0;                           ///< germ coordinate of the cut
   bool degree_raised = false;  ///< p-refinement of split_element (split_input = d, split_at NaN)
-  std::size_t pilot_flights = 0;  ///< new flights of the pilot line that placed the cut
 };
 
 struct AdaptiveMultiElementResult {
