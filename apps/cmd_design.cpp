@@ -65,9 +65,8 @@ Runner setup(CLI::App& sub) {
                  "(default 300; never exceeded)");
   sub.add_option("--stall-tolerance", opt->stall_tolerance,
                  "Trust region: stop (not converged) after two cycles in a row that each lower "
-                 "the objective by less than this fraction of it (default 1e-3); smaller runs on "
-                 "towards the KKT test or the budget, e.g. 1e-6 (docs/benchmarks.md), 0 never "
-                 "stops on a stall");
+                 "the objective by less than this fraction of it (default 1e-5); larger stops "
+                 "sooner, e.g. 1e-3 (docs/benchmarks.md), 0 never stops on a stall");
   sub.add_option("--start", opt->start,
                  "Starting shaper: classic (default: robust, minimax and nonrobust, each a "
                  "start), robust (the paper's), minimax, nonrobust, or a shaper JSON file");

@@ -39,7 +39,7 @@ struct DesignConfig {
   double loop_tolerance = 1e-6;
   /// Trust region: stop, not converged, after two cycles in a row that each
   /// lower the merit by less than this fraction (design::OptimizerOptions).
-  double stall_tolerance = 1e-3;
+  double stall_tolerance = 1e-5;
   std::string modes;           ///< "f:zeta,..."; empty = identified from the nominal flight
 };
 

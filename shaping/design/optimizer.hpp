@@ -137,8 +137,11 @@ struct OptimizerOptions {
   double min_radius = 1e-4;     ///< stop when the radius falls below
   int cheap_evaluations = 150;  ///< cheap-model evaluations per subproblem
   /// Trust region: stop (not converged) when a cycle between two Jacobians
-  /// lowers the merit by less than this fraction of (1 + |merit|).
-  double stall_tolerance = 1e-3;
+  /// lowers the merit by less than this fraction of (1 + |merit|). 1e-5:
+  /// smaller than the ~2e-4 per cycle a design still gains near its end, so a
+  /// design that approaches the KKT test gets there (docs/benchmarks.md,
+  /// "The stall tolerance's default").
+  double stall_tolerance = 1e-5;
 
   /// @throws std::invalid_argument naming the field.
   void validate() const;
