@@ -3,6 +3,7 @@
 // `!(x <= tol)` is true when x is NaN.
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <string>
 
 #include <catch2/catch.hpp>
@@ -21,6 +22,18 @@ inline bool near(double a, double b, double tol) {
 inline bool near_rel(double a, double b, double rel) {
   return std::isfinite(a) && std::isfinite(b) &&
          std::abs(a - b) <= rel * std::max(std::abs(a), std::abs(b));
+}
+
+/// The what() of the std::invalid_argument that f throws, or a marker if it throws
+/// nothing (so a CHECK on the message fails readably).
+template <class F>
+std::string invalid_argument_message(F&& f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "<no std::invalid_argument thrown>";
 }
 
 }  // namespace gsashape::test

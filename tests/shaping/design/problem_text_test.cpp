@@ -5,25 +5,13 @@
 #include <string>
 #include <vector>
 
+#include "test_support.hpp"
+
 namespace design = gsashape::design;
 using K = design::StatisticRef::Kind;
 
-namespace {
-
 const std::vector<std::string> kInputs{"mass", "length", "plant.uav_mass"};
-
-// The message of the std::invalid_argument that `f` throws ("" if none).
-template <class F>
-std::string message_of(F&& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
-}
-
-}  // namespace
+using gsashape::test::invalid_argument_message;
 
 TEST_CASE("parse_statistic reads every kind, with the paper's short names") {
   const auto mean = design::parse_statistic("f", "mean:alpha", kInputs);
@@ -42,17 +30,17 @@ TEST_CASE("parse_statistic reads every kind, with the paper's short names") {
 }
 
 TEST_CASE("parse_statistic names the field, the text and what was expected") {
-  CHECK(message_of([] { design::parse_statistic("--objective", "mean", kInputs); }) ==
+  CHECK(invalid_argument_message([] { design::parse_statistic("--objective", "mean", kInputs); }) ==
         "--objective = \"mean\": expected KIND:OUTPUT (mean, std, variance, qP) or "
         "KIND:INPUT:OUTPUT (sobol_first, sobol_total, shapley)");
-  CHECK(message_of([] { design::parse_statistic("--objective", "mean:gamma", kInputs); }) ==
+  CHECK(invalid_argument_message([] { design::parse_statistic("--objective", "mean:gamma", kInputs); }) ==
         "--objective output = \"gamma\": expected alpha or beta");
-  CHECK(message_of([] {
+  CHECK(invalid_argument_message([] {
           design::parse_statistic("--objective", "median:alpha", kInputs);
         }).rfind("--objective kind = \"median\"", 0) == 0);
-  CHECK(message_of([] { design::parse_statistic("c", "q1.5:alpha", kInputs); }) ==
+  CHECK(invalid_argument_message([] { design::parse_statistic("c", "q1.5:alpha", kInputs); }) ==
         "c = \"q1.5:alpha\": expected a quantile level 0 < P < 1");
-  CHECK(message_of([] { design::parse_statistic("c", "shapley:ixx:alpha", kInputs); }) ==
+  CHECK(invalid_argument_message([] { design::parse_statistic("c", "shapley:ixx:alpha", kInputs); }) ==
         "c input = \"ixx\": expected one of the uncertain inputs (mass, length, "
         "plant.uav_mass; m and L for mass and length)");
 }
@@ -63,7 +51,7 @@ TEST_CASE("parse_objective reads weighted terms") {
   CHECK(terms[0].weight == 1.0);
   CHECK(terms[1].weight == 0.5);
   CHECK(terms[1].statistic.kind == K::kStd);
-  CHECK(message_of([] { design::parse_objective("--objective", "x*mean:alpha", kInputs); }) ==
+  CHECK(invalid_argument_message([] { design::parse_objective("--objective", "x*mean:alpha", kInputs); }) ==
         "--objective weight = \"x\": expected a finite number");
 }
 
@@ -81,12 +69,12 @@ TEST_CASE("parse_constraint and parse_shapley_limit give the same constraint") {
   const auto ge = design::parse_constraint("f", "sobol_total:m:beta>=0.05", kInputs);
   CHECK_FALSE(ge.upper);
   CHECK(ge.limit == 0.05);
-  CHECK(message_of([] { design::parse_constraint("f", "std:alpha", kInputs); }) ==
+  CHECK(invalid_argument_message([] { design::parse_constraint("f", "std:alpha", kInputs); }) ==
         "f = \"std:alpha\": expected STATISTIC<=LIMIT or STATISTIC>=LIMIT");
-  CHECK(message_of([] { design::parse_constraint("f", "std:alpha<=1>=2", kInputs); }) ==
+  CHECK(invalid_argument_message([] { design::parse_constraint("f", "std:alpha<=1>=2", kInputs); }) ==
         "f = \"std:alpha<=1>=2\": expected STATISTIC<=LIMIT or STATISTIC>=LIMIT");
-  CHECK(message_of([] { design::parse_constraint("f", "std:alpha<=nan", kInputs); }) ==
+  CHECK(invalid_argument_message([] { design::parse_constraint("f", "std:alpha<=nan", kInputs); }) ==
         "f limit = \"nan\": expected a finite number");
-  CHECK(message_of([] { design::parse_shapley_limit("--shapley-limit", "L:0.85", kInputs); }) ==
+  CHECK(invalid_argument_message([] { design::parse_shapley_limit("--shapley-limit", "L:0.85", kInputs); }) ==
         "--shapley-limit = \"L:0.85\": expected INPUT:OUTPUT:MAX, e.g. L:alpha:0.85");
 }
