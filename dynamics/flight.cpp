@@ -7,6 +7,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "dynamics/flight_hook.hpp"
 #include "dynamics/format.hpp"
 
 namespace gsashape::dynamics {
@@ -241,8 +242,21 @@ void FlightOptions::validate() const {
   integrator.validate();
 }
 
-FlightResult simulate_flight(const PlantParams& plant, const ControllerParams& ctrl,
-                             const Reference& reference, const FlightOptions& options) {
+namespace {
+
+// The closed loop that also reports every evaluation to the hook (the same arithmetic).
+struct HookedLoop {
+  const ClosedLoop& loop;
+  detail::FlightHook& hook;
+  void operator()(double t, const State& x, State& dxdt) const {
+    loop(t, x, dxdt);
+    hook.on_rhs(t, x, dxdt);
+  }
+};
+
+// simulate_flight's body; with a hook (non-null) it reports the loop's events.
+FlightResult fly(const PlantParams& plant, const ControllerParams& ctrl, const Reference& reference,
+                 const FlightOptions& options, detail::FlightHook* hook) {
   plant.validate();
   ctrl.validate();
   options.validate();
@@ -293,6 +307,10 @@ FlightResult simulate_flight(const PlantParams& plant, const ControllerParams& c
     scan_angle(s, kBeta, beta, after ? &beta_res : nullptr,
                options.record_extremes ? &res.beta_extremes : nullptr);
     scan_tilt(s, cos_tilt_range);
+    if (hook) {
+      hook->on_step(s, res, {alpha.lo, alpha.hi, alpha.t_lo, alpha.t_hi},
+                    {beta.lo, beta.hi, beta.t_lo, beta.t_hi});
+    }
     while (tracing && next_sample < n_samples) {
       const double ts = std::min(T, next_sample * options.trace_interval);
       if (ts > s.t1()) break;
@@ -310,7 +328,14 @@ FlightResult simulate_flight(const PlantParams& plant, const ControllerParams& c
   for (std::size_t k = 0; k + 1 < breaks.size(); ++k) {
     const double a = breaks[k], b = breaks[k + 1];
     const ClosedLoop sys{plant, ctrl, reference.affine_on(a, b)};
-    const IntegrationStatus st = integ.integrate(sys, a, b, x, observer);
+    IntegrationStatus st;
+    if (hook) {
+      hook->on_piece(a, b, sys.command, x);
+      const HookedLoop hooked{sys, *hook};
+      st = integ.integrate(hooked, a, b, x, observer);
+    } else {
+      st = integ.integrate(sys, a, b, x, observer);
+    }
     res.t_reached = integ.t_reached();
     if (st != IntegrationStatus::kSuccess) {
       res.status = st;
@@ -339,5 +364,20 @@ FlightResult simulate_flight(const PlantParams& plant, const ControllerParams& c
   res.rhs_evaluations = integ.stats().rhs_evaluations;
   return res;
 }
+
+}  // namespace
+
+FlightResult simulate_flight(const PlantParams& plant, const ControllerParams& ctrl,
+                             const Reference& reference, const FlightOptions& options) {
+  return fly(plant, ctrl, reference, options, nullptr);
+}
+
+namespace detail {
+FlightResult simulate_flight_hooked(const PlantParams& plant, const ControllerParams& ctrl,
+                                    const Reference& reference, const FlightOptions& options,
+                                    FlightHook& hook) {
+  return fly(plant, ctrl, reference, options, &hook);
+}
+}  // namespace detail
 
 }  // namespace gsashape::dynamics

@@ -74,6 +74,10 @@ class Reference {
   double last_discontinuity() const;
   /// The shaper as given (the identity when unshaped).
   const Shaper& shaper() const { return shaper_; }
+  /// The base profile's position before its first piece [m].
+  const Eigen::Vector3d& initial_position() const { return initial_; }
+  /// The base profile's affine pieces (a step: one piece with zero velocity).
+  const std::vector<Piece>& pieces() const { return pieces_; }
 
  private:
   Reference() = default;
