@@ -7,17 +7,25 @@
 //   - "flight CD": central differences of full flights (step h_flight): what the
 //     optimiser really needs, so the gap to "model" is the model's error, which the
 //     trust region corrects with full-flight values and Jacobians at every centre.
-// Usage: bench_gradients [h_model_s] [h_flight_s]   (defaults 1e-5 and 2e-4: the robust shaper
-// has two impulses 0.6 ms apart, which a larger step would reorder)
-// Prints a Markdown table.
+// Usage: bench_gradients [h_model_s] [h_flight_s] [repeats]   (defaults 1e-5, 2e-4 and 7: the
+// robust shaper has two impulses 0.6 ms apart, which a larger step would reorder)
+// Prints Markdown tables: the model's derivatives above; then the flight sensitivities
+// (dynamics::simulate_flight_sensitivity, issue 13) against central differences of full
+// flights, and the wall time of one sensitivity flight against the n + 1 plain flights of
+// the forward-difference Jacobian it would replace, measured in the same run.
+#include <algorithm>
+#include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <vector>
 
+#include "dynamics/flight_sensitivity.hpp"
 #include "dynamics/scenario.hpp"
 #include "shaping/classic.hpp"
+#include "shaping/design/optimizer.hpp"
 #include "shaping/design/superposition.hpp"
 
 namespace dyn = gsashape::dynamics;
@@ -42,13 +50,208 @@ dyn::Shaper moved(const dyn::Shaper& s, std::size_t i, double dt) {
   return dyn::Shaper(std::move(times), s.amplitudes());
 }
 
+dyn::FlightScenario at_point(const dyn::FlightScenario& base, const Eigen::VectorXd& x,
+                             double tol) {
+  dyn::FlightScenario s = base;
+  dyn::scenario_parameter(s, "mass") = x(0);
+  dyn::scenario_parameter(s, "length") = x(1);
+  if (tol > 0.0) s.options.integrator.rtol = s.options.integrator.atol = tol;
+  return s;
+}
+
+dyn::FlightResult fly(const dyn::FlightScenario& s, const dyn::Shaper& shaper) {
+  const auto r =
+      dyn::simulate_flight(s.plant, s.controller, dyn::Reference::paper_step(shaper), s.options);
+  if (r.status != dyn::IntegrationStatus::kSuccess) {
+    std::fprintf(stderr, "bench_gradients: a flight failed\n");
+    std::exit(1);
+  }
+  return r;
+}
+
+dyn::FlightSensitivity fly_sensitivity(const dyn::FlightScenario& s, const dyn::Shaper& shaper) {
+  auto r = dyn::simulate_flight_sensitivity(s.plant, s.controller,
+                                            dyn::Reference::paper_step(shaper), s.options);
+  if (r.flight.status != dyn::IntegrationStatus::kSuccess) {
+    std::fprintf(stderr, "bench_gradients: a sensitivity flight failed\n");
+    std::exit(1);
+  }
+  return r;
+}
+
+// A feasible direction in (T, A): T_i alone (i >= 1; T_0 = 0 is fixed) or amplitude moved
+// from A_0 to A_i.
+struct Direction {
+  std::size_t i;
+  bool time;
+  dyn::Shaper moved(const dyn::Shaper& s, double h) const {
+    std::vector<double> t = s.times(), a = s.amplitudes();
+    if (time) {
+      t[i] += h;
+    } else {
+      a[i] += h;
+      a[0] -= h;
+    }
+    return dyn::Shaper(std::move(t), std::move(a));
+  }
+  double along(const Eigen::VectorXd& g) const {
+    const auto n = static_cast<Eigen::Index>(g.size() / 2);
+    const auto k = static_cast<Eigen::Index>(i);
+    return time ? g(k) : g(n + k) - g(n);
+  }
+  std::string name() const {
+    return time ? "T_" + std::to_string(i) : "A_" + std::to_string(i) + "-A_0";
+  }
+};
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
+// The flight sensitivities against central differences of flights, and their cost.
+void sensitivity_section(const dyn::FlightScenario& base, const dyn::Shaper& robust,
+                         const Eigen::MatrixXd& points, int repeats) {
+  constexpr double kTight = 1e-11;  // the reference flights' rtol = atol
+  constexpr double kH = 1e-4;       // [s] and [-]: +-2h keeps the 0.6 ms gap ordered
+  std::vector<Direction> dirs;
+  for (std::size_t i = 1; i < robust.size(); ++i) dirs.push_back({i, true});
+  for (std::size_t i = 1; i < robust.size(); ++i) dirs.push_back({i, false});
+
+  std::printf("\n### Flight sensitivities against central differences of flights\n\n");
+  std::printf(
+      "Directions: T_i alone (i = 1..%zu) and A_i - A_0 (i = 1..%zu), %zu in all. "
+      "Central differences of flights at rtol = atol = %.0e, h = %.0e (s or unit "
+      "amplitude); their error bound is |CD(2h) - CD(h)| + 2 delta / h, delta = 2e-9 deg. "
+      "'rel. gap' is max |g - CD| / max |CD| over the directions.\n\n",
+      robust.size() - 1, robust.size() - 1, dirs.size(), kTight, kH);
+  std::printf(
+      "| m [kg] | L [m] | output | max abs CD | rel. gap, sens. at 2e-9 | rel. gap, sens. at "
+      "1e-11 | rel. gap, sens. at 1e-6 | CD error bound (rel.) | worst direction |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  double worst_default = 0.0, worst_tight = 0.0, worst_loose = 0.0, worst_bound = 0.0;
+  for (Eigen::Index p = 0; p < points.rows(); ++p) {
+    const Eigen::VectorXd x = points.row(p).transpose();
+    const auto tight = at_point(base, x, kTight);
+    const auto s_default = fly_sensitivity(at_point(base, x, 0.0), robust);
+    const auto s_tight = fly_sensitivity(tight, robust);
+    const auto s_loose = fly_sensitivity(at_point(base, x, 1e-6), robust);
+    std::array<std::vector<double>, 2> cd1, cd2;
+    for (const Direction& d : dirs) {
+      std::array<dyn::FlightResult, 4> f;
+      const std::array<double, 4> hs{-2 * kH, -kH, kH, 2 * kH};
+      for (int j = 0; j < 4; ++j) f[j] = fly(tight, d.moved(robust, hs[j]));
+      for (int a = 0; a < 2; ++a) {
+        const auto R = [a](const dyn::FlightResult& r) {
+          return a == 0 ? r.range_alpha_deg : r.range_beta_deg;
+        };
+        cd1[a].push_back((R(f[2]) - R(f[1])) / (2 * kH));
+        cd2[a].push_back((R(f[3]) - R(f[0])) / (4 * kH));
+      }
+    }
+    for (int a = 0; a < 2; ++a) {
+      const auto grad = [a](const dyn::FlightSensitivity& s) {
+        return a == 0 ? s.range_alpha_gradient : s.range_beta_gradient;
+      };
+      double scale = 0.0, g_def = 0.0, g_tight = 0.0, g_loose = 0.0, bound = 0.0;
+      std::size_t worst_dir = 0;
+      for (std::size_t k = 0; k < dirs.size(); ++k) scale = std::max(scale, std::abs(cd1[a][k]));
+      for (std::size_t k = 0; k < dirs.size(); ++k) {
+        const double gap = std::abs(dirs[k].along(grad(s_default)) - cd1[a][k]);
+        if (gap > g_def) g_def = gap, worst_dir = k;
+        g_tight = std::max(g_tight, std::abs(dirs[k].along(grad(s_tight)) - cd1[a][k]));
+        g_loose = std::max(g_loose, std::abs(dirs[k].along(grad(s_loose)) - cd1[a][k]));
+        bound = std::max(bound, std::abs(cd2[a][k] - cd1[a][k]) + 2 * 2e-9 / kH);
+      }
+      const double rel = scale > 0 ? 1.0 / scale : 0.0;
+      worst_default = std::max(worst_default, g_def * rel);
+      worst_tight = std::max(worst_tight, g_tight * rel);
+      worst_loose = std::max(worst_loose, g_loose * rel);
+      worst_bound = std::max(worst_bound, bound * rel);
+      std::printf("| %.1f | %.1f | %s | %.4g | %.1e | %.1e | %.1e | %.1e | %s |\n", x(0), x(1),
+                  a == 0 ? "R_alpha" : "R_beta", scale, g_def * rel, g_tight * rel, g_loose * rel,
+                  bound * rel, dirs[worst_dir].name().c_str());
+    }
+  }
+  std::printf(
+      "\nworst relative gap, sensitivities vs central differences of flights: %.1e "
+      "(sensitivities at the default 2e-9), %.1e (at 1e-11), %.1e (at the loop's 1e-6); "
+      "central differences' own error bound %.1e\n",
+      worst_default, worst_tight, worst_loose, worst_bound);
+
+  // Cost: one sensitivity flight against the design's forward-difference Jacobian, n + 1
+  // flights at the box point of the robust shaper and its n probes (fd_step in the box).
+  gs::DesignProblem problem;
+  problem.impulses = robust.size();
+  problem.duration = robust.duration();
+  problem.objective = {gs::ObjectiveTerm{}};
+  const gs::ShaperParameterization param(problem);
+  const std::vector<double> x0 = param.from_shaper(robust);
+  const std::size_t n = param.size();
+  std::vector<dyn::Shaper> probes{param.to_shaper(x0)};
+  for (std::size_t i = 0; i < n; ++i) {
+    auto xi = x0;
+    const double h = xi[i] + 1e-4 <= 1.0 ? 1e-4 : -1e-4;
+    xi[i] += h;
+    probes.push_back(param.to_shaper(xi));
+  }
+  std::printf("\n### Cost: one sensitivity flight against n + 1 = %zu plain flights\n\n", n + 1);
+  std::printf(
+      "n = %zu box parameters (9 impulses, t_f fixed at %.4f s). Wall time [ms], min and "
+      "median of %d repeats, interleaved; ratio = sensitivity / (n + 1 flights) by the "
+      "medians. RHS = right-hand-side evaluations.\n\n",
+      n, robust.duration(), repeats);
+  std::printf(
+      "| rtol | m [kg] | L [m] | sensitivity min / median | %zu flights min / median | "
+      "ratio | RHS sensitivity / %zu flights |\n",
+      n + 1, n + 1);
+  std::printf("|---|---|---|---|---|---|---|\n");
+  for (const double tol : {0.0, 1e-6}) {
+    std::vector<double> all_sens, all_fd;
+    for (Eigen::Index p = 0; p < points.rows(); ++p) {
+      const Eigen::VectorXd x = points.row(p).transpose();
+      const auto s = at_point(base, x, tol);
+      std::vector<double> t_sens, t_fd;
+      long rhs_sens = 0, rhs_fd = 0;
+      for (int r = 0; r < repeats; ++r) {
+        auto t0 = std::chrono::steady_clock::now();
+        const auto sens = fly_sensitivity(s, probes.front());
+        t_sens.push_back(seconds_since(t0));
+        rhs_sens = sens.flight.rhs_evaluations + sens.sensitivity_rhs_evaluations;
+        t0 = std::chrono::steady_clock::now();
+        rhs_fd = 0;
+        for (const auto& probe : probes) rhs_fd += fly(s, probe).rhs_evaluations;
+        t_fd.push_back(seconds_since(t0));
+      }
+      const double ms = median(t_sens), mf = median(t_fd);
+      all_sens.push_back(ms);
+      all_fd.push_back(mf);
+      std::printf("| %s | %.1f | %.1f | %.1f / %.1f | %.1f / %.1f | %.2f | %ld / %ld |\n",
+                  tol > 0 ? "1e-6" : "2e-9", x(0), x(1),
+                  1e3 * *std::min_element(t_sens.begin(), t_sens.end()), 1e3 * ms,
+                  1e3 * *std::min_element(t_fd.begin(), t_fd.end()), 1e3 * mf, ms / mf, rhs_sens,
+                  rhs_fd);
+    }
+    double ss = 0.0, sf = 0.0;
+    for (std::size_t k = 0; k < all_sens.size(); ++k) ss += all_sens[k], sf += all_fd[k];
+    std::printf("| %s | all | | %.1f | %.1f | %.2f | |\n", tol > 0 ? "1e-6" : "2e-9", 1e3 * ss,
+                1e3 * sf, ss / sf);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const double h_model = argc > 1 ? std::atof(argv[1]) : 1e-5;
   const double h_flight = argc > 2 ? std::atof(argv[2]) : 2e-4;
-  if (!(h_model > 0.0) || !(h_flight > 0.0)) {
-    std::fprintf(stderr, "bench_gradients: steps must be > 0 s\n");
+  const int repeats = argc > 3 ? std::atoi(argv[3]) : 7;
+  if (!(h_model > 0.0) || !(h_flight > 0.0) || repeats < 1) {
+    std::fprintf(stderr, "bench_gradients: steps must be > 0 s, repeats >= 1\n");
     return 2;
   }
   // The paper's two identified swing modes; [1] of the classic trio is the robust shaper.
@@ -64,7 +267,8 @@ int main(int argc, char** argv) {
   }
   const auto ev = model.evaluate(robust, true);
 
-  std::printf("| m [kg] | L [m] | i | dR_a/dT_i model | model CD | flight CD | model vs flight |\n");
+  std::printf(
+      "| m [kg] | L [m] | i | dR_a/dT_i model | model CD | flight CD | model vs flight |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
   double worst_formula = 0.0;
   for (Eigen::Index p = 0; p < points.rows(); ++p) {
@@ -83,13 +287,15 @@ int main(int argc, char** argv) {
       // +0.0 turns a printed "-0" into "0"; a zero flight derivative has no relative gap.
       char gap[32] = "– (flight CD 0)";
       if (std::abs(flight_cd) > 1e-9) {
-        std::snprintf(gap, sizeof gap, "%+.1f %%", 100.0 * (analytic - flight_cd) / std::abs(flight_cd));
+        std::snprintf(gap, sizeof gap, "%+.1f %%",
+                      100.0 * (analytic - flight_cd) / std::abs(flight_cd));
       }
-      std::printf("| %.1f | %.1f | %zu | %.5g | %.5g | %.5g | %s |\n", x(0), x(1), i, analytic + 0.0,
-                  model_cd + 0.0, flight_cd + 0.0, gap);
+      std::printf("| %.1f | %.1f | %zu | %.5g | %.5g | %.5g | %s |\n", x(0), x(1), i,
+                  analytic + 0.0, model_cd + 0.0, flight_cd + 0.0, gap);
     }
   }
   std::printf("\nworst relative gap, model derivative vs central differences of the model: %.2e\n",
               worst_formula);
+  sensitivity_section(base, robust, points, repeats);
   return 0;
 }
