@@ -200,47 +200,94 @@ void sensitivity_section(const dyn::FlightScenario& base, const dyn::Shaper& rob
     xi[i] += h;
     probes.push_back(param.to_shaper(xi));
   }
+  const Eigen::MatrixXd seed = param.jacobian(x0);  // d(T, A)/dx, 2N x n
+  const auto fly_box = [&](const dyn::FlightScenario& sc) {
+    auto r = dyn::simulate_flight_sensitivity(
+        sc.plant, sc.controller, dyn::Reference::paper_step(probes.front()), sc.options, seed);
+    if (r.flight.status != dyn::IntegrationStatus::kSuccess) {
+      std::fprintf(stderr, "bench_gradients: a sensitivity flight failed\n");
+      std::exit(1);
+    }
+    return r;
+  };
   std::printf("\n### Cost: one sensitivity flight against n + 1 = %zu plain flights\n\n", n + 1);
   std::printf(
-      "n = %zu box parameters (9 impulses, t_f fixed at %.4f s). Wall time [ms], min and "
-      "median of %d repeats, interleaved; ratio = sensitivity / (n + 1 flights) by the "
-      "medians. RHS = right-hand-side evaluations.\n\n",
-      n, robust.duration(), repeats);
+      "n = %zu box parameters (9 impulses, t_f fixed at %.4f s; the design's stick-breaking "
+      "map). Wall time [ms], min / median of %d repeats, the three interleaved in each repeat: "
+      "the sensitivity flight along the 2N = %zu coordinates (T, A), the one along the n box "
+      "directions (directions = the map's Jacobian d(T, A)/dx), and the n + 1 flights of the "
+      "design's forward-difference Jacobian (fd_step 1e-4 in the box). Ratio = sensitivity "
+      "/ (n + 1 flights), by the medians. RHS = right-hand-side evaluations. Accuracy of "
+      "dR/dx (R_alpha and R_beta, worst over both and the n entries of max |g - g_ref| / "
+      "max |g_ref|) against the box sensitivity flown at rtol = atol = 1e-11.\n\n",
+      n, robust.duration(), repeats, 2 * robust.size());
   std::printf(
-      "| rtol | m [kg] | L [m] | sensitivity min / median | %zu flights min / median | "
-      "ratio | RHS sensitivity / %zu flights |\n",
-      n + 1, n + 1);
-  std::printf("|---|---|---|---|---|---|---|\n");
+      "| rtol | m [kg] | L [m] | sens. 2N min / med | sens. box min / med | %zu flights min / "
+      "med | ratio 2N | ratio box | RHS 2N / box / flights | error of dR/dx: sens. box | "
+      "error: forward differences |\n",
+      n + 1);
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const double tol : {0.0, 1e-6}) {
-    std::vector<double> all_sens, all_fd;
+    double ss = 0.0, sb = 0.0, sf = 0.0, worst_sens = 0.0, worst_fd = 0.0;
     for (Eigen::Index p = 0; p < points.rows(); ++p) {
       const Eigen::VectorXd x = points.row(p).transpose();
-      const auto s = at_point(base, x, tol);
-      std::vector<double> t_sens, t_fd;
-      long rhs_sens = 0, rhs_fd = 0;
+      const auto sc = at_point(base, x, tol);
+      const auto ref = fly_box(at_point(base, x, kTight));
+      std::vector<double> t_sens, t_box, t_fd;
+      long rhs_sens = 0, rhs_box = 0, rhs_fd = 0;
+      std::array<Eigen::VectorXd, 2> g_box, g_fd;
       for (int r = 0; r < repeats; ++r) {
         auto t0 = std::chrono::steady_clock::now();
-        const auto sens = fly_sensitivity(s, probes.front());
+        const auto sens = fly_sensitivity(sc, probes.front());
         t_sens.push_back(seconds_since(t0));
         rhs_sens = sens.flight.rhs_evaluations + sens.sensitivity_rhs_evaluations;
         t0 = std::chrono::steady_clock::now();
+        const auto box = fly_box(sc);
+        t_box.push_back(seconds_since(t0));
+        rhs_box = box.flight.rhs_evaluations + box.sensitivity_rhs_evaluations;
+        g_box = {box.range_alpha_gradient, box.range_beta_gradient};
+        t0 = std::chrono::steady_clock::now();
         rhs_fd = 0;
-        for (const auto& probe : probes) rhs_fd += fly(s, probe).rhs_evaluations;
+        std::vector<dyn::FlightResult> runs;
+        for (const auto& probe : probes) {
+          runs.push_back(fly(sc, probe));
+          rhs_fd += runs.back().rhs_evaluations;
+        }
         t_fd.push_back(seconds_since(t0));
+        for (int a = 0; a < 2; ++a) {
+          const auto R = [a](const dyn::FlightResult& f) {
+            return a == 0 ? f.range_alpha_deg : f.range_beta_deg;
+          };
+          g_fd[a].resize(static_cast<Eigen::Index>(n));
+          for (std::size_t i = 0; i < n; ++i) {
+            const double h = x0[i] + 1e-4 <= 1.0 ? 1e-4 : -1e-4;
+            g_fd[a][static_cast<Eigen::Index>(i)] = (R(runs[i + 1]) - R(runs[0])) / h;
+          }
+        }
       }
-      const double ms = median(t_sens), mf = median(t_fd);
-      all_sens.push_back(ms);
-      all_fd.push_back(mf);
-      std::printf("| %s | %.1f | %.1f | %.1f / %.1f | %.1f / %.1f | %.2f | %ld / %ld |\n",
-                  tol > 0 ? "1e-6" : "2e-9", x(0), x(1),
-                  1e3 * *std::min_element(t_sens.begin(), t_sens.end()), 1e3 * ms,
-                  1e3 * *std::min_element(t_fd.begin(), t_fd.end()), 1e3 * mf, ms / mf, rhs_sens,
-                  rhs_fd);
+      double e_sens = 0.0, e_fd = 0.0;
+      for (int a = 0; a < 2; ++a) {
+        const Eigen::VectorXd& g_ref = a == 0 ? ref.range_alpha_gradient : ref.range_beta_gradient;
+        const double scale = g_ref.cwiseAbs().maxCoeff();
+        e_sens = std::max(e_sens, (g_box[a] - g_ref).cwiseAbs().maxCoeff() / scale);
+        e_fd = std::max(e_fd, (g_fd[a] - g_ref).cwiseAbs().maxCoeff() / scale);
+      }
+      worst_sens = std::max(worst_sens, e_sens);
+      worst_fd = std::max(worst_fd, e_fd);
+      const double ms = median(t_sens), mb = median(t_box), mf = median(t_fd);
+      ss += ms, sb += mb, sf += mf;
+      const auto lo = [](const std::vector<double>& v) {
+        return 1e3 * *std::min_element(v.begin(), v.end());
+      };
+      std::printf(
+          "| %s | %.1f | %.1f | %.2f / %.2f | %.2f / %.2f | %.2f / %.2f | %.2f | %.2f | %ld / %ld "
+          "/ %ld | %.1e | %.1e |\n",
+          tol > 0 ? "1e-6" : "2e-9", x(0), x(1), lo(t_sens), 1e3 * ms, lo(t_box), 1e3 * mb,
+          lo(t_fd), 1e3 * mf, ms / mf, mb / mf, rhs_sens, rhs_box, rhs_fd, e_sens, e_fd);
     }
-    double ss = 0.0, sf = 0.0;
-    for (std::size_t k = 0; k < all_sens.size(); ++k) ss += all_sens[k], sf += all_fd[k];
-    std::printf("| %s | all | | %.1f | %.1f | %.2f | |\n", tol > 0 ? "1e-6" : "2e-9", 1e3 * ss,
-                1e3 * sf, ss / sf);
+    std::printf("| %s | all 5 | | %.2f | %.2f | %.2f | %.2f | %.2f | | %.1e | %.1e |\n",
+                tol > 0 ? "1e-6" : "2e-9", 1e3 * ss, 1e3 * sb, 1e3 * sf, ss / sf, sb / sf,
+                worst_sens, worst_fd);
   }
 }
 

@@ -22,27 +22,30 @@ using Columns = Eigen::Matrix<double, kStateSize, Eigen::Dynamic>;
 using SwingRows = Eigen::Matrix<double, 2, Eigen::Dynamic>;  // rows α, β of the sensitivities
 using Step = Dop853<kStateSize>::Step;
 
-// The sensitivities of the state to (T_0..T_{N-1}, A_0..A_{N-1}), carried along the
-// nominal flight's steps by the hook's events.
+// The sensitivities of the state along the directions (columns of `directions`, in
+// (T_0..T_{N-1}, A_0..A_{N-1})), carried along the nominal flight's steps by the hook's events.
 class SensitivityHook final : public detail::FlightHook {
  public:
-  SensitivityHook(const PlantParams& plant, const ControllerParams& ctrl, const Reference& ref)
+  SensitivityHook(const PlantParams& plant, const ControllerParams& ctrl, const Reference& ref,
+                  const Eigen::MatrixXd& directions)
       : plant_(plant),
         ctrl_(ctrl),
         times_(ref.shaper().times()),
         amplitudes_(ref.shaper().amplitudes()),
         n_(static_cast<int>(times_.size())),
+        cols_(directions.cols()),
+        D_(directions),
         t_step_(ref.pieces().front().start),
         p0_(ref.initial_position()),
         pf_(ref.pieces().front().position),
-        S_(Columns::Zero(kStateSize, 2 * n_)),
+        S_(Columns::Zero(kStateSize, cols_)),
         S1_(S_),
-        dc_(3, 2 * n_),
+        base_(3, n_),
         active_(times_.size(), false) {
-    for (auto& k : K_) k = Columns::Zero(kStateSize, 2 * n_);
-    for (auto& f : F_) f = SwingRows::Zero(2, 2 * n_);
-    dc_.setZero();
-    for (int i = 0; i < n_; ++i) dc_.col(n_ + i) = p0_;
+    for (auto& k : K_) k = Columns::Zero(kStateSize, cols_);
+    for (auto& f : F_) f = SwingRows::Zero(2, cols_);
+    base_.colwise() = p0_;
+    dc_ = base_ * D_.bottomRows(n_);
   }
 
   void on_piece(double a, double /*b*/, const Reference::AffineCommand& command,
@@ -54,7 +57,7 @@ class SensitivityHook final : public detail::FlightHook {
     for (int i = 0; i < n_; ++i) {
       // The same test as Reference::evaluate_base on this piece's command (its midpoint).
       const bool now = t_step_ <= command.t_ref - times_[static_cast<std::size_t>(i)];
-      if (now && !active_[static_cast<std::size_t>(i)]) {
+      if (now && !active_[static_cast<std::size_t>(i)] && !D_.row(i).isZero(0.0)) {
         // Impulse i's jump: moving T_i later keeps the command without impulse i's step a
         // moment longer. f is affine in the command, so this is impulse i's alone.
         if (!have_f_plus) {
@@ -67,11 +70,13 @@ class SensitivityHook final : public detail::FlightHook {
         State f_minus;
         closed_loop_rhs(plant_, ctrl_, minus, x, f_minus);
         ++evaluations_;
-        S_.col(i) += f_minus - f_plus;
+        S_.noalias() += (f_minus - f_plus) * D_.row(i);
       }
       active_[static_cast<std::size_t>(i)] = now;
-      dc_.col(n_ + i) = now ? pf_ : p0_;
+      base_.col(i) = now ? pf_ : p0_;
     }
+    // ∂p_cmd/∂A_i = p_base(t − T_i) on this piece, along each direction.
+    dc_ = base_ * D_.bottomRows(n_);
   }
 
   void on_rhs(double t, const State& x, const State& dxdt) override {
@@ -131,7 +136,7 @@ class SensitivityHook final : public detail::FlightHook {
   FlightSensitivity finish(FlightResult flight) {
     FlightSensitivity out;
     const bool ok = flight.status == IntegrationStatus::kSuccess;
-    const Eigen::Index p = 2 * n_;
+    const Eigen::Index p = cols_;
     const auto at = [&](const std::vector<std::pair<double, Eigen::VectorXd>>& store, double t,
                         int row) -> Eigen::VectorXd {
       if (!ok) return Eigen::VectorXd::Constant(p, kNaN);
@@ -286,10 +291,13 @@ class SensitivityHook final : public detail::FlightHook {
   const std::vector<double>& times_;
   const std::vector<double>& amplitudes_;
   int n_;
+  Eigen::Index cols_;
+  const Eigen::MatrixXd& D_;  // the directions, 2N x cols_
   double t_step_;
   Eigen::Vector3d p0_, pf_;
   Columns S_, S1_;              // at the start and the end of the current step
-  Eigen::Matrix3Xd dc_;         // ∂p_cmd/∂θ on the current piece, one column per θ
+  Eigen::Matrix3Xd base_;       // p_base(t − T_i) on the current piece, one column per impulse
+  Eigen::Matrix3Xd dc_;         // ∂p_cmd along each direction on the current piece
   std::vector<bool> active_;    // impulse i's step is in the command
   std::array<Columns, 16> K_;   // the sensitivities' stages
   std::array<SwingRows, 7> F_;  // their continuous extension, rows α and β
@@ -323,11 +331,23 @@ void require_shaped_step(const Reference& reference) {
 FlightSensitivity simulate_flight_sensitivity(const PlantParams& plant,
                                               const ControllerParams& ctrl,
                                               const Reference& reference,
-                                              const FlightOptions& options) {
+                                              const FlightOptions& options,
+                                              const Eigen::MatrixXd& directions) {
   require_shaped_step(reference);
+  const auto n2 = static_cast<Eigen::Index>(2 * reference.shaper().size());
+  if (directions.size() > 0 && directions.rows() != n2) {
+    throw std::invalid_argument("sensitivity.directions has " + std::to_string(directions.rows()) +
+                                " rows: expected 2N = " + std::to_string(n2) +
+                                " (d T_i, then d A_i)");
+  }
+  if (!directions.allFinite()) {
+    throw std::invalid_argument("sensitivity.directions: expected finite entries");
+  }
+  const Eigen::MatrixXd seed =
+      directions.size() > 0 ? directions : Eigen::MatrixXd(Eigen::MatrixXd::Identity(n2, n2));
   FlightOptions o = options;
   o.record_extremes = true;
-  SensitivityHook hook(plant, ctrl, reference);
+  SensitivityHook hook(plant, ctrl, reference, seed);
   FlightResult flight = detail::simulate_flight_hooked(plant, ctrl, reference, o, hook);
   return hook.finish(std::move(flight));
 }

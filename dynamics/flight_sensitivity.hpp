@@ -23,7 +23,8 @@
 
 namespace gsashape::dynamics {
 
-/// A flight with the gradients of its swing extremes. Gradient vectors have 2N entries,
+/// A flight with the gradients of its swing extremes. Gradient vectors have 2N entries
+/// (or one per column of the `directions` given to simulate_flight_sensitivity),
 /// N = reference.shaper().size(): first d/dT_0 .. d/dT_{N-1} [deg/s], then d/dA_0 ..
 /// d/dA_{N-1} [deg per unit amplitude], each a partial derivative with every other T_j,
 /// A_j held (Σ A_j = 1 is the caller's constraint: a feasible direction δ has Σ δA_j = 0,
@@ -41,8 +42,8 @@ struct FlightSensitivity {
   /// deg]; likewise R_β. Where two extremes tie for the max or min, R is not differentiable
   /// and this is the gradient of the one the flight found first.
   Eigen::VectorXd range_alpha_gradient, range_beta_gradient;
-  /// Sensitivities of the final state x(t_reached), 28 x 2N (state units per s or per unit
-  /// amplitude).
+  /// Sensitivities of the final state x(t_reached), 28 x 2N (or 28 x k) (state units per s
+  /// or per unit amplitude).
   Eigen::MatrixXd final_state_sensitivity;
   /// Right-hand-side evaluations spent on the sensitivities (beyond flight.rhs_evaluations).
   long sensitivity_rhs_evaluations = 0;
@@ -56,14 +57,24 @@ struct FlightSensitivity {
 /// flight starts at t = 0: moving such an impulse earlier changes nothing). An impulse
 /// after options.duration has zero gradient. If the flight fails (flight.status is not
 /// kSuccess) every gradient entry is NaN.
-/// Cost: about 1 + (number of nonzero columns) times the right-hand-side work of a flight.
+///
+/// `directions` (optional, 2N x k): integrate the derivatives along its k columns, each a
+/// direction (δT_0..δT_{N-1}, δA_0..δA_{N-1}), instead of along the 2N coordinates (the
+/// default, the identity); every gradient then has k entries, gradient_(T,A) · column. The
+/// design passes d(T, A)/dx of its parameterisation and gets d/dx of its box directly, for
+/// k instead of 2N columns of work.
+/// Cost: about 1 + (number of nonzero columns) times the right-hand-side work of a flight:
+/// the same as k + 1 flights' forward differences (see docs/benchmarks.md).
 /// Thread-safe: shares nothing mutable.
 /// @throws std::invalid_argument as simulate_flight, and for a reference that is not a
 ///         shaped step, naming the field: "reference.pieces has 2 entries: expected 1 (a
-///         shaped step)" or "reference.pieces[0].velocity = ...: expected 0 (a step)".
+///         shaped step)" or "reference.pieces[0].velocity = ...: expected 0 (a step)"; for
+///         `directions` with other than 2N rows or a non-finite entry ("sensitivity.directions
+///         has 3 rows: expected 2N = 18 ...").
 FlightSensitivity simulate_flight_sensitivity(const PlantParams& plant,
                                               const ControllerParams& ctrl,
                                               const Reference& reference,
-                                              const FlightOptions& options);
+                                              const FlightOptions& options,
+                                              const Eigen::MatrixXd& directions = {});
 
 }  // namespace gsashape::dynamics

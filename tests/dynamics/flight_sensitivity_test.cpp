@@ -335,3 +335,44 @@ TEST_CASE("flight sensitivity: a reference that is not a shaped step throws nami
                  [&] { simulate_flight_sensitivity(p, c, Reference::paper_step(), bad); }),
              Contains("flight.duration"));
 }
+
+TEST_CASE("flight sensitivity: derivatives along given directions are the gradient times them",
+          "[dynamics][flight_sensitivity]") {
+  const Shaper s = robust();
+  const auto n2 = static_cast<Eigen::Index>(2 * s.size());
+  const PlantParams p = plant_at(0.4, 0.7);
+  const ControllerParams c;
+  const Reference r = Reference::paper_step(s);
+  const FlightOptions o = tight(1e-10);
+  const FlightSensitivity full = simulate_flight_sensitivity(p, c, r, o);
+  // Three directions: T_3 alone, mass from A_0 to A_5, and a mix of all entries.
+  Eigen::MatrixXd d = Eigen::MatrixXd::Zero(n2, 3);
+  d(3, 0) = 1.0;
+  d(n2 / 2 + 5, 1) = 1.0;
+  d(n2 / 2, 1) = -1.0;
+  for (Eigen::Index i = 0; i < n2; ++i) d(i, 2) = std::sin(1.0 + static_cast<double>(i));
+  const FlightSensitivity along = simulate_flight_sensitivity(p, c, r, o, d);
+  CHECK(along.flight.range_alpha_deg == full.flight.range_alpha_deg);
+  REQUIRE(along.alpha_extremes_gradient.size() == full.alpha_extremes_gradient.size());
+  // Both are the same linear ODE's solution, up to the directional differences' error
+  // (their ε differ), ~1e-7 of the gradients' scale: checked at 1e-5.
+  const double scale = full.range_alpha_gradient.cwiseAbs().maxCoeff();
+  REQUIRE(scale > 1.0);
+  const Eigen::VectorXd expect = d.transpose() * full.range_alpha_gradient;
+  REQUIRE(along.range_alpha_gradient.size() == 3);
+  for (Eigen::Index k = 0; k < 3; ++k) {
+    INFO("direction " << k << ": " << along.range_alpha_gradient[k] << " vs " << expect[k]);
+    CHECK(std::abs(along.range_alpha_gradient[k] - expect[k]) <= 1e-5 * scale);  // NaN fails
+  }
+  for (std::size_t e = 0; e < full.beta_extremes_gradient.size(); ++e) {
+    const Eigen::VectorXd want = d.transpose() * full.beta_extremes_gradient[e];
+    CHECK((along.beta_extremes_gradient[e] - want).cwiseAbs().maxCoeff() <= 1e-5 * scale);
+  }
+  CHECK_THAT(invalid_argument_message(
+                 [&] { simulate_flight_sensitivity(p, c, r, o, Eigen::MatrixXd::Zero(3, 2)); }),
+             Contains("sensitivity.directions has 3 rows: expected 2N = 18"));
+  Eigen::MatrixXd bad = d;
+  bad(0, 0) = std::nan("");
+  CHECK_THAT(invalid_argument_message([&] { simulate_flight_sensitivity(p, c, r, o, bad); }),
+             Contains("sensitivity.directions"));
+}
