@@ -155,11 +155,14 @@ TEST_CASE("flight sensitivity: the nominal flight is simulate_flight's, bit for 
 // central difference at 2h, which is 4 c h²: |CD(2h) − CD(h)| = 3 c h², so 1 x that is a
 // bound with 3x margin of c h²), and (b) the flights' integration error δ, amplified to δ/h.
 // δ: R at rtol = atol = 1e-11 is within kDelta of R at 1e-13 (checked below). The
-// sensitivities carry the directional differences' error (sqrt(eps) relative, ~1e-8) and
-// the nominal steps' truncation error at 1e-11: kSensRel relative.
+// sensitivities carry the directional differences' error: sqrt(eps) relative per
+// evaluation, accumulated over ~1000 steps and amplified by the dynamics. Measured at the
+// hardest point (m = 0.2 kg, L = 0.2 m, a fast lightly damped swing): changing ε by 0.6 %
+// moved dR_α/d(A_1 − A_0) by 2e-5 of its value, and the worst gap seen is 1.1e-5 |g|;
+// kSensRel = 1e-5 of |g| covers it together with (a) and (b) (the worst uses half).
 constexpr double kTol = 1e-11;
 constexpr double kDelta = 2e-9;  // [deg]
-constexpr double kSensRel = 1e-6;
+constexpr double kSensRel = 1e-5;
 
 TEST_CASE("flight sensitivity: gradients agree with central differences of full flights",
           "[dynamics][flight_sensitivity]") {
