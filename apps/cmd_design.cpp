@@ -16,7 +16,7 @@ struct Options {
   UncertainFlags uncertain;
   std::optional<long> impulses, nodes, degree, samples, max_evaluations, random_starts, seed,
       check_flights;
-  std::string duration, objective, estimator, algorithm, start, modes, out, check;
+  std::string duration, objective, estimator, algorithm, start, modes, out, check, gradients;
   std::vector<std::string> shapley_limits, constraints;
   std::optional<double> max_duration, horizon, rtol, atol, loop_tolerance, stall_tolerance;
   bool duration_alias = false;  ///< t_f came as the deprecated --duration
@@ -67,6 +67,11 @@ Runner setup(CLI::App& sub) {
                  "Trust region: stop (not converged) after two cycles in a row that each lower "
                  "the objective by less than this fraction of it (default 1e-5); larger stops "
                  "sooner, e.g. 1e-3 (docs/benchmarks.md), 0 never stops on a stall");
+  sub.add_option("--gradients", opt->gradients,
+                 "Trust region's Jacobians: sensitivity (default: one flight per node with "
+                 "forward sensitivities, exact to the flight's tolerance, about the cost of "
+                 "the differences' n + 1 flights) or differences (forward differences of "
+                 "flights, n + 1 per node)");
   sub.add_option("--start", opt->start,
                  "Starting shaper: classic (default: robust, minimax and nonrobust, each a "
                  "start), robust (the paper's), minimax, nonrobust, or a shaper JSON file");
@@ -117,6 +122,7 @@ Runner setup(CLI::App& sub) {
     if (!opt->algorithm.empty()) c.algorithm = opt->algorithm;
     if (!opt->start.empty()) c.start = opt->start;
     if (!opt->check.empty()) c.check = opt->check;
+    if (!opt->gradients.empty()) c.gradients = opt->gradients;
     if (!opt->modes.empty()) c.modes = opt->modes;
     if (opt->max_duration) {
       if (!(*opt->max_duration > 0.0) || !std::isfinite(*opt->max_duration)) {

@@ -76,6 +76,10 @@ void validate_design_config(const DesignConfig& c,
     throw UsageError(n("loop_tolerance", "--loop-tolerance") + " = " + fmt(c.loop_tolerance) +
                      ": expected 0 (the flights' own tolerances) or a tolerance below 1e-2");
   }
+  if (c.gradients != "sensitivity" && c.gradients != "differences") {
+    throw UsageError(n("gradients", "--gradients") + " = \"" + c.gradients +
+                     "\": expected sensitivity or differences");
+  }
   if (c.check != "quadrature" && c.check != "mc" && c.check != "none") {
     throw UsageError(n("check", "--check") + " = \"" + c.check +
                      "\": expected quadrature, mc or none");
@@ -117,6 +121,7 @@ void read_design(const ConfigTable& t, DesignConfig& c) {
   t.get("check_flights", c.check_flights);
   t.get("loop_tolerance", c.loop_tolerance);
   t.get("stall_tolerance", c.stall_tolerance);
+  t.get("gradients", c.gradients);
   t.get("check", c.check);
   t.get("modes", c.modes);
   validate_design_config(c, [&t](const char* key, const char*) { return t.full_key(key); });
@@ -194,6 +199,7 @@ design::DesignSpec design_spec(const Context& ctx, const DesignRequest& request)
   spec.estimator.seed = static_cast<std::uint64_t>(c.seed);
   spec.check_flights = static_cast<std::size_t>(c.check_flights);
   spec.loop_tolerance = c.loop_tolerance;
+  spec.gradients = c.gradients;
   spec.check = c.check_flights == 0 ? "none" : c.check;
   spec.comparison = request.comparison;
   spec.threads = request.threads;
@@ -269,6 +275,7 @@ nlohmann::json report_json(const design::DesignReport& rep, const DesignConfig& 
       {"superposition_flights", rep.cheap_flights},
       {"loop_tolerance", rep.loop_tolerance},
       {"stall_tolerance", c.stall_tolerance},
+      {"gradients", rep.gradients},
       {"estimator_setup_flights", rep.setup_flights},
       {"start_spread", result.start_spread},
       {"feasible", result.feasible},
@@ -363,7 +370,8 @@ void print_report(std::ostream& o, const design::DesignReport& rep, const Design
       << fixed(result.kkt_threshold, 6) << ")\n";
   }
   if (result.algorithm == design::DesignAlgorithm::kTrustRegion) {
-    o << "trust region: " << result.iterations << " Jacobians, " << result.peak_steps
+    o << "trust region: " << result.iterations << " Jacobians (" << rep.gradients << "), "
+      << result.peak_steps
       << " peak steps, " << result.bundle_steps << " bundle steps\n";
   }
   if (result.starts.size() > 1) {

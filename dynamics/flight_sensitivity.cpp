@@ -313,6 +313,15 @@ class SensitivityHook final : public detail::FlightHook {
   std::vector<std::pair<double, Eigen::VectorXd>> alpha_at_, beta_at_;  // (t, gradient)
 };
 
+}  // namespace
+
+bool is_shaped_step(const Reference& reference) {
+  const auto& pieces = reference.pieces();
+  return pieces.size() == 1 && (pieces.front().velocity.array() == 0.0).all();
+}
+
+namespace {
+
 void require_shaped_step(const Reference& reference) {
   const auto& pieces = reference.pieces();
   if (pieces.size() != 1) {

@@ -49,6 +49,9 @@ struct FlightSensitivity {
   long sensitivity_rhs_evaluations = 0;
 };
 
+/// True when simulate_flight_sensitivity takes `reference`: a shaped step (one piece, at rest).
+bool is_shaped_step(const Reference& reference);
+
 /// Flies the reference like simulate_flight and integrates the forward sensitivities of
 /// the state with respect to the shaper's impulse times and amplitudes along the same steps
 /// (see the file comment). Scope: a shaped step (Reference::step / paper_step, any p0, pf,

@@ -186,8 +186,10 @@ std::vector<std::string> scenario_parameter_names() {
   return names;
 }
 
-FlightResult fly_at(FlightScenario scenario, const Reference& reference,
-                    const std::vector<std::string>& names,
+namespace {
+
+// Sets the named parameters; true when one of them moves the mission.
+bool set_parameters(FlightScenario& scenario, const std::vector<std::string>& names,
                     const Eigen::Ref<const Eigen::VectorXd>& values) {
   if (static_cast<Eigen::Index>(names.size()) != values.size()) {
     throw std::invalid_argument("input values = " + std::to_string(values.size()) +
@@ -199,11 +201,31 @@ FlightResult fly_at(FlightScenario scenario, const Reference& reference,
     k.field(scenario) = values(static_cast<Eigen::Index>(i));
     rebuild = rebuild || k.moves_reference;
   }
-  if (rebuild) {
+  return rebuild;
+}
+
+}  // namespace
+
+FlightResult fly_at(FlightScenario scenario, const Reference& reference,
+                    const std::vector<std::string>& names,
+                    const Eigen::Ref<const Eigen::VectorXd>& values) {
+  if (set_parameters(scenario, names, values)) {
     return simulate_flight(scenario.plant, scenario.controller, scenario.reference(),
                            scenario.options);
   }
   return simulate_flight(scenario.plant, scenario.controller, reference, scenario.options);
+}
+
+FlightSensitivity fly_sensitivity_at(FlightScenario scenario, const Reference& reference,
+                                     const std::vector<std::string>& names,
+                                     const Eigen::Ref<const Eigen::VectorXd>& values,
+                                     const Eigen::MatrixXd& directions) {
+  if (set_parameters(scenario, names, values)) {
+    return simulate_flight_sensitivity(scenario.plant, scenario.controller, scenario.reference(),
+                                       scenario.options, directions);
+  }
+  return simulate_flight_sensitivity(scenario.plant, scenario.controller, reference,
+                                     scenario.options, directions);
 }
 
 }  // namespace gsashape::dynamics

@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include "dynamics/flight.hpp"
+#include "dynamics/flight_sensitivity.hpp"
 #include "dynamics/reference.hpp"
 #include "dynamics/shaper.hpp"
 
@@ -101,5 +102,14 @@ std::vector<std::string> scenario_parameter_names();
 FlightResult fly_at(FlightScenario scenario, const Reference& reference,
                     const std::vector<std::string>& names,
                     const Eigen::Ref<const Eigen::VectorXd>& values);
+
+/// fly_at with the forward sensitivities of the flight's swing extremes with respect
+/// to the shaper, along `directions` (simulate_flight_sensitivity; the reference must
+/// be a shaped step).
+/// @throws as fly_at and simulate_flight_sensitivity.
+FlightSensitivity fly_sensitivity_at(FlightScenario scenario, const Reference& reference,
+                                     const std::vector<std::string>& names,
+                                     const Eigen::Ref<const Eigen::VectorXd>& values,
+                                     const Eigen::MatrixXd& directions = {});
 
 }  // namespace gsashape::dynamics

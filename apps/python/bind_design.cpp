@@ -76,7 +76,7 @@ Design run(const py::object& config, const py::object& progress, const py::objec
            std::optional<long> random_starts, std::optional<long> seed,
            std::optional<std::string> check, std::optional<long> check_flights,
            std::optional<double> loop_tolerance, std::optional<double> stall_tolerance,
-           const py::object& modes,
+           std::optional<std::string> gradients, const py::object& modes,
            std::optional<double> horizon, std::optional<double> rtol,
            std::optional<double> atol, bool comparison) {
   const Session session(config);
@@ -94,6 +94,7 @@ Design run(const py::object& config, const py::object& progress, const py::objec
   set(c.check_flights, check_flights);
   set(c.loop_tolerance, loop_tolerance);
   set(c.stall_tolerance, stall_tolerance);
+  set(c.gradients, gradients);
   set(c.objective, objective);
   set(c.estimator, estimator);
   set(c.algorithm, algorithm);
@@ -215,7 +216,8 @@ void bind_design(py::module_& m) {
         py::arg("start") = py::none(), py::arg("random_starts") = py::none(),
         py::arg("seed") = py::none(), py::arg("check") = py::none(),
         py::arg("check_flights") = py::none(), py::arg("loop_tolerance") = py::none(),
-        py::arg("stall_tolerance") = py::none(), py::arg("modes") = py::none(),
+        py::arg("stall_tolerance") = py::none(), py::arg("gradients") = py::none(),
+        py::arg("modes") = py::none(),
         py::arg("horizon") = py::none(), py::arg("rtol") = py::none(), py::arg("atol") = py::none(),
         py::arg("comparison") = true,
         R"(The GSA shaper design of `gsashape design`, keywords as its flags.

@@ -63,6 +63,59 @@ ShapedModel shaped_flight_model(const dynamics::FlightScenario& scenario,
   };
 }
 
+namespace {
+
+// shaped_peaks_model()'s outputs of flight r; with gradients (one per entry of
+// r's alpha_extremes, beta_extremes) also the sensitivity columns, k per value.
+Eigen::VectorXd encode_peaks(const dynamics::FlightResult& r,
+                             const std::vector<Eigen::VectorXd>* alpha_gradient,
+                             const std::vector<Eigen::VectorXd>* beta_gradient, Eigen::Index k,
+                             const Eigen::VectorXd* range_alpha_gradient = nullptr,
+                             const Eigen::VectorXd* range_beta_gradient = nullptr) {
+  constexpr std::size_t K = kPeakCandidates;
+  constexpr auto kColumns = static_cast<Eigen::Index>(kPeakColumns);
+  const bool sens = alpha_gradient != nullptr;
+  // Pads are (t, value) = (-1, 0): the batch evaluator takes a non-finite
+  // output for a failed flight.
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(kColumns + (sens ? (2 + 4 * K) * k : 0));
+  for (Eigen::Index i = 2; i < kColumns; i += 2) y(i) = kNoPeak;
+  y.head<2>() = ranges(r);
+  if (sens) {
+    y.segment(kColumns, k) = *range_alpha_gradient;
+    y.segment(kColumns + k, k) = *range_beta_gradient;
+  }
+  Eigen::Index at = 2, slot = 0;
+  const std::vector<Eigen::VectorXd>* gradients[] = {alpha_gradient, beta_gradient};
+  int angle = 0;
+  for (const auto* record : {&r.alpha_extremes, &r.beta_extremes}) {
+    for (const int side : {1, -1}) {
+      std::vector<std::size_t> c;  // indices into the record
+      for (std::size_t e = 0; e < record->size(); ++e) {
+        if ((*record)[e].kind == 0 || (*record)[e].kind == side) c.push_back(e);
+      }
+      const std::size_t n = std::min(K, c.size());
+      std::partial_sort(c.begin(), c.begin() + static_cast<std::ptrdiff_t>(n), c.end(),
+                        [&](std::size_t a, std::size_t b) {
+                          return side * (*record)[a].value_deg > side * (*record)[b].value_deg;
+                        });
+      for (std::size_t j = 0; j < n; ++j) {
+        y(at + 2 * static_cast<Eigen::Index>(j)) = (*record)[c[j]].t;
+        y(at + 2 * static_cast<Eigen::Index>(j) + 1) = (*record)[c[j]].value_deg;
+        if (sens) {
+          y.segment(kColumns + 2 * k + (slot + static_cast<Eigen::Index>(j)) * k, k) =
+              (*gradients[angle])[c[j]];
+        }
+      }
+      at += static_cast<Eigen::Index>(2 * K);
+      slot += static_cast<Eigen::Index>(K);
+    }
+    ++angle;
+  }
+  return y;
+}
+
+}  // namespace
+
 ShapedModel shaped_peaks_model(const dynamics::FlightScenario& scenario,
                                std::vector<std::string> inputs) {
   check_inputs(inputs);
@@ -72,33 +125,34 @@ ShapedModel shaped_peaks_model(const dynamics::FlightScenario& scenario,
   return [s, names](const dynamics::Shaper& shaper,
                     const Eigen::Ref<const Eigen::VectorXd>& x) {
     const dynamics::FlightScenario shaped = s->with_shaper(shaper);
-    const auto r = fly(shaped, shaped.reference(), *names, x);
-    constexpr std::size_t K = kPeakCandidates;
-    // Pads are (t, value) = (-1, 0): the batch evaluator takes a non-finite
-    // output for a failed flight.
-    Eigen::VectorXd y = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(2 + 8 * K));
-    for (Eigen::Index i = 2; i < y.size(); i += 2) y(i) = kNoPeak;
-    y.head<2>() = ranges(r);
-    Eigen::Index at = 2;
-    for (const auto* record : {&r.alpha_extremes, &r.beta_extremes}) {
-      for (const int side : {1, -1}) {
-        std::vector<dynamics::Extremum> c;
-        for (const auto& e : *record) {
-          if (e.kind == 0 || e.kind == side) c.push_back(e);
-        }
-        const std::size_t k = std::min(K, c.size());
-        std::partial_sort(c.begin(), c.begin() + static_cast<std::ptrdiff_t>(k), c.end(),
-                          [side](const dynamics::Extremum& a, const dynamics::Extremum& b) {
-                            return side * a.value_deg > side * b.value_deg;
-                          });
-        for (std::size_t j = 0; j < k; ++j) {
-          y(at + 2 * static_cast<Eigen::Index>(j)) = c[j].t;
-          y(at + 2 * static_cast<Eigen::Index>(j) + 1) = c[j].value_deg;
-        }
-        at += static_cast<Eigen::Index>(2 * K);
-      }
+    return encode_peaks(fly(shaped, shaped.reference(), *names, x), nullptr, nullptr, 0);
+  };
+}
+
+ShapedModel shaped_peaks_sensitivity_model(const dynamics::FlightScenario& scenario,
+                                           std::vector<std::string> inputs,
+                                           Eigen::MatrixXd directions) {
+  check_inputs(inputs);
+  if (!dynamics::is_shaped_step(scenario.reference())) {
+    throw std::invalid_argument(
+        "reference: expected a shaped step for the flight sensitivities (the mission is "
+        "not one piece at rest)");
+  }
+  auto s = std::make_shared<dynamics::FlightScenario>(scenario);
+  s->options.record_extremes = true;
+  auto names = std::make_shared<const std::vector<std::string>>(std::move(inputs));
+  auto d = std::make_shared<const Eigen::MatrixXd>(std::move(directions));
+  return [s, names, d](const dynamics::Shaper& shaper,
+                       const Eigen::Ref<const Eigen::VectorXd>& x) {
+    const dynamics::FlightScenario shaped = s->with_shaper(shaper);
+    const dynamics::FlightSensitivity fs =
+        dynamics::fly_sensitivity_at(shaped, shaped.reference(), *names, x, *d);
+    if (fs.flight.status != dynamics::IntegrationStatus::kSuccess) {
+      throw std::runtime_error(fs.flight.message.empty() ? dynamics::to_string(fs.flight.status)
+                                                         : fs.flight.message);
     }
-    return y;
+    return encode_peaks(fs.flight, &fs.alpha_extremes_gradient, &fs.beta_extremes_gradient,
+                        d->cols(), &fs.range_alpha_gradient, &fs.range_beta_gradient);
   };
 }
 

@@ -43,6 +43,24 @@ inline constexpr double kNoPeak = -1.0;
 ShapedModel shaped_peaks_model(const dynamics::FlightScenario& scenario,
                                std::vector<std::string> inputs);
 
+/// Columns of shaped_peaks_model()'s outputs: 2 + 8 kPeakCandidates.
+inline constexpr std::size_t kPeakColumns = 2 + 8 * kPeakCandidates;
+
+/// shaped_peaks_model() with the exact derivatives of its outputs along the k
+/// columns of `directions` (2N x k: d(T_0..T_{N-1}, A_0..A_{N-1}) per direction,
+/// e.g. ShaperParameterization::jacobian), from one flight with forward
+/// sensitivities (dynamics::simulate_flight_sensitivity) instead of k + 1 flights.
+/// Outputs: the kPeakColumns of shaped_peaks_model(), then dR_alpha and dR_beta
+/// along the directions (k each), then for each of its 4 kPeakCandidates (t,
+/// value) pairs in order the derivatives of the value (k each; 0 for a pad).
+/// Scope: the scenario's mission must be a shaped step (dynamics::is_shaped_step).
+/// @throws std::invalid_argument naming "input" for a name the scenario does not know,
+/// "reference" when the mission is not a step, or as simulate_flight_sensitivity for the
+/// directions (per call, when their rows are not 2N of the shaper).
+ShapedModel shaped_peaks_sensitivity_model(const dynamics::FlightScenario& scenario,
+                                           std::vector<std::string> inputs,
+                                           Eigen::MatrixXd directions);
+
 /// Output names of extremes_flight_model(), in order.
 const std::vector<std::string>& extremes_outputs();
 

@@ -126,6 +126,14 @@ struct OptimizerOptions {
   /// Clarke subdifferential of the ranges from the competing peaks (see
   /// trust_region.hpp), at one more estimate per Jacobian. Empty: not measured.
   ShapedModel peaks_model;
+  /// Trust region, with peaks_model: the Jacobians from forward sensitivities
+  /// instead of forward differences. Called at each centre with d(T, A)/dx of the
+  /// parameterisation (2N x n), it gives shaped_peaks_sensitivity_model()'s model:
+  /// one flight per node instead of n + 1, exact to the flights' tolerance. Each
+  /// such flight costs about as much as the n + 1 it replaces (docs/benchmarks.md,
+  /// "Flight sensitivities"), so it counts as n + 1 estimates and flights in the
+  /// budget and the reports. Empty: forward differences (fd_step).
+  std::function<ShapedModel(const Eigen::MatrixXd& directions)> peaks_sensitivity_model;
   /// Trust region: first-order optimality reached when the KKT residual
   /// (projected on the box and the active constraints, multipliers by least
   /// squares; the smallest convex combination of those at the recent centres,

@@ -290,6 +290,10 @@ void DesignSpec::validate() const {
   if (check != "quadrature" && check != "mc" && check != "none") {
     throw std::invalid_argument("check = \"" + check + "\": expected quadrature, mc or none");
   }
+  if (gradients != "sensitivity" && gradients != "differences") {
+    throw std::invalid_argument("gradients = \"" + gradients +
+                                "\": expected sensitivity or differences");
+  }
   check_quadrature.validate();
   if (check == "mc" && check_flights < 8) {
     throw std::invalid_argument("check_flights = " + std::to_string(check_flights) +
@@ -403,6 +407,17 @@ DesignRun run_design(const DesignSpec& spec) {
     report_stage(spec, "superposition responses", 1, 1);
     oo.cheap_model = cheap.get();
     oo.peaks_model = shaped_peaks_model(loop_scenario, spec.inputs.names());
+    if (spec.gradients == "sensitivity") {
+      if (dynamics::is_shaped_step(loop_scenario.reference())) {
+        oo.peaks_sensitivity_model = [&loop_scenario, &spec](const Eigen::MatrixXd& d) {
+          return shaped_peaks_sensitivity_model(loop_scenario, spec.inputs.names(), d);
+        };
+        rep.gradients = "sensitivity";
+      } else {
+        rep.choices.push_back(
+            "gradients: differences, not sensitivity (the mission is not a shaped step)");
+      }
+    }
     oo.algorithm = algorithm;
   }
   oo.progress = [&spec, budget](int k, double, double) {

@@ -836,8 +836,53 @@ struct Measured {
 using FlyFn = std::function<NodeEstimator::Runs(const std::vector<std::vector<double>>&,
                                                 const ShapedModel&)>;
 
+// The Jacobian from one flight per node with forward sensitivities (options'
+// peaks_sensitivity_model): exact derivatives, written as the forward-difference
+// probes they replace (probe i = centre + h_i d/dx_i, the peaks' times kept), so
+// that everything downstream reads one layout.
+Measured measure_by_sensitivities(const Problem& p, const std::vector<double>& xc,
+                                  const Eigen::MatrixXd& Yc, const Values& vc, const FlyFn& fly) {
+  const std::size_t n = xc.size();
+  const auto k = static_cast<Eigen::Index>(n);
+  const ShapedModel model = p.options.peaks_sensitivity_model(p.param.jacobian(xc));
+  const auto runs = fly({xc}, model);
+  Measured m;
+  if (!runs.failures[0].empty()) {
+    m.failure = "gradient flights: " + runs.failures[0];
+    return m;
+  }
+  const Eigen::MatrixXd& S = runs.outputs[0];
+  constexpr auto kColumns = static_cast<Eigen::Index>(kPeakColumns);
+  const Eigen::MatrixXd centre = S.leftCols(kColumns);
+  const double h = p.options.fd_step;
+  std::vector<Eigen::MatrixXd> probes(n, centre);
+  std::vector<double> steps(n, h);
+  for (Eigen::Index i = 0; i < k; ++i) {
+    Eigen::MatrixXd D(Yc.rows(), Yc.cols());
+    for (Eigen::Index o = 0; o < Yc.cols(); ++o) D.col(o) = S.col(kColumns + o * k + i);
+    m.D.push_back(D);
+    auto& pr = probes[static_cast<std::size_t>(i)];
+    pr.leftCols(Yc.cols()) += h * D;
+    for (Eigen::Index slot = 0; slot < static_cast<Eigen::Index>(4 * kPeakCandidates); ++slot) {
+      pr.col(3 + 2 * slot) += h * S.col(kColumns + 2 * k + slot * k + i);
+    }
+  }
+  std::vector<double> gf;
+  std::vector<std::vector<double>> gg;
+  p.gradients(Yc, m.D, gf, gg);
+  m.residual = kkt_residual(xc, gf, gg, vc, p.problem, 1e-3, m.lambda);
+  const PeakFlights pf{centre, std::move(probes), steps};
+  const OutputGradients og = output_gradients(p, Yc);
+  m.peaks = peak_measure(p, xc, Yc, vc, pf, kBundleRadius, m.lambda, og);
+  if (og.ok) m.linear = peak_linearisation(pf, Yc, og);
+  return m;
+}
+
 Measured measure_at(const Problem& p, const std::vector<double>& xc, const Eigen::MatrixXd& Yc,
                     const Values& vc, const ShapedModel& peaks_model, const FlyFn& fly) {
+  if (peaks_model && p.options.peaks_sensitivity_model) {
+    return measure_by_sensitivities(p, xc, Yc, vc, fly);
+  }
   const std::size_t n = xc.size();
   const double fd = p.options.fd_step;
   std::vector<std::vector<double>> probes;
@@ -1207,6 +1252,12 @@ class TrustRegionRun {
                                   [this](const auto& xs, const ShapedModel& model) {
                                     return fly(xs, model);
                                   });
+    if (options.peaks_model && options.peaks_sensitivity_model) {
+      // One sensitivity flight per node costs what the n probes' flights did:
+      // the budget and the flight count stay in those units.
+      used += static_cast<int>(n);
+      result.flights += per * n;
+    }
     if (!m.failure.empty()) {
       fail(m.failure);
       return Next::kFailed;

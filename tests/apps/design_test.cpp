@@ -127,3 +127,29 @@ TEST_CASE("design --stall-tolerance sets the stall rule and the JSON says it", "
   CHECK(jn["status"].get<std::string>().find("stall_tolerance") == std::string::npos);
   CHECK(jn["evaluations"].get<int>() >= jl["evaluations"].get<int>());
 }
+
+TEST_CASE("design --gradients: sensitivities by default, differences on request, the same "
+          "budget", "[apps][design]") {
+  const std::string base =
+      "design --nodes 3 --max-evaluations 60 --random-starts 0 --horizon 4 --impulses 5 "
+      "--no-comparison --check none --modes 0.5615:0.0318 --json";
+  const auto exact = run_cli(base);
+  INFO(exact.err);
+  REQUIRE((exact.exit_code == 0 || exact.exit_code == 1));
+  const auto je = exact.json();
+  CHECK(je["gradients"].get<std::string>() == "sensitivity");
+  const auto fd = run_cli(base + " --gradients differences");
+  INFO(fd.err);
+  REQUIRE((fd.exit_code == 0 || fd.exit_code == 1));
+  const auto jd = fd.json();
+  CHECK(jd["gradients"].get<std::string>() == "differences");
+  // A sensitivity Jacobian counts as the n + 1 flights it replaces: neither run
+  // passes its budget, and both took Jacobians.
+  for (const auto* j : {&je, &jd}) {
+    CHECK((*j)["evaluations"].get<int>() <= 60);
+    CHECK((*j)["trust_region_iterations"].get<int>() >= 1);
+  }
+  // The start is the same shaper, so the first Jacobian's objective is the same.
+  CHECK(je["starts"][0]["start_objective"].get<double>() ==
+        jd["starts"][0]["start_objective"].get<double>());
+}

@@ -115,3 +115,29 @@ TEST_CASE("an input that moves the mission rules out the superposition model") {
   CHECK_THROWS_WITH(design::run_design(spec),
                     Catch::Matchers::Contains("cannot vary the mission's reference.* keys"));
 }
+
+TEST_CASE("the trust region's Jacobians: sensitivities for a step, differences otherwise, said") {
+  auto spec = tiny_spec(0.0);
+  spec.optimizer.max_evaluations = 30;  // past the multi-start: at least one Jacobian
+  spec.optimizer.random_starts = 0;
+  const auto step = design::run_design(spec);
+  REQUIRE(step.report);
+  CHECK(step.report->gradients == "sensitivity");
+  CHECK(step.report->result.iterations >= 1);
+  spec.gradients = "differences";
+  const auto fd = design::run_design(spec);
+  REQUIRE(fd.report);
+  CHECK(fd.report->gradients == "differences");
+  // A velocity pulse is not a shaped step: the design falls back and says so.
+  spec.gradients = "sensitivity";
+  spec.scenario.mission.kind = dynamics::Mission::Kind::kVelocityPulse;
+  spec.nominal.mission.kind = dynamics::Mission::Kind::kVelocityPulse;
+  const auto pulse = design::run_design(spec);
+  REQUIRE(pulse.report);
+  CHECK(pulse.report->gradients == "differences");
+  bool said = false;
+  for (const auto& c : pulse.report->choices) said = said || c.find("gradients: differences") == 0;
+  CHECK(said);
+  spec.gradients = "adjoint";
+  CHECK_THROWS_WITH(design::run_design(spec), Catch::Contains("gradients = \"adjoint\""));
+}

@@ -3,6 +3,7 @@
 #include "shaping/design/trust_region.hpp"
 
 #include <cmath>
+#include <functional>
 
 #include <catch2/catch.hpp>
 
@@ -160,6 +161,30 @@ struct Kink {
   gs::ShapedModel peaks_model() const {
     return [this](const dyn::Shaper& sh, const auto&) { return peaks(sh); };
   }
+  // peaks() with its exact derivatives along `d` (2N x k), in the layout of
+  // shaped_peaks_sensitivity_model: the peak at t = 1 s has value s, the one at
+  // 2 s has -s, the min (t = 0) is 0; ds/d(T, A) is the unit vector of T_1.
+  Eigen::VectorXd sensitivities(const dyn::Shaper& sh, const Eigen::MatrixXd& d) const {
+    constexpr auto K = static_cast<Eigen::Index>(gs::kPeakCandidates);
+    constexpr auto C = static_cast<Eigen::Index>(gs::kPeakColumns);
+    const Eigen::Index k = d.cols();
+    const double sign = sh.times()[1] - c >= 0.0 ? 1.0 : -1.0;
+    const Eigen::VectorXd g = d.row(1).transpose();
+    Eigen::VectorXd y = Eigen::VectorXd::Zero(C + (2 + 4 * K) * k);
+    y.head(C) = peaks(sh);
+    for (Eigen::Index o = 0; o < 2; ++o) {
+      y.segment(C + o * k, k) = sign * g;  // R = |s|
+      const Eigen::Index slot = o * 2 * K;  // the max side's first two candidates
+      y.segment(C + 2 * k + slot * k, k) = sign * g;
+      y.segment(C + 2 * k + (slot + 1) * k, k) = -sign * g;
+    }
+    return y;
+  }
+  std::function<gs::ShapedModel(const Eigen::MatrixXd&)> sensitivity_model() const {
+    return [this](const Eigen::MatrixXd& d) -> gs::ShapedModel {
+      return [this, d](const dyn::Shaper& sh, const auto&) { return sensitivities(sh, d); };
+    };
+  }
   // The 2 x 2 PCE on the kinked outputs, exact for them: they do not depend
   // on the inputs (the kink is in the shaper). The models refer to *this.
   gs::PceEstimator estimator(const Fixture& f) const {
@@ -196,6 +221,18 @@ TEST_CASE("stationarity: the peaks find Clarke stationarity at a kink, and agree
   const auto away = gs::stationarity_at(f.problem, estimator, peaks, off, oo);
   CHECK(away.kkt_residual > 1.0);
   CHECK(std::abs(away.peak_measure - away.kkt_residual) <= 1e-9 * away.kkt_residual);
+  // Exact Jacobians (the sensitivity path) measure the same: R is linear in
+  // T_1 on each side of the kink, so the forward differences were exact too,
+  // up to the rounding of s over the 1e-4 step.
+  gs::OptimizerOptions os = oo;
+  os.peaks_sensitivity_model = kink.sensitivity_model();
+  for (const dyn::Shaper* shaper : {static_cast<const dyn::Shaper*>(&f.start), &off}) {
+    const auto fd = gs::stationarity_at(f.problem, estimator, peaks, *shaper, oo);
+    const auto exact = gs::stationarity_at(f.problem, estimator, peaks, *shaper, os);
+    CHECK(exact.estimates == fd.estimates);  // counted as the n + 1 flights they replace
+    CHECK(std::abs(exact.kkt_residual - fd.kkt_residual) <= kRounding * (1.0 + fd.kkt_residual));
+    CHECK(std::abs(exact.peak_measure - fd.peak_measure) <= kRounding * (1.0 + fd.peak_measure));
+  }
   // Without a peaks model only the forward differences are measured.
   const auto none = gs::stationarity_at(f.problem, estimator, {}, f.start, oo);
   CHECK(std::isnan(none.peak_measure));
@@ -231,4 +268,11 @@ TEST_CASE("peak steps: the minimax programme lands on a kink and converges there
   CHECK(r.converged);
   CHECK(r.optimality <= r.kkt_threshold);
   CHECK(r.status.find("converged") != std::string::npos);
+  // The same with exact Jacobians: the same landing and verdict.
+  oo.peaks_sensitivity_model = kink.sensitivity_model();
+  const auto e = gs::optimize_shaper(f.problem, estimator, oo);
+  REQUIRE(e.estimate.ok());
+  CHECK(e.objective <= kSolverTolerance);
+  CHECK(std::abs(e.shaper.times()[1] - kink.c) <= kSolverTolerance);
+  CHECK(e.converged);
 }
