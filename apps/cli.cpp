@@ -89,8 +89,20 @@ void reject_empty_values(CLI::App& sub) {
                              : std::string();
       },
       "");
+  // CLI11 reads "0x10" as 16 for a number flag; the house reads numbers in
+  // decimal only (uq::parse_number, which every LO:HI, spec and CSV cell uses).
+  const CLI::Validator decimal(
+      [](std::string& value) {
+        const bool hex =
+            value.find("0x") != std::string::npos || value.find("0X") != std::string::npos;
+        return hex ? "\"" + value + "\": expected a decimal number, not hexadecimal"
+                   : std::string();
+      },
+      "");
   for (CLI::Option* o : sub.get_options()) {
     if (o->get_type_size_max() > 0) o->check(non_empty);
+    const std::string type = o->get_type_name();
+    if (type == "INT" || type == "UINT" || type == "FLOAT") o->check(decimal);
   }
 }
 
@@ -103,10 +115,15 @@ std::string conversion_message(const std::string& what, CLI::App& app) {
   const auto eq = rest.find(" = ");
   if (eq == std::string::npos) return what;
   const std::string name = rest.substr(0, eq), value = rest.substr(eq + 3);
+  // The type of the flag in the command being parsed: "--mass" is LO:HI text
+  // in paper but a number in simulate.
   std::string type;
-  for (CLI::App* sub : app.get_subcommands({})) {
-    for (const CLI::Option* o : sub->get_options()) {
-      if (o->check_name(name) && type.empty()) type = o->get_type_name();
+  for (const bool parsed_only : {true, false}) {
+    for (CLI::App* sub : app.get_subcommands({})) {
+      if (parsed_only && !sub->parsed()) continue;
+      for (const CLI::Option* o : sub->get_options()) {
+        if (o->check_name(name) && type.empty()) type = o->get_type_name();
+      }
     }
   }
   std::string expected = "a value of type " + type;

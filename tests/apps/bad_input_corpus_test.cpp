@@ -135,6 +135,19 @@ TEST_CASE("bad flags of every command exit 2 naming the flag", "[apps][corpus]")
       {"simulate --mass nan", "--mass"},
       {"simulate --mass inf", "--mass"},
       {"simulate --mass 1e999", "--mass"},
+      // CLI11 read hexadecimal ("0x10" = 16) for number flags, where every
+      // other number (LO:HI, specs, CSV cells) is decimal only.
+      {"simulate --mass 0x10", "--mass: \"0x10\": expected a decimal number"},
+      {"simulate --mass 0x1p-1", "--mass: \"0x1p-1\": expected a decimal number"},
+      {"pce --nodes 0x3", "--nodes: \"0x3\": expected a decimal number"},
+      {"mc --samples 0X10", "--samples: \"0X10\": expected a decimal number"},
+      {"mc --threads 0x2", "--threads: \"0x2\": expected a decimal number"},
+      {"study --split 0.5,0x1", "--split: \"0x1\": expected a decimal number"},
+      // The type named is the parsed command's: --mass is a number in
+      // simulate, identify and shapers (it was "a value of type TEXT", from paper).
+      {"simulate --mass 1_0", "--mass = \"1_0\": expected a number"},
+      {"identify --length x", "--length = \"x\": expected a number"},
+      {"shapers --mass on", "--mass = \"on\": expected a number"},
       {"simulate --mass -1", "--mass (plant.payload_mass) = -1"},
       {"simulate --mass 0", "--mass (plant.payload_mass) = 0"},
       {"simulate --length 0", "--length (plant.cable_length) = 0"},
