@@ -98,7 +98,9 @@ Runner setup(CLI::App& sub) {
     warn_deprecated(ctx, opt->duration_alias, "--duration", "--shaper-duration");
     const std::string duration_flag = opt->duration_alias ? "--duration" : "--shaper-duration";
     // Before the optimisation: a bad --out must not lose its result.
-    if (!opt->out.empty()) check_output_file("--out", opt->out);
+    if (!opt->out.empty()) {
+      check_output_file("--out", opt->out, {{"--config", ctx.config_path}, {"--start", opt->start}});
+    }
     DesignRequest request;
     DesignConfig& c = request.config;
     c = ctx.config.get<DesignConfig>();

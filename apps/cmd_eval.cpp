@@ -20,7 +20,11 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--data", opt->data, "CSV with one column per model input")->required();
   sub.add_option("--out", opt->out, "Write the CSV here instead of printing it");
   return [opt](const Context& ctx) {
-    if (!opt->out.empty()) check_output_file("--out", opt->out);
+    if (!opt->out.empty()) {
+      check_output_file(
+          "--out", opt->out,
+          {{"--config", ctx.config_path}, {"--model", opt->model}, {"--data", opt->data}});
+    }
     const SavedModel m = model_from_json(read_json_file("--model", opt->model), opt->model);
     const CsvTable t = read_csv("--data", opt->data);
     const std::size_t d = m.inputs.size();

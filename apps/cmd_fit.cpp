@@ -181,7 +181,9 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--save", opt->save, "Write the fitted expansions to this model file (JSON)");
 
   return [opt](const Context& ctx) {
-    if (!opt->save.empty()) check_output_file("--save", opt->save);
+    if (!opt->save.empty()) {
+      check_output_file("--save", opt->save, {{"--config", ctx.config_path}, {"--data", opt->data}});
+    }
     const auto& cfg = ctx.config.get<PceConfig>();
     std::vector<std::string> names;
     std::vector<uq::Distribution> dists;

@@ -48,7 +48,10 @@ Runner setup(CLI::App& sub) {
                  "FFT length factor over the record (power of two above; default 8)");
 
   return [opt](const Context& ctx) {
-    if (!opt->spectrum_path.empty()) check_output_file("--spectrum", opt->spectrum_path);
+    if (!opt->spectrum_path.empty()) {
+      check_output_file("--spectrum", opt->spectrum_path,
+                        {{"--config", ctx.config_path}, {"--shaper-file", opt->flight.shaper_file}});
+    }
     dynamics::FlightScenario s = flight_scenario(ctx, opt->flight);
     if (opt->mass) s.plant.payload_mass = *opt->mass;
     if (opt->length) s.plant.cable_length = *opt->length;

@@ -501,7 +501,7 @@ int run(const Context& base, const Options& opt) {
 int run_study(const Context& ctx, const Options& opt) {
   const auto t_start = std::chrono::steady_clock::now();
   require_gnuplot();  // the report needs it: fail before the long run
-  check_output_dir("--out", opt.out);
+  check_output_dir("--out", opt.out, {{"--config", ctx.config_path}});
   const long mc_samples = opt.mc_samples.value_or(opt.quick ? 16 : kDefaultMcSamples);
   if (mc_samples < 2) {
     throw UsageError("--mc-samples = " + std::to_string(mc_samples) + ": expected >= 2");

@@ -221,7 +221,8 @@ Runner setup(CLI::App& sub) {
                  "Worker threads of the flights (default 0 = all cores)");
 
   return [opt](const Context& ctx) {
-    check_output_dir("--out", opt->out);  // before the identification flight
+    // Before the identification flight.
+    check_output_dir("--out", opt->out, {{"--config", ctx.config_path}, {"--design", opt->design}});
     ReportOptions ro;
     ro.threads = opt->threads;
     if (opt->grid) ro.grid = check_report_grid("--grid", *opt->grid);

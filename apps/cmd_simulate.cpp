@@ -56,7 +56,8 @@ Runner setup(CLI::App& sub) {
                        ": expected a finite value > 0");
     }
     if (!opt->trace_path.empty()) {
-      check_output_file("--trace", opt->trace_path);
+      check_output_file("--trace", opt->trace_path,
+                        {{"--config", ctx.config_path}, {"--shaper-file", opt->flight.shaper_file}});
       const double points = s.options.duration / opt->trace_interval;
       if (points > kMaxTracePoints) {
         throw UsageError("--trace-interval = " + fmt(opt->trace_interval) + ": " +

@@ -637,7 +637,9 @@ int run(const Context& ctx, const Options& o) {
   std::string modes_source;
   const std::vector<NamedShaper> shapers = study_shapers(ctx, o, base, &modes_source);
   if (!o.cache.empty()) {  // each shaper's cache file, before the first shaper's flights
-    for (const auto& sh : shapers) check_output_file("--cache", o.cache + "." + sh.name);
+    std::vector<InputPath> read{{"--config", ctx.config_path}};
+    for (const auto& f : o.shaper_files) read.push_back({"--shaper-file", f});
+    for (const auto& sh : shapers) check_output_file("--cache", o.cache + "." + sh.name, read);
   }
   if (!o.out.empty()) {
     std::error_code ec;

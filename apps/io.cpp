@@ -63,13 +63,47 @@ bool write_all(int fd, const std::string& content) {
   return true;
 }
 
+// The input among `inputs` that is the file `target` (an existing file), if any.
+const InputPath* same_file(const fs::path& target, const std::vector<InputPath>& inputs) {
+  for (const auto& in : inputs) {
+    std::error_code ec;
+    if (!in.path.empty() && fs::equivalent(target, in.path, ec) && !ec) return &in;
+  }
+  return nullptr;
+}
+
+// The input among `inputs` that lies inside the existing directory `dir`, if any.
+const InputPath* inside_dir(const fs::path& dir, const std::vector<InputPath>& inputs) {
+  std::error_code ec;
+  const fs::path root = fs::canonical(dir, ec);
+  if (ec) return nullptr;
+  for (const auto& in : inputs) {
+    if (in.path.empty()) continue;
+    const fs::path p = fs::weakly_canonical(in.path, ec);
+    if (ec) continue;
+    auto r = root.begin();
+    auto q = p.begin();
+    for (; r != root.end() && q != p.end() && *r == *q; ++r, ++q) {
+    }
+    if (r == root.end()) return &in;
+  }
+  return nullptr;
+}
+
 }  // namespace
 
-void check_output_file(const std::string& field, const std::string& path) {
+void check_output_file(const std::string& field, const std::string& path,
+                       const std::vector<InputPath>& inputs) {
   if (path.empty()) throw UsageError(field + " = \"\": expected a file path");
   const fs::path target = resolve_symlinks(field, path);
   std::error_code ec;
   const fs::file_status st = fs::status(target, ec);
+  if (fs::exists(st)) {
+    if (const InputPath* in = same_file(target, inputs)) {
+      throw UsageError(field + " = " + quoted(path) + ": expected a file other than " +
+                       in->field + "'s " + quoted(in->path) + ", which it would overwrite");
+    }
+  }
   if (fs::is_directory(st)) {
     throw UsageError(field + " = " + quoted(path) + ": expected a file, got a directory");
   }
@@ -92,13 +126,20 @@ void check_output_file(const std::string& field, const std::string& path) {
   }
 }
 
-void check_output_dir(const std::string& field, const std::string& path) {
+void check_output_dir(const std::string& field, const std::string& path,
+                      const std::vector<InputPath>& inputs) {
   if (path.empty()) throw UsageError(field + " = \"\": expected a directory path");
   const fs::path target = resolve_symlinks(field, path);
   std::error_code ec;
   const fs::file_status st = fs::status(target, ec);
   if (fs::exists(st) && !fs::is_directory(st)) {
     throw UsageError(field + " = " + quoted(path) + ": expected a directory, got a file");
+  }
+  if (fs::is_directory(st)) {
+    if (const InputPath* in = inside_dir(target, inputs)) {
+      throw UsageError(field + " = " + quoted(path) + ": expected a directory that does not hold " +
+                       in->field + "'s " + quoted(in->path) + " (it is replaced whole)");
+    }
   }
   fs::path parent = target.lexically_normal().parent_path();
   if (target.lexically_normal().filename().empty()) parent = parent.parent_path();  // "dir/"

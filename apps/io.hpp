@@ -32,14 +32,24 @@ inline constexpr std::size_t kMaxShaperImpulses = 10000;
 /// by <= 5e-5) sums within 4.5e-4 of 1. The library itself accepts 1e-9.
 inline constexpr double kShaperSumRenormalise = 1e-3;
 
+/// An input file of the command, by the flag that gave it ("--data", "--config").
+struct InputPath {
+  std::string field, path;  ///< an empty path is no input
+};
+
 /// Checks, before any work, that `path` can be written as a file: not empty,
-/// not a directory, in an existing directory. @throws UsageError naming `field`.
-void check_output_file(const std::string& field, const std::string& path);
+/// not a directory, in an existing directory, and none of `inputs` (writing
+/// the result over the command's own input would destroy it).
+/// @throws UsageError naming `field`.
+void check_output_file(const std::string& field, const std::string& path,
+                       const std::vector<InputPath>& inputs = {});
 
 /// Checks, before any work, that `path` can be created or replaced as a
-/// directory: not empty, not an existing non-directory, with an existing parent.
+/// directory: not empty, not an existing non-directory, with an existing parent,
+/// and holding none of `inputs` (the directory is replaced whole).
 /// @throws UsageError naming `field`.
-void check_output_dir(const std::string& field, const std::string& path);
+void check_output_dir(const std::string& field, const std::string& path,
+                      const std::vector<InputPath>& inputs = {});
 
 /// Writes `content` to `path` (see the file comment: symlinks followed, special
 /// files in place, regular files by temporary file and rename).

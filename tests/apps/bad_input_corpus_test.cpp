@@ -100,7 +100,10 @@ Outcome run_in(const std::string& dir, const std::string& args) {
 void check_corpus(const std::vector<BadInput>& cases) {
   for (const auto& c : cases) {
     const std::string dir = gsashape::test::temp_dir("corpus");
-    for (const auto& f : c.files) gsashape::test::write_text(dir + "/" + f.name, f.content);
+    for (const auto& f : c.files) {
+      fs::create_directories(fs::path(dir + "/" + f.name).parent_path());
+      gsashape::test::write_text(dir + "/" + f.name, f.content);
+    }
     fs::create_directory(dir + "/sub");  // an existing directory, for "a directory given as a file"
     gsashape::test::write_text(dir + "/keep.csv", "existing content\n");  // must survive
     const auto before = snapshot(dir);
@@ -566,5 +569,33 @@ TEST_CASE("bad output paths exit 2 before any work and touch nothing", "[apps][c
       {"study --out {d}/keep.csv", "--out"},
       {"study --out {d}/nodir/x", "--out"},
       {"study --out {d}/o --figures {d}/keep.csv", "--figures"},
+      // An output path that is one of the command's own inputs: the result
+      // would replace the data, model, shaper or config it was computed from.
+      {"fit --data {d}/r.csv --input x1=uniform:0:1 --output y --save {d}/r.csv",
+       "--save = \"" /* + dir */, {{"r.csv", kRuns}}},
+      {"fit --data {d}/r.csv --input x1=uniform:0:1 --output y --save {d}/./r.csv",
+       "expected a file other than --data's", {{"r.csv", kRuns}}},
+      {"fit --config {d}/c.toml --data {d}/r.csv --input x1=uniform:0:1 --output y "
+       "--save {d}/c.toml",
+       "expected a file other than --config's", {{"r.csv", kRuns}, {"c.toml", "\n"}}},
+      {"eval --model {d}/m.json --data {d}/p.csv --out {d}/p.csv",
+       "expected a file other than --data's", {{"m.json", kModel}, {"p.csv", "x\n0.5\n"}}},
+      {"eval --model {d}/m.json --data {d}/p.csv --out {d}/m.json",
+       "expected a file other than --model's", {{"m.json", kModel}, {"p.csv", "x\n0.5\n"}}},
+      {"simulate --shaper-file {d}/s.json --trace {d}/s.json",
+       "--trace = \"" /* + dir */, {{"s.json", kShaper}}},
+      {"simulate --config {d}/c.toml --trace {d}/c.toml",
+       "expected a file other than --config's", {{"c.toml", "\n"}}},
+      {"identify --config {d}/c.toml --spectrum {d}/c.toml",
+       "expected a file other than --config's", {{"c.toml", "\n"}}},
+      {"design --start {d}/s.json --out {d}/s.json --check none --no-comparison --max-evaluations 2",
+       "expected a file other than --start's", {{"s.json", kShaper}}},
+      // report and paper replace --out whole: an input inside it was deleted.
+      {"report --out {d}/rep --config {d}/rep/c.toml --grid 2 --mc-samples 2 --pce-nodes 2",
+       "expected a directory that does not hold --config's", {{"rep/c.toml", "\n"}}},
+      {"report --out {d}/rep/ --design {d}/rep/../rep/r.json",
+       "expected a directory that does not hold --design's", {{"rep/r.json", "{}"}}},
+      {"paper --out {d}/rep --config {d}/rep/c.toml --quick",
+       "expected a directory that does not hold --config's", {{"rep/c.toml", "\n"}}},
   });
 }
