@@ -39,7 +39,7 @@ Runner setup(CLI::App& sub) {
       for (std::size_t i = 0; i < d; ++i) {
         const double x = t.rows[k][cols[i]];
         if (!(x >= m.inputs[i].lower() && x <= m.inputs[i].upper())) {
-          throw UsageError(t.source + ": line " + std::to_string(k + 2) + ", column " +
+          throw UsageError(t.source + ": line " + std::to_string(t.line_of(k)) + ", column " +
                            m.input_names[i] + " = " + fmt(x) +
                            ": expected a value in the support of " + m.inputs[i].describe());
         }

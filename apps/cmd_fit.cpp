@@ -41,7 +41,7 @@ Eigen::MatrixXd to_germ(const CsvTable& t, const std::vector<std::string>& names
     for (std::size_t k = 0; k < t.rows.size(); ++k) {
       const double x = t.rows[k][c];
       if (!(x >= dists[i].lower() && x <= dists[i].upper())) {
-        throw UsageError(t.source + ": line " + std::to_string(k + 2) + ", column " + names[i] +
+        throw UsageError(t.source + ": line " + std::to_string(t.line_of(k)) + ", column " + names[i] +
                          " = " + fmt(x) + ": expected a value in the support of " +
                          dists[i].describe());
       }
@@ -55,15 +55,15 @@ Eigen::MatrixXd to_germ(const CsvTable& t, const std::vector<std::string>& names
 surrogate::QuadratureRule detect_tensor_grid(const Eigen::MatrixXd& z,
                                              const std::vector<surrogate::OrthonormalFamily>& f,
                                              const std::vector<std::string>& names,
-                                             const std::string& source,
+                                             const CsvTable& table,
                                              std::vector<unsigned>& points) {
   // Germ values in a CSV carry ~1e-12 relative rounding from printing and the
   // germ map; nodes of a <= 100 point rule are >= 1e-4 apart: 1e-7 separates them.
   constexpr double kMatch = 1e-7;
   surrogate::GridMatch m = surrogate::match_tensor_gauss_grid(z, f, kMatch);
   using Problem = surrogate::GridMatch::Problem;
-  const std::string at = "--method = projection: " + source;
-  const std::string line = " line " + std::to_string(m.run + 2);
+  const std::string at = "--method = projection: " + table.source;
+  const std::string line = " line " + std::to_string(table.line_of(m.run));
   switch (m.problem) {
     case Problem::kNotANode:
       throw UsageError(at + line + ", column " + names[static_cast<std::size_t>(m.input)] +
@@ -225,7 +225,7 @@ Runner setup(CLI::App& sub) {
     std::vector<unsigned> degrees(opt->outputs.size());
     if (method == surrogate::FitMethod::kProjection) {
       std::vector<unsigned> points;
-      auto rule = detect_tensor_grid(z, families, names, table.source, points);
+      auto rule = detect_tensor_grid(z, families, names, table, points);
       const unsigned pmax = *std::min_element(points.begin(), points.end()) - 1;
       const unsigned p = degree >= 0 ? static_cast<unsigned>(degree) : pmax;
       if (p > pmax) {

@@ -517,7 +517,9 @@ std::vector<std::string> split_csv_line(const std::string& line) {
 }  // namespace
 
 CsvTable parse_csv(const std::string& field, const std::string& text, const std::string& path) {
-  std::istringstream in(text);
+  // A UTF-8 byte-order mark (spreadsheets write one) is no part of the first name.
+  const std::string kBom = "\xEF\xBB\xBF";
+  std::istringstream in(text.rfind(kBom, 0) == 0 ? text.substr(kBom.size()) : text);
   CsvTable table;
   table.source = path;
   std::string line;
@@ -553,6 +555,7 @@ CsvTable parse_csv(const std::string& field, const std::string& text, const std:
       row.push_back(parse_double(at + " column '" + table.columns[j] + "'", cells[j]));
     }
     table.rows.push_back(std::move(row));
+    table.lines.push_back(line_no);
   }
   if (table.columns.empty())
     throw UsageError(field + " = " + quoted(path) + ": expected a header row");

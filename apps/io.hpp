@@ -138,8 +138,11 @@ nlohmann::json shaper_json(const std::optional<dynamics::Shaper>& shaper);
 struct CsvTable {
   std::vector<std::string> columns;
   std::vector<std::vector<double>> rows;  ///< rows[i][j] is column j of run i
+  std::vector<long> lines;  ///< lines[i]: the file line of run i (comments and blanks counted)
   /// Index of column `name`. @throws UsageError naming the column and the file.
   std::size_t column(const std::string& name) const;
+  /// The file line of run `row`, for messages.
+  long line_of(std::size_t row) const { return row < lines.size() ? lines[row] : -1; }
   std::string source;  ///< the path, for messages
 };
 

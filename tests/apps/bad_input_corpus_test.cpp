@@ -444,6 +444,14 @@ TEST_CASE("bad CSV run tables exit 2 naming the line and column", "[apps][corpus
       {"eval --model {d}/m.json --data {d}/p.csv",
        "column x",
        {{"m.json", kModel}, {"p.csv", "x\n1.5\n"}}},
+      // The line is the file's, comments and blank lines counted (it was the
+      // run's index + 2: "line 3" here).
+      {"eval --model {d}/m.json --data {d}/p.csv",
+       "p.csv: line 6, column x = 1.5",
+       {{"m.json", kModel}, {"p.csv", "# comment\n\nx\n0.5\n# c\n1.5\n"}}},
+      {"fit --data {d}/r.csv --input x1=uniform:0:1 --output y",
+       "r.csv: line 5, column x1 = 1.5",
+       {{"r.csv", "# runs\nx1,y\n0.2,1\n\n1.5,2\n"}}},
       {"eval --model {d}/m.json --data {d}/p.csv",
        "p.csv:2 column 'x'",
        {{"m.json", kModel}, {"p.csv", "x\nfoo\n"}}},

@@ -32,6 +32,21 @@ TEST_CASE("eval evaluates a hand-written model file", "[eval]") {
   CHECK_NEAR(y[2].get<double>(), 2 + 3 * s3, 1e-14);
 }
 
+TEST_CASE("eval reads a CSV with a UTF-8 byte-order mark as without", "[eval]") {
+  // Spreadsheets save CSV with one; it was part of the first column's name
+  // ("column 'x' not in p.csv: expected one of \xEF\xBB\xBFx").
+  const std::string dir = temp_dir("eval-bom");
+  write_text(dir + "/m.json", kModel);
+  write_text(dir + "/p.csv", "x\n0.5\n");
+  write_text(dir + "/b.csv", "\xEF\xBB\xBFx\n0.5\n");
+  const auto plain = run_cli("eval --model " + dir + "/m.json --data " + dir + "/p.csv");
+  const auto bom = run_cli("eval --model " + dir + "/m.json --data " + dir + "/b.csv");
+  INFO(bom.err);
+  REQUIRE(plain.exit_code == 0);
+  CHECK(bom.exit_code == 0);
+  CHECK(bom.out == plain.out);
+}
+
 TEST_CASE("eval rejects broken models and points", "[eval]") {
   const std::string dir = temp_dir("eval-bad");
   write_text(dir + "/p.csv", "x\n0.5\n");
