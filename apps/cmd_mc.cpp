@@ -220,6 +220,9 @@ Runner setup(CLI::App& sub) {
     const std::size_t flights = uq::model_runs(so.samples, inputs.dimension(), so.shapley);
     std::unique_ptr<FileBatchCache> cache;
     if (!opt->cache.empty()) {
+      // An empty --config is a valid cache to start: it must not become one.
+      check_output_file("--cache", opt->cache,
+                        {{"--config", ctx.config_path}, {"--shaper-file", opt->flight.shaper_file}});
       // The key covers the flight setup, the inputs' laws and the design, so a
       // cache is never reused for a different study.
       std::string study = flight_setup_key(flight);

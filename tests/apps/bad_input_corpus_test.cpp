@@ -592,6 +592,8 @@ TEST_CASE("bad output paths exit 2 before any work and touch nothing", "[apps][c
        "expected a file other than --model's", {{"m.json", kModel}, {"p.csv", "x\n0.5\n"}}},
       {"simulate --shaper-file {d}/s.json --trace {d}/s.json",
        "--trace = \"" /* + dir */, {{"s.json", kShaper}}},
+      {"mc --samples 4 --config {d}/c.toml --cache {d}/c.toml",
+       "--cache = \"" /* + dir */, {{"c.toml", ""}}},
       {"simulate --config {d}/c.toml --trace {d}/c.toml",
        "expected a file other than --config's", {{"c.toml", "\n"}}},
       {"identify --config {d}/c.toml --spectrum {d}/c.toml",
