@@ -170,6 +170,10 @@ TEST_CASE("bad flags of every command exit 2 naming the flag", "[apps][corpus]")
       {"simulate stray", "stray"},
       {"identify --window-start -1", "--window-start"},
       {"identify --window-start 20", "--window-start"},
+      // A bad end is named as itself (it was "--window-start = 2: expected
+      // 0 <= start < end = nan s").
+      {"identify --window-end nan", "--window-end = nan: expected a finite time > --window-start"},
+      {"identify --window-end -1", "--window-end = -1"},
       {"identify --interpolation cubic", "--interpolation"},
       {"identify --interpolation ''", "--interpolation"},
       {"identify --zero-padding 0", "zero_padding"},
@@ -283,6 +287,17 @@ TEST_CASE("bad flags of every command exit 2 naming the flag", "[apps][corpus]")
       {"design --shaper-duration free --max-duration -5", "--max-duration"},
       {"design --max-duration 5", "--max-duration = 5: expected --shaper-duration free"},
       {"design --shaper-duration 3 --max-duration 5", "--max-duration"},
+      // A t_f past the flight's end, as a --start shaper's last impulse: 20 s
+      // gave a shaper simulate refuses, 1e308 "values: run 0, output 0 is not finite".
+      {"design --shaper-duration 20 --modes 0.5:0.1 --check none --no-comparison "
+       "--max-evaluations 2",
+       "--shaper-duration = 20 s: expected < the flight's 15 s"},
+      {"design --shaper-duration 1e308 --modes 0.5:0.1 --check none --no-comparison "
+       "--max-evaluations 2",
+       "--shaper-duration = 1e+308 s: expected < the flight's 15 s"},
+      {"design --shaper-duration free --max-duration 1e308 --modes 0.5:0.1 --check none "
+       "--no-comparison --max-evaluations 2",
+       "--max-duration = 1e+308 s: expected < the flight's 15 s"},
       {"design --modes bad", "--modes[0]"},
       {"design --max-evaluations 0", "--max-evaluations"},
       {"design --max-evaluations 1", "--max-evaluations = 1: expected 2 .."},
