@@ -69,11 +69,9 @@ Runner setup(CLI::App& sub) {
     id.peak.spectrum.validate();
     const shaping::FlightWindow window{opt->window_start,
                                        opt->window_end.value_or(s.options.duration)};
-    // A bad --window-end is named as itself, not as the start it is compared with.
-    if (opt->window_end && std::isfinite(window.t_start) && window.t_start >= 0.0 &&
-        !(std::isfinite(window.t_end) && window.t_end > window.t_start)) {
-      throw UsageError("--window-end = " + fmt(window.t_end) +
-                       ": expected a finite time > --window-start = " + fmt(window.t_start) + " s");
+    // A --window-end bad on its own is named as itself, not as the start.
+    if (opt->window_end && !(std::isfinite(window.t_end) && window.t_end > 0.0)) {
+      throw UsageError("--window-end = " + fmt(window.t_end) + ": expected a finite time > 0 s");
     }
     if (!std::isfinite(window.t_start) || window.t_start < 0.0 ||
         !(window.t_end > window.t_start)) {

@@ -172,7 +172,7 @@ TEST_CASE("bad flags of every command exit 2 naming the flag", "[apps][corpus]")
       {"identify --window-start 20", "--window-start"},
       // A bad end is named as itself (it was "--window-start = 2: expected
       // 0 <= start < end = nan s").
-      {"identify --window-end nan", "--window-end = nan: expected a finite time > --window-start"},
+      {"identify --window-end nan", "--window-end = nan: expected a finite time > 0 s"},
       {"identify --window-end -1", "--window-end = -1"},
       {"identify --interpolation cubic", "--interpolation"},
       {"identify --interpolation ''", "--interpolation"},
