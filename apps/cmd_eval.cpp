@@ -20,7 +20,11 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--data", opt->data, "CSV with one column per model input")->required();
   sub.add_option("--out", opt->out, "Write the CSV here instead of printing it");
   return [opt](const Context& ctx) {
-    if (!opt->out.empty()) check_output_file("--out", opt->out);
+    if (!opt->out.empty()) {
+      check_output_file(
+          "--out", opt->out,
+          {{"--config", ctx.config_path}, {"--model", opt->model}, {"--data", opt->data}});
+    }
     const SavedModel m = model_from_json(read_json_file("--model", opt->model), opt->model);
     const CsvTable t = read_csv("--data", opt->data);
     const std::size_t d = m.inputs.size();
@@ -35,7 +39,7 @@ Runner setup(CLI::App& sub) {
       for (std::size_t i = 0; i < d; ++i) {
         const double x = t.rows[k][cols[i]];
         if (!(x >= m.inputs[i].lower() && x <= m.inputs[i].upper())) {
-          throw UsageError(t.source + ": line " + std::to_string(k + 2) + ", column " +
+          throw UsageError(t.source + ": line " + std::to_string(t.line_of(k)) + ", column " +
                            m.input_names[i] + " = " + fmt(x) +
                            ": expected a value in the support of " + m.inputs[i].describe());
         }

@@ -48,7 +48,10 @@ Runner setup(CLI::App& sub) {
                  "FFT length factor over the record (power of two above; default 8)");
 
   return [opt](const Context& ctx) {
-    if (!opt->spectrum_path.empty()) check_output_file("--spectrum", opt->spectrum_path);
+    if (!opt->spectrum_path.empty()) {
+      check_output_file("--spectrum", opt->spectrum_path,
+                        {{"--config", ctx.config_path}, {"--shaper-file", opt->flight.shaper_file}});
+    }
     dynamics::FlightScenario s = flight_scenario(ctx, opt->flight);
     if (opt->mass) s.plant.payload_mass = *opt->mass;
     if (opt->length) s.plant.cable_length = *opt->length;
@@ -66,6 +69,10 @@ Runner setup(CLI::App& sub) {
     id.peak.spectrum.validate();
     const shaping::FlightWindow window{opt->window_start,
                                        opt->window_end.value_or(s.options.duration)};
+    // A --window-end bad on its own is named as itself, not as the start.
+    if (opt->window_end && !(std::isfinite(window.t_end) && window.t_end > 0.0)) {
+      throw UsageError("--window-end = " + fmt(window.t_end) + ": expected a finite time > 0 s");
+    }
     if (!std::isfinite(window.t_start) || window.t_start < 0.0 ||
         !(window.t_end > window.t_start)) {
       throw UsageError("--window-start = " + fmt(window.t_start) +

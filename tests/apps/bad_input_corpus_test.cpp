@@ -100,7 +100,10 @@ Outcome run_in(const std::string& dir, const std::string& args) {
 void check_corpus(const std::vector<BadInput>& cases) {
   for (const auto& c : cases) {
     const std::string dir = gsashape::test::temp_dir("corpus");
-    for (const auto& f : c.files) gsashape::test::write_text(dir + "/" + f.name, f.content);
+    for (const auto& f : c.files) {
+      fs::create_directories(fs::path(dir + "/" + f.name).parent_path());
+      gsashape::test::write_text(dir + "/" + f.name, f.content);
+    }
     fs::create_directory(dir + "/sub");  // an existing directory, for "a directory given as a file"
     gsashape::test::write_text(dir + "/keep.csv", "existing content\n");  // must survive
     const auto before = snapshot(dir);
@@ -135,6 +138,19 @@ TEST_CASE("bad flags of every command exit 2 naming the flag", "[apps][corpus]")
       {"simulate --mass nan", "--mass"},
       {"simulate --mass inf", "--mass"},
       {"simulate --mass 1e999", "--mass"},
+      // CLI11 read hexadecimal ("0x10" = 16) for number flags, where every
+      // other number (LO:HI, specs, CSV cells) is decimal only.
+      {"simulate --mass 0x10", "--mass: \"0x10\": expected a decimal number"},
+      {"simulate --mass 0x1p-1", "--mass: \"0x1p-1\": expected a decimal number"},
+      {"pce --nodes 0x3", "--nodes: \"0x3\": expected a decimal number"},
+      {"mc --samples 0X10", "--samples: \"0X10\": expected a decimal number"},
+      {"mc --threads 0x2", "--threads: \"0x2\": expected a decimal number"},
+      {"study --split 0.5,0x1", "--split: \"0x1\": expected a decimal number"},
+      // The type named is the parsed command's: --mass is a number in
+      // simulate, identify and shapers (it was "a value of type TEXT", from paper).
+      {"simulate --mass 1_0", "--mass = \"1_0\": expected a number"},
+      {"identify --length x", "--length = \"x\": expected a number"},
+      {"shapers --mass on", "--mass = \"on\": expected a number"},
       {"simulate --mass -1", "--mass (plant.payload_mass) = -1"},
       {"simulate --mass 0", "--mass (plant.payload_mass) = 0"},
       {"simulate --length 0", "--length (plant.cable_length) = 0"},
@@ -154,6 +170,10 @@ TEST_CASE("bad flags of every command exit 2 naming the flag", "[apps][corpus]")
       {"simulate stray", "stray"},
       {"identify --window-start -1", "--window-start"},
       {"identify --window-start 20", "--window-start"},
+      // A bad end is named as itself (it was "--window-start = 2: expected
+      // 0 <= start < end = nan s").
+      {"identify --window-end nan", "--window-end = nan: expected a finite time > 0 s"},
+      {"identify --window-end -1", "--window-end = -1"},
       {"identify --interpolation cubic", "--interpolation"},
       {"identify --interpolation ''", "--interpolation"},
       {"identify --zero-padding 0", "zero_padding"},
@@ -267,6 +287,17 @@ TEST_CASE("bad flags of every command exit 2 naming the flag", "[apps][corpus]")
       {"design --shaper-duration free --max-duration -5", "--max-duration"},
       {"design --max-duration 5", "--max-duration = 5: expected --shaper-duration free"},
       {"design --shaper-duration 3 --max-duration 5", "--max-duration"},
+      // A t_f past the flight's end, as a --start shaper's last impulse: 20 s
+      // gave a shaper simulate refuses, 1e308 "values: run 0, output 0 is not finite".
+      {"design --shaper-duration 20 --modes 0.5:0.1 --check none --no-comparison "
+       "--max-evaluations 2",
+       "--shaper-duration = 20 s: expected < the flight's 15 s"},
+      {"design --shaper-duration 1e308 --modes 0.5:0.1 --check none --no-comparison "
+       "--max-evaluations 2",
+       "--shaper-duration = 1e+308 s: expected < the flight's 15 s"},
+      {"design --shaper-duration free --max-duration 1e308 --modes 0.5:0.1 --check none "
+       "--no-comparison --max-evaluations 2",
+       "--max-duration = 1e+308 s: expected < the flight's 15 s"},
       {"design --modes bad", "--modes[0]"},
       {"design --max-evaluations 0", "--max-evaluations"},
       {"design --max-evaluations 1", "--max-evaluations = 1: expected 2 .."},
@@ -431,6 +462,14 @@ TEST_CASE("bad CSV run tables exit 2 naming the line and column", "[apps][corpus
       {"eval --model {d}/m.json --data {d}/p.csv",
        "column x",
        {{"m.json", kModel}, {"p.csv", "x\n1.5\n"}}},
+      // The line is the file's, comments and blank lines counted (it was the
+      // run's index + 2: "line 3" here).
+      {"eval --model {d}/m.json --data {d}/p.csv",
+       "p.csv: line 6, column x = 1.5",
+       {{"m.json", kModel}, {"p.csv", "# comment\n\nx\n0.5\n# c\n1.5\n"}}},
+      {"fit --data {d}/r.csv --input x1=uniform:0:1 --output y",
+       "r.csv: line 5, column x1 = 1.5",
+       {{"r.csv", "# runs\nx1,y\n0.2,1\n\n1.5,2\n"}}},
       {"eval --model {d}/m.json --data {d}/p.csv",
        "p.csv:2 column 'x'",
        {{"m.json", kModel}, {"p.csv", "x\nfoo\n"}}},
@@ -556,5 +595,35 @@ TEST_CASE("bad output paths exit 2 before any work and touch nothing", "[apps][c
       {"study --out {d}/keep.csv", "--out"},
       {"study --out {d}/nodir/x", "--out"},
       {"study --out {d}/o --figures {d}/keep.csv", "--figures"},
+      // An output path that is one of the command's own inputs: the result
+      // would replace the data, model, shaper or config it was computed from.
+      {"fit --data {d}/r.csv --input x1=uniform:0:1 --output y --save {d}/r.csv",
+       "--save = \"" /* + dir */, {{"r.csv", kRuns}}},
+      {"fit --data {d}/r.csv --input x1=uniform:0:1 --output y --save {d}/./r.csv",
+       "expected a file other than --data's", {{"r.csv", kRuns}}},
+      {"fit --config {d}/c.toml --data {d}/r.csv --input x1=uniform:0:1 --output y "
+       "--save {d}/c.toml",
+       "expected a file other than --config's", {{"r.csv", kRuns}, {"c.toml", "\n"}}},
+      {"eval --model {d}/m.json --data {d}/p.csv --out {d}/p.csv",
+       "expected a file other than --data's", {{"m.json", kModel}, {"p.csv", "x\n0.5\n"}}},
+      {"eval --model {d}/m.json --data {d}/p.csv --out {d}/m.json",
+       "expected a file other than --model's", {{"m.json", kModel}, {"p.csv", "x\n0.5\n"}}},
+      {"simulate --shaper-file {d}/s.json --trace {d}/s.json",
+       "--trace = \"" /* + dir */, {{"s.json", kShaper}}},
+      {"mc --samples 4 --config {d}/c.toml --cache {d}/c.toml",
+       "--cache = \"" /* + dir */, {{"c.toml", ""}}},
+      {"simulate --config {d}/c.toml --trace {d}/c.toml",
+       "expected a file other than --config's", {{"c.toml", "\n"}}},
+      {"identify --config {d}/c.toml --spectrum {d}/c.toml",
+       "expected a file other than --config's", {{"c.toml", "\n"}}},
+      {"design --start {d}/s.json --out {d}/s.json --check none --no-comparison --max-evaluations 2",
+       "expected a file other than --start's", {{"s.json", kShaper}}},
+      // report and paper replace --out whole: an input inside it was deleted.
+      {"report --out {d}/rep --config {d}/rep/c.toml --grid 2 --mc-samples 2 --pce-nodes 2",
+       "expected a directory that does not hold --config's", {{"rep/c.toml", "\n"}}},
+      {"report --out {d}/rep/ --design {d}/rep/../rep/r.json",
+       "expected a directory that does not hold --design's", {{"rep/r.json", "{}"}}},
+      {"paper --out {d}/rep --config {d}/rep/c.toml --quick",
+       "expected a directory that does not hold --config's", {{"rep/c.toml", "\n"}}},
   });
 }
