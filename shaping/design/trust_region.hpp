@@ -13,7 +13,10 @@
 //    is flown. The best of starts and results (feasible first) is the first
 //    centre. Every start's course is reported.
 // 2. Trust region from that centre: the node Jacobian dY/dx is taken by
-//    forward differences of full flights (n shapers in one batch), the cheap
+//    forward differences of full flights (n shapers in one batch), or, with
+//    OptimizerOptions::peaks_sensitivity_model, exactly from one flight per node
+//    with forward sensitivities (the same cost; the peaks' gradients of 3b and
+//    4 then come from the same flights), the cheap
 //    model is corrected to first order there (value and Jacobian), and its
 //    minimum within the radius is the trial point (one estimate); the step is
 //    accepted on the ratio of actual to predicted decrease of the exact
