@@ -34,6 +34,13 @@ def test_design_equals_the_program_bit_for_bit(cli):
     assert "DesignResult(objective=" in repr(d)
 
 
+def test_gradients_keyword_is_the_programs_flag(cli):
+    ref = cli("design", *SMALL, "--gradients", "differences")
+    d = gsashape.design(**SMALL_KW, gradients="differences")
+    assert without_times(d.json) == without_times(ref)
+    assert d["gradients"] == "differences"
+
+
 def test_bad_design_arguments_name_the_keyword():
     for kwargs, name in [
         (dict(impulses=1), "^impulses = 1"),
@@ -43,6 +50,7 @@ def test_bad_design_arguments_name_the_keyword():
         (dict(duration="long"), "^duration"),
         (dict(shapley_limits=["length:alpha"]), "shapley_limits"),
         (dict(mass=(1, 0.2)), "mass"),
+        (dict(gradients="adjoint"), "^gradients"),
     ]:
         with pytest.raises(ValueError, match=name):
             gsashape.design(**kwargs)
