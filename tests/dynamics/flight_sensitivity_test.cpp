@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <vector>
 
-#include "dynamics_test_support.hpp"
 #include "test_support.hpp"
 
 using namespace gsashape::dynamics;

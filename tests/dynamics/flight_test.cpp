@@ -4,7 +4,6 @@
 #include <thread>
 
 #include "dynamics/scenario.hpp"
-#include "dynamics_test_support.hpp"
 #include "test_support.hpp"
 
 using namespace gsashape::dynamics;

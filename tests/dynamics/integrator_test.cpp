@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-#include "dynamics_test_support.hpp"
 #include "test_support.hpp"
 
 using namespace gsashape::dynamics;

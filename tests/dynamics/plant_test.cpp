@@ -7,7 +7,6 @@
 
 #include "dynamics/flight.hpp"
 #include "dynamics/integrator.hpp"
-#include "dynamics_test_support.hpp"
 #include "test_support.hpp"
 
 using namespace gsashape::dynamics;

@@ -5,7 +5,6 @@
 #include <limits>
 #include <stdexcept>
 
-#include "dynamics_test_support.hpp"
 #include "test_support.hpp"
 
 using gsashape::dynamics::kMergeTolerance;

@@ -33,14 +33,16 @@ TEST_CASE("parse_statistic names the field, the text and what was expected") {
   CHECK(invalid_argument_message([] { design::parse_statistic("--objective", "mean", kInputs); }) ==
         "--objective = \"mean\": expected KIND:OUTPUT (mean, std, variance, qP) or "
         "KIND:INPUT:OUTPUT (sobol_first, sobol_total, shapley)");
-  CHECK(invalid_argument_message([] { design::parse_statistic("--objective", "mean:gamma", kInputs); }) ==
-        "--objective output = \"gamma\": expected alpha or beta");
+  CHECK(invalid_argument_message([] {
+          design::parse_statistic("--objective", "mean:gamma", kInputs);
+        }) == "--objective output = \"gamma\": expected alpha or beta");
   CHECK(invalid_argument_message([] {
           design::parse_statistic("--objective", "median:alpha", kInputs);
         }).rfind("--objective kind = \"median\"", 0) == 0);
   CHECK(invalid_argument_message([] { design::parse_statistic("c", "q1.5:alpha", kInputs); }) ==
         "c = \"q1.5:alpha\": expected a quantile level 0 < P < 1");
-  CHECK(invalid_argument_message([] { design::parse_statistic("c", "shapley:ixx:alpha", kInputs); }) ==
+  CHECK(invalid_argument_message(
+            [] { design::parse_statistic("c", "shapley:ixx:alpha", kInputs); }) ==
         "c input = \"ixx\": expected one of the uncertain inputs (mass, length, "
         "plant.uav_mass; m and L for mass and length)");
 }
@@ -51,8 +53,9 @@ TEST_CASE("parse_objective reads weighted terms") {
   CHECK(terms[0].weight == 1.0);
   CHECK(terms[1].weight == 0.5);
   CHECK(terms[1].statistic.kind == K::kStd);
-  CHECK(invalid_argument_message([] { design::parse_objective("--objective", "x*mean:alpha", kInputs); }) ==
-        "--objective weight = \"x\": expected a finite number");
+  CHECK(invalid_argument_message([] {
+          design::parse_objective("--objective", "x*mean:alpha", kInputs);
+        }) == "--objective weight = \"x\": expected a finite number");
 }
 
 TEST_CASE("parse_constraint and parse_shapley_limit give the same constraint") {
@@ -71,10 +74,13 @@ TEST_CASE("parse_constraint and parse_shapley_limit give the same constraint") {
   CHECK(ge.limit == 0.05);
   CHECK(invalid_argument_message([] { design::parse_constraint("f", "std:alpha", kInputs); }) ==
         "f = \"std:alpha\": expected STATISTIC<=LIMIT or STATISTIC>=LIMIT");
-  CHECK(invalid_argument_message([] { design::parse_constraint("f", "std:alpha<=1>=2", kInputs); }) ==
-        "f = \"std:alpha<=1>=2\": expected STATISTIC<=LIMIT or STATISTIC>=LIMIT");
-  CHECK(invalid_argument_message([] { design::parse_constraint("f", "std:alpha<=nan", kInputs); }) ==
-        "f limit = \"nan\": expected a finite number");
-  CHECK(invalid_argument_message([] { design::parse_shapley_limit("--shapley-limit", "L:0.85", kInputs); }) ==
-        "--shapley-limit = \"L:0.85\": expected INPUT:OUTPUT:MAX, e.g. L:alpha:0.85");
+  CHECK(invalid_argument_message([] {
+          design::parse_constraint("f", "std:alpha<=1>=2", kInputs);
+        }) == "f = \"std:alpha<=1>=2\": expected STATISTIC<=LIMIT or STATISTIC>=LIMIT");
+  CHECK(invalid_argument_message([] {
+          design::parse_constraint("f", "std:alpha<=nan", kInputs);
+        }) == "f limit = \"nan\": expected a finite number");
+  CHECK(invalid_argument_message([] {
+          design::parse_shapley_limit("--shapley-limit", "L:0.85", kInputs);
+        }) == "--shapley-limit = \"L:0.85\": expected INPUT:OUTPUT:MAX, e.g. L:alpha:0.85");
 }
