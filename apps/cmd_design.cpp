@@ -68,7 +68,7 @@ Runner setup(CLI::App& sub) {
                  "the objective by less than this fraction of it (default 1e-5); larger stops "
                  "sooner, e.g. 1e-3 (docs/benchmarks.md), 0 never stops on a stall");
   sub.add_option("--gradients", opt->gradients,
-                 "Trust region's Jacobians: sensitivity (default: one flight per node with "
+                 "Gradients of the trust region and SLSQP: sensitivity (default: one flight per node with "
                  "forward sensitivities, exact to the flight's tolerance, about the cost of "
                  "the differences' n + 1 flights) or differences (forward differences of "
                  "flights, n + 1 per node)");

@@ -40,7 +40,7 @@ struct DesignConfig {
   /// Trust region: stop, not converged, after two cycles in a row that each
   /// lower the merit by less than this fraction (design::OptimizerOptions).
   double stall_tolerance = 1e-5;
-  /// Trust region's Jacobians: sensitivity (forward sensitivities of the flights) or
+  /// Gradients of the trust region and SLSQP: sensitivity (forward sensitivities of the flights) or
   /// differences (design::DesignSpec::gradients).
   std::string gradients = "sensitivity";
   std::string modes;           ///< "f:zeta,..."; empty = identified from the nominal flight

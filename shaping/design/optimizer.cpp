@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "dynamics/format.hpp"
+#include "shaping/design/flight_model.hpp"
 #include "shaping/design/trust_region.hpp"
 
 namespace gsashape::design {
@@ -320,6 +321,10 @@ std::string result_text(nlopt::result r) {
   }
 }
 
+// Step of the chain rule's central differences in the node outputs, relative
+// to their size: exact for statistics linear or quadratic in them, O(h^2) else.
+constexpr double kChainStep = 1e-6;
+
 // Everything one start needs; the NLopt callbacks reach it through a pointer.
 struct Run {
   Run(const DesignProblem& p, const Estimator& e, const OptimizerOptions& o,
@@ -369,7 +374,54 @@ struct Run {
     }
   }
 
-  // Evaluates at x (and, if gradients are wanted, at x + h e_i in one batch).
+  // With exact gradients (options' peaks_sensitivity_model and an estimator on
+  // fixed nodes): one sensitivity flight per node gives the outputs and dY/dx,
+  // and the statistics' derivatives follow by the chain rule, as central
+  // differences of the fit along each dY/dx_i (exact for the mean, linear in Y,
+  // and the variance, quadratic). False when not applicable.
+  bool evaluate_exact(const std::vector<double>& x) {
+    const auto* nodes = dynamic_cast<const NodeEstimator*>(&estimator);
+    if (!options.peaks_sensitivity_model || nodes == nullptr) return false;
+    const auto runs = nodes->fly({param.to_shaper(x)},
+                                 options.peaks_sensitivity_model(param.jacobian(x)));
+    evaluations += 1 + static_cast<int>(x.size());
+    if (!runs.failures[0].empty()) {
+      failure = runs.failures[0];
+      throw nlopt::forced_stop();
+    }
+    const Eigen::MatrixXd& S = runs.outputs[0];
+    const Eigen::Index outputs = 2, k = static_cast<Eigen::Index>(x.size());
+    constexpr auto kColumns = static_cast<Eigen::Index>(kPeakColumns);
+    const Eigen::MatrixXd Y = S.leftCols(outputs);
+    last = nodes->from_outputs(Y);
+    flights += last.flights * (1 + x.size());  // the differences' units, as the trust region
+    if (!last.ok()) {
+      failure = last.message.empty() ? "estimate failed" : last.message;
+      throw nlopt::forced_stop();
+    }
+    last_x = x;
+    last_f = objective_value(problem, last);
+    last_c = constraint_values(problem, last);
+    last_grad_f.clear();
+    grad_f_rows.assign(problem.constraints.size(), {});
+    const double h = kChainStep * std::max(1.0, Y.cwiseAbs().maxCoeff());
+    for (Eigen::Index i = 0; i < k; ++i) {
+      Eigen::MatrixXd D(Y.rows(), outputs);
+      for (Eigen::Index o = 0; o < outputs; ++o) D.col(o) = S.col(kColumns + o * k + i);
+      const Estimate up = nodes->from_outputs(Y + h * D), dn = nodes->from_outputs(Y - h * D);
+      if (!up.ok() || !dn.ok()) {
+        failure = "gradient: " + (up.ok() ? dn.message : up.message);
+        throw nlopt::forced_stop();
+      }
+      last_grad_f.push_back((objective_value(problem, up) - objective_value(problem, dn)) / (2 * h));
+      const auto cu = constraint_values(problem, up), cd = constraint_values(problem, dn);
+      for (std::size_t c = 0; c < cu.size(); ++c) grad_f_rows[c].push_back((cu[c] - cd[c]) / (2 * h));
+    }
+    return true;
+  }
+
+  // Evaluates at x (and, if gradients are wanted, at x + h e_i in one batch,
+  // or exactly: evaluate_exact).
   void evaluate(const std::vector<double>& x, bool gradients) {
     if (x == last_x && (!gradients || !last_grad_f.empty())) return;
     const int cost = 1 + (gradients ? static_cast<int>(x.size()) : 0);
@@ -378,6 +430,12 @@ struct Run {
       throw nlopt::forced_stop();
     }
     *used += cost;
+    if (gradients && evaluate_exact(x)) {
+      record_best(x);
+      history.emplace_back(last_f, max_violation(problem, last_c));
+      if (options.progress) options.progress(*used, last_f, max_violation(problem, last_c));
+      return;
+    }
     std::vector<dynamics::Shaper> shapers{param.to_shaper(x)};
     if (gradients) {
       for (std::size_t i = 0; i < x.size(); ++i) {

@@ -126,8 +126,8 @@ struct OptimizerOptions {
   /// Clarke subdifferential of the ranges from the competing peaks (see
   /// trust_region.hpp), at one more estimate per Jacobian. Empty: not measured.
   ShapedModel peaks_model;
-  /// Trust region, with peaks_model: the Jacobians from forward sensitivities
-  /// instead of forward differences. Called at each centre with d(T, A)/dx of the
+  /// Trust region (with peaks_model) and SLSQP (with an estimator on fixed nodes):
+  /// the gradients from forward sensitivities instead of forward differences. Called at each centre with d(T, A)/dx of the
   /// parameterisation (2N x n), it gives shaped_peaks_sensitivity_model()'s model:
   /// one flight per node instead of n + 1, exact to the flights' tolerance. Each
   /// such flight costs about as much as the n + 1 it replaces (docs/benchmarks.md,

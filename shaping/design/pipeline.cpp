@@ -407,18 +407,25 @@ DesignRun run_design(const DesignSpec& spec) {
     report_stage(spec, "superposition responses", 1, 1);
     oo.cheap_model = cheap.get();
     oo.peaks_model = shaped_peaks_model(loop_scenario, spec.inputs.names());
-    if (spec.gradients == "sensitivity") {
-      if (dynamics::is_shaped_step(loop_scenario.reference())) {
-        oo.peaks_sensitivity_model = [&loop_scenario, &spec](const Eigen::MatrixXd& d) {
-          return shaped_peaks_sensitivity_model(loop_scenario, spec.inputs.names(), d);
-        };
-        rep.gradients = "sensitivity";
-      } else {
-        rep.choices.push_back(
-            "gradients: differences, not sensitivity (the mission is not a shaped step)");
-      }
-    }
     oo.algorithm = algorithm;
+  }
+  // Gradients: the trust region's Jacobians and SLSQP's, from the flights'
+  // sensitivities where the estimator is on fixed nodes and the mission a step.
+  const bool gradient_based =
+      algorithm == DesignAlgorithm::kTrustRegion || algorithm == DesignAlgorithm::kSlsqp;
+  rep.gradients = gradient_based ? "differences" : "none";
+  if (gradient_based && spec.gradients == "sensitivity") {
+    if (nodes != nullptr && dynamics::is_shaped_step(loop_scenario.reference())) {
+      oo.peaks_sensitivity_model = [&loop_scenario, &spec](const Eigen::MatrixXd& d) {
+        return shaped_peaks_sensitivity_model(loop_scenario, spec.inputs.names(), d);
+      };
+      rep.gradients = "sensitivity";
+    } else {
+      rep.choices.push_back(std::string("gradients: differences, not sensitivity (") +
+                            (nodes == nullptr ? "the estimator is not on fixed nodes"
+                                              : "the mission is not a shaped step") +
+                            ")");
+    }
   }
   oo.progress = [&spec, budget](int k, double, double) {
     report_stage(spec, "design evaluations", k, budget);

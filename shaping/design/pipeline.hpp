@@ -91,10 +91,11 @@ struct DesignSpec {
   /// and the comparison fly at the scenario's tolerances. 0 = the scenario's
   /// (the multi-element estimator always uses them: it would adapt twice).
   double loop_tolerance = 1e-6;
-  /// The trust region's Jacobians: "sensitivity" (one flight per node with
-  /// forward sensitivities, exact to the flights' tolerance; a shaped-step
-  /// mission, else forward differences, said in DesignReport::choices) or
-  /// "differences" (n + 1 flights per node, OptimizerOptions::fd_step).
+  /// The gradients of the trust region and SLSQP: "sensitivity" (one flight per
+  /// node with forward sensitivities, exact to the flights' tolerance; an
+  /// estimator on fixed nodes and a shaped-step mission, else forward
+  /// differences, said in DesignReport::choices) or "differences" (n + 1 flights
+  /// per node, OptimizerOptions::fd_step).
   std::string gradients = "sensitivity";
   bool comparison = true;  ///< also estimate none/nonrobust/robust/minimax
   /// Worker threads of every batch of flights (0 = all cores); results do not
@@ -140,8 +141,8 @@ struct DesignReport {
   std::size_t check_flights = 0, comparison_flights = 0;
   /// The integrator rtol/atol the optimisation loop flew at (0 = the scenario's).
   double loop_tolerance = 0.0;
-  /// How the trust region's Jacobians were taken: "sensitivity" or "differences"
-  /// (also every algorithm other than the trust region, whose gradients are NLopt's).
+  /// How the gradients were taken: "sensitivity" or "differences" (the trust
+  /// region and SLSQP), "none" (a derivative-free algorithm).
   std::string gradients = "differences";
   std::size_t cheap_flights = 0;  ///< the superposition model's response flights
   std::size_t setup_flights = 0;  ///< the multi-element adaptation's flights

@@ -9,6 +9,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "shaping/design/flight_model.hpp"
 #include "test_support.hpp"
 
 namespace gs = gsashape::design;
@@ -321,4 +322,63 @@ TEST_CASE("a zero last gap never orders the times backwards", "[shaping][design_
     x.back() = 1.0;  // the last gap fraction takes the rest: the final gap is 0
     const Shaper s = param.to_shaper(x);
   }
+}
+
+TEST_CASE("SLSQP on exact gradients: the sensitivity model's, through the chain rule",
+          "[shaping][design_optimizer]") {
+  // The known optimum above, now with the range's derivatives given in the layout of
+  // shaped_peaks_sensitivity_model: output 0 = |A - w|^2 + |T - tau|^2, output 1 = 0.
+  const std::vector<double> w{0.2, 0.5, 0.3}, tau{0.0, 0.4, 1.0};
+  auto value = [&](const Shaper& s) {
+    double d = 0.0;
+    for (std::size_t i = 0; i < 3; ++i) {
+      d += std::pow(s.amplitudes()[i] - w[i], 2) + std::pow(s.times()[i] - tau[i], 2);
+    }
+    return d;
+  };
+  const gs::ShapedModel model = [&](const Shaper& s, const Eigen::Ref<const Eigen::VectorXd>&) {
+    return Eigen::Vector2d(value(s), 0.0);
+  };
+  std::size_t sensitivity_flights = 0;
+  std::mutex mutex;
+  auto sensitivities = [&](const Eigen::MatrixXd& d) -> gs::ShapedModel {
+    return [&, d](const Shaper& s, const Eigen::Ref<const Eigen::VectorXd>&) {
+      {
+        const std::lock_guard<std::mutex> lock(mutex);
+        ++sensitivity_flights;
+      }
+      constexpr auto C = static_cast<Eigen::Index>(gs::kPeakColumns);
+      constexpr auto K = static_cast<Eigen::Index>(gs::kPeakCandidates);
+      const Eigen::Index k = d.cols();
+      Eigen::VectorXd y = Eigen::VectorXd::Zero(C + (2 + 4 * K) * k);
+      for (Eigen::Index i = 2; i < C; i += 2) y(i) = gs::kNoPeak;
+      y(0) = value(s);
+      Eigen::VectorXd g(6);  // d/d(T_0..T_2, A_0..A_2)
+      for (Eigen::Index i = 0; i < 3; ++i) {
+        g(i) = 2.0 * (s.times()[static_cast<std::size_t>(i)] - tau[static_cast<std::size_t>(i)]);
+        g(3 + i) = 2.0 * (s.amplitudes()[static_cast<std::size_t>(i)] - w[static_cast<std::size_t>(i)]);
+      }
+      y.segment(C, k) = d.transpose() * g;
+      return y;
+    };
+  };
+  gs::PceEstimatorOptions po;
+  po.nodes = 2;
+  const gs::PceEstimator estimator(model, unit_inputs(), po);
+  gs::OptimizerOptions oo;
+  oo.algorithm = gs::DesignAlgorithm::kSlsqp;
+  oo.max_evaluations = 2000;
+  oo.xtol_rel = 1e-8;
+  oo.starts = {Shaper{{0.0, 0.5, 1.0}, {1.0 / 3, 1.0 / 3, 1.0 / 3}}};
+  oo.peaks_sensitivity_model = sensitivities;
+  const auto r = gs::optimize_shaper(problem(3, 1.0), estimator, oo);
+  REQUIRE(r.estimate.ok());
+  CHECK(sensitivity_flights > 0);  // the gradients came from the sensitivity model
+  for (std::size_t i = 0; i < 3; ++i) {
+    CHECK_NEAR(r.shaper.amplitudes()[i], w[i], 1e-3);
+    CHECK_NEAR(r.shaper.times()[i], tau[i], 1e-3);
+  }
+  // Counted as the forward differences they replace: n + 1 estimates per gradient.
+  CHECK(r.flights >= static_cast<std::size_t>(r.evaluations) * 4);
+  CHECK(r.evaluations <= 2000);
 }
