@@ -980,71 +980,6 @@ class TrustRegionRun {
   // subdifferential) of a few lengths around the sampling radius, flown in one
   // batch; the best is taken if it lowers the merit. True: moved (a new
   // Jacobian is due).
-  // Quasi-Newton on the peak residual (nonsmooth BFGS, Lewis and Overton): the
-  // inverse Hessian from the pairs (x_k+1 - x_k, r_k+1 - r_k) of successive
-  // Jacobians' least residuals r.
-  Eigen::MatrixXd qn_h;
-  Eigen::VectorXd qn_x, qn_r;
-  int qn_pairs = 0;
-  void qn_update(const Eigen::VectorXd& r) {
-    Eigen::VectorXd x(static_cast<Eigen::Index>(n));
-    for (std::size_t i = 0; i < n; ++i) x(static_cast<Eigen::Index>(i)) = xc[i];
-    if (qn_x.size() == x.size()) {
-      const Eigen::VectorXd s = x - qn_x, y = r - qn_r;
-      const double sy = s.dot(y);
-      if (sy > 1e-12 * s.norm() * y.norm() && s.norm() > 0.0) {
-        const auto N = static_cast<Eigen::Index>(n);
-        if (qn_pairs == 0) qn_h = (sy / y.squaredNorm()) * Eigen::MatrixXd::Identity(N, N);
-        const double rho = 1.0 / sy;
-        const Eigen::MatrixXd V = Eigen::MatrixXd::Identity(N, N) - rho * y * s.transpose();
-        qn_h = V.transpose() * qn_h * V + rho * s * s.transpose();
-        ++qn_pairs;
-      }
-    }
-    qn_x = x;
-    qn_r = r;
-  }
-  bool qn_step() {
-    if (qn_pairs < 2 || descent.size() == 0) return false;
-    constexpr int kTrials = 2;
-    if (used + kTrials > options.max_evaluations) return false;
-    Eigen::VectorXd d = -qn_h * descent;
-    const double dmax = d.lpNorm<Eigen::Infinity>();
-    if (!(dmax > 0.0)) return false;
-    const double cap = std::getenv("GSASHAPE_QN_CAP") ? std::atof(std::getenv("GSASHAPE_QN_CAP")) : 0.05;
-    if (std::getenv("GSASHAPE_DEBUG_TR")) std::fprintf(stderr, "TR qn raw |d| %.3g\n", dmax);
-    if (dmax > cap) d *= cap / dmax;
-    std::vector<std::vector<double>> trials;
-    for (int k = 0; k < kTrials; ++k) {
-      std::vector<double> x = xc;
-      for (std::size_t i = 0; i < n; ++i) {
-        x[i] = std::clamp(xc[i] + std::ldexp(1.0, -2 * k) * d(static_cast<Eigen::Index>(i)), 0.0, 1.0);
-      }
-      trials.push_back(std::move(x));
-    }
-    const auto runs = fly(trials);
-    int arg = -1;
-    Values best_v;
-    for (int k = 0; k < kTrials; ++k) {
-      const auto uk = static_cast<std::size_t>(k);
-      if (!runs.failures[uk].empty()) continue;
-      const Values v = p.values(runs.outputs[uk]);
-      if (!v.ok) continue;
-      note(v, used - kTrials + k + 1);
-      if (merit(v) < (arg < 0 ? merit(vc) : merit(best_v))) arg = k, best_v = v;
-    }
-    if (std::getenv("GSASHAPE_DEBUG_TR")) {
-      std::fprintf(stderr, "TR qn step |d| %.3g taken %d gain %.3g\n", d.lpNorm<Eigen::Infinity>(), arg,
-                   arg < 0 ? 0.0 : merit(vc) - merit(best_v));
-    }
-    if (arg < 0) return false;
-    xc = trials[static_cast<std::size_t>(arg)];
-    vc = best_v;
-    Yc = runs.outputs[static_cast<std::size_t>(arg)];
-    need_jacobian = true;
-    return true;
-  }
-
   bool bundle_step() {
     const double vmax = descent.size() ? descent.lpNorm<Eigen::Infinity>() : 0.0;
     if (!(vmax > 0.0) || used + kBundleTrials > options.max_evaluations) return false;
@@ -1335,7 +1270,6 @@ class TrustRegionRun {
     bundle.emplace_back(xc, peaked ? m.peaks.residual : m.residual);
     chi = std::min(m.residual.lpNorm<Eigen::Infinity>(), bundle_measure(bundle, xc, kBundleRadius));
     descent = peaked ? m.peaks.residual : Eigen::VectorXd();
-    if (peaked) qn_update(m.peaks.residual);
     linear = m.linear;
     if (peaked) chi = std::min(chi, m.peaks.chi);
     for (double l : m.lambda) mu = std::max(mu, 2.0 * l);
@@ -1366,8 +1300,6 @@ class TrustRegionRun {
       status = stall_status;
       return Next::kStop;
     }
-    if (std::getenv("GSASHAPE_QN") && qn_step()) return Next::kGoOn;
-    if (failed) return Next::kFailed;
     // The peaks' minimax programme first: exact to first order at the
     // kinks, where the corrected cheap model is not.
     if (peak_step()) return Next::kGoOn;
