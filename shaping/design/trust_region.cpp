@@ -13,7 +13,6 @@
 #include <cstdlib>
 
 #include <Eigen/Dense>
-#include <array>
 #include <glpk.h>
 
 #include "shaping/design/flight_model.hpp"
@@ -346,7 +345,6 @@ double bundle_measure(const std::vector<std::pair<std::vector<double>, Eigen::Ve
 struct PeakSide {
   std::vector<Eigen::VectorXd> grads;  // active candidates; [0] is the extreme itself
   std::vector<double> values;          // their values at the centre [deg]
-  std::vector<double> times;           // their times in the flight [s] (to follow them)
 };
 
 struct PeakFlights {
@@ -391,7 +389,6 @@ PeakSide peak_side(const PeakFlights& pf, Eigen::Index r, Eigen::Index at, int s
     }
     out.grads.push_back(std::move(g));
     values.push_back(v);
-    out.times.push_back(t);
   }
   out.values = std::move(values);
   return out;
@@ -586,21 +583,9 @@ PeakLinearisation peak_linearisation(const PeakFlights& pf, const Eigen::MatrixX
 // programme is convex); any other block keeps its current extremes
 // (linearised). Returns the step and the model merit at it (NaN if a
 // coefficient is not finite or the solver failed).
-// A row of the programme that binds at its solution: block b's candidate j of
-// side +1 (max) or -1 (min), with its dual value (d merit / d row bound).
-struct ActiveRow {
-  std::size_t block = 0;
-  int side = 1;
-  std::size_t cand = 0;
-  double dual = 0.0;
-};
-
 struct PeakStep {
   std::vector<double> x;
   double merit = std::numeric_limits<double>::quiet_NaN();
-  std::vector<ActiveRow> active;      // the candidates' rows that bind
-  std::vector<int> fixed;             // step coordinates on the [0, 1] box's bounds
-  bool constraints_inactive = true;   // no design constraint's row binds or is violated
 };
 
 // Whether a candidate peak `gap` below (above) the extreme of its side can
@@ -622,7 +607,6 @@ struct PendingRow {
   int side = 1;
   const Eigen::VectorXd* grad = nullptr;
   double value = 0.0;
-  std::size_t block = 0, cand = 0;
 };
 // A pending row is added when the solution violates it by more than this
 // (relative to 1 + |value| [deg]): far below the programme's own feasibility
@@ -680,11 +664,8 @@ PeakStep solve_peak_lp(const PeakLinearisation& lin, const std::vector<double>& 
   };
   // Adds a candidate's row, P + p d - u <= 0 (side +1) or Q + q d - l >= 0
   // (side -1); set_coefficients(row) writes its coefficients.
-  std::vector<PendingRow> row_of{PendingRow{}};  // by GLPK row number; col 0: not a candidate's
   auto add_row = [&](const PendingRow& r, auto&& set_coefficients) {
     const int row = glp_add_rows(lp, 1);
-    row_of.resize(static_cast<std::size_t>(row) + 1);
-    row_of[static_cast<std::size_t>(row)] = r;
     if (r.side > 0) {
       glp_set_row_bnds(lp, row, GLP_UP, 0.0, -r.value);
     } else {
@@ -727,7 +708,7 @@ PeakStep solve_peak_lp(const PeakLinearisation& lin, const std::vector<double>& 
         const int col = side > 0 ? t.u : t.l;
         for (std::size_t j = 0; j < ps.grads.size(); ++j) {
           for (double v : ps.grads[j]) finite = finite && std::isfinite(v);
-          const PendingRow r{col, side, &ps.grads[j], ps.values[j], b, j};
+          const PendingRow r{col, side, &ps.grads[j], ps.values[j]};
           if (j == 0) {
             add_row(r, [&](int row) {
               for (int i = 0; i < n; ++i) put(row, i + 1, ps.grads[j](i));
@@ -746,7 +727,6 @@ PeakStep solve_peak_lp(const PeakLinearisation& lin, const std::vector<double>& 
   }
   for (int i = 0; i < n; ++i) glp_set_obj_coef(lp, i + 1, dobj[static_cast<std::size_t>(i)]);
   // The constraints, each with its slack: g_k + sum_b Wg_kb dR_b - s_k <= 0.
-  std::vector<std::pair<int, int>> constraint_rows;  // (row, slack column)
   for (std::size_t k = 0; k < m; ++k) {
     const auto& dc = problem.constraints[k];
     const double g0 = dc.upper ? vc.c[k] - dc.limit : dc.limit - vc.c[k];
@@ -754,8 +734,6 @@ PeakStep solve_peak_lp(const PeakLinearisation& lin, const std::vector<double>& 
     glp_set_col_bnds(lp, s_col, GLP_LO, 0.0, 0.0);
     glp_set_obj_coef(lp, s_col, mu);
     const int row = glp_add_rows(lp, 1);
-    row_of.resize(static_cast<std::size_t>(row) + 1);
-    constraint_rows.push_back({row, s_col});
     double rhs = -g0;
     std::vector<double> dcoef(static_cast<std::size_t>(n), 0.0);
     for (std::size_t b = 0; b < lin.blocks.size(); ++b) {
@@ -836,88 +814,10 @@ PeakStep solve_peak_lp(const PeakLinearisation& lin, const std::vector<double>& 
     out.x[ui] = std::clamp(xc[ui] + std::clamp(d[ui], lo_d(i), hi_d(i)), 0.0, 1.0);
   }
   out.merit = constant + glp_get_obj_val(lp);
-  for (int row = 1; row < static_cast<int>(row_of.size()); ++row) {
-    const PendingRow& r = row_of[static_cast<std::size_t>(row)];
-    if (r.col == 0 || glp_get_row_stat(lp, row) == GLP_BS) continue;
-    out.active.push_back({r.block, r.side, r.cand, glp_get_row_dual(lp, row)});
-  }
-  for (const auto& [row, slack] : constraint_rows) {
-    if (glp_get_row_stat(lp, row) != GLP_BS || glp_get_col_prim(lp, slack) > 0.0) {
-      out.constraints_inactive = false;
-    }
-  }
-  for (int i = 0; i < n; ++i) {
-    const auto ui = static_cast<std::size_t>(i);
-    const double xi = xc[ui] + d[ui];
-    if ((xi <= 1e-12 && lo_d(i) > -radius) || (xi >= 1.0 - 1e-12 && hi_d(i) < radius)) {
-      out.fixed.push_back(i);
-    }
-  }
   if (std::getenv("GSASHAPE_DEBUG_TR")) {
     std::fprintf(stderr, "TR peak LP rows %d pending %zu\n", glp_get_num_rows(lp), pending.size());
   }
   return out;
-}
-
-// The second-order step on the programme's active set (SLP-EQP): the peaks that
-// bind at the programme's solution are held tied (equalities), each block's
-// extreme is one of them, and the linearised merit plus (1/2) d'B d is
-// minimised on that manifold (null-space method: a particular solution of the
-// ties by the pseudo-inverse, then Newton in their null space). Empty when the
-// null space's reduced Hessian is not positive definite or a number is not finite.
-Eigen::VectorXd eqp_step(const PeakLinearisation& lin, const PeakStep& st,
-                         const std::vector<double>& xc, const Eigen::MatrixXd& B) {
-  const auto n = static_cast<Eigen::Index>(xc.size());
-  // Each block side's reference candidate: the first binding one, else its extreme.
-  std::vector<std::array<std::vector<std::size_t>, 2>> bind(lin.blocks.size());
-  for (const auto& a : st.active) bind[a.block][a.side > 0 ? 0 : 1].push_back(a.cand);
-  Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
-  std::vector<Eigen::VectorXd> rows;
-  std::vector<double> rhs;
-  for (std::size_t b = 0; b < lin.blocks.size(); ++b) {
-    const PeakBlock& blk = lin.blocks[b];
-    const double w = lin.grads.f(blk.r, blk.o);
-    const PeakSide* sides[2] = {&blk.max, &blk.min};
-    for (int s = 0; s < 2; ++s) {
-      const auto& c = bind[b][static_cast<std::size_t>(s)];
-      const std::size_t j0 = c.empty() ? 0 : c.front();
-      g += (s == 0 ? w : -w) * sides[s]->grads[j0];
-      for (std::size_t q = 1; q < c.size(); ++q) {
-        rows.push_back(sides[s]->grads[c[q]] - sides[s]->grads[j0]);
-        rhs.push_back(sides[s]->values[j0] - sides[s]->values[c[q]]);
-      }
-    }
-  }
-  for (int i : st.fixed) {
-    Eigen::VectorXd e = Eigen::VectorXd::Zero(n);
-    e(i) = 1.0;
-    rows.push_back(e);
-    rhs.push_back(st.x[static_cast<std::size_t>(i)] - xc[static_cast<std::size_t>(i)]);
-  }
-  Eigen::VectorXd dp = Eigen::VectorXd::Zero(n);
-  Eigen::MatrixXd Z = Eigen::MatrixXd::Identity(n, n);
-  if (!rows.empty()) {
-    Eigen::MatrixXd C(static_cast<Eigen::Index>(rows.size()), n);
-    Eigen::VectorXd c(static_cast<Eigen::Index>(rows.size()));
-    for (std::size_t r = 0; r < rows.size(); ++r) {
-      C.row(static_cast<Eigen::Index>(r)) = rows[r].transpose();
-      c(static_cast<Eigen::Index>(r)) = rhs[r];
-    }
-    if (!C.allFinite() || !c.allFinite()) return {};
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(C, Eigen::ComputeFullV | Eigen::ComputeThinU);
-    svd.setThreshold(1e-10);
-    const Eigen::Index rank = svd.rank();
-    dp = svd.solve(c);
-    Z = svd.matrixV().rightCols(n - rank);
-  }
-  if (Z.cols() > 0) {
-    const Eigen::MatrixXd H = Z.transpose() * B * Z;
-    const Eigen::LLT<Eigen::MatrixXd> llt(H);
-    if (llt.info() != Eigen::Success) return {};
-    dp += Z * llt.solve(-(Z.transpose() * (g + B * dp)));
-  }
-  if (!dp.allFinite()) return {};
-  return dp;
 }
 
 // The first-order measurements at a centre: the node Jacobian by forward
@@ -1113,59 +1013,6 @@ class TrustRegionRun {
     return true;
   }
 
-  // Second-order steps (GSASHAPE_SQP): a damped BFGS matrix of the Lagrangian
-  // of the peaks that bound the last taken programme step, with their duals
-  // held: its gradient sum_rows |dual| side grad at that step's centre and,
-  // matched by their times, at the next Jacobian's.
-  struct LagRow {
-    std::size_t block;
-    int side;
-    double t, weight;
-    Eigen::VectorXd grad;
-  };
-  Eigen::MatrixXd bfgs;
-  std::vector<LagRow> lag;
-  std::vector<double> lag_x;
-  int eqp_steps = 0;
-  bool sqp = std::getenv("GSASHAPE_SQP") != nullptr;
-  void remember_lagrangian(const PeakStep& st) {
-    lag.clear();
-    lag_x = xc;
-    for (const auto& a : st.active) {
-      const PeakSide& s = a.side > 0 ? linear.blocks[a.block].max : linear.blocks[a.block].min;
-      lag.push_back({a.block, a.side, s.times[a.cand], std::abs(a.dual), s.grads[a.cand]});
-    }
-  }
-  void bfgs_update() {
-    if (lag.empty() || lag_x.size() != n || linear.blocks.empty()) return;
-    const auto N = static_cast<Eigen::Index>(n);
-    Eigen::VectorXd y = Eigen::VectorXd::Zero(N), sv(N);
-    for (std::size_t i = 0; i < n; ++i) sv(static_cast<Eigen::Index>(i)) = xc[i] - lag_x[i];
-    for (const auto& r : lag) {
-      if (r.block >= linear.blocks.size()) return;
-      const PeakSide& s = r.side > 0 ? linear.blocks[r.block].max : linear.blocks[r.block].min;
-      std::size_t best = s.times.size();
-      double dt = 0.05;  // [s]: a peak moves by milliseconds per step; peaks are >= 0.45 s apart
-      for (std::size_t j = 0; j < s.times.size(); ++j) {
-        if (std::abs(s.times[j] - r.t) < dt) dt = std::abs(s.times[j] - r.t), best = j;
-      }
-      if (best == s.times.size()) return;  // a peak lost: no pair
-      y += r.weight * r.side * (s.grads[best] - r.grad);
-    }
-    lag.clear();
-    const double sy = sv.dot(y);
-    if (!(sv.norm() > 0.0) || !y.allFinite()) return;
-    if (bfgs.size() == 0) {
-      if (!(sy > 0.0)) return;
-      bfgs = (y.squaredNorm() / sy) * Eigen::MatrixXd::Identity(N, N);
-    }
-    const Eigen::VectorXd Bs = bfgs * sv;
-    const double sBs = sv.dot(Bs);
-    const double theta = sy >= 0.2 * sBs ? 1.0 : 0.8 * sBs / (sBs - sy);  // Powell's damping
-    const Eigen::VectorXd r = theta * y + (1.0 - theta) * Bs;
-    bfgs += r * r.transpose() / sv.dot(r) - Bs * Bs.transpose() / sBs;
-  }
-
   // The peaks' linearisation at the current centre (empty blocks: none) and
   // the radius of the peak steps (kept between calls, like a trust radius).
   PeakLinearisation linear;
@@ -1194,42 +1041,7 @@ class TrustRegionRun {
       if (!(predicted > 1e-12 * (1.0 + std::abs(phi_c)))) return false;
       double step = 0.0;
       for (std::size_t i = 0; i < n; ++i) step = std::max(step, std::abs(st.x[i] - xc[i]));
-      std::vector<std::vector<double>> xs{st.x};
-      if (sqp && bfgs.size() > 0 && st.constraints_inactive && !st.active.empty() &&
-          used + 2 <= options.max_evaluations) {
-        Eigen::VectorXd d = eqp_step(linear, st, xc, bfgs);
-        const double cap = std::getenv("GSASHAPE_SQP_CAP") ? std::atof(std::getenv("GSASHAPE_SQP_CAP")) : 0.01;
-        if (d.size() > 0) {
-          if (d.lpNorm<Eigen::Infinity>() > cap) d *= cap / d.lpNorm<Eigen::Infinity>();
-          std::vector<double> x = xc;
-          for (std::size_t i = 0; i < n; ++i) x[i] = std::clamp(xc[i] + d(static_cast<Eigen::Index>(i)), 0.0, 1.0);
-          if (std::getenv("GSASHAPE_DEBUG_TR")) {
-            std::fprintf(stderr, "TR eqp |d| %.3g active %zu\n", d.lpNorm<Eigen::Infinity>(), st.active.size());
-          }
-          xs.push_back(std::move(x));
-        }
-      }
-      auto both = fly(xs);
-      if (xs.size() == 2 && both.failures[1].empty()) {
-        const Values ve = p.values(both.outputs[1]);
-        const Values vl = both.failures[0].empty() ? p.values(both.outputs[0]) : Values{};
-        if (ve.ok) note(ve);
-        if (std::getenv("GSASHAPE_DEBUG_TR") && ve.ok) {
-          std::fprintf(stderr, "TR eqp gain %.3g (lp %.3g)\n", phi_c - merit(ve), vl.ok ? phi_c - merit(vl) : 0.0);
-        }
-        if (ve.ok && merit(ve) < phi_c - 0.1 * predicted && (!vl.ok || merit(ve) < merit(vl))) {
-          remember_lagrangian(st);
-          xc = xs[1];
-          vc = ve;
-          Yc = both.outputs[1];
-          linear = {};
-          need_jacobian = true;
-          ++result.peak_steps;
-          ++eqp_steps;
-          return true;
-        }
-      }
-      const NodeEstimator::Runs trial{{both.outputs[0]}, {both.failures[0]}, {}};
+      const auto trial = fly({st.x});
       // A failed flight or estimate ends the design, as for any trial (the
       // caller sees `failed`): never skipped silently.
       if (!trial.failures[0].empty()) {
@@ -1248,7 +1060,6 @@ class TrustRegionRun {
                      peak_radius, step, predicted, phi_c - merit(vt));
       }
       if (rho >= 0.1) {
-        if (sqp) remember_lagrangian(st);
         xc = st.x;
         vc = vt;
         Yc = trial.outputs[0];
@@ -1461,7 +1272,6 @@ class TrustRegionRun {
     descent = peaked ? m.peaks.residual : Eigen::VectorXd();
     linear = m.linear;
     if (peaked) chi = std::min(chi, m.peaks.chi);
-    if (sqp) bfgs_update();
     for (double l : m.lambda) mu = std::max(mu, 2.0 * l);
     if (std::getenv("GSASHAPE_DEBUG_TR")) {
       std::fprintf(stderr, "TR jacobian %d f %.6f chi %.4g radius %.3g used %d\n",
