@@ -58,7 +58,7 @@ Runner setup(CLI::App& sub) {
                  "without constraints and cobyla with them), trust-region (multi-fidelity: "
                  "multi-start on the corrected superposition model, full flights at the "
                  "centres, stops on a KKT test), auglag-bobyqa, cobyla, or slsqp (NLopt; "
-                 "finite-difference gradients); docs/benchmarks.md compares them");
+                 "gradients as --gradients); docs/benchmarks.md compares them");
   sub.add_option("--max-evaluations", opt->max_evaluations,
                  "Budget of estimates over the whole design, every start included; one "
                  "estimate is one shaper's flights, a gradient costs one per parameter "
