@@ -145,9 +145,8 @@ struct Identification {
 
 py::array_t<double> trace_array(const std::vector<double>& v) { return to_numpy(v); }
 
-}  // namespace
-
-void bind_flight(py::module_& m) {
+// Modes, shapers and the classic shaper formulas.
+void bind_shapers(py::module_& m) {
   py::class_<shaping::Mode>(m, "Mode", "A lightly damped mode: damped frequency [Hz], ratio.")
       .def(py::init([](double f, double zeta) {
              shaping::Mode mode{f, zeta};
@@ -257,7 +256,10 @@ void bind_flight(py::module_& m) {
   m.def(
       "cascade", [](const std::vector<dynamics::Shaper>& s) { return shaping::cascade(s); },
       py::arg("shapers"), "The convolution of shapers.");
+}
 
+// One flight, its trace, and the flight as a model of named inputs.
+void bind_flights(py::module_& m) {
   py::class_<dynamics::Trace>(m, "Trace", "A flight sampled uniformly (NumPy arrays).")
       .def_property_readonly("t", [](const dynamics::Trace& t) { return trace_array(t.t); })
       .def_property_readonly("x", [](const dynamics::Trace& t) { return trace_array(t.x); })
@@ -403,7 +405,10 @@ A failed integration is a status ('ok' False), not an exception.)");
         const auto& shaper = fm.scenario().shaper;
         return s + "], impulses=" + std::to_string(shaper ? shaper->size() : 0) + ")";
       });
+}
 
+// Identification of the swing modes from signals and flights.
+void bind_identification(py::module_& m) {
   py::class_<shaping::ModeEstimate>(m, "ModeEstimate", "A mode identified from a signal.")
       .def_readonly("ok", &shaping::ModeEstimate::ok)
       .def_readonly("message", &shaping::ModeEstimate::message)
@@ -500,6 +505,14 @@ A failed integration is a status ('ok' False), not an exception.)");
       py::arg("signal"), py::arg("dt"),
       "A mode from a uniformly sampled signal (interval dt [s]): spectral peak and "
       "logarithmic decrement.");
+}
+
+}  // namespace
+
+void bind_flight(py::module_& m) {
+  bind_shapers(m);
+  bind_flights(m);
+  bind_identification(m);
 }
 
 }  // namespace gsashape::python

@@ -140,9 +140,8 @@ std::string repr(const McOutput& o) {
   return s.str() + ")";
 }
 
-}  // namespace
-
-void bind_uq(py::module_& m) {
+// Distributions and joint distributions.
+void bind_distributions(py::module_& m) {
   using D = uq::Distribution;
   py::class_<D>(m, "Distribution",
                 "One input distribution (a value). Make one with Uniform, Normal, "
@@ -217,7 +216,10 @@ void bind_uq(py::module_& m) {
           },
           py::arg("z"))
       .def("__repr__", [](const J& j) { return repr(j); });
+}
 
+// Monte Carlo sensitivity studies of any model.
+void bind_mc(py::module_& m) {
   py::class_<McOutput>(m, "McOutput", "Monte Carlo estimates of one output.")
       .def_readonly("name", &McOutput::name)
       .def_property_readonly("mean", [](const McOutput& o) { return o.s.moments.mean; })
@@ -309,6 +311,13 @@ model: a vectorised Python function f(X) -> Y (X: points x inputs; Y: one value 
 inputs: a JointDistribution or {name: Distribution}.
 samples: the base size N; the model runs N (d + 2) times, N 2^d with shapley=True.
 progress: optional f(done, total).)");
+}
+
+}  // namespace
+
+void bind_uq(py::module_& m) {
+  bind_distributions(m);
+  bind_mc(m);
 }
 
 }  // namespace gsashape::python

@@ -311,6 +311,33 @@ void DesignSpec::validate() const {
   for (const auto& m : modes) m.validate();
 }
 
+namespace {
+
+// The gradients of the trust region's Jacobians and SLSQP's: from the flights'
+// sensitivities where the estimator is on fixed nodes and the mission a step,
+// else differences (said in rep.choices). `loop_scenario` must outlive the run.
+void choose_gradients(const DesignSpec& spec, const dynamics::FlightScenario& loop_scenario,
+                      DesignAlgorithm algorithm, bool on_nodes, OptimizerOptions& oo,
+                      DesignReport& rep) {
+  const bool gradient_based =
+      algorithm == DesignAlgorithm::kTrustRegion || algorithm == DesignAlgorithm::kSlsqp;
+  rep.gradients = gradient_based ? "differences" : "none";
+  if (!gradient_based || spec.gradients != "sensitivity") return;
+  if (on_nodes && dynamics::is_shaped_step(loop_scenario.reference())) {
+    oo.peaks_sensitivity_model = [&loop_scenario, &spec](const Eigen::MatrixXd& d) {
+      return shaped_peaks_sensitivity_model(loop_scenario, spec.inputs.names(), d);
+    };
+    rep.gradients = "sensitivity";
+  } else {
+    rep.choices.push_back(std::string("gradients: differences, not sensitivity (") +
+                          (on_nodes ? "the mission is not a shaped step"
+                                    : "the estimator is not on fixed nodes") +
+                          ")");
+  }
+}
+
+}  // namespace
+
 DesignRun run_design(const DesignSpec& spec) {
   spec.validate();
   DesignRun run;
@@ -409,24 +436,7 @@ DesignRun run_design(const DesignSpec& spec) {
     oo.peaks_model = shaped_peaks_model(loop_scenario, spec.inputs.names());
     oo.algorithm = algorithm;
   }
-  // Gradients: the trust region's Jacobians and SLSQP's, from the flights'
-  // sensitivities where the estimator is on fixed nodes and the mission a step.
-  const bool gradient_based =
-      algorithm == DesignAlgorithm::kTrustRegion || algorithm == DesignAlgorithm::kSlsqp;
-  rep.gradients = gradient_based ? "differences" : "none";
-  if (gradient_based && spec.gradients == "sensitivity") {
-    if (nodes != nullptr && dynamics::is_shaped_step(loop_scenario.reference())) {
-      oo.peaks_sensitivity_model = [&loop_scenario, &spec](const Eigen::MatrixXd& d) {
-        return shaped_peaks_sensitivity_model(loop_scenario, spec.inputs.names(), d);
-      };
-      rep.gradients = "sensitivity";
-    } else {
-      rep.choices.push_back(std::string("gradients: differences, not sensitivity (") +
-                            (nodes == nullptr ? "the estimator is not on fixed nodes"
-                                              : "the mission is not a shaped step") +
-                            ")");
-    }
-  }
+  choose_gradients(spec, loop_scenario, algorithm, nodes != nullptr, oo, rep);
   oo.progress = [&spec, budget](int k, double, double) {
     report_stage(spec, "design evaluations", k, budget);
   };

@@ -616,6 +616,91 @@ constexpr double kRowViolation = 1e-9;
 // Rounds of row generation; each adds every violated row, so the count is
 // bounded by the candidates, and in practice a few rounds end it.
 constexpr int kMaxRowRounds = 100;
+// Below this a coefficient is rounding of a difference quotient; it would
+// only worsen the programme's scaling.
+constexpr double kCoefficientFloor = 1e-10;
+
+// Adds a candidate's row, P + p d - u <= 0 (side +1) or Q + q d - l >= 0
+// (side -1), without its coefficients; returns its number.
+int add_candidate_row(glp_prob* lp, const PendingRow& r) {
+  const int row = glp_add_rows(lp, 1);
+  if (r.side > 0) {
+    glp_set_row_bnds(lp, row, GLP_UP, 0.0, -r.value);
+  } else {
+    glp_set_row_bnds(lp, row, GLP_LO, -r.value, 0.0);
+  }
+  return row;
+}
+
+// Solves the loaded programme, adding each pending row its solution violates
+// (row generation, warm-started), until none is; the step clamped to its box
+// and the model merit (constant + the programme's objective). An empty step
+// when the solver fails or the rounds run out.
+PeakStep solve_with_row_generation(glp_prob* lp, std::vector<PendingRow>& pending,
+                                   const std::vector<double>& xc, const Eigen::VectorXd& lo_d,
+                                   const Eigen::VectorXd& hi_d, double constant) {
+  const int n = static_cast<int>(xc.size());
+  PeakStep out;
+  glp_smcp parm;
+  glp_init_smcp(&parm);
+  parm.msg_lev = GLP_MSG_OFF;
+  // No presolve: each round starts from the last round's basis, which stays
+  // valid (a new row's slack enters it) and dual feasible, so the dual simplex
+  // only repairs the new rows' violations.
+  parm.presolve = GLP_OFF;
+  parm.meth = GLP_DUALP;  // the dual simplex, primal if it fails
+  // A bound on a degenerate programme's cycling: one that does not solve in
+  // this many iterations is given up (no step). An iteration count, not a time
+  // limit: a time limit made the step depend on the machine's speed and load.
+  parm.it_lim = 20000;
+  std::vector<int> ind(static_cast<std::size_t>(n) + 2);
+  std::vector<double> val(static_cast<std::size_t>(n) + 2);
+  std::vector<double> d(static_cast<std::size_t>(n));
+  for (int round = 0;; ++round) {
+    glp_scale_prob(lp, GLP_SF_AUTO);
+    if (glp_simplex(lp, &parm) != 0 || glp_get_status(lp) != GLP_OPT) return out;
+    for (int i = 0; i < n; ++i) d[static_cast<std::size_t>(i)] = glp_get_col_prim(lp, i + 1);
+    std::size_t added = 0;
+    for (std::size_t q = 0; q < pending.size();) {
+      const PendingRow& r = pending[q];
+      double lhs = r.value - glp_get_col_prim(lp, r.col);
+      for (int i = 0; i < n; ++i) lhs += (*r.grad)(i) * d[static_cast<std::size_t>(i)];
+      if (!(r.side * lhs > kRowViolation * (1.0 + std::abs(r.value)))) {
+        ++q;
+        continue;
+      }
+      const int row = add_candidate_row(lp, r);
+      int len = 0;
+      for (int i = 0; i < n; ++i) {
+        if (!(std::abs((*r.grad)(i)) >= kCoefficientFloor)) continue;
+        ++len;
+        ind[static_cast<std::size_t>(len)] = i + 1;
+        val[static_cast<std::size_t>(len)] = (*r.grad)(i);
+      }
+      ++len;
+      ind[static_cast<std::size_t>(len)] = r.col;
+      val[static_cast<std::size_t>(len)] = -1.0;
+      glp_set_mat_row(lp, row, len, ind.data(), val.data());
+      pending[q] = pending.back();
+      pending.pop_back();
+      ++added;
+    }
+    if (added == 0) break;
+    if (round + 1 >= kMaxRowRounds) return out;
+  }
+  out.x = xc;
+  for (int i = 0; i < n; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    // Clamped to the programme's bounds: the simplex may leave them by its
+    // feasibility tolerance.
+    out.x[ui] = std::clamp(xc[ui] + std::clamp(d[ui], lo_d(i), hi_d(i)), 0.0, 1.0);
+  }
+  out.merit = constant + glp_get_obj_val(lp);
+  if (std::getenv("GSASHAPE_DEBUG_TR")) {
+    std::fprintf(stderr, "TR peak LP rows %d pending %zu\n", glp_get_num_rows(lp), pending.size());
+  }
+  return out;
+}
 
 PeakStep solve_peak_lp(const PeakLinearisation& lin, const std::vector<double>& xc,
                        const Values& vc, const DesignProblem& problem, double mu, double radius) {
@@ -652,9 +737,7 @@ PeakStep solve_peak_lp(const PeakLinearisation& lin, const std::vector<double>& 
   bool finite = lin.grads.f.allFinite() && std::isfinite(mu) && std::isfinite(vc.f);
   for (const auto& g : lin.grads.g) finite = finite && g.allFinite();
   for (double c : vc.c) finite = finite && std::isfinite(c);
-  // Below this a coefficient is rounding of a difference quotient; it would
-  // only worsen the programme's scaling.
-  auto kept = [](double v) { return std::abs(v) >= 1e-10; };
+  auto kept = [](double v) { return std::abs(v) >= kCoefficientFloor; };
   auto put = [&](int row, int col, double v) {
     finite = finite && std::isfinite(v);
     if (!kept(v)) return;
@@ -665,13 +748,7 @@ PeakStep solve_peak_lp(const PeakLinearisation& lin, const std::vector<double>& 
   // Adds a candidate's row, P + p d - u <= 0 (side +1) or Q + q d - l >= 0
   // (side -1); set_coefficients(row) writes its coefficients.
   auto add_row = [&](const PendingRow& r, auto&& set_coefficients) {
-    const int row = glp_add_rows(lp, 1);
-    if (r.side > 0) {
-      glp_set_row_bnds(lp, row, GLP_UP, 0.0, -r.value);
-    } else {
-      glp_set_row_bnds(lp, row, GLP_LO, -r.value, 0.0);
-    }
-    set_coefficients(row);
+    set_coefficients(add_candidate_row(lp, r));
   };
   // dR_b as a sparse row: coefficients on d and on (u_b, l_b) or a d-only linear form.
   struct Term {
@@ -755,69 +832,9 @@ PeakStep solve_peak_lp(const PeakLinearisation& lin, const std::vector<double>& 
     for (double v : blk.max.values) finite = finite && std::isfinite(v);
     for (double v : blk.min.values) finite = finite && std::isfinite(v);
   }
-  PeakStep out;
-  if (!finite) return out;
+  if (!finite) return {};
   glp_load_matrix(lp, static_cast<int>(ia.size()) - 1, ia.data(), ja.data(), ar.data());
-  glp_smcp parm;
-  glp_init_smcp(&parm);
-  parm.msg_lev = GLP_MSG_OFF;
-  // No presolve: each round starts from the last round's basis, which stays
-  // valid (a new row's slack enters it) and dual feasible, so the dual simplex
-  // only repairs the new rows' violations.
-  parm.presolve = GLP_OFF;
-  parm.meth = GLP_DUALP;  // the dual simplex, primal if it fails
-  // A bound on a degenerate programme's cycling: one that does not solve in
-  // this many iterations is given up (no step). An iteration count, not a time
-  // limit: a time limit made the step depend on the machine's speed and load.
-  parm.it_lim = 20000;
-  std::vector<int> ind(static_cast<std::size_t>(n) + 2);
-  std::vector<double> val(static_cast<std::size_t>(n) + 2);
-  std::vector<double> d(static_cast<std::size_t>(n));
-  for (int round = 0;; ++round) {
-    glp_scale_prob(lp, GLP_SF_AUTO);
-    if (glp_simplex(lp, &parm) != 0 || glp_get_status(lp) != GLP_OPT) return out;
-    for (int i = 0; i < n; ++i) d[static_cast<std::size_t>(i)] = glp_get_col_prim(lp, i + 1);
-    std::size_t added = 0;
-    for (std::size_t q = 0; q < pending.size();) {
-      const PendingRow& r = pending[q];
-      double lhs = r.value - glp_get_col_prim(lp, r.col);
-      for (int i = 0; i < n; ++i) lhs += (*r.grad)(i) * d[static_cast<std::size_t>(i)];
-      if (!(r.side * lhs > kRowViolation * (1.0 + std::abs(r.value)))) {
-        ++q;
-        continue;
-      }
-      add_row(r, [&](int row) {
-        int len = 0;
-        for (int i = 0; i < n; ++i) {
-          if (!kept((*r.grad)(i))) continue;
-          ++len;
-          ind[static_cast<std::size_t>(len)] = i + 1;
-          val[static_cast<std::size_t>(len)] = (*r.grad)(i);
-        }
-        ++len;
-        ind[static_cast<std::size_t>(len)] = r.col;
-        val[static_cast<std::size_t>(len)] = -1.0;
-        glp_set_mat_row(lp, row, len, ind.data(), val.data());
-      });
-      pending[q] = pending.back();
-      pending.pop_back();
-      ++added;
-    }
-    if (added == 0) break;
-    if (round + 1 >= kMaxRowRounds) return out;
-  }
-  out.x = xc;
-  for (int i = 0; i < n; ++i) {
-    const auto ui = static_cast<std::size_t>(i);
-    // Clamped to the programme's bounds: the simplex may leave them by its
-    // feasibility tolerance.
-    out.x[ui] = std::clamp(xc[ui] + std::clamp(d[ui], lo_d(i), hi_d(i)), 0.0, 1.0);
-  }
-  out.merit = constant + glp_get_obj_val(lp);
-  if (std::getenv("GSASHAPE_DEBUG_TR")) {
-    std::fprintf(stderr, "TR peak LP rows %d pending %zu\n", glp_get_num_rows(lp), pending.size());
-  }
-  return out;
+  return solve_with_row_generation(lp, pending, xc, lo_d, hi_d, constant);
 }
 
 // The first-order measurements at a centre: the node Jacobian by forward

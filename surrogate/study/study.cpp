@@ -384,27 +384,38 @@ Reference compute_reference(const uq::Model& model, const uq::JointDistribution&
   return ref;
 }
 
-StudyResult run_study(const uq::Model& model, const uq::JointDistribution& inputs,
-                      const StudyOptions& options, Reference reference) {
-  const std::size_t d = inputs.dimension();
-  options.validate(inputs);
-  if (!reference.ok()) {
-    throw std::invalid_argument("reference: expected a usable reference (" + reference.message +
-                                ")");
-  }
-  StudyResult result;
-  Runner runner(model, options);
-  const auto families = surrogate::families_of(inputs);
-  const std::size_t m = reference.outputs.size();
-  const Eigen::VectorXd& w = reference.weights;
+// One study: the reference, the runner and the rows so far; one method per
+// estimator family, each adding its rows.
+class StudyRun {
+ public:
+  StudyRun(const uq::Model& model, const uq::JointDistribution& inputs,
+           const StudyOptions& options, const Reference& reference)
+      : inputs(inputs),
+        options(options),
+        reference(reference),
+        runner(model, options),
+        families(surrogate::families_of(inputs)),
+        d(inputs.dimension()),
+        m(reference.outputs.size()),
+        w(reference.weights) {}
 
-  auto true_error = [&](const Eigen::VectorXd& predicted, std::size_t j) {
+  const uq::JointDistribution& inputs;
+  const StudyOptions& options;
+  const Reference& reference;
+  Runner runner;
+  const std::vector<surrogate::OrthonormalFamily> families;
+  const std::size_t d, m;
+  const Eigen::VectorXd& w;
+  StudyResult result;
+
+  double true_error(const Eigen::VectorXd& predicted, std::size_t j) const {
     const Eigen::VectorXd r = reference.values.col(static_cast<Eigen::Index>(j)) - predicted;
     const double s = reference.outputs[j].std;
     return w.dot(r.cwiseAbs2()) / (s * s);
-  };
-  auto failed_rows = [&](const std::string& method, const std::string& design, std::size_t runs,
-                         const std::string& message) {
+  }
+
+  void failed_rows(const std::string& method, const std::string& design, std::size_t runs,
+                   const std::string& message) {
     for (std::size_t j = 0; j < m; ++j) {
       ErrorRow row;
       row.method = method;
@@ -415,9 +426,10 @@ StudyResult run_study(const uq::Model& model, const uq::JointDistribution& input
       row.message = message;
       result.rows.push_back(row);
     }
-  };
-  auto expansion_row = [&](const std::string& method, const std::string& design, std::size_t runs,
-                           std::size_t j, const ChaosExpansion& e) {
+  }
+
+  ErrorRow expansion_row(const std::string& method, const std::string& design, std::size_t runs,
+                         std::size_t j, const ChaosExpansion& e) const {
     ErrorRow row;
     row.method = method;
     row.design = design;
@@ -430,243 +442,271 @@ StudyResult run_study(const uq::Model& model, const uq::JointDistribution& input
     row.degree = e.basis().indices().total_degree();
     row.terms = e.basis().size();
     return row;
-  };
+  }
 
-  // Tensor Gauss grids, projection with total degree n - 1.
-  for (unsigned n : options.tensor_points) {
-    const auto rule = surrogate::tensor_gauss_grid(families, std::vector<unsigned>(d, n));
-    const std::size_t runs = static_cast<std::size_t>(rule.nodes.rows());
-    std::string msg;
-    auto y = runner.run("tensor " + std::to_string(n), inputs.from_germ_rows(rule.nodes), &msg);
-    if (!y) {
-      failed_rows("tensor", "gauss", runs, msg);
-      continue;
-    }
-    const surrogate::Fitter fitter(PolynomialBasis(families, MultiIndexSet::total_degree(d, n - 1)),
-                                   rule);
-    const auto fits = fitter.fit(*y);
-    for (std::size_t j = 0; j < m; ++j) {
-      if (!fits[j].ok()) {
-        failed_rows("tensor", "gauss", runs, "projection refused");
-        break;
+  void tensor() {
+    // Tensor Gauss grids, projection with total degree n - 1.
+    for (unsigned n : options.tensor_points) {
+      const auto rule = surrogate::tensor_gauss_grid(families, std::vector<unsigned>(d, n));
+      const std::size_t runs = static_cast<std::size_t>(rule.nodes.rows());
+      std::string msg;
+      auto y = runner.run("tensor " + std::to_string(n), inputs.from_germ_rows(rule.nodes), &msg);
+      if (!y) {
+        failed_rows("tensor", "gauss", runs, msg);
+        continue;
       }
-      ErrorRow row = expansion_row("tensor", "gauss", runs, j, *fits[j].expansion);
-      row.loo_error = fits[j].loo_error;
-      result.rows.push_back(row);
-    }
-  }
-
-  // Smolyak sparse interpolation by the combination technique.
-  const auto sparse_rule = surrogate::CombinationInterpolator::default_rule(families);
-  const std::string sparse_name = sparse_rule == surrogate::SparseRule::kClenshawCurtis ? "cc" : "gauss";
-  for (unsigned level = 1; level <= options.smolyak_max_level; ++level) {
-    const surrogate::CombinationInterpolator interpolator(families, level, sparse_rule);
-    const std::size_t runs = static_cast<std::size_t>(interpolator.nodes().rows());
-    std::string msg;
-    auto y = runner.run("smolyak " + std::to_string(level),
-                        inputs.from_germ_rows(interpolator.nodes()), &msg);
-    if (!y) {
-      failed_rows("smolyak", sparse_name, runs, msg);
-      continue;
-    }
-    for (std::size_t j = 0; j < m; ++j) {
-      const ChaosExpansion e = interpolator.expansion(y->col(static_cast<Eigen::Index>(j)));
-      result.rows.push_back(expansion_row("smolyak", sparse_name, runs, j, e));
-    }
-  }
-
-  // Regression PCE on random designs, with repetitions.
-  for (uq::DesignKind kind : options.designs) {
-    for (std::size_t n : options.design_sizes) {
-      std::vector<std::vector<Errors>> errs(options.regressions.size() * m);
-      std::vector<ErrorRow> first(options.regressions.size() * m);
-      std::vector<std::string> msgs(options.regressions.size());
-      for (unsigned rep = 0; rep < options.replications; ++rep) {
-        const Eigen::MatrixXd x =
-            inputs.from_unit_design(uq::make_design(kind, n, d, options.seed + rep));
-        std::string msg;
-        auto y = runner.run(uq::to_string(kind) + " " + std::to_string(n), x, &msg);
-        if (!y) {
-          for (auto& s : msgs) s = msg;
+      const surrogate::Fitter fitter(PolynomialBasis(families, MultiIndexSet::total_degree(d, n - 1)),
+                                     rule);
+      const auto fits = fitter.fit(*y);
+      for (std::size_t j = 0; j < m; ++j) {
+        if (!fits[j].ok()) {
+          failed_rows("tensor", "gauss", runs, "projection refused");
           break;
         }
-        const Eigen::MatrixXd z = inputs.to_germ_rows(x);
-        for (std::size_t k = 0; k < options.regressions.size(); ++k) {
-          if (!msgs[k].empty()) continue;
-          surrogate::AdaptiveOptions ao;
-          ao.fit.method = options.regressions[k];
-          ao.min_degree = 1;
-          ao.max_degree = options.max_degree;
-          surrogate::AdaptiveFit fit;
-          try {
-            fit = surrogate::fit_adaptive(families, z, *y, ao);
-          } catch (const std::invalid_argument& e) {
-            msgs[k] = e.what();
-            continue;
+        ErrorRow row = expansion_row("tensor", "gauss", runs, j, *fits[j].expansion);
+        row.loo_error = fits[j].loo_error;
+        result.rows.push_back(row);
+      }
+    }
+  }
+
+  void smolyak() {
+    // Smolyak sparse interpolation by the combination technique.
+    const auto sparse_rule = surrogate::CombinationInterpolator::default_rule(families);
+    const std::string sparse_name = sparse_rule == surrogate::SparseRule::kClenshawCurtis ? "cc" : "gauss";
+    for (unsigned level = 1; level <= options.smolyak_max_level; ++level) {
+      const surrogate::CombinationInterpolator interpolator(families, level, sparse_rule);
+      const std::size_t runs = static_cast<std::size_t>(interpolator.nodes().rows());
+      std::string msg;
+      auto y = runner.run("smolyak " + std::to_string(level),
+                          inputs.from_germ_rows(interpolator.nodes()), &msg);
+      if (!y) {
+        failed_rows("smolyak", sparse_name, runs, msg);
+        continue;
+      }
+      for (std::size_t j = 0; j < m; ++j) {
+        const ChaosExpansion e = interpolator.expansion(y->col(static_cast<Eigen::Index>(j)));
+        result.rows.push_back(expansion_row("smolyak", sparse_name, runs, j, e));
+      }
+    }
+  }
+
+  void regression() {
+    // Regression PCE on random designs, with repetitions.
+    for (uq::DesignKind kind : options.designs) {
+      for (std::size_t n : options.design_sizes) {
+        std::vector<std::vector<Errors>> errs(options.regressions.size() * m);
+        std::vector<ErrorRow> first(options.regressions.size() * m);
+        std::vector<std::string> msgs(options.regressions.size());
+        for (unsigned rep = 0; rep < options.replications; ++rep) {
+          const Eigen::MatrixXd x =
+              inputs.from_unit_design(uq::make_design(kind, n, d, options.seed + rep));
+          std::string msg;
+          auto y = runner.run(uq::to_string(kind) + " " + std::to_string(n), x, &msg);
+          if (!y) {
+            for (auto& s : msgs) s = msg;
+            break;
           }
-          for (std::size_t j = 0; j < m; ++j) {
-            const auto& ex = *fit.outputs[j].expansion;
-            const StatisticsRecord s = record_of(ex);
-            errs[k * m + j].push_back(errors_of(s, reference.outputs[j]));
-            if (rep == 0) {
-              ErrorRow row = expansion_row(surrogate::to_string(options.regressions[k]),
-                                           uq::to_string(kind), n, j, ex);
-              row.loo_error = fit.outputs[j].loo_error;
-              first[k * m + j] = row;
+          const Eigen::MatrixXd z = inputs.to_germ_rows(x);
+          for (std::size_t k = 0; k < options.regressions.size(); ++k) {
+            if (!msgs[k].empty()) continue;
+            surrogate::AdaptiveOptions ao;
+            ao.fit.method = options.regressions[k];
+            ao.min_degree = 1;
+            ao.max_degree = options.max_degree;
+            surrogate::AdaptiveFit fit;
+            try {
+              fit = surrogate::fit_adaptive(families, z, *y, ao);
+            } catch (const std::invalid_argument& e) {
+              msgs[k] = e.what();
+              continue;
+            }
+            for (std::size_t j = 0; j < m; ++j) {
+              const auto& ex = *fit.outputs[j].expansion;
+              const StatisticsRecord s = record_of(ex);
+              errs[k * m + j].push_back(errors_of(s, reference.outputs[j]));
+              if (rep == 0) {
+                ErrorRow row = expansion_row(surrogate::to_string(options.regressions[k]),
+                                             uq::to_string(kind), n, j, ex);
+                row.loo_error = fit.outputs[j].loo_error;
+                first[k * m + j] = row;
+              }
             }
           }
         }
+        for (std::size_t k = 0; k < options.regressions.size(); ++k) {
+          const std::string method = surrogate::to_string(options.regressions[k]);
+          if (!msgs[k].empty()) {
+            failed_rows(method, uq::to_string(kind), n, msgs[k]);
+            continue;
+          }
+          for (std::size_t j = 0; j < m; ++j) {
+            ErrorRow row = first[k * m + j];
+            set_errors(row, errs[k * m + j]);
+            result.rows.push_back(row);
+          }
+        }
       }
-      for (std::size_t k = 0; k < options.regressions.size(); ++k) {
-        const std::string method = surrogate::to_string(options.regressions[k]);
-        if (!msgs[k].empty()) {
-          failed_rows(method, uq::to_string(kind), n, msgs[k]);
+    }
+  }
+
+  void monte_carlo() {
+    // Pick-freeze Monte Carlo at the same run counts.
+    if (options.monte_carlo) {
+      const std::size_t blocks = std::size_t{1} << d;
+      for (std::size_t n : options.design_sizes) {
+        const std::size_t base = n / blocks;
+        if (base < 2) continue;
+        const std::size_t runs = uq::model_runs(base, d, true);
+        std::vector<std::vector<Errors>> errs(m);
+        std::vector<ErrorRow> first(m);
+        std::string msg;
+        for (unsigned rep = 0; rep < options.replications && msg.empty(); ++rep) {
+          uq::SensitivityOptions so;
+          so.samples = base;
+          so.seed = options.seed + rep;
+          so.shapley = true;
+          const Eigen::MatrixXd x = uq::pick_freeze_inputs(inputs, so);
+          auto y = runner.run("mc " + std::to_string(runs), x, &msg);
+          if (!y) break;
+          const auto s = uq::sensitivity_from_outputs(*y, d, so);
+          if (s.outputs.empty()) {
+            msg = "mc: too few complete rows";
+            break;
+          }
+          for (std::size_t j = 0; j < m; ++j) {
+            const StatisticsRecord r = record_of(s.outputs[j]);
+            errs[j].push_back(errors_of(r, reference.outputs[j]));
+            if (rep == 0) {
+              first[j].method = "mc";
+              first[j].design = "mc";
+              first[j].runs = runs;
+              first[j].output = j;
+              first[j].estimate = r;
+              set_shapley_checks(first[j]);
+            }
+          }
+        }
+        if (!msg.empty()) {
+          failed_rows("mc", "mc", runs, msg);
           continue;
         }
         for (std::size_t j = 0; j < m; ++j) {
-          ErrorRow row = first[k * m + j];
-          set_errors(row, errs[k * m + j]);
+          set_errors(first[j], errs[j]);
+          result.rows.push_back(first[j]);
+        }
+      }
+    }
+  }
+
+  void multi_element() {
+    // Multi-element projection, the remedy for the kinks.
+    if (!options.split_at.empty()) {
+      const std::size_t s = options.split_input;
+      if (inputs.marginal(s).kind() != uq::Distribution::Kind::kUniform) {
+        throw std::invalid_argument("split_input = " + std::to_string(s) +
+                                    ": expected a uniform input, got " +
+                                    inputs.marginal(s).describe());
+      }
+      std::vector<double> edges{-1.0};
+      for (double b : options.split_at) edges.push_back(inputs.marginal(s).to_germ(b));
+      edges.push_back(1.0);
+      const std::string design = "gauss:" + std::to_string(edges.size() - 1);
+      for (unsigned n : options.element_points) {
+        const surrogate::MultiElementProjection proj(families, s, edges, std::vector<unsigned>(d, n));
+        const std::size_t runs = static_cast<std::size_t>(proj.nodes().rows());
+        std::string msg;
+        auto y =
+            runner.run("multi-element " + std::to_string(n), inputs.from_germ_rows(proj.nodes()), &msg);
+        if (!y) {
+          failed_rows("multi_element", design, runs, msg);
+          continue;
+        }
+        for (std::size_t j = 0; j < m; ++j) {
+          const auto fit = proj.fit(y->col(static_cast<Eigen::Index>(j)));
+          ErrorRow row;
+          row.method = "multi_element";
+          row.design = design;
+          row.runs = runs;
+          row.output = j;
+          row.estimate = record_of(fit.expansion.sensitivity());
+          set_errors(row, {errors_of(row.estimate, reference.outputs[j])});
+          set_shapley_checks(row);
+          row.loo_error = fit.loo_error;
+          row.true_error = true_error(fit.expansion.evaluate_rows(reference.germ_points), j);
+          row.degree = n - 1;
+          for (const auto& e : fit.expansion.elements()) row.terms += e.basis().size();
           result.rows.push_back(row);
         }
       }
     }
   }
 
-  // Pick-freeze Monte Carlo at the same run counts.
-  if (options.monte_carlo) {
-    const std::size_t blocks = std::size_t{1} << d;
-    for (std::size_t n : options.design_sizes) {
-      const std::size_t base = n / blocks;
-      if (base < 2) continue;
-      const std::size_t runs = uq::model_runs(base, d, true);
-      std::vector<std::vector<Errors>> errs(m);
-      std::vector<ErrorRow> first(m);
+  void adaptive() {
+    // Adaptive multi-element PCE: the split found, not placed.
+    for (std::size_t budget : options.adaptive_budgets) {
+      surrogate::AdaptiveMultiElementOptions ao = options.adaptive;
+      ao.max_flights = budget;
+      const std::string stage = "adaptive multi-element " + std::to_string(budget);
       std::string msg;
-      for (unsigned rep = 0; rep < options.replications && msg.empty(); ++rep) {
-        uq::SensitivityOptions so;
-        so.samples = base;
-        so.seed = options.seed + rep;
-        so.shapley = true;
-        const Eigen::MatrixXd x = uq::pick_freeze_inputs(inputs, so);
-        auto y = runner.run("mc " + std::to_string(runs), x, &msg);
-        if (!y) break;
-        const auto s = uq::sensitivity_from_outputs(*y, d, so);
-        if (s.outputs.empty()) {
-          msg = "mc: too few complete rows";
-          break;
-        }
-        for (std::size_t j = 0; j < m; ++j) {
-          const StatisticsRecord r = record_of(s.outputs[j]);
-          errs[j].push_back(errors_of(r, reference.outputs[j]));
-          if (rep == 0) {
-            first[j].method = "mc";
-            first[j].design = "mc";
-            first[j].runs = runs;
-            first[j].output = j;
-            first[j].estimate = r;
-            set_shapley_checks(first[j]);
-          }
-        }
+      const auto germ_model = [&](const Eigen::MatrixXd& germ) -> Eigen::MatrixXd {
+        auto y = runner.run(stage, inputs.from_germ_rows(germ), &msg);
+        if (!y) throw std::runtime_error(msg);
+        return *y;
+      };
+      surrogate::AdaptiveMultiElementResult a;
+      try {
+        a = surrogate::adapt_multi_element(families, germ_model, ao);
+      } catch (const std::invalid_argument& e) {
+        // A budget below the first element's nodes: a row that says so.
+        failed_rows("adaptive_multi_element", "adaptive", budget, e.what());
+        continue;
       }
-      if (!msg.empty()) {
-        failed_rows("mc", "mc", runs, msg);
+      if (!a.ok()) {
+        failed_rows("adaptive_multi_element", "adaptive", budget, msg.empty() ? a.message : msg);
         continue;
       }
       for (std::size_t j = 0; j < m; ++j) {
-        set_errors(first[j], errs[j]);
-        result.rows.push_back(first[j]);
-      }
-    }
-  }
-
-  // Multi-element projection, the remedy for the kinks.
-  if (!options.split_at.empty()) {
-    const std::size_t s = options.split_input;
-    if (inputs.marginal(s).kind() != uq::Distribution::Kind::kUniform) {
-      throw std::invalid_argument("split_input = " + std::to_string(s) +
-                                  ": expected a uniform input, got " +
-                                  inputs.marginal(s).describe());
-    }
-    std::vector<double> edges{-1.0};
-    for (double b : options.split_at) edges.push_back(inputs.marginal(s).to_germ(b));
-    edges.push_back(1.0);
-    const std::string design = "gauss:" + std::to_string(edges.size() - 1);
-    for (unsigned n : options.element_points) {
-      const surrogate::MultiElementProjection proj(families, s, edges, std::vector<unsigned>(d, n));
-      const std::size_t runs = static_cast<std::size_t>(proj.nodes().rows());
-      std::string msg;
-      auto y =
-          runner.run("multi-element " + std::to_string(n), inputs.from_germ_rows(proj.nodes()), &msg);
-      if (!y) {
-        failed_rows("multi_element", design, runs, msg);
-        continue;
-      }
-      for (std::size_t j = 0; j < m; ++j) {
-        const auto fit = proj.fit(y->col(static_cast<Eigen::Index>(j)));
+        const auto& expansion = a.fit.expansions[j];
         ErrorRow row;
-        row.method = "multi_element";
-        row.design = design;
-        row.runs = runs;
+        row.method = "adaptive_multi_element";
+        row.design = "adaptive";
+        row.runs = a.flights;
         row.output = j;
-        row.estimate = record_of(fit.expansion.sensitivity());
+        row.estimate = record_of(a.fit.outputs[j].statistics);
         set_errors(row, {errors_of(row.estimate, reference.outputs[j])});
         set_shapley_checks(row);
-        row.loo_error = fit.loo_error;
-        row.true_error = true_error(fit.expansion.evaluate_rows(reference.germ_points), j);
-        row.degree = n - 1;
-        for (const auto& e : fit.expansion.elements()) row.terms += e.basis().size();
+        // The adaptation's own error estimate (relative MSE), in the LOO column.
+        row.loo_error = a.fit.outputs[j].error_estimate;
+        row.true_error = true_error(expansion.evaluate_rows(reference.germ_points), j);
+        row.degree = ao.degree;
+        for (const auto& e : expansion.elements()) row.terms += e.basis().size();
         result.rows.push_back(row);
       }
     }
   }
+};
 
-  // Adaptive multi-element PCE: the split found, not placed.
-  for (std::size_t budget : options.adaptive_budgets) {
-    surrogate::AdaptiveMultiElementOptions ao = options.adaptive;
-    ao.max_flights = budget;
-    const std::string stage = "adaptive multi-element " + std::to_string(budget);
-    std::string msg;
-    const auto germ_model = [&](const Eigen::MatrixXd& germ) -> Eigen::MatrixXd {
-      auto y = runner.run(stage, inputs.from_germ_rows(germ), &msg);
-      if (!y) throw std::runtime_error(msg);
-      return *y;
-    };
-    surrogate::AdaptiveMultiElementResult a;
-    try {
-      a = surrogate::adapt_multi_element(families, germ_model, ao);
-    } catch (const std::invalid_argument& e) {
-      // A budget below the first element's nodes: a row that says so.
-      failed_rows("adaptive_multi_element", "adaptive", budget, e.what());
-      continue;
-    }
-    if (!a.ok()) {
-      failed_rows("adaptive_multi_element", "adaptive", budget, msg.empty() ? a.message : msg);
-      continue;
-    }
-    for (std::size_t j = 0; j < m; ++j) {
-      const auto& expansion = a.fit.expansions[j];
-      ErrorRow row;
-      row.method = "adaptive_multi_element";
-      row.design = "adaptive";
-      row.runs = a.flights;
-      row.output = j;
-      row.estimate = record_of(a.fit.outputs[j].statistics);
-      set_errors(row, {errors_of(row.estimate, reference.outputs[j])});
-      set_shapley_checks(row);
-      // The adaptation's own error estimate (relative MSE), in the LOO column.
-      row.loo_error = a.fit.outputs[j].error_estimate;
-      row.true_error = true_error(expansion.evaluate_rows(reference.germ_points), j);
-      row.degree = ao.degree;
-      for (const auto& e : expansion.elements()) row.terms += e.basis().size();
-      result.rows.push_back(row);
-    }
+StudyResult run_study(const uq::Model& model, const uq::JointDistribution& inputs,
+                      const StudyOptions& options, Reference reference) {
+  options.validate(inputs);
+  if (!reference.ok()) {
+    throw std::invalid_argument("reference: expected a usable reference (" + reference.message +
+                                ")");
   }
-
+  StudyRun run(model, inputs, options, reference);
+  run.tensor();
+  run.smolyak();
+  run.regression();
+  run.monte_carlo();
+  run.multi_element();
+  run.adaptive();
+  StudyResult result = std::move(run.result);
   result.reference = std::move(reference);
-  result.runs = runner.runs;
-  result.evaluated = runner.evaluated;
-  result.cached = runner.cached;
-  result.failed = runner.failed;
+  result.runs = run.runner.runs;
+  result.evaluated = run.runner.evaluated;
+  result.cached = run.runner.cached;
+  result.failed = run.runner.failed;
   return result;
 }
 
