@@ -841,15 +841,249 @@ double loo_score(const std::vector<OrthonormalFamily>& families, const GermBox& 
 
 }  // namespace
 
+// Relative indicators P_k eta_k / V_j of each element, worst output per
+// element, and the fit's estimated error (the worst output's).
+struct Indicators {
+  std::vector<double> rel;
+  std::vector<Eigen::Index> worst_output;
+  double estimate = 0.0;
+};
+
+Indicators element_indicators(const PartitionFit& fit, const PartitionDesign& design,
+                              std::size_t K, Eigen::Index m) {
+  Indicators out{std::vector<double>(K, 0.0), std::vector<Eigen::Index>(K, 0), 0.0};
+  for (Eigen::Index j = 0; j < m; ++j) {
+    const double v = fit.outputs[static_cast<std::size_t>(j)].statistics.variance;
+    const double e = fit.outputs[static_cast<std::size_t>(j)].error_estimate;
+    out.estimate = std::isnan(e) || std::isnan(out.estimate) ? kNaN : std::max(out.estimate, e);
+    for (std::size_t k = 0; k < K; ++k) {
+      const double eta = fit.element_error(static_cast<Eigen::Index>(k), j);
+      const double r = v > 0.0 ? design.probability(k) * eta / v : (eta > 0.0 ? kInf : 0.0);
+      if (r > out.rel[k] || std::isnan(r)) {
+        out.rel[k] = std::isnan(r) ? kInf : r;
+        out.worst_output[k] = j;
+      }
+    }
+  }
+  return out;
+}
+
+// The nodes that top `have` up to `target` in the box (none when it has them).
+Eigen::MatrixXd top_up(const GermBox& box, const std::vector<OrthonormalFamily>& families,
+                       const PolynomialBasis& basis, const Eigen::MatrixXd& have,
+                       std::size_t target, unsigned candidates, CandidateRule rule) {
+  const auto h = static_cast<std::size_t>(have.rows());
+  return select_nodes(box, families, basis, have, target > h ? target - h : 0, candidates, rule);
+}
+
+// The nodes the two children of a split have and get: each topped up to
+// `target` from its candidates, the lower child first, whose new nodes on the
+// cut face count for the upper one.
+struct ChildNodes {
+  Eigen::MatrixXd have_lo, new_lo, have_up, new_up;
+};
+
+ChildNodes child_nodes(const GermBox& lower, const GermBox& upper,
+                       const std::vector<OrthonormalFamily>& families, const PolynomialBasis& basis,
+                       const Eigen::MatrixXd& nodes, std::size_t target, unsigned candidates,
+                       CandidateRule kind) {
+  ChildNodes c;
+  c.have_lo = rows_in(lower, families, nodes);
+  c.new_lo = top_up(lower, families, basis, c.have_lo, target, candidates, kind);
+  c.have_up = stack(rows_in(upper, families, nodes), rows_in(upper, families, c.new_lo));
+  c.new_up = top_up(upper, families, basis, c.have_up, target, candidates, kind);
+  return c;
+}
+
+// The result of an adaptation that stops here: its status and message, the
+// elements with their indicators, and the final fit and design.
+void finish_result(AdaptiveMultiElementResult& result, AdaptiveStatus status, std::string message,
+                   double estimate, const std::vector<Cell>& cells, const std::vector<double>& rel,
+                   const Eigen::MatrixXd& values, PartitionDesign&& design, PartitionFit&& fit) {
+  result.status = status;
+  if (!message.empty()) result.message = std::move(message);
+  result.error_estimate = estimate;
+  result.elements.clear();
+  for (std::size_t k = 0; k < cells.size(); ++k) {
+    ElementRecord e;
+    e.germ = cells[k].box;
+    e.probability = design.probability(k);
+    e.nodes = design.element_nodes(k).size();
+    e.degree = design.degree(k);
+    e.terms = design.terms(k);
+    e.depth = cells[k].depth;
+    e.error = rel[k];
+    result.elements.push_back(e);
+  }
+  result.values = values;
+  result.fit = std::move(fit);
+  result.design.emplace(std::move(design));
+}
+
+// Each output's variance over the nodes (1 where it is 0): the scale of its LOO.
+Eigen::VectorXd output_scales(const Eigen::MatrixXd& values) {
+  Eigen::VectorXd scale(values.cols());
+  for (Eigen::Index j = 0; j < values.cols(); ++j) {
+    const double v = (values.col(j).array() - values.col(j).mean()).square().mean();
+    scale(j) = v > 0.0 ? v : 1.0;
+  }
+  return scale;
+}
+
+// Flies `fresh` (counted in `flights`) and adds it to the nodes and values;
+// the failure's message, none on success.
+std::optional<std::string> add_nodes(const GermBatchModel& model, const Eigen::MatrixXd& fresh,
+                                     std::size_t& flights, Eigen::MatrixXd& nodes,
+                                     Eigen::MatrixXd& values) {
+  if (fresh.rows() == 0) return std::nullopt;
+  flights += static_cast<std::size_t>(fresh.rows());
+  std::string msg;
+  std::optional<Eigen::MatrixXd> yn = run(model, fresh, values.cols(), msg);
+  if (!yn) return msg;
+  nodes = stack(nodes, fresh);
+  values = stack(values, *yn);
+  return std::nullopt;
+}
+
+// Which inputs may be cut: the options' list, or every Legendre input.
+std::vector<bool> splittable_inputs(const std::vector<OrthonormalFamily>& families,
+                                    const AdaptiveMultiElementOptions& options) {
+  std::vector<bool> ok(families.size());
+  for (std::size_t i = 0; i < families.size(); ++i) {
+    ok[i] = options.splittable.empty() ? is_legendre(families[i]) : options.splittable[i];
+  }
+  return ok;
+}
+
+// The root element's nodes. @throws std::invalid_argument naming max_flights
+// (fewer than they) or candidates_per_input (too few distinct candidates).
+Eigen::MatrixXd first_element_nodes(const GermBox& box,
+                                    const std::vector<OrthonormalFamily>& families,
+                                    const PolynomialBasis& basis, std::size_t target,
+                                    unsigned per_input, const AdaptiveMultiElementOptions& options) {
+  const Eigen::MatrixXd none(0, static_cast<Eigen::Index>(families.size()));
+  Eigen::MatrixXd first =
+      select_nodes(box, families, basis, none, target, per_input, options.candidates);
+  if (static_cast<std::size_t>(first.rows()) > options.max_flights) {
+    throw std::invalid_argument("max_flights = " + std::to_string(options.max_flights) +
+                                ": expected at least " + std::to_string(first.rows()) +
+                                " (the first element's nodes, ceil(oversampling * terms))");
+  }
+  if (static_cast<std::size_t>(first.rows()) <= basis.size()) {
+    throw std::invalid_argument("candidates_per_input = " + std::to_string(per_input) +
+                                ": the candidate grid has too few distinct points for " +
+                                std::to_string(target) + " nodes");
+  }
+  return first;
+}
+
+// What adapt_multi_element's loop looks at to choose its next refinement.
+struct RefinementInputs {
+  const std::vector<Cell>& cells;
+  const PartitionFit& fit;
+  const PartitionDesign& design;
+  const std::vector<double>& rel;                 // indicators P_k eta_k / V, worst output
+  const std::vector<Eigen::Index>& worst_output;  // per element
+  const std::vector<bool>& split_ok;              // per input
+  const AdaptiveMultiElementOptions& options;
+  const std::vector<OrthonormalFamily>& families;
+  const Eigen::MatrixXd& nodes;
+  const Eigen::MatrixXd& values;
+  const Eigen::VectorXd& scale;
+  unsigned max_degree;
+};
+
+// The next refinement: the element (cells.size() if none can be refined), the
+// input to split it along (d for none), and whether its degree is raised (a
+// p-refinement) instead.
+struct RefinementChoice {
+  std::size_t element, input;
+  bool raise;
+};
+
+RefinementChoice choose_refinement(const RefinementInputs& in) {
+  // Plain references, not a structured binding: clang 14 does not let lambdas capture those.
+  const auto& cells = in.cells;
+  const auto& fit = in.fit;
+  const auto& design = in.design;
+  const auto& rel = in.rel;
+  const auto& worst_output = in.worst_output;
+  const auto& split_ok = in.split_ok;
+  const auto& options = in.options;
+  const auto& families = in.families;
+  const auto& nodes = in.nodes;
+  const auto& values = in.values;
+  const auto& scale = in.scale;
+  const unsigned max_degree = in.max_degree;
+  const std::size_t K = cells.size(), d = families.size();
+  // The worst element that can still be split, and the input carrying its error:
+  // the highest-degree variance (degrees >= degree - 1) shared among the inputs
+  // in proportion to their part of each term's degree.
+  std::vector<std::size_t> order(K);
+  for (std::size_t k = 0; k < K; ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return rel[a] > rel[b]; });
+  std::size_t chosen = K, input = d;
+  bool raise = false;
+  for (std::size_t k : order) {
+    const ChaosExpansion& local_fit =
+        fit.expansions[static_cast<std::size_t>(worst_output[k])].elements()[k];
+    const auto& coef = local_fit.coefficients();
+    const auto& idx = local_fit.basis().indices();
+    const unsigned top = design.degree(k);
+    // Variance of degree >= from attributed to input i.
+    auto carried = [&](std::size_t i, unsigned from) {
+      double t = 0.0;
+      for (std::size_t j = 0; j < idx.size(); ++j) {
+        const unsigned tot = total(idx[j]);
+        if (tot >= from && tot > 0 && idx[j][i] > 0) {
+          const double c = coef(static_cast<Eigen::Index>(j));
+          t += c * c * idx[j][i] / tot;
+        }
+      }
+      return t;
+    };
+    // The highest degree first; one degree lower when it is empty (e.g. by symmetry).
+    for (unsigned from : {std::max(top, 1u), std::max(top, 2u) - 1}) {
+      double best = -1.0, best_width = 0.0;
+      input = d;
+      for (std::size_t i = 0; i < d; ++i) {
+        const auto ii = static_cast<Eigen::Index>(i);
+        const double width = cells[k].box.upper(ii) - cells[k].box.lower(ii);
+        if (!split_ok[i] || width / 2.0 < options.min_width * (1.0 - 1e-12)) continue;
+        const double t = carried(i, from);
+        if (t > best || (t == best && width > best_width)) {
+          best = t;
+          best_width = width;
+          input = i;
+        }
+      }
+      if (input == d || best > 0.0) break;
+    }
+    // p or h: raise the degree when the last two degrees cut the LOO by the factor
+    // p_gain on the element's own nodes (smooth there; two, not one, so that a model
+    // even or odd in an input does not look unconverged), or when it cannot be split.
+    if (top < max_degree && top >= 1) {
+      const double now = loo_score(families, cells[k].box, nodes, values, scale, top,
+                                   options.element.least_squares);
+      const double before = loo_score(families, cells[k].box, nodes, values, scale,
+                                      top >= 2 ? top - 2 : 0, options.element.least_squares);
+      raise = input == d || now <= options.p_gain * before;
+    }
+    if (input < d || raise) {
+      chosen = k;
+      break;
+    }
+  }
+  return {chosen, input, raise};
+}
+
 AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFamily>& families,
                                                const GermBatchModel& model,
                                                const AdaptiveMultiElementOptions& options) {
   options.validate(families);
   const std::size_t d = families.size();
-  std::vector<bool> split_ok(d);
-  for (std::size_t i = 0; i < d; ++i) {
-    split_ok[i] = options.splittable.empty() ? is_legendre(families[i]) : options.splittable[i];
-  }
+  const std::vector<bool> split_ok = splittable_inputs(families, options);
   const unsigned max_degree = std::max(options.degree, options.max_degree);
   std::vector<PolynomialBasis> bases;  // by degree
   for (unsigned q = 0; q <= max_degree; ++q) {
@@ -868,17 +1102,7 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
   std::vector<Cell> cells{{full_box(families), 0, options.degree}};
   Eigen::MatrixXd nodes(0, static_cast<Eigen::Index>(d));
   const Eigen::MatrixXd first =
-      select_nodes(cells[0].box, families, basis, nodes, per_target, per_input, options.candidates);
-  if (static_cast<std::size_t>(first.rows()) > options.max_flights) {
-    throw std::invalid_argument("max_flights = " + std::to_string(options.max_flights) +
-                                ": expected at least " + std::to_string(first.rows()) +
-                                " (the first element's nodes, ceil(oversampling * terms))");
-  }
-  if (static_cast<std::size_t>(first.rows()) <= basis.size()) {
-    throw std::invalid_argument("candidates_per_input = " + std::to_string(per_input) +
-                                ": the candidate grid has too few distinct points for " +
-                                std::to_string(per_target) + " nodes");
-  }
+      first_element_nodes(cells[0].box, families, basis, per_target, per_input, options);
   result.flights = static_cast<std::size_t>(first.rows());
   std::optional<Eigen::MatrixXd> y = run(model, first, 0, result.message);
   if (!y) {
@@ -890,13 +1114,9 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
   RefinementStep pending;  // the split that produced the current partition
 
   for (;;) {
+    const Eigen::VectorXd scale = output_scales(values);
     std::vector<GermBox> boxes;
     std::vector<unsigned> degrees;
-    Eigen::VectorXd scale(values.cols());
-    for (Eigen::Index j = 0; j < values.cols(); ++j) {
-      const double v = (values.col(j).array() - values.col(j).mean()).square().mean();
-      scale(j) = v > 0.0 ? v : 1.0;
-    }
     for (const auto& c : cells) {
       boxes.push_back(c.box);
       degrees.push_back(c.degree);
@@ -905,47 +1125,18 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
     PartitionFit fit = design.fit(values);
     const std::size_t K = cells.size();
     const Eigen::Index m = values.cols();
-    // Relative indicators P_k eta_k / V_j, worst output per element.
-    std::vector<double> rel(K, 0.0);
-    std::vector<Eigen::Index> worst_output(K, 0);
-    double estimate = 0.0;
-    for (Eigen::Index j = 0; j < m; ++j) {
-      const double v = fit.outputs[static_cast<std::size_t>(j)].statistics.variance;
-      const double e = fit.outputs[static_cast<std::size_t>(j)].error_estimate;
-      estimate = std::isnan(e) || std::isnan(estimate) ? kNaN : std::max(estimate, e);
-      for (std::size_t k = 0; k < K; ++k) {
-        const double eta = fit.element_error(static_cast<Eigen::Index>(k), j);
-        const double r = v > 0.0 ? design.probability(k) * eta / v : (eta > 0.0 ? kInf : 0.0);
-        if (r > rel[k] || std::isnan(r)) {
-          rel[k] = std::isnan(r) ? kInf : r;
-          worst_output[k] = j;
-        }
-      }
-    }
+    const Indicators ind = element_indicators(fit, design, K, m);
+    const std::vector<double>& rel = ind.rel;
+    const std::vector<Eigen::Index>& worst_output = ind.worst_output;
+    const double estimate = ind.estimate;
     pending.elements = K;
     pending.flights = result.flights;
     pending.error_estimate = estimate;
     result.history.push_back(pending);
 
     auto finish = [&](AdaptiveStatus status, std::string message) {
-      result.status = status;
-      if (!message.empty()) result.message = std::move(message);
-      result.error_estimate = estimate;
-      result.elements.clear();
-      for (std::size_t k = 0; k < K; ++k) {
-        ElementRecord e;
-        e.germ = cells[k].box;
-        e.probability = design.probability(k);
-        e.nodes = design.element_nodes(k).size();
-        e.degree = design.degree(k);
-        e.terms = design.terms(k);
-        e.depth = cells[k].depth;
-        e.error = rel[k];
-        result.elements.push_back(e);
-      }
-      result.values = values;
-      result.fit = std::move(fit);
-      result.design.emplace(std::move(design));
+      finish_result(result, status, std::move(message), estimate, cells, rel, values,
+                    std::move(design), std::move(fit));
     };
 
     if (estimate <= options.tolerance) {
@@ -958,65 +1149,11 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
              "max_elements = " + std::to_string(options.max_elements) + " reached");
       break;
     }
-    // The worst element that can still be split, and the input carrying its error:
-    // the highest-degree variance (degrees >= degree - 1) shared among the inputs
-    // in proportion to their part of each term's degree.
-    std::vector<std::size_t> order(K);
-    for (std::size_t k = 0; k < K; ++k) order[k] = k;
-    std::stable_sort(order.begin(), order.end(),
-                     [&](std::size_t a, std::size_t b) { return rel[a] > rel[b]; });
-    std::size_t chosen = K, input = d;
-    bool raise = false;  // p-refinement of `chosen` instead of a split
-    for (std::size_t k : order) {
-      const ChaosExpansion& local_fit =
-          fit.expansions[static_cast<std::size_t>(worst_output[k])].elements()[k];
-      const auto& coef = local_fit.coefficients();
-      const auto& idx = local_fit.basis().indices();
-      const unsigned top = design.degree(k);
-      // Variance of degree >= from attributed to input i.
-      auto carried = [&](std::size_t i, unsigned from) {
-        double t = 0.0;
-        for (std::size_t j = 0; j < idx.size(); ++j) {
-          const unsigned tot = total(idx[j]);
-          if (tot >= from && tot > 0 && idx[j][i] > 0) {
-            const double c = coef(static_cast<Eigen::Index>(j));
-            t += c * c * idx[j][i] / tot;
-          }
-        }
-        return t;
-      };
-      // The highest degree first; one degree lower when it is empty (e.g. by symmetry).
-      for (unsigned from : {std::max(top, 1u), std::max(top, 2u) - 1}) {
-        double best = -1.0, best_width = 0.0;
-        input = d;
-        for (std::size_t i = 0; i < d; ++i) {
-          const auto ii = static_cast<Eigen::Index>(i);
-          const double width = cells[k].box.upper(ii) - cells[k].box.lower(ii);
-          if (!split_ok[i] || width / 2.0 < options.min_width * (1.0 - 1e-12)) continue;
-          const double t = carried(i, from);
-          if (t > best || (t == best && width > best_width)) {
-            best = t;
-            best_width = width;
-            input = i;
-          }
-        }
-        if (input == d || best > 0.0) break;
-      }
-      // p or h: raise the degree when the last two degrees cut the LOO by the factor
-      // p_gain on the element's own nodes (smooth there; two, not one, so that a model
-      // even or odd in an input does not look unconverged), or when it cannot be split.
-      if (top < max_degree && top >= 1) {
-        const double now = loo_score(families, cells[k].box, nodes, values, scale, top,
-                                     options.element.least_squares);
-        const double before = loo_score(families, cells[k].box, nodes, values, scale,
-                                        top >= 2 ? top - 2 : 0, options.element.least_squares);
-        raise = input == d || now <= options.p_gain * before;
-      }
-      if (input < d || raise) {
-        chosen = k;
-        break;
-      }
-    }
+    const RefinementChoice next = choose_refinement(
+        {cells, fit, design, rel, worst_output, split_ok, options, families, nodes, values, scale,
+         max_degree});
+    const std::size_t chosen = next.element, input = next.input;
+    const bool raise = next.raise;  // p-refinement of `chosen` instead of a split
     if (chosen == K) {
       finish(AdaptiveStatus::kNoSplittableElement,
              "every element is at min_width = " + uq::format_number(options.min_width) +
@@ -1026,12 +1163,9 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
     if (raise) {
       const unsigned q = cells[chosen].degree + 1;
       const Eigen::MatrixXd have = rows_in(cells[chosen].box, families, nodes);
-      const std::size_t want = nodes_for(q);
-      const Eigen::MatrixXd fresh = select_nodes(
-          cells[chosen].box, families, bases[q], have,
-          want > static_cast<std::size_t>(have.rows()) ? want - static_cast<std::size_t>(have.rows())
-                                                       : 0,
-          candidates_per_input(options, d, q), options.candidates);
+      const Eigen::MatrixXd fresh =
+          top_up(cells[chosen].box, families, bases[q], have, nodes_for(q),
+                 candidates_per_input(options, d, q), options.candidates);
       if (result.flights + static_cast<std::size_t>(fresh.rows()) > options.max_flights) {
         finish(AdaptiveStatus::kBudgetReached,
                "the next refinement (element " + std::to_string(chosen) + ", degree " +
@@ -1045,51 +1179,29 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
                "the candidate grid has too few points for degree " + std::to_string(q));
         break;
       }
-      if (fresh.rows() > 0) {
-        result.flights += static_cast<std::size_t>(fresh.rows());
-        std::string msg;
-        std::optional<Eigen::MatrixXd> yn = run(model, fresh, values.cols(), msg);
-        if (!yn) {
-          finish(AdaptiveStatus::kModelFailed,
-                 msg + " (the partition before this refinement is kept)");
-          break;
-        }
-        nodes = stack(nodes, fresh);
-        values = stack(values, *yn);
+      if (const auto failure = add_nodes(model, fresh, result.flights, nodes, values)) {
+        finish(AdaptiveStatus::kModelFailed,
+               *failure + " (the partition before this refinement is kept)");
+        break;
       }
       cells[chosen].degree = q;
-      pending = RefinementStep{};
-      pending.split_element = chosen;
-      pending.split_input = d;
-      pending.split_at = kNaN;
-      pending.degree_raised = true;
+      pending = RefinementStep{0, 0, 0.0, chosen, d, kNaN, true};  // counts set at the next fit
       continue;
     }
     const auto ii = static_cast<Eigen::Index>(input);
     const GermBox& parent = cells[chosen].box;
     const unsigned q = cells[chosen].degree;
-    const std::size_t child_target = nodes_for(q);
-    const unsigned child_candidates = candidates_per_input(options, d, q);
     const double cut = (parent.lower(ii) + parent.upper(ii)) / 2.0;
     Cell lower{parent, cells[chosen].depth + 1, q}, upper{parent, cells[chosen].depth + 1, q};
     lower.box.upper(ii) = cut;
     upper.box.lower(ii) = cut;
-    // Children in order: the lower one's new nodes on the cut face count for the upper one.
-    const Eigen::MatrixXd have_lo = rows_in(lower.box, families, nodes);
-    const Eigen::MatrixXd new_lo = select_nodes(
-        lower.box, families, bases[q], have_lo,
-        child_target > static_cast<std::size_t>(have_lo.rows())
-            ? child_target - static_cast<std::size_t>(have_lo.rows())
-            : 0,
-        child_candidates, options.candidates);
-    const Eigen::MatrixXd have_up = stack(rows_in(upper.box, families, nodes),
-                                          rows_in(upper.box, families, new_lo));
-    const Eigen::MatrixXd new_up = select_nodes(
-        upper.box, families, bases[q], have_up,
-        child_target > static_cast<std::size_t>(have_up.rows())
-            ? child_target - static_cast<std::size_t>(have_up.rows())
-            : 0,
-        child_candidates, options.candidates);
+    const ChildNodes cn = child_nodes(lower.box, upper.box, families, bases[q], nodes,
+                                      nodes_for(q), candidates_per_input(options, d, q),
+                                      options.candidates);
+    const Eigen::MatrixXd& have_lo = cn.have_lo;
+    const Eigen::MatrixXd& new_lo = cn.new_lo;
+    const Eigen::MatrixXd& have_up = cn.have_up;
+    const Eigen::MatrixXd& new_up = cn.new_up;
     const Eigen::MatrixXd fresh = stack(new_lo, new_up);
     if (result.flights + static_cast<std::size_t>(fresh.rows()) > options.max_flights) {
       finish(AdaptiveStatus::kBudgetReached,
@@ -1105,23 +1217,13 @@ AdaptiveMultiElementResult adapt_multi_element(const std::vector<OrthonormalFami
              "the candidate grid of a child has too few points for its nodes");
       break;
     }
-    if (fresh.rows() > 0) {
-      result.flights += static_cast<std::size_t>(fresh.rows());
-      std::string msg;
-      std::optional<Eigen::MatrixXd> yn = run(model, fresh, values.cols(), msg);
-      if (!yn) {
-        finish(AdaptiveStatus::kModelFailed, msg + " (the partition before this split is kept)");
-        break;
-      }
-      nodes = stack(nodes, fresh);
-      values = stack(values, *yn);
+    if (const auto failure = add_nodes(model, fresh, result.flights, nodes, values)) {
+      finish(AdaptiveStatus::kModelFailed, *failure + " (the partition before this split is kept)");
+      break;
     }
     cells[chosen] = lower;
     cells.insert(cells.begin() + static_cast<std::ptrdiff_t>(chosen) + 1, upper);
-    pending = RefinementStep{};
-    pending.split_element = chosen;
-    pending.split_input = input;
-    pending.split_at = cut;
+    pending = RefinementStep{0, 0, 0.0, chosen, input, cut, false};
   }
   return result;
 }

@@ -336,6 +336,23 @@ void choose_gradients(const DesignSpec& spec, const dynamics::FlightScenario& lo
   }
 }
 
+// The modes of the classic shapers: given, or identified from the nominal
+// flight. False (with `failure` said) when the identification fails.
+bool set_modes(const DesignSpec& spec, DesignReport& rep, std::string& failure) {
+  if (!spec.modes.empty()) {
+    rep.modes = spec.modes;
+    return true;
+  }
+  const shaping::ScenarioModes id = shaping::identify_scenario_modes(spec.nominal);
+  if (!id.ok()) {
+    failure = id.message;
+    return false;
+  }
+  rep.modes = id.modes;
+  rep.modes_identified = true;
+  return true;
+}
+
 }  // namespace
 
 DesignRun run_design(const DesignSpec& spec) {
@@ -344,17 +361,7 @@ DesignRun run_design(const DesignSpec& spec) {
   DesignReport rep;
 
   // Modes -> classic shapers -> t_f and the start.
-  if (spec.modes.empty()) {
-    const shaping::ScenarioModes id = shaping::identify_scenario_modes(spec.nominal);
-    if (!id.ok()) {
-      run.failure = id.message;
-      return run;
-    }
-    rep.modes = id.modes;
-    rep.modes_identified = true;
-  } else {
-    rep.modes = spec.modes;
-  }
+  if (!set_modes(spec, rep, run.failure)) return run;
   rep.classic = shaping::classic_set(rep.modes);
   const double robust_duration = rep.classic[1].shaper.duration();
   rep.problem = spec.problem;
