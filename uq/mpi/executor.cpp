@@ -189,6 +189,83 @@ std::size_t next_chunk(std::size_t remaining, int ranks, std::size_t min_chunk,
   return std::min(remaining, std::clamp(share, std::max<std::size_t>(min_chunk, 1), max_chunk));
 }
 
+namespace {
+
+// What to say if the launcher stops the run now: which rank held which
+// samples, and how many had finished (and are cached, with a cache).
+std::string stop_text(const std::vector<std::pair<std::size_t, std::size_t>>& held,
+                      const std::vector<std::size_t>& pending, std::size_t done, std::size_t n,
+                      bool cached) {
+  std::string text = "the MPI launcher stopped the run (a rank died or was killed);";
+  for (std::size_t r = 0; r < held.size(); ++r) {
+    const auto& h = held[r];
+    if (h.second > h.first) {
+      text.append(" rank ").append(std::to_string(r)).append(" was flying samples ");
+      text.append(std::to_string(pending[h.first])).append("..");
+      text.append(std::to_string(pending[h.second - 1])).append(";");
+    }
+  }
+  text.append(" ").append(std::to_string(done)).append(" of ").append(std::to_string(n));
+  text.append(" samples had finished");
+  text.append(cached ? " and are in the cache\n" : "\n");
+  return text;
+}
+
+// A rank other than 0: asks rank 0 for chunks of `pending` (sending the last
+// chunk's outcomes with each request) and flies them, until it gets none.
+void serve_as_worker(const Model& model, const Eigen::Ref<const Eigen::MatrixXd>& inputs,
+                     const std::vector<std::size_t>& pending, unsigned threads) {
+  std::vector<char> reply;  // the results of the last chunk
+  for (;;) {
+    MPI_Request r;
+    check(MPI_Isend(reply.data(), static_cast<int>(reply.size()), MPI_BYTE, 0, kTagRequest,
+                    MPI_COMM_WORLD, &r),
+          "MPI_Isend");
+    wait_politely(r);
+    std::array<std::uint64_t, 2> assign{};
+    check(MPI_Irecv(assign.data(), 2, MPI_UINT64_T, 0, kTagAssign, MPI_COMM_WORLD, &r),
+          "MPI_Irecv");
+    wait_politely(r);
+    if (assign[0] >= assign[1]) break;
+    std::vector<std::size_t> idx(pending.begin() + static_cast<std::ptrdiff_t>(assign[0]),
+                                 pending.begin() + static_cast<std::ptrdiff_t>(assign[1]));
+    auto out = run_samples(model, inputs, idx, threads, nullptr, nullptr);
+    reply.clear();
+    for (std::size_t k = 0; k < idx.size(); ++k) pack(reply, idx[k], out[k]);
+  }
+}
+
+// Everyone leaves with every outcome, the cached ones included (only rank 0
+// read the cache): rank 0's `results` go to every rank.
+void broadcast_outcomes(int rank, std::vector<SampleOutcome>& results) {
+  std::vector<char> all;
+  if (rank == 0) {
+    for (std::size_t i = 0; i < results.size(); ++i) pack(all, i, results[i]);
+  }
+  std::uint64_t size = all.size();
+  MPI_Request r;
+  check(MPI_Ibcast(&size, 1, MPI_UINT64_T, 0, MPI_COMM_WORLD, &r), "MPI_Ibcast");
+  wait_politely(r);
+  if (rank != 0) all.resize(size);
+  // Counts are int in MPI: send in pieces below 1 GiB.
+  constexpr std::uint64_t kPiece = std::uint64_t{1} << 30;
+  for (std::uint64_t at = 0; at < size; at += kPiece) {
+    const auto len = static_cast<int>(std::min(kPiece, size - at));
+    check(MPI_Ibcast(all.data() + at, len, MPI_BYTE, 0, MPI_COMM_WORLD, &r), "MPI_Ibcast");
+    wait_politely(r);
+  }
+  if (rank != 0) {
+    std::size_t at = 0;
+    while (at < all.size()) {
+      SampleOutcome o;
+      const auto i = unpack(all, at, o);
+      results[i] = std::move(o);
+    }
+  }
+}
+
+}  // namespace
+
 Executor::Executor(const Session& session, unsigned threads)
     : session_(session), threads_(threads) {}
 
@@ -257,19 +334,7 @@ std::vector<SampleOutcome> Executor::execute(const Model& model,
       const std::pair<std::size_t, std::size_t> c{next, next + len};
       next += len;
       held[static_cast<std::size_t>(who)] = c;
-      std::string text = "the MPI launcher stopped the run (a rank died or was killed);";
-      for (int r = 0; r < ranks; ++r) {
-        const auto& h = held[static_cast<std::size_t>(r)];
-        if (h.second > h.first) {
-          text.append(" rank ").append(std::to_string(r)).append(" was flying samples ");
-          text.append(std::to_string(pending[h.first])).append("..");
-          text.append(std::to_string(pending[h.second - 1])).append(";");
-        }
-      }
-      text.append(" ").append(std::to_string(done)).append(" of ").append(std::to_string(n));
-      text.append(" samples had finished");
-      text.append(options.cache != nullptr ? " and are in the cache\n" : "\n");
-      publish_status(text);
+      publish_status(stop_text(held, pending, done, n, options.cache != nullptr));
       return c;
     };
     auto accept = [&](std::uint64_t i, SampleOutcome&& o, int who) {
@@ -345,52 +410,9 @@ std::vector<SampleOutcome> Executor::execute(const Model& model,
     g_status_live.store(-1);
     if (local_error) std::rethrow_exception(local_error);
   } else {
-    std::vector<char> reply;  // the results of the last chunk
-    for (;;) {
-      MPI_Request r;
-      check(MPI_Isend(reply.data(), static_cast<int>(reply.size()), MPI_BYTE, 0, kTagRequest,
-                      MPI_COMM_WORLD, &r),
-            "MPI_Isend");
-      wait_politely(r);
-      std::array<std::uint64_t, 2> assign{};
-      check(MPI_Irecv(assign.data(), 2, MPI_UINT64_T, 0, kTagAssign, MPI_COMM_WORLD, &r),
-            "MPI_Irecv");
-      wait_politely(r);
-      if (assign[0] >= assign[1]) break;
-      std::vector<std::size_t> idx(pending.begin() + static_cast<std::ptrdiff_t>(assign[0]),
-                                   pending.begin() + static_cast<std::ptrdiff_t>(assign[1]));
-      auto out = run_samples(model, inputs, idx, threads, nullptr, nullptr);
-      reply.clear();
-      for (std::size_t k = 0; k < idx.size(); ++k) pack(reply, idx[k], out[k]);
-    }
+    serve_as_worker(model, inputs, pending, threads);
   }
-
-  // Everyone leaves with every outcome, the cached ones included (only rank 0
-  // read the cache).
-  std::vector<char> all;
-  if (rank == 0) {
-    for (std::size_t i = 0; i < n; ++i) pack(all, i, results[i]);
-  }
-  std::uint64_t size = all.size();
-  MPI_Request r;
-  check(MPI_Ibcast(&size, 1, MPI_UINT64_T, 0, MPI_COMM_WORLD, &r), "MPI_Ibcast");
-  wait_politely(r);
-  if (rank != 0) all.resize(size);
-  // Counts are int in MPI: send in pieces below 1 GiB.
-  constexpr std::uint64_t kPiece = std::uint64_t{1} << 30;
-  for (std::uint64_t at = 0; at < size; at += kPiece) {
-    const auto len = static_cast<int>(std::min(kPiece, size - at));
-    check(MPI_Ibcast(all.data() + at, len, MPI_BYTE, 0, MPI_COMM_WORLD, &r), "MPI_Ibcast");
-    wait_politely(r);
-  }
-  if (rank != 0) {
-    std::size_t at = 0;
-    while (at < all.size()) {
-      SampleOutcome o;
-      const auto i = unpack(all, at, o);
-      results[i] = std::move(o);
-    }
-  }
+  broadcast_outcomes(rank, results);
   return results;
 }
 
