@@ -44,6 +44,7 @@ old=(--estimator pce --start robust --random-starts 0)
 run 1a-standard       trust-region  auto  --check quadrature
 run 1b-standard       auglag-bobyqa pce   --check quadrature --algorithm auglag-bobyqa "${old[@]}"
 run 1c-standard       slsqp         pce   --check quadrature --algorithm slsqp "${old[@]}" --max-evaluations 3000
+run 1d-standard       slsqp-fd      pce   --check quadrature --algorithm slsqp "${old[@]}" --max-evaluations 3000 --gradients differences
 run 2a-shapley        trust-region  auto  --check quadrature --shapley-limit L:alpha:0.85
 run 2b-shapley        cobyla        pce   --check quadrature --algorithm cobyla "${old[@]}" --shapley-limit L:alpha:0.85
 run 3-redesign        trust-region  auto  --check quadrature --mass 0.5:2 --length 0.5:3
