@@ -65,27 +65,26 @@ ShapedModel shaped_flight_model(const dynamics::FlightScenario& scenario,
 
 namespace {
 
-// shaped_peaks_model()'s outputs of flight r; with gradients (one per entry of
-// r's alpha_extremes, beta_extremes) also the sensitivity columns, k per value.
+// shaped_peaks_model()'s outputs of flight r; with its sensitivities (r is
+// sens->flight) also their columns (range_ and peak_sensitivity_column).
 Eigen::VectorXd encode_peaks(const dynamics::FlightResult& r,
-                             const std::vector<Eigen::VectorXd>* alpha_gradient,
-                             const std::vector<Eigen::VectorXd>* beta_gradient, Eigen::Index k,
-                             const Eigen::VectorXd* range_alpha_gradient = nullptr,
-                             const Eigen::VectorXd* range_beta_gradient = nullptr) {
+                             const dynamics::FlightSensitivity* sens = nullptr) {
   constexpr std::size_t K = kPeakCandidates;
   constexpr auto kColumns = static_cast<Eigen::Index>(kPeakColumns);
-  const bool sens = alpha_gradient != nullptr;
+  const Eigen::Index k = sens ? sens->range_alpha_gradient.size() : 0;
   // Pads are (t, value) = (-1, 0): the batch evaluator takes a non-finite
   // output for a failed flight.
   Eigen::VectorXd y = Eigen::VectorXd::Zero(kColumns + (sens ? (2 + 4 * K) * k : 0));
   for (Eigen::Index i = 2; i < kColumns; i += 2) y(i) = kNoPeak;
   y.head<2>() = ranges(r);
   if (sens) {
-    y.segment(kColumns, k) = *range_alpha_gradient;
-    y.segment(kColumns + k, k) = *range_beta_gradient;
+    y.segment(range_sensitivity_column(0, 0, k), k) = sens->range_alpha_gradient;
+    y.segment(range_sensitivity_column(1, 0, k), k) = sens->range_beta_gradient;
   }
   Eigen::Index at = 2, slot = 0;
-  const std::vector<Eigen::VectorXd>* gradients[] = {alpha_gradient, beta_gradient};
+  const std::vector<Eigen::VectorXd>* gradients[] = {
+      sens ? &sens->alpha_extremes_gradient : nullptr,
+      sens ? &sens->beta_extremes_gradient : nullptr};
   int angle = 0;
   for (const auto* record : {&r.alpha_extremes, &r.beta_extremes}) {
     for (const int side : {1, -1}) {
@@ -102,7 +101,7 @@ Eigen::VectorXd encode_peaks(const dynamics::FlightResult& r,
         y(at + 2 * static_cast<Eigen::Index>(j)) = (*record)[c[j]].t;
         y(at + 2 * static_cast<Eigen::Index>(j) + 1) = (*record)[c[j]].value_deg;
         if (sens) {
-          y.segment(kColumns + 2 * k + (slot + static_cast<Eigen::Index>(j)) * k, k) =
+          y.segment(peak_sensitivity_column(slot + static_cast<Eigen::Index>(j), 0, k), k) =
               (*gradients[angle])[c[j]];
         }
       }
@@ -125,7 +124,7 @@ ShapedModel shaped_peaks_model(const dynamics::FlightScenario& scenario,
   return [s, names](const dynamics::Shaper& shaper,
                     const Eigen::Ref<const Eigen::VectorXd>& x) {
     const dynamics::FlightScenario shaped = s->with_shaper(shaper);
-    return encode_peaks(fly(shaped, shaped.reference(), *names, x), nullptr, nullptr, 0);
+    return encode_peaks(fly(shaped, shaped.reference(), *names, x));
   };
 }
 
@@ -151,8 +150,7 @@ ShapedModel shaped_peaks_sensitivity_model(const dynamics::FlightScenario& scena
       throw std::runtime_error(fs.flight.message.empty() ? dynamics::to_string(fs.flight.status)
                                                          : fs.flight.message);
     }
-    return encode_peaks(fs.flight, &fs.alpha_extremes_gradient, &fs.beta_extremes_gradient,
-                        d->cols(), &fs.range_alpha_gradient, &fs.range_beta_gradient);
+    return encode_peaks(fs.flight, &fs);
   };
 }
 

@@ -61,6 +61,18 @@ ShapedModel shaped_peaks_sensitivity_model(const dynamics::FlightScenario& scena
                                            std::vector<std::string> inputs,
                                            Eigen::MatrixXd directions);
 
+/// The column of shaped_peaks_sensitivity_model()'s outputs (k directions) that holds
+/// the derivative of range `output` (0: R_alpha, 1: R_beta) along direction `i`.
+constexpr Eigen::Index range_sensitivity_column(Eigen::Index output, Eigen::Index i,
+                                                Eigen::Index k) {
+  return static_cast<Eigen::Index>(kPeakColumns) + output * k + i;
+}
+/// The column that holds the derivative of candidate pair `slot`'s value (slot j is
+/// the pair at columns 2 + 2j, 3 + 2j) along direction `i`.
+constexpr Eigen::Index peak_sensitivity_column(Eigen::Index slot, Eigen::Index i, Eigen::Index k) {
+  return static_cast<Eigen::Index>(kPeakColumns) + (2 + slot) * k + i;
+}
+
 /// Output names of extremes_flight_model(), in order.
 const std::vector<std::string>& extremes_outputs();
 

@@ -390,8 +390,7 @@ struct Run {
       throw nlopt::forced_stop();
     }
     const Eigen::MatrixXd& S = runs.outputs[0];
-    const Eigen::Index outputs = 2, k = static_cast<Eigen::Index>(x.size());
-    constexpr auto kColumns = static_cast<Eigen::Index>(kPeakColumns);
+    const Eigen::Index outputs = 2, k = static_cast<Eigen::Index>(x.size());  // R_alpha, R_beta
     const Eigen::MatrixXd Y = S.leftCols(outputs);
     last = nodes->from_outputs(Y);
     flights += last.flights * (1 + x.size());  // the differences' units, as the trust region
@@ -407,7 +406,7 @@ struct Run {
     const double h = kChainStep * std::max(1.0, Y.cwiseAbs().maxCoeff());
     for (Eigen::Index i = 0; i < k; ++i) {
       Eigen::MatrixXd D(Y.rows(), outputs);
-      for (Eigen::Index o = 0; o < outputs; ++o) D.col(o) = S.col(kColumns + o * k + i);
+      for (Eigen::Index o = 0; o < outputs; ++o) D.col(o) = S.col(range_sensitivity_column(o, i, k));
       const Estimate up = nodes->from_outputs(Y + h * D), dn = nodes->from_outputs(Y - h * D);
       if (!up.ok() || !dn.ok()) {
         failure = "gradient: " + (up.ok() ? dn.message : up.message);

@@ -7,6 +7,7 @@
 #include <future>
 #include <limits>
 #include <nlopt.hpp>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 #include <cstdio>
@@ -837,10 +838,9 @@ PeakStep solve_peak_lp(const PeakLinearisation& lin, const std::vector<double>& 
   return solve_with_row_generation(lp, pending, xc, lo_d, hi_d, constant);
 }
 
-// The first-order measurements at a centre: the node Jacobian by forward
-// differences of full flights (n estimates in one batch; with the peaks model
-// the centre once more, for its peaks), the KKT residual of the forward
-// differences with its multipliers, and the peak measure.
+// The first-order measurements at a centre: the node Jacobian (by_differences
+// or by_sensitivities below), the KKT residual of its gradients with their
+// multipliers, and the peak measure.
 struct Measured {
   std::string failure;  // empty on success
   std::vector<Eigen::MatrixXd> D;
@@ -848,58 +848,26 @@ struct Measured {
   std::vector<double> lambda;
   PeakMeasure peaks;
   PeakLinearisation linear;  // empty blocks: no peaks model, or a peak structure missing
+  int extra_estimates = 0;   // estimates to count beyond the flights flown
 };
 
 using FlyFn = std::function<NodeEstimator::Runs(const std::vector<std::vector<double>>&,
                                                 const ShapedModel&)>;
 
-// The Jacobian from one flight per node with forward sensitivities (options'
-// peaks_sensitivity_model): exact derivatives, written as the forward-difference
-// probes they replace (probe i = centre + h_i d/dx_i, the peaks' times kept), so
-// that everything downstream reads one layout.
-Measured measure_by_sensitivities(const Problem& p, const std::vector<double>& xc,
-                                  const Eigen::MatrixXd& Yc, const Values& vc, const FlyFn& fly) {
-  const std::size_t n = xc.size();
-  const auto k = static_cast<Eigen::Index>(n);
-  const ShapedModel model = p.options.peaks_sensitivity_model(p.param.jacobian(xc));
-  const auto runs = fly({xc}, model);
-  Measured m;
-  if (!runs.failures[0].empty()) {
-    m.failure = "gradient flights: " + runs.failures[0];
-    return m;
-  }
-  const Eigen::MatrixXd& S = runs.outputs[0];
-  constexpr auto kColumns = static_cast<Eigen::Index>(kPeakColumns);
-  const Eigen::MatrixXd centre = S.leftCols(kColumns);
-  const double h = p.options.fd_step;
-  std::vector<Eigen::MatrixXd> probes(n, centre);
-  std::vector<double> steps(n, h);
-  for (Eigen::Index i = 0; i < k; ++i) {
-    Eigen::MatrixXd D(Yc.rows(), Yc.cols());
-    for (Eigen::Index o = 0; o < Yc.cols(); ++o) D.col(o) = S.col(kColumns + o * k + i);
-    m.D.push_back(D);
-    auto& pr = probes[static_cast<std::size_t>(i)];
-    pr.leftCols(Yc.cols()) += h * D;
-    for (Eigen::Index slot = 0; slot < static_cast<Eigen::Index>(4 * kPeakCandidates); ++slot) {
-      pr.col(3 + 2 * slot) += h * S.col(kColumns + 2 * k + slot * k + i);
-    }
-  }
-  std::vector<double> gf;
-  std::vector<std::vector<double>> gg;
-  p.gradients(Yc, m.D, gf, gg);
-  m.residual = kkt_residual(xc, gf, gg, vc, p.problem, 1e-3, m.lambda);
-  const PeakFlights pf{centre, std::move(probes), steps};
-  const OutputGradients og = output_gradients(p, Yc);
-  m.peaks = peak_measure(p, xc, Yc, vc, pf, kBundleRadius, m.lambda, og);
-  if (og.ok) m.linear = peak_linearisation(pf, Yc, og);
-  return m;
-}
+// The Jacobian's flights at a centre: dY/dx per box parameter and, with a
+// peaks model, the peaks' flights that give their gradients.
+struct JacobianFlights {
+  std::string failure;  // empty on success
+  std::vector<Eigen::MatrixXd> D;
+  std::optional<PeakFlights> peaks;
+  int extra_estimates = 0;  // estimates to count beyond the flights flown
+};
 
-Measured measure_at(const Problem& p, const std::vector<double>& xc, const Eigen::MatrixXd& Yc,
-                    const Values& vc, const ShapedModel& peaks_model, const FlyFn& fly) {
-  if (peaks_model && p.options.peaks_sensitivity_model) {
-    return measure_by_sensitivities(p, xc, Yc, vc, fly);
-  }
+// Forward differences: n probes in one batch (with the peaks model, the centre
+// once more, for its peaks).
+JacobianFlights by_differences(const Problem& p, const std::vector<double>& xc,
+                               const Eigen::MatrixXd& Yc, const ShapedModel& peaks_model,
+                               const FlyFn& fly) {
   const std::size_t n = xc.size();
   const double fd = p.options.fd_step;
   std::vector<std::vector<double>> probes;
@@ -915,27 +883,79 @@ Measured measure_at(const Problem& p, const std::vector<double>& xc, const Eigen
   const bool peaks = static_cast<bool>(peaks_model);
   if (peaks) probes.push_back(xc);
   const auto runs = fly(probes, peaks_model);
-  Measured m;
+  JacobianFlights j;
   for (std::size_t i = 0; i < probes.size(); ++i) {
     if (!runs.failures[i].empty()) {
-      m.failure = "gradient flights: " + runs.failures[i];
-      return m;
+      j.failure = "gradient flights: " + runs.failures[i];
+      return j;
     }
   }
   for (std::size_t i = 0; i < n; ++i) {
-    m.D.push_back((runs.outputs[i].leftCols(Yc.cols()) - Yc) / steps[i]);
+    j.D.push_back((runs.outputs[i].leftCols(Yc.cols()) - Yc) / steps[i]);
   }
+  if (peaks) {
+    j.peaks = PeakFlights{
+        runs.outputs[n],
+        {runs.outputs.begin(), runs.outputs.begin() + static_cast<std::ptrdiff_t>(n)},
+        steps};
+  }
+  return j;
+}
+
+// Exact: one flight per node with forward sensitivities (options'
+// peaks_sensitivity_model), written as the forward-difference probes they
+// replace (probe i = centre + h d/dx_i, the peaks' times kept), so that
+// everything downstream reads one layout. It costs what the n probes did, so
+// it counts as them.
+JacobianFlights by_sensitivities(const Problem& p, const std::vector<double>& xc,
+                                 const Eigen::MatrixXd& Yc, const FlyFn& fly) {
+  const std::size_t n = xc.size();
+  const auto k = static_cast<Eigen::Index>(n);
+  const auto runs = fly({xc}, p.options.peaks_sensitivity_model(p.param.jacobian(xc)));
+  JacobianFlights j;
+  if (!runs.failures[0].empty()) {
+    j.failure = "gradient flights: " + runs.failures[0];
+    return j;
+  }
+  const Eigen::MatrixXd& S = runs.outputs[0];
+  const Eigen::MatrixXd centre = S.leftCols(static_cast<Eigen::Index>(kPeakColumns));
+  const double h = p.options.fd_step;
+  std::vector<Eigen::MatrixXd> probes(n, centre);
+  for (Eigen::Index i = 0; i < k; ++i) {
+    Eigen::MatrixXd D(Yc.rows(), Yc.cols());
+    for (Eigen::Index o = 0; o < Yc.cols(); ++o) D.col(o) = S.col(range_sensitivity_column(o, i, k));
+    auto& pr = probes[static_cast<std::size_t>(i)];
+    pr.leftCols(Yc.cols()) += h * D;
+    for (Eigen::Index slot = 0; slot < static_cast<Eigen::Index>(4 * kPeakCandidates); ++slot) {
+      pr.col(3 + 2 * slot) += h * S.col(peak_sensitivity_column(slot, i, k));
+    }
+    j.D.push_back(std::move(D));
+  }
+  j.peaks = PeakFlights{centre, std::move(probes), std::vector<double>(n, h)};
+  j.extra_estimates = static_cast<int>(n);
+  return j;
+}
+
+Measured measure_at(const Problem& p, const std::vector<double>& xc, const Eigen::MatrixXd& Yc,
+                    const Values& vc, const ShapedModel& peaks_model, const FlyFn& fly) {
+  JacobianFlights j = peaks_model && p.options.peaks_sensitivity_model
+                          ? by_sensitivities(p, xc, Yc, fly)
+                          : by_differences(p, xc, Yc, peaks_model, fly);
+  Measured m;
+  m.extra_estimates = j.extra_estimates;
+  if (!j.failure.empty()) {
+    m.failure = std::move(j.failure);
+    return m;
+  }
+  m.D = std::move(j.D);
   std::vector<double> gf;
   std::vector<std::vector<double>> gg;
   p.gradients(Yc, m.D, gf, gg);
   m.residual = kkt_residual(xc, gf, gg, vc, p.problem, 1e-3, m.lambda);
-  if (peaks) {
-    const PeakFlights pf{runs.outputs[n],
-                         {runs.outputs.begin(), runs.outputs.begin() + static_cast<std::ptrdiff_t>(n)},
-                         steps};
+  if (j.peaks) {
     const OutputGradients og = output_gradients(p, Yc);
-    m.peaks = peak_measure(p, xc, Yc, vc, pf, kBundleRadius, m.lambda, og);
-    if (og.ok) m.linear = peak_linearisation(pf, Yc, og);
+    m.peaks = peak_measure(p, xc, Yc, vc, *j.peaks, kBundleRadius, m.lambda, og);
+    if (og.ok) m.linear = peak_linearisation(*j.peaks, Yc, og);
   }
   return m;
 }
@@ -1269,12 +1289,10 @@ class TrustRegionRun {
                                   [this](const auto& xs, const ShapedModel& model) {
                                     return fly(xs, model);
                                   });
-    if (options.peaks_model && options.peaks_sensitivity_model) {
-      // One sensitivity flight per node costs what the n probes' flights did:
-      // the budget and the flight count stay in those units.
-      used += static_cast<int>(n);
-      result.flights += per * n;
-    }
+    // A sensitivity flight per node costs what the n probes' flights did: the
+    // budget and the flight count stay in those units.
+    used += m.extra_estimates;
+    result.flights += per * static_cast<std::size_t>(m.extra_estimates);
     if (!m.failure.empty()) {
       fail(m.failure);
       return Next::kFailed;
