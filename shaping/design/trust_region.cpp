@@ -746,11 +746,6 @@ PeakStep solve_peak_lp(const PeakLinearisation& lin, const std::vector<double>& 
     ja.push_back(col);
     ar.push_back(v);
   };
-  // Adds a candidate's row, P + p d - u <= 0 (side +1) or Q + q d - l >= 0
-  // (side -1); set_coefficients(row) writes its coefficients.
-  auto add_row = [&](const PendingRow& r, auto&& set_coefficients) {
-    set_coefficients(add_candidate_row(lp, r));
-  };
   // dR_b as a sparse row: coefficients on d and on (u_b, l_b) or a d-only linear form.
   struct Term {
     int u = 0, l = 0;       // columns of u_b and l_b (0: none)
@@ -788,10 +783,9 @@ PeakStep solve_peak_lp(const PeakLinearisation& lin, const std::vector<double>& 
           for (double v : ps.grads[j]) finite = finite && std::isfinite(v);
           const PendingRow r{col, side, &ps.grads[j], ps.values[j]};
           if (j == 0) {
-            add_row(r, [&](int row) {
-              for (int i = 0; i < n; ++i) put(row, i + 1, ps.grads[j](i));
-              put(row, col, -1.0);
-            });
+            const int row = add_candidate_row(lp, r);
+            for (int i = 0; i < n; ++i) put(row, i + 1, ps.grads[j](i));
+            put(row, col, -1.0);
           } else if (can_overtake(side * (ps.values.front() - ps.values[j]),
                                   side * (ps.grads[j] - ps.grads.front()), lo_d, hi_d)) {
             pending.push_back(r);
