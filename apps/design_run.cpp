@@ -286,6 +286,7 @@ nlohmann::json report_json(const design::DesignReport& rep, const DesignConfig& 
       {"trust_region_iterations", result.iterations},
       {"bundle_steps", result.bundle_steps},
       {"peak_steps", result.peak_steps},
+      {"curved_steps", result.curved_steps},
       {"superposition_flights", rep.cheap_flights},
       {"loop_tolerance", rep.loop_tolerance},
       {"stall_tolerance", c.stall_tolerance},
@@ -386,7 +387,8 @@ void print_report(std::ostream& o, const design::DesignReport& rep, const Design
   if (result.algorithm == design::DesignAlgorithm::kTrustRegion) {
     o << "trust region: " << result.iterations << " Jacobians (" << rep.gradients << "), "
       << result.peak_steps
-      << " peak steps, " << result.bundle_steps << " bundle steps\n";
+      << " peak steps, " << result.curved_steps << " curved steps, " << result.bundle_steps
+      << " bundle steps\n";
   }
   if (result.starts.size() > 1) {
     o << "starts:";

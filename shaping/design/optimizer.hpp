@@ -186,6 +186,9 @@ struct DesignResult {
   int bundle_steps = 0;
   /// Accepted steps of the peaks' minimax linear programme (trust region only).
   int peak_steps = 0;
+  /// Accepted steps of the same linearisation with the cheap model's
+  /// curvature (trust region, designs without constraints).
+  int curved_steps = 0;
   double kkt_threshold = std::numeric_limits<double>::quiet_NaN();  ///< converged if below
   int iterations = 0;  ///< trust-region iterations (centres tried)
   int evaluations = 0;      ///< estimator calls over all starts

@@ -703,6 +703,93 @@ PeakStep solve_with_row_generation(glp_prob* lp, std::vector<PendingRow>& pendin
   return out;
 }
 
+// The peaks' linearisation with curvature: within the box, minimise
+//   F(d) = sum_b w_b (max_j (P_j - P_0 + p_j d) - min_l (Q_l - Q_0 + q_l d)) + d'Md/2
+// for a positive definite M. The linear programme of peak_step sees no
+// curvature, so its steps go to a corner of the radius, where the peaks'
+// curvature (measured along such steps on the paper's problem: the model
+// error grows as the step squared) undoes most of the predicted decrease;
+// this step is the proximal-bundle one with a curvature metric. Solved in the
+// dual: max over one simplex per block side of
+//   a(lambda) - g(lambda)' M^-1 g(lambda) / 2,  d = -M^-1 g,
+// by Frank-Wolfe with the exact line search of a quadratic. Only for merits
+// that are the objective alone with non-negative weights (every block convex).
+struct CurvedStep {
+  Eigen::VectorXd d;
+  double predicted = std::numeric_limits<double>::quiet_NaN();  // -F(d) >= 0
+};
+
+// The model F at d (not clamped): the primal value.
+double curved_model(const PeakLinearisation& lin, const Eigen::MatrixXd& M,
+                    const Eigen::VectorXd& d) {
+  double f = 0.5 * d.dot(M * d);
+  for (const PeakBlock& b : lin.blocks) {
+    double hi = -kInf, lo = kInf;
+    for (std::size_t j = 0; j < b.max.grads.size(); ++j) {
+      hi = std::max(hi, b.max.values[j] - b.max.values.front() + b.max.grads[j].dot(d));
+    }
+    for (std::size_t l = 0; l < b.min.grads.size(); ++l) {
+      lo = std::min(lo, b.min.values[l] - b.min.values.front() + b.min.grads[l].dot(d));
+    }
+    f += lin.grads.f(b.r, b.o) * (hi - lo);
+  }
+  return f;
+}
+
+CurvedStep solve_curved(const PeakLinearisation& lin, const Eigen::MatrixXd& M) {
+  CurvedStep out;
+  if (lin.blocks.empty() || !M.allFinite()) return out;
+  const Eigen::Index n = M.rows();
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(M);
+  if (ldlt.info() != Eigen::Success) return out;
+  // Current vertex weights are kept implicitly through g and a, which are
+  // affine in them; only the sums are needed.
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
+  double a = 0.0;
+  for (const PeakBlock& b : lin.blocks) {
+    const double w = lin.grads.f(b.r, b.o);
+    if (!(w >= 0.0)) return out;
+    g += w * (b.max.grads.front() - b.min.grads.front());
+  }
+  Eigen::VectorXd d = -ldlt.solve(g);
+  // The duality gap closes as 1/k; this many iterations of ~40k flops bring
+  // it to ~1e-3 of the predicted decrease on the paper's problem.
+  constexpr int kIterations = 4000;
+  for (int it = 0; it < kIterations; ++it) {
+    Eigen::VectorXd gs = Eigen::VectorXd::Zero(n);
+    double as = 0.0;
+    for (const PeakBlock& b : lin.blocks) {
+      const double w = lin.grads.f(b.r, b.o);
+      std::size_t jb = 0, lb = 0;
+      double best = -kInf;
+      for (std::size_t j = 0; j < b.max.grads.size(); ++j) {
+        const double v = b.max.values[j] - b.max.values.front() + b.max.grads[j].dot(d);
+        if (v > best) best = v, jb = j;
+      }
+      double lowest = kInf;
+      for (std::size_t l = 0; l < b.min.grads.size(); ++l) {
+        const double v = b.min.values[l] - b.min.values.front() + b.min.grads[l].dot(d);
+        if (v < lowest) lowest = v, lb = l;
+      }
+      gs += w * (b.max.grads[jb] - b.min.grads[lb]);
+      as += w * (b.max.values[jb] - b.max.values.front() -
+                 (b.min.values[lb] - b.min.values.front()));
+    }
+    const Eigen::VectorXd dg = gs - g;
+    const double da = as - a;
+    const double gap = da + dg.dot(d);  // the dual's directional derivative: FW gap
+    const double curv = dg.dot(ldlt.solve(dg));
+    if (!(gap > 1e-15) || !(curv > 0.0)) break;
+    const double t = std::min(1.0, gap / curv);
+    g += t * dg;
+    a += t * da;
+    d = -ldlt.solve(g);
+  }
+  out.d = d;
+  out.predicted = -curved_model(lin, M, d);
+  return out;
+}
+
 PeakStep solve_peak_lp(const PeakLinearisation& lin, const std::vector<double>& xc,
                        const Values& vc, const DesignProblem& problem, double mu, double radius) {
   const int n = static_cast<int>(xc.size());
@@ -1044,67 +1131,185 @@ class TrustRegionRun {
     return true;
   }
 
-  // The peaks' linearisation at the current centre (empty blocks: none) and
-  // the radius of the peak steps (kept between calls, like a trust radius).
+  // The peaks' linearisation at the current centre (empty blocks: none).
   PeakLinearisation linear;
-  double peak_radius = kBundleRadius;
 
-  // Madsen's trust-region step on the minimax linear programme of the peaks
-  // at the current centre: a trial is flown for the programme's step; it is
-  // taken when the flights deliver at least a tenth of the predicted
-  // decrease, else the radius shrinks and the programme is solved again
-  // (same linearisation, no new Jacobian). True: moved (a new Jacobian is due).
-  // Measured on the paper's problem and the redesign (docs/benchmarks.md):
-  // these steps gain where the corrected cheap model stalls, since its
-  // smooth-looking R hides which peak is the extreme.
+  // The curvature metric of the curved candidate: the Hessian of the cheap
+  // model's objective at the centre, sum_b w_b d2R_b, by central differences
+  // of its exact gradients (2n cheap evaluations, microseconds per node),
+  // with eigenvalues floored to keep it positive definite. The cheap model's
+  // values are far off, but its curvature along the peak steps was within a
+  // factor 1.6 of the flights' on the paper's problem (2026-12-24), and
+  // curvature_scale corrects it from every trial.
+  std::optional<Eigen::MatrixXd> cheap_curvature() const {
+    constexpr double kStep = 2e-3;   // box units: ~7 ms of impulse time, beyond the grid's hops
+    constexpr double kFloor = 1e-3;  // of the largest eigenvalue
+    const Eigen::MatrixXd& W = linear.grads.f;
+    auto grad = [&](const std::vector<double>& x) {
+      const Linearised l = p.cheap_at(x, true);
+      Eigen::VectorXd g(static_cast<Eigen::Index>(n));
+      for (std::size_t i = 0; i < n; ++i) {
+        g(static_cast<Eigen::Index>(i)) = W.cwiseProduct(l.D[i]).sum();
+      }
+      return g;
+    };
+    Eigen::MatrixXd H(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+    for (std::size_t i = 0; i < n; ++i) {
+      std::vector<double> xp = xc, xm = xc;
+      xp[i] = std::min(1.0, xc[i] + kStep);
+      xm[i] = std::max(0.0, xc[i] - kStep);
+      H.col(static_cast<Eigen::Index>(i)) = (grad(xp) - grad(xm)) / (xp[i] - xm[i]);
+    }
+    H = (0.5 * (H + H.transpose())).eval();
+    if (!H.allFinite()) return std::nullopt;
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(H);
+    const double top = es.eigenvalues().cwiseAbs().maxCoeff();
+    if (!(top > 0.0)) return std::nullopt;
+    const Eigen::VectorXd lam = es.eigenvalues().cwiseMax(kFloor * top);
+    return Eigen::MatrixXd(es.eigenvectors() * lam.asDiagonal() * es.eigenvectors().transpose());
+  }
+
+  // One trial of a peak step: the point, the model's predicted decrease,
+  // and for the curved model its linear part and the metric's quadratic part.
+  struct Candidate {
+    bool curved = false;
+    std::vector<double> x;
+    double predicted = 0.0, step = 0.0, linear_decrease = 0.0, quadratic = 0.0;
+  };
+
+  // The linear programme's candidate at peak_radius (none if it predicts no decrease).
+  std::optional<Candidate> lp_candidate() const {
+    const PeakStep st = solve_peak_lp(linear, xc, vc, problem, mu, peak_radius);
+    Candidate c;
+    c.predicted = merit(vc) - st.merit;
+    if (!(c.predicted > 1e-12 * (1.0 + std::abs(merit(vc))))) return std::nullopt;
+    c.x = st.x;
+    for (std::size_t i = 0; i < n; ++i) c.step = std::max(c.step, std::abs(c.x[i] - xc[i]));
+    return c;
+  }
+
+  // The curved model's candidate: its radius imposed by a Levenberg shift nu
+  // of the metric (doubled until the step fits), then clamped into the box.
+  std::optional<Candidate> curved_candidate(const Eigen::MatrixXd& H) const {
+    const auto N = static_cast<Eigen::Index>(n);
+    const Eigen::MatrixXd M = curvature_scale * H;
+    const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(N, N);
+    double nu = 0.0;
+    CurvedStep st = solve_curved(linear, M);
+    // 60 doublings from 1e-3 of the diagonal cover any radius the run reaches.
+    for (int k = 0; k < 60 && st.d.size() && !(st.d.lpNorm<Eigen::Infinity>() <= curved_radius); ++k) {
+      nu = nu == 0.0 ? 1e-3 * M.diagonal().maxCoeff() : 2.0 * nu;
+      st = solve_curved(linear, M + nu * I);
+    }
+    if (!st.d.size() || !st.d.allFinite()) return std::nullopt;
+    Candidate c;
+    c.curved = true;
+    c.x = xc;
+    Eigen::VectorXd d(N);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto ei = static_cast<Eigen::Index>(i);
+      c.x[i] = std::clamp(xc[i] + st.d(ei), 0.0, 1.0);
+      d(ei) = c.x[i] - xc[i];
+    }
+    c.step = d.lpNorm<Eigen::Infinity>();
+    c.linear_decrease = -curved_model(linear, Eigen::MatrixXd::Zero(N, N), d);
+    c.quadratic = 0.5 * d.dot(M * d);
+    c.predicted = c.linear_decrease - c.quadratic;
+    if (!(c.predicted > 1e-12 * (1.0 + std::abs(merit(vc))))) return std::nullopt;
+    return c;
+  }
+
+  // Peak steps at the current centre: the minimax linear programme of the
+  // peaks (Madsen's trust-region method, exact to first order at the kinks,
+  // where the corrected cheap model is not) and, for a merit that is the
+  // objective alone, the same linearisation with the cheap model's curvature
+  // (solve_curved). Both trials are flown in one batch; each is judged by its
+  // own ratio of actual to predicted decrease (taken at a tenth), each model
+  // keeps its own radius, and the larger accepted decrease moves the centre.
+  // Measured on the paper's problem (docs/benchmarks.md): the programme alone
+  // crawls, since the peaks' curvature undoes its corner steps; the curved
+  // steps carry the run to the KKT test; on piecewise-linear peaks the
+  // programme's step is exact. True: moved (a new Jacobian is due).
   bool peak_step() {
     if (linear.blocks.empty()) return false;
+    const std::optional<Eigen::MatrixXd> H =
+        problem.constraints.empty() ? cheap_curvature() : std::nullopt;
     // A radius that failed at an earlier centre is not carried below a few
     // minimum radii: a new centre gets a new chance.
     if (peak_radius < options.min_radius) peak_radius = 16.0 * options.min_radius;
-    while (peak_radius >= options.min_radius && used + 1 <= options.max_evaluations) {
-      const PeakStep st = solve_peak_lp(linear, xc, vc, problem, mu, peak_radius);
+    if (curved_radius < options.min_radius) curved_radius = 16.0 * options.min_radius;
+    while (true) {
+      std::vector<Candidate> trials;
+      if (peak_radius >= options.min_radius) {
+        if (auto c = lp_candidate()) trials.push_back(std::move(*c));
+      }
+      if (H && curved_radius >= options.min_radius) {
+        if (auto c = curved_candidate(*H)) trials.push_back(std::move(*c));
+      }
+      if (trials.empty() || used + static_cast<int>(trials.size()) > options.max_evaluations) {
+        return false;
+      }
+      std::vector<std::vector<double>> xs;
+      for (const auto& c : trials) xs.push_back(c.x);
+      const auto runs = fly(xs);
       const double phi_c = merit(vc);
-      const double predicted = phi_c - st.merit;
-      if (std::getenv("GSASHAPE_DEBUG_TR")) {
-        std::fprintf(stderr, "TR peak LP radius %.3g predicted %.3g\n", peak_radius, predicted);
+      int best = -1;
+      double best_decrease = 0.0;
+      std::vector<Values> vs;
+      for (std::size_t k = 0; k < trials.size(); ++k) {
+        // A failed flight or estimate ends the design, as for any trial (the
+        // caller sees `failed`): never skipped silently.
+        if (!runs.failures[k].empty()) {
+          fail("peak-step trial flights: " + runs.failures[k]);
+          return false;
+        }
+        vs.push_back(p.values(runs.outputs[k]));
+        if (!vs.back().ok) {
+          fail(vs.back().estimate.message);
+          return false;
+        }
+        note(vs.back(), used - static_cast<int>(trials.size()) + static_cast<int>(k) + 1);
+        const Candidate& c = trials[k];
+        const double actual = phi_c - merit(vs.back());
+        const double rho = actual / c.predicted;
+        double& radius_k = c.curved ? curved_radius : peak_radius;
+        if (c.curved) {
+          // The flights' curvature along the step against the metric's: the
+          // metric is rescaled by their ratio, damped by a square root and
+          // kept within [1/4, 4] per trial.
+          const double observed = c.linear_decrease - actual;
+          const double ratio = observed > 0.0 && c.quadratic > 0.0 ? observed / c.quadratic : 0.25;
+          curvature_scale *= std::sqrt(std::clamp(ratio, 0.25, 4.0));
+        }
+        if (std::getenv("GSASHAPE_DEBUG_TR")) {
+          std::fprintf(stderr, "TR %s step radius %.3g step %.3g predicted %.3g actual %.3g\n",
+                       c.curved ? "curved" : "peak", radius_k, c.step, c.predicted, actual);
+        }
+        if (rho >= 0.1) {
+          if (rho >= 0.75 && c.step >= 0.8 * radius_k) radius_k = std::min(1.0, 2.0 * radius_k);
+          if (actual > best_decrease) best = static_cast<int>(k), best_decrease = actual;
+        } else {
+          radius_k = 0.25 * c.step;
+        }
       }
-      if (!(predicted > 1e-12 * (1.0 + std::abs(phi_c)))) return false;
-      double step = 0.0;
-      for (std::size_t i = 0; i < n; ++i) step = std::max(step, std::abs(st.x[i] - xc[i]));
-      const auto trial = fly({st.x});
-      // A failed flight or estimate ends the design, as for any trial (the
-      // caller sees `failed`): never skipped silently.
-      if (!trial.failures[0].empty()) {
-        fail("peak-step trial flights: " + trial.failures[0]);
-        return false;
-      }
-      const Values vt = p.values(trial.outputs[0]);
-      if (!vt.ok) {
-        fail(vt.estimate.message);
-        return false;
-      }
-      note(vt);
-      const double rho = (phi_c - merit(vt)) / predicted;
-      if (std::getenv("GSASHAPE_DEBUG_TR")) {
-        std::fprintf(stderr, "TR peak step radius %.3g step %.3g predicted %.3g actual %.3g\n",
-                     peak_radius, step, predicted, phi_c - merit(vt));
-      }
-      if (rho >= 0.1) {
-        xc = st.x;
-        vc = vt;
-        Yc = trial.outputs[0];
-        if (rho >= 0.75 && step >= 0.8 * peak_radius) peak_radius = std::min(1.0, 2.0 * peak_radius);
+      if (best >= 0) {
+        const auto b = static_cast<std::size_t>(best);
+        xc = trials[b].x;
+        vc = vs[b];
+        Yc = runs.outputs[b];
         linear = {};
         need_jacobian = true;
-        ++result.peak_steps;
+        ++(trials[b].curved ? result.curved_steps : result.peak_steps);
         return true;
       }
-      peak_radius = 0.25 * step;
     }
-    return false;
   }
 
+  // The radii of the two peak steps (kept between calls, like a trust radius).
+  double peak_radius = kBundleRadius;
+  double curved_radius = kBundleRadius;
+  // Multiplies the cheap model's curvature; corrected by every curved trial.
+  double curvature_scale = 1.0;
   // Full flights of several points in one batch.
   NodeEstimator::Runs fly(const std::vector<std::vector<double>>& xs,
                           const ShapedModel& model = {}) {
