@@ -17,6 +17,7 @@
 #include <glpk.h>
 
 #include "shaping/design/flight_model.hpp"
+#include "shaping/design/peak_model.hpp"
 
 namespace gsashape::design {
 namespace {
@@ -343,11 +344,6 @@ double bundle_measure(const std::vector<std::pair<std::vector<double>, Eigen::Ve
 // W = dL/dY; the measure is the least projected residual of that sum, by
 // Frank-Wolfe over the product of simplices (one per node, output and side),
 // alternated with the multipliers' least squares.
-struct PeakSide {
-  std::vector<Eigen::VectorXd> grads;  // active candidates; [0] is the extreme itself
-  std::vector<double> values;          // their values at the centre [deg]
-};
-
 struct PeakFlights {
   Eigen::MatrixXd centre;              // shaped_peaks_model rows at the centre
   std::vector<Eigen::MatrixXd> probes;  // and at xc + h_i e_i
@@ -395,12 +391,6 @@ PeakSide peak_side(const PeakFlights& pf, Eigen::Index r, Eigen::Index at, int s
   return out;
 }
 
-// One node's output (row r, output o): its max and min sides.
-struct PeakBlock {
-  Eigen::Index r = 0, o = 0;
-  PeakSide max, min;
-};
-
 // Every node's two outputs with the candidates that can overtake within rho
 // (kInf: every matched candidate); empty if some node's extreme has no match
 // in a probe or the rows are not the two ranges with their peaks.
@@ -422,14 +412,9 @@ std::vector<PeakBlock> peak_blocks(const PeakFlights& pf, Eigen::Index nodes, do
   return out;
 }
 
+
 // dL/dY entry by entry: central differences, exact for the mean (linear) and
 // the variance (quadratic), O(h^2) for ratios. g[k] is of g_k = sign (c_k - limit).
-struct OutputGradients {
-  bool ok = false;
-  Eigen::MatrixXd f;
-  std::vector<Eigen::MatrixXd> g;
-};
-
 OutputGradients output_gradients(const Problem& p, const Eigen::MatrixXd& Yc) {
   const Eigen::Index N = Yc.rows(), O = Yc.cols();
   const std::size_t m = p.problem.constraints.size();
@@ -553,16 +538,6 @@ PeakMeasure peak_measure(const Problem& p, const std::vector<double>& x, const E
   }
   return best;
 }
-
-// Every peak of every node as a linear function of the step, with the
-// objective's and constraints' gradients in the node outputs: the data of the
-// minimax linear programme of peak_step (Madsen's trust-region method for
-// minimax problems: the ranges are max - min of smooth peaks, so their
-// linearisation is exact to first order at any point, kinks included).
-struct PeakLinearisation {
-  OutputGradients grads;
-  std::vector<PeakBlock> blocks;
-};
 
 // Every matched candidate, not only those within a radius: the programme
 // decides which can overtake within its own radius.
@@ -700,93 +675,6 @@ PeakStep solve_with_row_generation(glp_prob* lp, std::vector<PendingRow>& pendin
   if (std::getenv("GSASHAPE_DEBUG_TR")) {
     std::fprintf(stderr, "TR peak LP rows %d pending %zu\n", glp_get_num_rows(lp), pending.size());
   }
-  return out;
-}
-
-// The peaks' linearisation with curvature: within the box, minimise
-//   F(d) = sum_b w_b (max_j (P_j - P_0 + p_j d) - min_l (Q_l - Q_0 + q_l d)) + d'Md/2
-// for a positive definite M. The linear programme of peak_step sees no
-// curvature, so its steps go to a corner of the radius, where the peaks'
-// curvature (measured along such steps on the paper's problem: the model
-// error grows as the step squared) undoes most of the predicted decrease;
-// this step is the proximal-bundle one with a curvature metric. Solved in the
-// dual: max over one simplex per block side of
-//   a(lambda) - g(lambda)' M^-1 g(lambda) / 2,  d = -M^-1 g,
-// by Frank-Wolfe with the exact line search of a quadratic. Only for merits
-// that are the objective alone with non-negative weights (every block convex).
-struct CurvedStep {
-  Eigen::VectorXd d;
-  double predicted = std::numeric_limits<double>::quiet_NaN();  // -F(d) >= 0
-};
-
-// The model F at d (not clamped): the primal value.
-double curved_model(const PeakLinearisation& lin, const Eigen::MatrixXd& M,
-                    const Eigen::VectorXd& d) {
-  double f = 0.5 * d.dot(M * d);
-  for (const PeakBlock& b : lin.blocks) {
-    double hi = -kInf, lo = kInf;
-    for (std::size_t j = 0; j < b.max.grads.size(); ++j) {
-      hi = std::max(hi, b.max.values[j] - b.max.values.front() + b.max.grads[j].dot(d));
-    }
-    for (std::size_t l = 0; l < b.min.grads.size(); ++l) {
-      lo = std::min(lo, b.min.values[l] - b.min.values.front() + b.min.grads[l].dot(d));
-    }
-    f += lin.grads.f(b.r, b.o) * (hi - lo);
-  }
-  return f;
-}
-
-CurvedStep solve_curved(const PeakLinearisation& lin, const Eigen::MatrixXd& M) {
-  CurvedStep out;
-  if (lin.blocks.empty() || !M.allFinite()) return out;
-  const Eigen::Index n = M.rows();
-  const Eigen::LDLT<Eigen::MatrixXd> ldlt(M);
-  if (ldlt.info() != Eigen::Success) return out;
-  // Current vertex weights are kept implicitly through g and a, which are
-  // affine in them; only the sums are needed.
-  Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
-  double a = 0.0;
-  for (const PeakBlock& b : lin.blocks) {
-    const double w = lin.grads.f(b.r, b.o);
-    if (!(w >= 0.0)) return out;
-    g += w * (b.max.grads.front() - b.min.grads.front());
-  }
-  Eigen::VectorXd d = -ldlt.solve(g);
-  // The duality gap closes as 1/k; this many iterations of ~40k flops bring
-  // it to ~1e-3 of the predicted decrease on the paper's problem.
-  constexpr int kIterations = 4000;
-  for (int it = 0; it < kIterations; ++it) {
-    Eigen::VectorXd gs = Eigen::VectorXd::Zero(n);
-    double as = 0.0;
-    for (const PeakBlock& b : lin.blocks) {
-      const double w = lin.grads.f(b.r, b.o);
-      std::size_t jb = 0, lb = 0;
-      double best = -kInf;
-      for (std::size_t j = 0; j < b.max.grads.size(); ++j) {
-        const double v = b.max.values[j] - b.max.values.front() + b.max.grads[j].dot(d);
-        if (v > best) best = v, jb = j;
-      }
-      double lowest = kInf;
-      for (std::size_t l = 0; l < b.min.grads.size(); ++l) {
-        const double v = b.min.values[l] - b.min.values.front() + b.min.grads[l].dot(d);
-        if (v < lowest) lowest = v, lb = l;
-      }
-      gs += w * (b.max.grads[jb] - b.min.grads[lb]);
-      as += w * (b.max.values[jb] - b.max.values.front() -
-                 (b.min.values[lb] - b.min.values.front()));
-    }
-    const Eigen::VectorXd dg = gs - g;
-    const double da = as - a;
-    const double gap = da + dg.dot(d);  // the dual's directional derivative: FW gap
-    const double curv = dg.dot(ldlt.solve(dg));
-    if (!(gap > 1e-15) || !(curv > 0.0)) break;
-    const double t = std::min(1.0, gap / curv);
-    g += t * dg;
-    a += t * da;
-    d = -ldlt.solve(g);
-  }
-  out.d = d;
-  out.predicted = -curved_model(lin, M, d);
   return out;
 }
 
@@ -1233,7 +1121,7 @@ class TrustRegionRun {
   bool peak_step() {
     if (linear.blocks.empty()) return false;
     const std::optional<Eigen::MatrixXd> H =
-        problem.constraints.empty() ? cheap_curvature() : std::nullopt;
+        options.curved_steps && problem.constraints.empty() ? cheap_curvature() : std::nullopt;
     // A radius that failed at an earlier centre is not carried below a few
     // minimum radii: a new centre gets a new chance.
     if (peak_radius < options.min_radius) peak_radius = 16.0 * options.min_radius;

@@ -8,4 +8,5 @@ gsashape_add_test(NAME test_design
     report_data_test.cpp
     pipeline_test.cpp
     problem_text_test.cpp
+    peak_model_test.cpp
   LIBS gsashape::design)

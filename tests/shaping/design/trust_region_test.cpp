@@ -276,3 +276,29 @@ TEST_CASE("peak steps: the minimax programme lands on a kink and converges there
   CHECK(std::abs(e.shaper.times()[1] - kink.c) <= kSolverTolerance);
   CHECK(e.converged);
 }
+
+TEST_CASE("curved steps on real flights: taken, converged, no worse than the programme alone",
+          "[shaping][trust_region]") {
+  // With a KKT tolerance 100 times the default both runs pass the test on
+  // this small problem; they stop at different kinks, and the curved run's
+  // is the lower (measured 27.3758 against 27.3771).
+  Fixture f;
+  Setup s(f);
+  s.options.peaks_model = gs::shaped_peaks_model(f.scenario, f.inputs.names());
+  s.options.peaks_sensitivity_model = [&f](const Eigen::MatrixXd& d) {
+    return gs::shaped_peaks_sensitivity_model(f.scenario, f.inputs.names(), d);
+  };
+  s.options.max_evaluations = 150;
+  s.options.kkt_tolerance = 1e-4;
+  const auto curved = gs::optimize_shaper(f.problem, s.estimator, s.options);
+  s.options.curved_steps = false;
+  const auto plain = gs::optimize_shaper(f.problem, s.estimator, s.options);
+  REQUIRE(curved.estimate.ok());
+  REQUIRE(plain.estimate.ok());
+  CHECK(plain.curved_steps == 0);
+  CHECK(curved.curved_steps >= 1);
+  CHECK(curved.converged);
+  CHECK(curved.optimality <= curved.kkt_threshold);
+  CHECK(curved.evaluations <= s.options.max_evaluations);
+  CHECK(curved.objective <= plain.objective);
+}
