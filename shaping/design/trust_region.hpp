@@ -48,7 +48,17 @@
 //    extremes' rows and adds a candidate peak's row only when its solution
 //    violates it (row generation, warm-started; the optimum is the full
 //    programme's), and is bounded by an iteration count, never by time, so
-//    a step does not depend on the machine's speed. A taken step is followed by a new
+//    a step does not depend on the machine's speed. For a design without
+//    constraints (and OptimizerOptions::curved_steps) a second trial is
+//    flown in the same batch: the curved step, the same linearisation plus
+//    d'Md/2 with M the cheap model's Hessian of the objective (central
+//    differences of its exact gradients, eigenvalues floored), rescaled after
+//    every trial by the curvature the flights showed along it, minimised by
+//    Frank-Wolfe in the dual (peak_model.hpp) within its own radius. The
+//    programme's steps go to a corner of their radius, where the peaks'
+//    curvature undoes most of the predicted decrease, so alone they crawl;
+//    each trial is judged by its own ratio and the larger accepted decrease
+//    is taken. A taken step is followed by a new
 //    Jacobian; a failed one hands the centre to the cheap model (2.). Where
 //    that also stalls at a kink, a step along the negative of (b)'s residual
 //    (four lengths around the radius, one batch) moves the centre, and a new
