@@ -3,7 +3,9 @@
 # docs/benchmarks.md), run by hand:
 #   benchmarks/design_variants.sh BIN OUT_DIR 'LABEL=FLAGS' ['LABEL=FLAGS' ...]
 # e.g. '1e-3=--stall-tolerance 1e-3' '1e-5=--stall-tolerance 1e-5', or
-# 'fd=--gradients differences' 'sens=--gradients sensitivity'.
+# 'fd=--gradients differences' 'sens=--gradients sensitivity'. FLAGS starting
+# with 'bin:PATH' run the binary PATH instead of BIN (e.g. an older build:
+# 'before=bin:/tmp/old/build/bin/gsashape' 'after=').
 # Each problem (standard, Shapley, redesign) runs every variant back to back,
 # twice, so the variants share the machine's load; one Markdown row per run:
 # objective by the estimator and by the check, estimates, flights, wall and user
@@ -15,10 +17,14 @@ for rep in 1 2; do
   for prob in "standard:" "shapley:--shapley-limit L:alpha:0.85" "redesign:--mass 0.5:2 --length 0.5:3"; do
     name=${prob%%:*}; args=${prob#*:}
     for variant in "$@"; do
-      label=${variant%%=*}; flags=${variant#*=}
+      label=${variant%%=*}; flags=${variant#*=}; run_bin=$bin
+      if [[ $flags == bin:* ]]; then
+        flags=${flags#bin:}; run_bin=${flags%% *}
+        [[ $flags == *" "* ]] && flags=${flags#* } || flags=
+      fi
       json="$out/${name}_${label}_$rep.json"
       # shellcheck disable=SC2086 # the flags are words
-      /usr/bin/time -f "%e %U" -o "$out/t.txt" "$bin" design --json $flags $args \
+      /usr/bin/time -f "%e %U" -o "$out/t.txt" "$run_bin" design --json $flags $args \
         > "$json" 2>/dev/null || true
       read -r wall user < "$out/t.txt"
       python3 - "$json" "$name" "$label" "$wall" "$user" <<'PY'

@@ -1032,7 +1032,13 @@ class TrustRegionRun {
   std::optional<Eigen::MatrixXd> cheap_curvature() const {
     constexpr double kStep = 2e-3;   // box units: ~7 ms of impulse time, beyond the grid's hops
     constexpr double kFloor = 1e-3;  // of the largest eigenvalue
-    const Eigen::MatrixXd& W = linear.grads.f;
+    // The Lagrangian's weights: the objective's plus the multipliers' of the
+    // constraints (their own curvature in the node outputs is left to
+    // curvature_scale).
+    Eigen::MatrixXd W = linear.grads.f;
+    for (std::size_t k = 0; k < linear.grads.g.size() && k < lambda.size(); ++k) {
+      W += lambda[k] * linear.grads.g[k];
+    }
     auto grad = [&](const std::vector<double>& x) {
       const Linearised l = p.cheap_at(x, true);
       Eigen::VectorXd g(static_cast<Eigen::Index>(n));
@@ -1081,13 +1087,16 @@ class TrustRegionRun {
   std::optional<Candidate> curved_candidate(const Eigen::MatrixXd& H) const {
     const auto N = static_cast<Eigen::Index>(n);
     const Eigen::MatrixXd M = curvature_scale * H;
-    const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(N, N);
-    double nu = 0.0;
-    CurvedStep st = solve_curved(linear, M);
-    // 60 doublings from 1e-3 of the diagonal cover any radius the run reaches.
-    for (int k = 0; k < 60 && st.d.size() && !(st.d.lpNorm<Eigen::Infinity>() <= curved_radius); ++k) {
-      nu = nu == 0.0 ? 1e-3 * M.diagonal().maxCoeff() : 2.0 * nu;
-      st = solve_curved(linear, M + nu * I);
+    CurvedPenalty penalty;
+    penalty.mu = mu;
+    for (std::size_t k = 0; k < problem.constraints.size(); ++k) {
+      const auto& dc = problem.constraints[k];
+      penalty.g0.push_back(dc.upper ? vc.c[k] - dc.limit : dc.limit - vc.c[k]);
+    }
+    const CurvedStep st = solve_curved(linear, M, penalty, curved_radius);
+    if (std::getenv("GSASHAPE_DEBUG_TR")) {
+      std::fprintf(stderr, "TR curved solve nu %.3g size %d predicted %.3g gap %.3g\n", st.nu,
+                   static_cast<int>(st.d.size()), st.predicted, st.gap);
     }
     if (!st.d.size() || !st.d.allFinite()) return std::nullopt;
     Candidate c;
@@ -1100,7 +1109,9 @@ class TrustRegionRun {
       d(ei) = c.x[i] - xc[i];
     }
     c.step = d.lpNorm<Eigen::Infinity>();
-    c.linear_decrease = -curved_model(linear, Eigen::MatrixXd::Zero(N, N), d);
+    const Eigen::MatrixXd Z = Eigen::MatrixXd::Zero(N, N);
+    c.linear_decrease = curved_model(linear, Z, Eigen::VectorXd::Zero(N), penalty) -
+                        curved_model(linear, Z, d, penalty);
     c.quadratic = 0.5 * d.dot(M * d);
     c.predicted = c.linear_decrease - c.quadratic;
     if (!(c.predicted > 1e-12 * (1.0 + std::abs(merit(vc))))) return std::nullopt;
@@ -1121,7 +1132,7 @@ class TrustRegionRun {
   bool peak_step() {
     if (linear.blocks.empty()) return false;
     const std::optional<Eigen::MatrixXd> H =
-        options.curved_steps && problem.constraints.empty() ? cheap_curvature() : std::nullopt;
+        options.curved_steps ? cheap_curvature() : std::nullopt;
     // A radius that failed at an earlier centre is not carried below a few
     // minimum radii: a new centre gets a new chance.
     if (peak_radius < options.min_radius) peak_radius = 16.0 * options.min_radius;
@@ -1198,6 +1209,8 @@ class TrustRegionRun {
   double curved_radius = kBundleRadius;
   // Multiplies the cheap model's curvature; corrected by every curved trial.
   double curvature_scale = 1.0;
+  // The constraints' multipliers at the last Jacobian (the curvature's weights).
+  std::vector<double> lambda;
   // Full flights of several points in one batch.
   NodeEstimator::Runs fly(const std::vector<std::vector<double>>& xs,
                           const ShapedModel& model = {}) {
@@ -1395,6 +1408,7 @@ class TrustRegionRun {
     linear = m.linear;
     if (peaked) chi = std::min(chi, m.peaks.chi);
     for (double l : m.lambda) mu = std::max(mu, 2.0 * l);
+    lambda = m.lambda;
     if (std::getenv("GSASHAPE_DEBUG_TR")) {
       std::fprintf(stderr, "TR jacobian %d f %.6f chi %.4g radius %.3g used %d\n",
                    result.iterations, vc.f, chi, radius, used);

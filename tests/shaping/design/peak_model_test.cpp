@@ -121,20 +121,71 @@ TEST_CASE("curved step: within its gap of every other step (weak duality)", "[sh
   CHECK(bounded);
 }
 
-TEST_CASE("curved step: not solved without a convex model or a positive definite metric", "[shaping][peak_model]") {
+TEST_CASE("curved step: not solved without finite data or a positive definite metric",
+          "[shaping][peak_model]") {
   gs::PeakBlock b;
   b.max = side({Eigen::Vector2d(1.0, 0.0)}, {0.0});
   b.min = side({Eigen::Vector2d(0.0, 1.0)}, {0.0});
   const Eigen::Matrix2d I = Eigen::Matrix2d::Identity();
-  CHECK(gs::solve_curved(with_weights({b}, -1.0), I).d.size() == 0);  // concave block
   CHECK(gs::solve_curved(with_weights({b}, std::nan("")), I).d.size() == 0);
   CHECK(gs::solve_curved(with_weights({}, 1.0), I).d.size() == 0);
   CHECK(gs::solve_curved(with_weights({b}, 1.0), -I).d.size() == 0);
   Eigen::Matrix2d bad = I;
   bad(0, 1) = bad(1, 0) = std::nan("");
   CHECK(gs::solve_curved(with_weights({b}, 1.0), bad).d.size() == 0);
-  CHECK_FALSE(std::isfinite(gs::solve_curved(with_weights({b}, -1.0), I).predicted));
+  CHECK(gs::solve_curved(with_weights({b}, 1.0), I, {}, 0.0).d.size() == 0);  // no radius
+  CHECK(gs::solve_curved(with_weights({b}, 1.0), I, {{0.1}, 1.0}).d.size() == 0);  // g0 without g
+  CHECK(gs::solve_curved(with_weights({b}, 1.0), I, {{}, -1.0}).d.size() == 0);
   // A gradient with a NaN is solved but predicts NaN, which every caller rejects.
   b.max.grads[0](1) = std::nan("");
   CHECK_FALSE(std::isfinite(gs::solve_curved(with_weights({b}, 1.0), I).predicted));
+}
+
+TEST_CASE("curved step: a block with a negative weight keeps its extremes, linear",
+          "[shaping][peak_model]") {
+  // As in the linear programme, a block whose range enters with a negative
+  // weight would make the model concave, so it is linearised at its extremes
+  // however many candidates it has: F(d) = -(p_0 - q_0) d + |d|^2 / 2, minimised
+  // at d = p_0 - q_0 = (1, -1) with decrease |d|^2 / 2 = 1.
+  gs::PeakBlock b;
+  b.max = side({Eigen::Vector2d(1.0, 0.0), Eigen::Vector2d(5.0, 5.0)}, {0.0, -0.01});
+  b.min = side({Eigen::Vector2d(0.0, 1.0)}, {0.0});
+  const auto st = gs::solve_curved(with_weights({b}, -1.0), Eigen::Matrix2d::Identity());
+  REQUIRE(st.d.size() == 2);
+  const double kSolve = 16 * kEps;
+  CHECK(near(st.d(0), 1.0, kSolve));
+  CHECK(near(st.d(1), -1.0, kSolve));
+  CHECK(near(st.predicted, 1.0, kSolve));
+}
+
+TEST_CASE("curved step: the penalty holds a violated linearised constraint to zero",
+          "[shaping][peak_model]") {
+  // An objective block with dR = d_1 (weight 1) and a constraint block with
+  // dR = -d_1 (its min side moves with d_1; constraint weight 1, objective
+  // weight 0), g(d) = -0.2 - d_1, mu = 10, M = I. Unconstrained the step is d_1 = -1,
+  // where g = 0.8 > 0 costs 8; on g = 0 (d_1 = -0.2) the penalty's
+  // subgradient [0, 10] absorbs the objective's pull, so the minimum is
+  // d = (-0.2, 0): F = -0.2 + 0.02, F(0) = 0 (g0 < 0), decrease 0.18.
+  gs::PeakBlock obj, con;
+  obj.max = side({Eigen::Vector2d(1.0, 0.0)}, {0.0});
+  obj.min = side({Eigen::Vector2d::Zero()}, {0.0});
+  con.max = side({Eigen::Vector2d::Zero()}, {0.0});
+  con.min = side({Eigen::Vector2d(1.0, 0.0)}, {0.0});
+  gs::PeakLinearisation lin;
+  lin.grads.ok = true;
+  lin.grads.f = Eigen::Vector2d(1.0, 0.0);
+  lin.grads.g = {Eigen::MatrixXd(Eigen::Vector2d(0.0, 1.0))};
+  obj.r = 0;
+  con.r = 1;
+  lin.blocks = {obj, con};
+  const gs::CurvedPenalty penalty{{-0.2}, 10.0};
+  const auto st = gs::solve_curved(lin, Eigen::Matrix2d::Identity(), penalty);
+  REQUIRE(st.d.size() == 2);
+  // Pairwise Frank-Wolfe stops at a thousandth of the decrease left: the
+  // step is that close in the quadratic's norm.
+  const double kGap = 1e-3 * 0.18;
+  CHECK(near(st.d(0), -0.2, std::sqrt(2.0 * kGap)));
+  CHECK(near(st.d(1), 0.0, 16 * kEps));
+  CHECK(near(st.predicted, 0.18, kGap));
+  CHECK(st.gap <= kGap);
 }
