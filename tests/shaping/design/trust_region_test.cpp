@@ -279,9 +279,9 @@ TEST_CASE("peak steps: the minimax programme lands on a kink and converges there
 
 TEST_CASE("curved steps on real flights: taken, converged, no worse than the programme alone",
           "[shaping][trust_region]") {
-  // With a KKT tolerance 100 times the default both runs pass the test on
-  // this small problem; they stop at different kinks, and the curved run's
-  // is the lower (measured 27.3758 against 27.3771).
+  // Both runs pass the KKT test on this small problem; they stop at
+  // different kinks, the curved run's the lower (measured 27.3773 against
+  // 27.3777).
   Fixture f;
   Setup s(f);
   s.options.peaks_model = gs::shaped_peaks_model(f.scenario, f.inputs.names());
@@ -289,7 +289,6 @@ TEST_CASE("curved steps on real flights: taken, converged, no worse than the pro
     return gs::shaped_peaks_sensitivity_model(f.scenario, f.inputs.names(), d);
   };
   s.options.max_evaluations = 150;
-  s.options.kkt_tolerance = 1e-4;
   const auto curved = gs::optimize_shaper(f.problem, s.estimator, s.options);
   s.options.curved_steps = false;
   const auto plain = gs::optimize_shaper(f.problem, s.estimator, s.options);
