@@ -6,15 +6,17 @@
 # 'fd=--gradients differences' 'sens=--gradients sensitivity'. FLAGS starting
 # with 'bin:PATH' run the binary PATH instead of BIN (e.g. an older build:
 # 'before=bin:/tmp/old/build/bin/gsashape' 'after=').
-# Each problem (standard, Shapley, redesign) runs every variant back to back,
-# twice, so the variants share the machine's load; one Markdown row per run:
+# Each problem (standard, Shapley, redesign; or PROBLEMS, entries 'NAME:FLAGS'
+# separated by ';') runs every variant back to back, REPEATS times (default
+# 2), so the variants share the machine's load; one Markdown row per run:
 # objective by the estimator and by the check, estimates, flights, wall and user
 # time [s], how it stopped, residual / threshold. The JSONs stay in OUT_DIR.
 set -euo pipefail
 bin=$1; out=$2; shift 2
 mkdir -p "$out"
-for rep in 1 2; do
-  for prob in "standard:" "shapley:--shapley-limit L:alpha:0.85" "redesign:--mass 0.5:2 --length 0.5:3"; do
+IFS=';' read -r -a problems <<< "${PROBLEMS:-standard:;shapley:--shapley-limit L:alpha:0.85;redesign:--mass 0.5:2 --length 0.5:3}"
+for rep in $(seq "${REPEATS:-2}"); do
+  for prob in "${problems[@]}"; do
     name=${prob%%:*}; args=${prob#*:}
     for variant in "$@"; do
       label=${variant%%=*}; flags=${variant#*=}; run_bin=$bin

@@ -134,10 +134,10 @@ struct OptimizerOptions {
   /// "Flight sensitivities"), so it counts as n + 1 estimates and flights in the
   /// budget and the reports. Empty: forward differences (fd_step).
   std::function<ShapedModel(const Eigen::MatrixXd& directions)> peaks_sensitivity_model;
-  /// Trust region with peaks_model, designs without constraints: besides the
-  /// peaks' linear programme, fly the curved step (the same linearisation
-  /// with the cheap model's curvature) and take the better. False: the
-  /// programme alone, as before 2026-12-24 (for comparisons).
+  /// Trust region with peaks_model: besides the peaks' linear programme, fly
+  /// the curved step (the same linearisation with the cheap model's
+  /// curvature) and take the better. False: the programme alone, as before
+  /// 2026-12-24 (for comparisons).
   bool curved_steps = true;
   /// Trust region: first-order optimality reached when the KKT residual
   /// (projected on the box and the active constraints, multipliers by least
@@ -192,7 +192,7 @@ struct DesignResult {
   /// Accepted steps of the peaks' minimax linear programme (trust region only).
   int peak_steps = 0;
   /// Accepted steps of the same linearisation with the cheap model's
-  /// curvature (trust region, designs without constraints).
+  /// curvature (trust region only).
   int curved_steps = 0;
   double kkt_threshold = std::numeric_limits<double>::quiet_NaN();  ///< converged if below
   int iterations = 0;  ///< trust-region iterations (centres tried)

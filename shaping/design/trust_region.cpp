@@ -1023,7 +1023,7 @@ class TrustRegionRun {
   PeakLinearisation linear;
 
   // The curvature metric of the curved candidate: the Hessian of the cheap
-  // model's objective at the centre, sum_b w_b d2R_b, by central differences
+  // model's Lagrangian at the centre, sum_b W_b d2R_b, by central differences
   // of its exact gradients (2n cheap evaluations, microseconds per node),
   // with eigenvalues floored to keep it positive definite. The cheap model's
   // values are far off, but its curvature along the peak steps was within a
@@ -1120,9 +1120,8 @@ class TrustRegionRun {
 
   // Peak steps at the current centre: the minimax linear programme of the
   // peaks (Madsen's trust-region method, exact to first order at the kinks,
-  // where the corrected cheap model is not) and, for a merit that is the
-  // objective alone, the same linearisation with the cheap model's curvature
-  // (solve_curved). Both trials are flown in one batch; each is judged by its
+  // where the corrected cheap model is not) and the same linearisation with
+  // the cheap model's curvature (solve_curved). Both trials are flown in one batch; each is judged by its
   // own ratio of actual to predicted decrease (taken at a tenth), each model
   // keeps its own radius, and the larger accepted decrease moves the centre.
   // Measured on the paper's problem (docs/benchmarks.md): the programme alone

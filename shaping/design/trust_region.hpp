@@ -48,13 +48,14 @@
 //    extremes' rows and adds a candidate peak's row only when its solution
 //    violates it (row generation, warm-started; the optimum is the full
 //    programme's), and is bounded by an iteration count, never by time, so
-//    a step does not depend on the machine's speed. For a design without
-//    constraints (and OptimizerOptions::curved_steps) a second trial is
-//    flown in the same batch: the curved step, the same linearisation plus
-//    d'Md/2 with M the cheap model's Hessian of the objective (central
-//    differences of its exact gradients, eigenvalues floored), rescaled after
-//    every trial by the curvature the flights showed along it, minimised by
-//    Frank-Wolfe in the dual (peak_model.hpp) within its own radius. The
+//    a step does not depend on the machine's speed. With
+//    OptimizerOptions::curved_steps (the default) a second trial is flown in
+//    the same batch: the curved step, the same linearised merit plus d'Md/2
+//    with M the cheap model's Hessian of the Lagrangian (central differences
+//    of its exact gradients, the multipliers of the last KKT test, eigenvalues
+//    floored), rescaled after every trial by the curvature the flights showed
+//    along it, minimised in the dual by pairwise Frank-Wolfe (peak_model.hpp)
+//    within its own radius. The
 //    programme's steps go to a corner of their radius, where the peaks'
 //    curvature undoes most of the predicted decrease, so alone they crawl;
 //    each trial is judged by its own ratio and the larger accepted decrease
