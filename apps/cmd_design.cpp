@@ -135,12 +135,14 @@ Runner setup(CLI::App& sub) {
                          ": expected --shaper-duration free with it (a fixed t_f has no upper bound)");
       }
       c.max_duration = *opt->max_duration;
+      request.max_duration_name = "--max-duration";
     }
     if (opt->duration == "free") {
       c.free_duration = true;
     } else if (!opt->duration.empty()) {
       c.duration = parse_double(duration_flag, opt->duration);
       c.free_duration = false;
+      request.duration_name = duration_flag;
       if (opt->max_duration) {
         throw UsageError("--max-duration = " + fmt(*opt->max_duration) +
                          ": expected --shaper-duration free with it (a fixed t_f has no upper bound)");

@@ -215,16 +215,16 @@ design::DesignSpec design_spec(const Context& ctx, const DesignRequest& request)
   // As a --start shaper's: the last impulse must fall inside the flight (a
   // longer t_f gave a shaper `simulate --shaper-file` refuses, or an overflow).
   const double horizon = spec.scenario.options.duration;
-  const auto check_duration = [horizon](const char* flag, double t) {
+  const auto check_duration = [horizon](const std::string& name, double t) {
     if (t > 0.0 && !(t < horizon)) {
-      throw UsageError(std::string(flag) + " = " + fmt(t) + " s: expected < the flight's " +
-                       fmt(horizon) + " s (an impulse after the end is never applied)");
+      throw UsageError(name + " = " + fmt(t) + " s: expected < the flight's " + fmt(horizon) +
+                       " s (an impulse after the end is never applied)");
     }
   };
   if (c.free_duration) {
-    check_duration("--max-duration", c.max_duration);
+    check_duration(request.max_duration_name, c.max_duration);
   } else {
-    check_duration("--shaper-duration", c.duration);
+    check_duration(request.duration_name, c.duration);
   }
   if (c.start == "classic" || c.start == "robust" || c.start == "minimax" ||
       c.start == "nonrobust") {

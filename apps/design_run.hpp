@@ -69,6 +69,10 @@ struct DesignRequest {
   std::vector<std::string> constraints;     ///< "STATISTIC<=LIMIT", added to config.constraints
   std::vector<std::string> shapley_limits;  ///< "INPUT:OUTPUT:MAX"
   std::optional<double> horizon, rtol, atol;
+  /// Where config.duration and config.max_duration came from, for the
+  /// messages of checks that need the flight first (a flag when one was
+  /// given, else the config key).
+  std::string duration_name = "design.duration", max_duration_name = "design.max_duration";
   bool comparison = true;  ///< also estimate none/nonrobust/robust/minimax
   unsigned threads = 0;    ///< worker threads of the flights; 0 = all cores
   bool print_text = true;  ///< print the readable report on ctx.out (when !ctx.json)

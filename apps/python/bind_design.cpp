@@ -101,6 +101,7 @@ Design run(const py::object& config, const py::object& progress, const py::objec
   set(c.check, check);
   set(c.xtol_rel, xtol_rel);
   set(c.max_duration, max_duration);
+  if (max_duration) request.max_duration_name = "max_duration";
   py::object start_file;  // a Shaper start goes through a file, as --start FILE
   if (!start.is_none()) {
     if (py::isinstance<dynamics::Shaper>(start)) {
@@ -126,6 +127,7 @@ Design run(const py::object& config, const py::object& progress, const py::objec
   } else if (!duration.is_none()) {
     c.duration = duration.cast<double>();
     c.free_duration = false;
+    request.duration_name = "duration";
     if (!(c.duration > 0.0)) {
       bad_argument("duration",
                    "= " + number_text(c.duration) + ": expected a time > 0 s or 'free'");

@@ -1,9 +1,8 @@
 #include "shaping/design/peak_model.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
-
-#include <Eigen/Cholesky>
 
 namespace gsashape::design {
 namespace {
@@ -46,8 +45,8 @@ bool convex_block(const PeakLinearisation& lin, const PeakBlock& b) {
 
 }  // namespace
 
-double curved_model(const PeakLinearisation& lin, const Eigen::MatrixXd& M, const Eigen::VectorXd& d,
-                    const CurvedPenalty& penalty) {
+double curved_model(const PeakLinearisation& lin, const Eigen::MatrixXd& M,
+                    const Eigen::VectorXd& d, const CurvedPenalty& penalty) {
   double f = 0.5 * d.dot(M * d);
   std::vector<double> h = penalty.g0;
   h.resize(lin.grads.g.size(), 0.0);
@@ -126,9 +125,9 @@ class CurvedDual {
         s.w = t;
         kept_.push_back(std::move(s));
       }
-      kept_.erase(std::remove_if(kept_.begin(), kept_.end(),
-                                 [](const Vertex& v) { return !(v.w > 0.0); }),
-                  kept_.end());
+      kept_.erase(
+          std::remove_if(kept_.begin(), kept_.end(), [](const Vertex& v) { return !(v.w > 0.0); }),
+          kept_.end());
       if (kept_.empty()) break;
     }
     gap = score_gap(d);

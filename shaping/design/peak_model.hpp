@@ -4,10 +4,9 @@
 // each peak's value smooth in the box parameters x, so R and every statistic
 // built on it linearise exactly to first order at any x, kinks included.
 // Here the data of that linearisation and the curved step on it.
+#include <Eigen/Core>
 #include <limits>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace gsashape::design {
 
@@ -56,8 +55,8 @@ struct CurvedPenalty {
 /// the centre). A block with a negative weight anywhere keeps its extremes
 /// (dR_b = (p_0 - q_0) d), as in the linear programme: the model is then
 /// convex. NaN propagates.
-double curved_model(const PeakLinearisation& lin, const Eigen::MatrixXd& M, const Eigen::VectorXd& d,
-                    const CurvedPenalty& penalty = {});
+double curved_model(const PeakLinearisation& lin, const Eigen::MatrixXd& M,
+                    const Eigen::VectorXd& d, const CurvedPenalty& penalty = {});
 
 /// The curved step: d minimising curved_model for the metric M + nu I, nu >= 0
 /// the least (to a factor 2) that keeps |d|_inf within the radius.

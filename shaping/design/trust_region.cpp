@@ -412,7 +412,6 @@ std::vector<PeakBlock> peak_blocks(const PeakFlights& pf, Eigen::Index nodes, do
   return out;
 }
 
-
 // dL/dY entry by entry: central differences, exact for the mean (linear) and
 // the variance (quadratic), O(h^2) for ratios. g[k] is of g_k = sign (c_k - limit).
 OutputGradients output_gradients(const Problem& p, const Eigen::MatrixXd& Yc) {
@@ -1121,9 +1120,10 @@ class TrustRegionRun {
   // Peak steps at the current centre: the minimax linear programme of the
   // peaks (Madsen's trust-region method, exact to first order at the kinks,
   // where the corrected cheap model is not) and the same linearisation with
-  // the cheap model's curvature (solve_curved). Both trials are flown in one batch; each is judged by its
-  // own ratio of actual to predicted decrease (taken at a tenth), each model
-  // keeps its own radius, and the larger accepted decrease moves the centre.
+  // the cheap model's curvature (solve_curved). Both trials are flown in one
+  // batch; each is judged by its own ratio of actual to predicted decrease
+  // (taken at a tenth), each model keeps its own radius, and the larger
+  // accepted decrease moves the centre.
   // Measured on the paper's problem (docs/benchmarks.md): the programme alone
   // crawls, since the peaks' curvature undoes its corner steps; the curved
   // steps carry the run to the KKT test; on piecewise-linear peaks the
@@ -1187,7 +1187,7 @@ class TrustRegionRun {
           if (rho >= 0.75 && c.step >= 0.8 * radius_k) radius_k = std::min(1.0, 2.0 * radius_k);
           if (actual > best_decrease) best = static_cast<int>(k), best_decrease = actual;
         } else {
-          radius_k = 0.25 * c.step;
+          radius_k = 0.25 * std::min(c.step, radius_k);  // shrinks even if a step overshot
         }
       }
       if (best >= 0) {

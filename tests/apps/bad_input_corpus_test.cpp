@@ -427,6 +427,12 @@ TEST_CASE("bad config files exit 2 naming the key", "[apps][corpus]") {
       toml("[design]\nseed = -3\n", "design.seed"),
       toml("[design]\nrandom_starts = -1\n", "design.random_starts"),
       toml("[design]\nconstraints = [1]\n", "design.constraints"),
+      // A t_f past the flight's end, from the config: named by its key, not
+      // by the flag that was not given.
+      toml("[design]\nduration = 20.0\nmodes = \"0.5:0.1\"\n",
+           "design.duration = 20 s: expected < the flight's 15 s", "design --check none"),
+      toml("[design]\nfree_duration = true\nmax_duration = 16.0\nmodes = \"0.5:0.1\"\n",
+           "design.max_duration = 16 s: expected < the flight's 15 s", "design --check none"),
       toml("[pce]\nqnorm = \"x\"\n", "pce.qnorm"),
       toml("[pce]\nnodes = \"8\"\n", "pce.nodes"),
       toml("[pce]\nsolver = \"\"\n", "pce.solver"),

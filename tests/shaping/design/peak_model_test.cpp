@@ -2,12 +2,10 @@
 // minimum is known in closed form, weak duality where it is not.
 #include "shaping/design/peak_model.hpp"
 
+#include <Eigen/Dense>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <random>
-
-#include <Eigen/Dense>
-
-#include <catch2/catch.hpp>
 
 #include "test_support.hpp"
 
@@ -76,7 +74,8 @@ TEST_CASE("curved step: a kink within reach holds the step on it", "[shaping][pe
   CHECK(near(st.gap, 0.0, kSolve));
 }
 
-TEST_CASE("curved step: within its gap of every other step (weak duality)", "[shaping][peak_model]") {
+TEST_CASE("curved step: within its gap of every other step (weak duality)",
+          "[shaping][peak_model]") {
   // Random blocks like the paper's problem's, smaller: the dual value is a
   // lower bound of F everywhere, so F(d) >= F(d*) - gap for any d.
   std::mt19937 rng(20261224);
@@ -133,7 +132,7 @@ TEST_CASE("curved step: not solved without finite data or a positive definite me
   Eigen::Matrix2d bad = I;
   bad(0, 1) = bad(1, 0) = std::nan("");
   CHECK(gs::solve_curved(with_weights({b}, 1.0), bad).d.size() == 0);
-  CHECK(gs::solve_curved(with_weights({b}, 1.0), I, {}, 0.0).d.size() == 0);  // no radius
+  CHECK(gs::solve_curved(with_weights({b}, 1.0), I, {}, 0.0).d.size() == 0);       // no radius
   CHECK(gs::solve_curved(with_weights({b}, 1.0), I, {{0.1}, 1.0}).d.size() == 0);  // g0 without g
   CHECK(gs::solve_curved(with_weights({b}, 1.0), I, {{}, -1.0}).d.size() == 0);
   // A gradient with a NaN is solved but predicts NaN, which every caller rejects.
