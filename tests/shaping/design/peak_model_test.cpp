@@ -188,3 +188,32 @@ TEST_CASE("curved step: the penalty holds a violated linearised constraint to ze
   CHECK(near(st.predicted, 0.18, kGap));
   CHECK(st.gap <= kGap);
 }
+
+TEST_CASE("curved step: a radius is imposed by the least doubling shift that fits",
+          "[shaping][peak_model]") {
+  // One peak per side: the step for a shift nu is -(M + nu I)^-1 g exactly,
+  // so the result must be that step for the nu it reports, fit the radius,
+  // and the half shift (the previous doubling) must not fit.
+  const Eigen::Vector2d p(1.0, -2.0), q(0.5, 0.25);
+  gs::PeakBlock b;
+  b.max = side({p}, {3.0});
+  b.min = side({q}, {-1.0});
+  const auto lin = with_weights({b}, 0.7);
+  Eigen::Matrix2d M;
+  M << 2.0, 0.5, 0.5, 1.0;
+  const Eigen::Vector2d g = 0.7 * (p - q);
+  const double radius = 0.1 * (M.inverse() * g).lpNorm<Eigen::Infinity>();
+  const auto st = gs::solve_curved(lin, M, {}, radius);
+  REQUIRE(st.d.size() == 2);
+  CHECK(st.nu > 0.0);
+  const Eigen::Matrix2d I = Eigen::Matrix2d::Identity();
+  const Eigen::Vector2d d = -(M + st.nu * I).inverse() * g;
+  const double kSolve = 64 * kEps * d.norm();
+  CHECK(near(st.d(0), d(0), kSolve));
+  CHECK(near(st.d(1), d(1), kSolve));
+  CHECK(st.d.lpNorm<Eigen::Infinity>() <= radius);
+  const Eigen::Vector2d half = -(M + 0.5 * st.nu * I).inverse() * g;
+  CHECK(half.lpNorm<Eigen::Infinity>() > radius);
+  // The decrease is that of the shifted model.
+  CHECK(near(st.predicted, -gs::curved_model(lin, M + st.nu * I, st.d), kSolve));
+}
