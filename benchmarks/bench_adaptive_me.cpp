@@ -13,13 +13,26 @@
 //   bench_adaptive_me [--out DIR] [--cache FILE] [--threads N] [--quick]
 //                     [--budgets 40,60,80,100] [--degree 5] [--oversampling 1.5]
 //                     [--indicator max|loo|decay] [--cases unshaped,robust,robust_wide]
-//                     [--gauss 3,4,5]
+//                     [--gauss 3,4,5] [--hand-cut 0.4,0.5] [--hand-cut-wide 1.0]
+//                     [--hand-points 6,7,6x7]
+//                     [--pilot-gauss 13:6:6,13:6:7]
 //
 // --gauss adds the adaptive multi-element projection (gauss_adaptive below) with P x P Gauss
-// points per element, total-degree ("gaussP_total") and tensor ("gaussP_tensor") bases, at each budget.
+// points per element, total-degree ("gaussP_total") and tensor ("gaussP_tensor") bases, at each
+// budget.
+// --hand-cut / --hand-points: the hand split's cut(s) in L [m] (default 0.5) and its Gauss
+// points per element, n (n x n) or PMxPL (default 2..8, n x n); --hand-cut-wide the same on
+// the wide bounds, which have no hand split otherwise. --pilot-gauss N:PM:PL,...: "pilot cut +
+// Gauss projection" (pilot_cuts and split_fit below): N flights on a line along L at the centre of m, the root
+// cut at the line's hinge (the detector of the reverted SplitRule::kPilot, commit ca2480d, copied
+// here), each child fitted by PM x PL tensor Gauss projection as the hand split; N + 2 PM PL
+// flights. Rows pilotN_PMxPL_{joint,alpha,beta}: the hinge of both outputs' normalised residuals
+// summed, of R_alpha alone, of R_beta alone.
 // --cache keeps every flight in FILE.<case> (binary, bitwise keys), so a rerun flies only new
 // points. DIR gets results.csv, elements_<case>.csv, nodes_<case>.csv, grid_<case>.csv
 // (the reference nodes with R, for the heat map of scripts/plot_adaptive_me.sh).
+#include <Eigen/QR>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -27,6 +40,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -37,9 +51,9 @@
 #include "dynamics/shaper.hpp"
 #include "shaping/classic.hpp"
 #include "shaping/identify.hpp"
-#include "surrogate/study/study.hpp"
 #include "surrogate/adaptive_multi_element.hpp"
 #include "surrogate/multi_element.hpp"
+#include "surrogate/study/study.hpp"
 #include "uq/batch.hpp"
 #include "uq/distribution.hpp"
 
@@ -274,6 +288,80 @@ GaussAdaptive gauss_adaptive(const uq::Model& model, const uq::JointDistribution
   }
   return r;
 }
+
+// The hinge detector of the reverted SplitRule::kPilot (commit ca2480d, surrogate/
+// adaptive_multi_element.cpp, detect_kink): for each interior pilot index j in [first, last],
+// the least residual of the continuous two-piece linear fit a + b t + c (t - j)_+ on the
+// abscissae t = 0 .. n-1; here the residual of each output is divided by that output's
+// squared deviation on the line, and `use` picks the output(s) summed (0 alpha, 1 beta,
+// 2 both). Ties: nearest the line's centre.
+std::size_t hinge_index(const Eigen::MatrixXd& y, std::size_t first, std::size_t last, int use) {
+  const auto n = static_cast<std::size_t>(y.rows());
+  const double centre = (static_cast<double>(n) - 1.0) / 2.0;
+  std::size_t best = first;
+  double best_score = std::numeric_limits<double>::infinity();
+  for (std::size_t j = first; j <= last; ++j) {
+    Eigen::MatrixXd a(static_cast<Eigen::Index>(n), 3);
+    for (std::size_t r = 0; r < n; ++r) {
+      const double t = static_cast<double>(r);
+      a(static_cast<Eigen::Index>(r), 0) = 1.0;
+      a(static_cast<Eigen::Index>(r), 1) = t;
+      a(static_cast<Eigen::Index>(r), 2) = std::max(0.0, t - static_cast<double>(j));
+    }
+    double score = 0.0;
+    for (Eigen::Index o = 0; o < 2; ++o) {
+      if (use != 2 && o != use) continue;
+      const Eigen::VectorXd yo = y.col(o);
+      const Eigen::VectorXd c = a.colPivHouseholderQr().solve(yo);
+      score += (yo - a * c).squaredNorm() / (yo.array() - yo.mean()).square().sum();
+    }
+    const double off = std::abs(static_cast<double>(j) - centre);
+    const double best_off = std::abs(static_cast<double>(best) - centre);
+    const double slack =
+        1e-12 * std::max(std::abs(score), std::isinf(best_score) ? 0.0 : best_score);
+    if (score < best_score - slack || (std::abs(score - best_score) <= slack && off < best_off)) {
+      best_score = score;
+      best = j;
+    }
+  }
+  return best;
+}
+
+struct PilotCuts {
+  double joint, alpha, beta;  // L [m] of the cut by each choice of output
+  std::size_t flights;
+};
+
+// Pilot line: n equispaced L (ends on the bounds) at the centre of m; the cut at an interior
+// point within [1/8, 7/8] of the width (the reverted rule's default clamp).
+PilotCuts pilot_cuts(const uq::Model& model, const uq::JointDistribution& inputs, unsigned n,
+                     const uq::BatchOptions& batch) {
+  Eigen::MatrixXd z(n, 2);
+  for (unsigned j = 0; j < n; ++j) {
+    z(j, 0) = 0.0;
+    z(j, 1) = j == 0 ? -1.0 : j == n - 1 ? 1.0 : -1.0 + 2.0 * j / (n - 1.0);
+  }
+  Eigen::MatrixXd x(n, 2);
+  for (unsigned j = 0; j < n; ++j) x.row(j) = inputs.from_germ(z.row(j).transpose()).transpose();
+  const auto y = uq::evaluate_batch(model, x, batch);
+  if (!y.ok()) throw std::runtime_error("pilot flights failed");
+  std::size_t first = n, last = 0;
+  for (std::size_t j = 1; j + 1 < n; ++j) {
+    const double f = (z(static_cast<Eigen::Index>(j), 1) + 1.0) / 2.0;
+    if (f >= 0.125 * (1.0 - 1e-12) && f <= 1.0 - 0.125 * (1.0 - 1e-12)) {
+      first = std::min(first, j);
+      last = std::max(last, j);
+    }
+  }
+  auto at = [&](int use) {
+    return x(static_cast<Eigen::Index>(hinge_index(y.outputs, first, last, use)), 1);
+  };
+  std::printf("  pilot line (%u flights, m = %.3f):", n, x(0, 0));
+  for (unsigned j = 0; j < n; ++j)
+    std::printf(" L %.3f (%.3f, %.3f)", x(j, 1), y.outputs(j, 0), y.outputs(j, 1));
+  std::printf("\n");
+  return {at(2), at(0), at(1), n};
+}
 }  // namespace
 
 // The final partition of a case: its elements (with the true error in each, from the
@@ -329,11 +417,17 @@ struct Args {
   std::vector<double> budgets = {40, 60, 80, 100};
   std::vector<unsigned> gauss_points;
   surrogate::AdaptiveMultiElementOptions ao;
+  std::vector<double> hand_cuts = {0.5};
+  std::vector<double> hand_cuts_wide;  // wide bounds: no hand split unless given
+  std::vector<std::array<unsigned, 2>>
+      hand_points;  // {PM, PL}; empty: n x n, n = 2 .. 8 (2 .. 4 with --quick)
+  std::vector<std::array<unsigned, 3>> pilot_gauss;  // {pilot points, PM, PL}
 };
 
 // The command line; false (after a message) for an unknown argument.
 bool parse_args(int argc, char** argv, Args& args) {
-  auto& [out_dir, cache_path, threads, quick, only, budgets, gauss_points, ao] = args;
+  auto& [out_dir, cache_path, threads, quick, only, budgets, gauss_points, ao, hand_cuts,
+         hand_cuts_wide, hand_points, pilot_gauss] = args;
   for (int a = 1; a < argc; ++a) {
     const std::string k = argv[a];
     auto next = [&]() -> std::string {
@@ -354,7 +448,29 @@ bool parse_args(int argc, char** argv, Args& args) {
     else if (k == "--indicator") ao.element.indicator = surrogate::error_indicator_from_string(next());
     else if (k == "--weighted") ao.element.christoffel_weighting = true;
     else if (k == "--gauss") for (double v : parse_list(next())) gauss_points.push_back(static_cast<unsigned>(v));
-    else {
+    else if (k == "--hand-cut")
+      hand_cuts = parse_list(next());
+    else if (k == "--hand-cut-wide")
+      hand_cuts_wide = parse_list(next());
+    else if (k == "--hand-points") {  // n (n x n) or PMxPL
+      std::stringstream in(next());
+      for (std::string t; std::getline(in, t, ',');) {
+        std::array<unsigned, 2> v{};
+        const int got = std::sscanf(t.c_str(), "%ux%u", &v[0], &v[1]);
+        if (got < 1) throw std::invalid_argument("--hand-points: expected n or PMxPL, got " + t);
+        if (got == 1) v[1] = v[0];
+        hand_points.push_back(v);
+      }
+    } else if (k == "--pilot-gauss") {
+      std::stringstream in(next());
+      for (std::string t; std::getline(in, t, ',');) {
+        std::array<unsigned, 3> v{};
+        if (std::sscanf(t.c_str(), "%u:%u:%u", &v[0], &v[1], &v[2]) != 3 || v[0] < 5) {
+          throw std::invalid_argument("--pilot-gauss: expected N:PM:PL with N >= 5, got " + t);
+        }
+        pilot_gauss.push_back(v);
+      }
+    } else {
       std::fprintf(stderr, "unknown argument %s\n", k.c_str());
       return false;
     }
@@ -366,7 +482,11 @@ int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress lines as they come, also into a file
   Args args;
   if (!parse_args(argc, argv, args)) return 2;
-  auto& [out_dir, cache_path, threads, quick, only, budgets, gauss_points, ao] = args;
+  auto& [out_dir, cache_path, threads, quick, only, budgets, gauss_points, ao, hand_cuts,
+         hand_cuts_wide, hand_points, pilot_gauss] = args;
+  if (hand_points.empty()) {
+    for (unsigned n = 2; n <= (quick ? 4u : 8u); ++n) hand_points.push_back({n, n});
+  }
   std::filesystem::create_directories(out_dir);
 
   const dynamics::Shaper robust = robust_shaper();
@@ -490,28 +610,49 @@ int main(int argc, char** argv) {
         }
       }
     }
-    if (c.hand_split) {
+    // The hand split's (and the pilot cut's) fit: a cut at L = cut [m], pm x pl tensor Gauss
+    // projection per element, total degree min(pm, pl) - 1 (MultiElementProjection).
+    auto split_fit = [&](const std::string& method, double cut, unsigned pm, unsigned pl,
+                         std::size_t extra_flights, const std::string& status) {
       std::vector<surrogate::OrthonormalFamily> fam(2, surrogate::OrthonormalFamily::legendre());
-      const std::vector<double> edges{-1.0, c.inputs.marginal(1).to_germ(0.5), 1.0};
-      for (unsigned n = 2; n <= (quick ? 4u : 8u); ++n) {
-        const surrogate::MultiElementProjection proj(fam, 1, edges, {n, n});
-        Eigen::MatrixXd x(proj.nodes().rows(), 2);
-        for (Eigen::Index r = 0; r < x.rows(); ++r) {
-          x.row(r) = c.inputs.from_germ(proj.nodes().row(r).transpose()).transpose();
-        }
-        const auto y = uq::evaluate_batch(model, x, batch);
-        if (!y.ok()) return 1;
-        std::vector<surrogate::SensitivitySummary> s;
-        std::vector<Eigen::VectorXd> at;
-        double loo = 0.0;
-        for (Eigen::Index j = 0; j < 2; ++j) {
-          const auto f = proj.fit(y.outputs.col(j));
-          s.push_back(f.expansion.sensitivity());
-          at.push_back(f.expansion.evaluate_rows(ref.germ_points));
-          loo = std::max(loo, f.loo_error);
-        }
-        report("hand_split", 0, static_cast<std::size_t>(x.rows()), 2, errors_of(s, ref, at), loo,
-               "split L=0.5");
+      const std::vector<double> edges{-1.0, c.inputs.marginal(1).to_germ(cut), 1.0};
+      const surrogate::MultiElementProjection proj(fam, 1, edges, {pm, pl});
+      Eigen::MatrixXd x(proj.nodes().rows(), 2);
+      for (Eigen::Index r = 0; r < x.rows(); ++r) {
+        x.row(r) = c.inputs.from_germ(proj.nodes().row(r).transpose()).transpose();
+      }
+      const auto y = uq::evaluate_batch(model, x, batch);
+      if (!y.ok()) throw std::runtime_error("flights failed");
+      std::vector<surrogate::SensitivitySummary> s;
+      std::vector<Eigen::VectorXd> at;
+      double loo = 0.0;
+      for (Eigen::Index j = 0; j < 2; ++j) {
+        const auto f = proj.fit(y.outputs.col(j));
+        s.push_back(f.expansion.sensitivity());
+        at.push_back(f.expansion.evaluate_rows(ref.germ_points));
+        loo = std::max(loo, f.loo_error);
+      }
+      report(method, 0, static_cast<std::size_t>(x.rows()) + extra_flights, 2,
+             errors_of(s, ref, at), loo, status);
+    };
+    for (double cut : c.hand_split ? hand_cuts : hand_cuts_wide) {
+      for (const auto& [pm, pl] : hand_points) {
+        char st[64];
+        std::snprintf(st, sizeof st, "split L=%.3g %ux%u", cut, pm, pl);
+        split_fit("hand_split", cut, pm, pl, 0, st);
+      }
+    }
+    for (const auto& [np, pm, pl] : pilot_gauss) {
+      const PilotCuts pc = pilot_cuts(model, c.inputs, np, batch);
+      std::printf("  pilot %u: hinge cut L = %.4f (both outputs), %.4f (R_alpha), %.4f (R_beta)\n",
+                  np, pc.joint, pc.alpha, pc.beta);
+      const std::pair<const char*, double> uses[] = {
+          {"joint", pc.joint}, {"alpha", pc.alpha}, {"beta", pc.beta}};
+      for (const auto& [use, cut] : uses) {
+        char name[64], st[64];
+        std::snprintf(name, sizeof name, "pilot%u_%ux%u_%s", np, pm, pl, use);
+        std::snprintf(st, sizeof st, "cut L=%.4f", cut);
+        split_fit(name, cut, pm, pl, pc.flights, st);
       }
     }
   }
