@@ -15,7 +15,8 @@
 //                     [--indicator max|loo|decay] [--cases unshaped,robust,robust_wide]
 //                     [--gauss 3,4,5] [--hand-cut 0.4,0.5] [--hand-cut-wide 1.0]
 //                     [--hand-points 6,7,6x7]
-//                     [--pilot-gauss 13:6:6,13:6:7]
+//                     [--pilot-gauss 13:6:6,13:6:7] [--pilot-detector hinge|both]
+//                     [--two-phase 30,40,50] [--two-phase-total 100] [--pilot-fill]
 //
 // --gauss adds the adaptive multi-element projection (gauss_adaptive below) with P x P Gauss
 // points per element, total-degree ("gaussP_total") and tensor ("gaussP_tensor") bases, at each
@@ -28,6 +29,22 @@
 // here), each child fitted by PM x PL tensor Gauss projection as the hand split; N + 2 PM PL
 // flights. Rows pilotN_PMxPL_{joint,alpha,beta}: the hinge of both outputs' normalised residuals
 // summed, of R_alpha alone, of R_beta alone.
+// --pilot-detector both: also rows pilot2dN_PMxPL_{joint,alpha,beta}, the same pilot line cut by
+// the reverted rule's second-difference detector (largest |y_{j-1} - 2 y_j + y_{j+1}|; joint: each
+// output's divided by the root of its squared deviation on the line, summed).
+// --two-phase A,...: "two-phase" (box_gauss_fit below): the library's adaptive PCE with
+// max_flights = A only for its final partition; its fits are discarded and each final element
+// is refitted by its own PM x PL tensor Gauss projection (total degree min(PM, PL) - 1, the hand
+// split's per-element fit), the flights left of --two-phase-total (default 100) shared by
+// share_grids: 3 x 3 each, then grid steps by the element's weight per flight, rows
+// twophaseA_mass (weight: probability) and twophaseA_error (weight: the adaptive fit's own
+// per-element indicator P_k eta_k / V, worst output). Flights: the adaptive's plus the grids'.
+// With it, row boxfit_hand_check fits the hand split's boxes (0.5 m, 7 x 7) by the same code
+// (must equal hand_split 0.5 7x7).
+// --pilot-fill: once per pilot size (at its first --pilot-gauss entry), rows
+// pilot{,2d}N_fill_joint: the joint cut's two elements with the --two-phase-total - N flights
+// left after the pilot shared equally by share_grids (the hand split's equal grids), so the
+// pilot is compared at the hand split's flights rather than at N + 2 PM PL.
 // --cache keeps every flight in FILE.<case> (binary, bitwise keys), so a rerun flies only new
 // points. DIR gets results.csv, elements_<case>.csv, nodes_<case>.csv, grid_<case>.csv
 // (the reference nodes with R, for the heat map of scripts/plot_adaptive_me.sh).
@@ -43,6 +60,7 @@
 #include <limits>
 #include <map>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -52,7 +70,9 @@
 #include "shaping/classic.hpp"
 #include "shaping/identify.hpp"
 #include "surrogate/adaptive_multi_element.hpp"
+#include "surrogate/fit.hpp"
 #include "surrogate/multi_element.hpp"
+#include "surrogate/quadrature.hpp"
 #include "surrogate/study/study.hpp"
 #include "uq/batch.hpp"
 #include "uq/distribution.hpp"
@@ -295,12 +315,35 @@ GaussAdaptive gauss_adaptive(const uq::Model& model, const uq::JointDistribution
 // abscissae t = 0 .. n-1; here the residual of each output is divided by that output's
 // squared deviation on the line, and `use` picks the output(s) summed (0 alpha, 1 beta,
 // 2 both). Ties: nearest the line's centre.
-std::size_t hinge_index(const Eigen::MatrixXd& y, std::size_t first, std::size_t last, int use) {
+// second_diff: the reverted rule's other detector instead, the largest |y_{j-1} - 2 y_j + y_{j+1}|
+// (score -|.|), each output's divided by the root of its squared deviation on the line when
+// both are summed.
+std::size_t hinge_index(const Eigen::MatrixXd& y, std::size_t first, std::size_t last, int use,
+                        bool second_diff = false) {
   const auto n = static_cast<std::size_t>(y.rows());
   const double centre = (static_cast<double>(n) - 1.0) / 2.0;
   std::size_t best = first;
   double best_score = std::numeric_limits<double>::infinity();
   for (std::size_t j = first; j <= last; ++j) {
+    if (second_diff) {
+      const auto jj = static_cast<Eigen::Index>(j);
+      double score = 0.0;
+      for (Eigen::Index o = 0; o < 2; ++o) {
+        if (use != 2 && o != use) continue;
+        const double d2 = std::abs(y(jj - 1, o) - 2.0 * y(jj, o) + y(jj + 1, o));
+        score -= use == 2 ? d2 / std::sqrt((y.col(o).array() - y.col(o).mean()).square().sum())
+                          : d2;
+      }
+      const double off = std::abs(static_cast<double>(j) - centre);
+      const double best_off = std::abs(static_cast<double>(best) - centre);
+      const double slack =
+          1e-12 * std::max(std::abs(score), std::isinf(best_score) ? 0.0 : std::abs(best_score));
+      if (score < best_score - slack || (std::abs(score - best_score) <= slack && off < best_off)) {
+        best_score = score;
+        best = j;
+      }
+      continue;
+    }
     Eigen::MatrixXd a(static_cast<Eigen::Index>(n), 3);
     for (std::size_t r = 0; r < n; ++r) {
       const double t = static_cast<double>(r);
@@ -328,8 +371,9 @@ std::size_t hinge_index(const Eigen::MatrixXd& y, std::size_t first, std::size_t
 }
 
 struct PilotCuts {
-  double joint, alpha, beta;  // L [m] of the cut by each choice of output
+  double joint, alpha, beta;  // L [m] of the cut by each choice of output (hinge)
   std::size_t flights;
+  double joint2, alpha2, beta2;  // the same by the second difference
 };
 
 // Pilot line: n equispaced L (ends on the bounds) at the centre of m; the cut at an interior
@@ -353,14 +397,95 @@ PilotCuts pilot_cuts(const uq::Model& model, const uq::JointDistribution& inputs
       last = std::max(last, j);
     }
   }
-  auto at = [&](int use) {
-    return x(static_cast<Eigen::Index>(hinge_index(y.outputs, first, last, use)), 1);
+  auto at = [&](int use, bool second_diff = false) {
+    return x(static_cast<Eigen::Index>(hinge_index(y.outputs, first, last, use, second_diff)), 1);
   };
   std::printf("  pilot line (%u flights, m = %.3f):", n, x(0, 0));
   for (unsigned j = 0; j < n; ++j)
     std::printf(" L %.3f (%.3f, %.3f)", x(j, 1), y.outputs(j, 0), y.outputs(j, 1));
   std::printf("\n");
-  return {at(2), at(0), at(1), n};
+  return {at(2), at(0), at(1), n, at(2, true), at(0, true), at(1, true)};
+}
+
+// Two-phase (--two-phase): the final boxes of the library's adaptive PCE, each refitted by its
+// own pm x pl tensor Gauss projection with the total-degree basis of degree min(pm, pl) - 1,
+// as the hand split's MultiElementProjection does per element (the same Fitter on the same
+// local rule), the elements joined as a PiecewiseExpansion for the exact statistics.
+struct BoxFit {
+  std::vector<surrogate::PiecewiseExpansion> expansions;  // per output
+  std::size_t flights = 0;
+};
+
+BoxFit box_gauss_fit(const uq::Model& model, const uq::JointDistribution& inputs,
+                     const std::vector<surrogate::GermBox>& boxes,
+                     const std::vector<std::array<unsigned, 2>>& grids,
+                     const uq::BatchOptions& batch) {
+  using namespace surrogate;
+  const std::vector<OrthonormalFamily> fam(2, OrthonormalFamily::legendre());
+  std::vector<Fitter> fitters;
+  std::vector<Eigen::Index> start;
+  Eigen::Index rows = 0;
+  std::vector<Eigen::MatrixXd> local;
+  for (const auto& [pm, pl] : grids) {
+    const QuadratureRule rule = tensor_gauss_grid(fam, {pm, pl});
+    local.push_back(rule.nodes);
+    fitters.emplace_back(PolynomialBasis(fam, MultiIndexSet::total_degree(2, std::min(pm, pl) - 1)),
+                         rule);
+    start.push_back(rows);
+    rows += rule.nodes.rows();
+  }
+  Eigen::MatrixXd x(rows, 2);
+  for (std::size_t b = 0; b < boxes.size(); ++b) {
+    for (Eigen::Index q = 0; q < local[b].rows(); ++q) {
+      Eigen::VectorXd z(2);
+      for (int d = 0; d < 2; ++d) {
+        z(d) = from_local_germ(local[b](q, d), boxes[b].lower(d), boxes[b].upper(d));
+      }
+      x.row(start[b] + q) = inputs.from_germ(z).transpose();
+    }
+  }
+  const auto y = uq::evaluate_batch(model, x, batch);
+  if (!y.ok()) throw std::runtime_error("flights failed");
+  BoxFit r;
+  r.flights = static_cast<std::size_t>(rows);
+  for (Eigen::Index o = 0; o < 2; ++o) {
+    std::vector<ChaosExpansion> ce;
+    for (std::size_t b = 0; b < boxes.size(); ++b) {
+      OutputFit f = fitters[b].fit_one(y.outputs.col(o).segment(start[b], local[b].rows()));
+      if (!f.ok()) throw std::runtime_error("element could not be projected");
+      ce.push_back(std::move(*f.expansion));
+    }
+    r.expansions.emplace_back(boxes, std::move(ce));
+  }
+  return r;
+}
+
+// Grids for `weight.size()` elements within `flights`: every element 3 x 3 first, then one
+// step at a time (pm x pl -> pm x (pl + 1) if pl <= pm, else (pm + 1) x pl, so L first) to the
+// element with the largest weight per flight it holds whose step still fits; stops when none
+// fits. Empty if even 3 x 3 each does not fit.
+std::vector<std::array<unsigned, 2>> share_grids(const std::vector<double>& weight,
+                                                 std::size_t flights) {
+  std::vector<std::array<unsigned, 2>> g(weight.size(), {3u, 3u});
+  if (9 * weight.size() > flights) return {};
+  std::size_t used = 9 * weight.size();
+  for (;;) {
+    std::size_t best = g.size();
+    double best_ratio = -1.0;
+    for (std::size_t k = 0; k < g.size(); ++k) {
+      const auto [pm, pl] = g[k];
+      const std::size_t step = pl <= pm ? pm : pl;
+      if (used + step > flights) continue;
+      const double ratio = weight[k] / static_cast<double>(pm * pl);
+      if (ratio > best_ratio) best_ratio = ratio, best = k;
+    }
+    if (best == g.size()) break;
+    auto& [pm, pl] = g[best];
+    used += pl <= pm ? pm : pl;
+    if (pl <= pm) ++pl;
+    else ++pm;
+  }
+  return g;
 }
 }  // namespace
 
@@ -422,12 +547,17 @@ struct Args {
   std::vector<std::array<unsigned, 2>>
       hand_points;  // {PM, PL}; empty: n x n, n = 2 .. 8 (2 .. 4 with --quick)
   std::vector<std::array<unsigned, 3>> pilot_gauss;  // {pilot points, PM, PL}
+  bool pilot_second_diff = false;  // --pilot-detector both: second-difference rows too
+  std::vector<double> two_phase;   // adaptive budgets A for the partition
+  double two_phase_total = 100;
+  bool pilot_fill = false;  // --pilot-fill
 };
 
 // The command line; false (after a message) for an unknown argument.
 bool parse_args(int argc, char** argv, Args& args) {
   auto& [out_dir, cache_path, threads, quick, only, budgets, gauss_points, ao, hand_cuts,
-         hand_cuts_wide, hand_points, pilot_gauss] = args;
+         hand_cuts_wide, hand_points, pilot_gauss, pilot_second_diff, two_phase,
+         two_phase_total, pilot_fill] = args;
   for (int a = 1; a < argc; ++a) {
     const std::string k = argv[a];
     auto next = [&]() -> std::string {
@@ -470,6 +600,16 @@ bool parse_args(int argc, char** argv, Args& args) {
         }
         pilot_gauss.push_back(v);
       }
+    } else if (k == "--pilot-detector") {
+      const std::string v = next();
+      if (v != "hinge" && v != "both") throw std::invalid_argument("--pilot-detector: hinge or both");
+      pilot_second_diff = v == "both";
+    } else if (k == "--two-phase") {
+      two_phase = parse_list(next());
+    } else if (k == "--pilot-fill") {
+      pilot_fill = true;
+    } else if (k == "--two-phase-total") {
+      two_phase_total = std::stod(next());
     } else {
       std::fprintf(stderr, "unknown argument %s\n", k.c_str());
       return false;
@@ -483,7 +623,8 @@ int main(int argc, char** argv) {
   Args args;
   if (!parse_args(argc, argv, args)) return 2;
   auto& [out_dir, cache_path, threads, quick, only, budgets, gauss_points, ao, hand_cuts,
-         hand_cuts_wide, hand_points, pilot_gauss] = args;
+         hand_cuts_wide, hand_points, pilot_gauss, pilot_second_diff, two_phase,
+         two_phase_total, pilot_fill] = args;
   if (hand_points.empty()) {
     for (unsigned n = 2; n <= (quick ? 4u : 8u); ++n) hand_points.push_back({n, n});
   }
@@ -642,6 +783,21 @@ int main(int argc, char** argv) {
         split_fit("hand_split", cut, pm, pl, 0, st);
       }
     }
+    auto box_report = [&](const std::string& method, std::size_t budget, std::size_t extra,
+                          const std::vector<surrogate::GermBox>& boxes,
+                          const std::vector<std::array<unsigned, 2>>& grids,
+                          const std::string& status) {
+      const BoxFit f = box_gauss_fit(model, c.inputs, boxes, grids, batch);
+      std::vector<surrogate::SensitivitySummary> s;
+      std::vector<Eigen::VectorXd> at;
+      for (const auto& e : f.expansions) {
+        s.push_back(e.sensitivity());
+        at.push_back(e.evaluate_rows(ref.germ_points));
+      }
+      report(method, budget, extra + f.flights, boxes.size(), errors_of(s, ref, at),
+             std::nan(""), status);
+    };
+    std::set<unsigned> filled;
     for (const auto& [np, pm, pl] : pilot_gauss) {
       const PilotCuts pc = pilot_cuts(model, c.inputs, np, batch);
       std::printf("  pilot %u: hinge cut L = %.4f (both outputs), %.4f (R_alpha), %.4f (R_beta)\n",
@@ -653,6 +809,85 @@ int main(int argc, char** argv) {
         std::snprintf(name, sizeof name, "pilot%u_%ux%u_%s", np, pm, pl, use);
         std::snprintf(st, sizeof st, "cut L=%.4f", cut);
         split_fit(name, cut, pm, pl, pc.flights, st);
+      }
+      // --pilot-fill: the joint cut's two boxes with the flights left of --two-phase-total after
+      // the pilot shared equally (share_grids, equal weights: the hand split's equal grids).
+      auto fill = [&](const char* tag, double cut) {
+        if (!pilot_fill) return;
+        const std::vector<surrogate::OrthonormalFamily> fam(2, surrogate::OrthonormalFamily::legendre());
+        surrogate::GermBox lo = surrogate::full_box(fam), hi = lo;
+        lo.upper(1) = hi.lower(1) = c.inputs.marginal(1).to_germ(cut);
+        const auto total = static_cast<std::size_t>(two_phase_total);
+        const auto grids = share_grids({1.0, 1.0}, total > pc.flights ? total - pc.flights : 0);
+        if (grids.empty()) return;
+        char name[64], st[96];
+        std::snprintf(name, sizeof name, "%s%u_fill_joint", tag, np);
+        std::snprintf(st, sizeof st, "cut L=%.4f grids %ux%u %ux%u", cut, grids[0][0], grids[0][1],
+                      grids[1][0], grids[1][1]);
+        box_report(name, 0, pc.flights, {lo, hi}, grids, st);
+      };
+      const bool first_of_size = filled.insert(np).second;  // fill once per pilot size
+      if (first_of_size) fill("pilot", pc.joint);
+      if (!pilot_second_diff) continue;
+      std::printf("  pilot %u: second-difference cut L = %.4f (both outputs), %.4f (R_alpha), %.4f (R_beta)\n",
+                  np, pc.joint2, pc.alpha2, pc.beta2);
+      const std::pair<const char*, double> uses2[] = {
+          {"joint", pc.joint2}, {"alpha", pc.alpha2}, {"beta", pc.beta2}};
+      for (const auto& [use, cut] : uses2) {
+        char name[64], st[64];
+        std::snprintf(name, sizeof name, "pilot2d%u_%ux%u_%s", np, pm, pl, use);
+        std::snprintf(st, sizeof st, "cut L=%.4f", cut);
+        split_fit(name, cut, pm, pl, pc.flights, st);
+      }
+      if (first_of_size) fill("pilot2d", pc.joint2);
+    }
+    if (!two_phase.empty() && c.hand_split) {
+      // The same code path on the hand split's boxes: must reproduce hand_split 0.5 7x7.
+      const std::vector<surrogate::OrthonormalFamily> fam(2, surrogate::OrthonormalFamily::legendre());
+      surrogate::GermBox lo = surrogate::full_box(fam), hi = lo;
+      lo.upper(1) = hi.lower(1) = c.inputs.marginal(1).to_germ(0.5);
+      box_report("boxfit_hand_check", 0, 0, {lo, hi}, {{7u, 7u}, {7u, 7u}}, "split L=0.5 7x7");
+    }
+    for (double a : two_phase) {
+      surrogate::AdaptiveMultiElementOptions o = ao;
+      o.max_flights = static_cast<std::size_t>(a);
+      const auto r = surrogate::adapt_multi_element(model, c.inputs, o, batch);
+      if (!r.ok()) {
+        std::fprintf(stderr, "%s: adaptive failed: %s\n", c.name.c_str(), r.message.c_str());
+        return 1;
+      }
+      const auto total = static_cast<std::size_t>(two_phase_total);
+      const std::size_t rest = total > r.flights ? total - r.flights : 0;
+      std::printf("  two-phase A = %.0f: %zu flights, %zu elements, %zu flights left of %zu\n", a,
+                  r.flights, r.elements.size(), rest, total);
+      std::vector<surrogate::GermBox> boxes;
+      std::vector<double> mass, err;
+      for (const auto& el : r.elements) {
+        boxes.push_back(el.germ);
+        mass.push_back(el.probability);
+        err.push_back(el.error);
+      }
+      const std::pair<const char*, const std::vector<double>*> shares[] = {{"mass", &mass},
+                                                                          {"error", &err}};
+      for (const auto& [share, w] : shares) {
+        const auto grids = share_grids(*w, rest);
+        if (grids.empty()) {
+          std::printf("    share %s: %zu elements do not get 3 x 3 each from %zu flights\n", share,
+                      boxes.size(), rest);
+          continue;
+        }
+        std::string st = "grids";
+        for (std::size_t k = 0; k < boxes.size(); ++k) {
+          const auto& el = r.elements[k];
+          std::printf(
+              "    share %-5s element m [%.3f, %.3f] L [%.3f, %.3f] P %.4f indicator %.2e: %u x %u\n",
+              share, el.physical_lower(0), el.physical_upper(0), el.physical_lower(1),
+              el.physical_upper(1), el.probability, el.error, grids[k][0], grids[k][1]);
+          st += " " + std::to_string(grids[k][0]) + "x" + std::to_string(grids[k][1]);
+        }
+        char name[64];
+        std::snprintf(name, sizeof name, "twophase%.0f_%s", a, share);
+        box_report(name, static_cast<std::size_t>(a), r.flights, boxes, grids, st);
       }
     }
   }
