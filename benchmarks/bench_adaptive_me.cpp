@@ -710,10 +710,14 @@ int main(int argc, char** argv) {
           << "," << status << "\n";
     };
 
-    for (double b : budgets) {
+    // The library's adaptive PCE at a flight budget; a failure ends the benchmark.
+    auto adapt_at = [&](double budget) {
       surrogate::AdaptiveMultiElementOptions o = ao;
-      o.max_flights = static_cast<std::size_t>(b);
-      const auto r = surrogate::adapt_multi_element(model, c.inputs, o, batch);
+      o.max_flights = static_cast<std::size_t>(budget);
+      return surrogate::adapt_multi_element(model, c.inputs, o, batch);
+    };
+    for (double b : budgets) {
+      const auto r = adapt_at(b);
       if (!r.ok()) {
         std::fprintf(stderr, "%s: adaptive failed: %s\n", c.name.c_str(), r.message.c_str());
         return 1;
@@ -724,7 +728,7 @@ int main(int argc, char** argv) {
         s.push_back(r.fit.outputs[j].statistics);
         at.push_back(r.fit.expansions[j].evaluate_rows(ref.germ_points));
       }
-      report("adaptive", o.max_flights, r.flights, r.elements.size(), errors_of(s, ref, at),
+      report("adaptive", static_cast<std::size_t>(b), r.flights, r.elements.size(), errors_of(s, ref, at),
              r.error_estimate, surrogate::to_string(r.status));
       if (b == budgets.back()) write_partition(out_dir, c, r, ref, at);
     }
@@ -802,14 +806,19 @@ int main(int argc, char** argv) {
       const PilotCuts pc = pilot_cuts(model, c.inputs, np, batch);
       std::printf("  pilot %u: hinge cut L = %.4f (both outputs), %.4f (R_alpha), %.4f (R_beta)\n",
                   np, pc.joint, pc.alpha, pc.beta);
-      const std::pair<const char*, double> uses[] = {
-          {"joint", pc.joint}, {"alpha", pc.alpha}, {"beta", pc.beta}};
-      for (const auto& [use, cut] : uses) {
-        char name[64], st[64];
-        std::snprintf(name, sizeof name, "pilot%u_%ux%u_%s", np, pm, pl, use);
-        std::snprintf(st, sizeof st, "cut L=%.4f", cut);
-        split_fit(name, cut, pm, pl, pc.flights, st);
-      }
+      // One row per output that places the cut: both, R_alpha alone, R_beta alone.
+      auto fit_cuts = [&, np = np, pm = pm, pl = pl](const char* prefix, double joint, double alpha,
+                                                     double beta) {
+        const std::pair<const char*, double> uses[] = {
+            {"joint", joint}, {"alpha", alpha}, {"beta", beta}};
+        for (const auto& [use, cut] : uses) {
+          char name[64], st[64];
+          std::snprintf(name, sizeof name, "%s%u_%ux%u_%s", prefix, np, pm, pl, use);
+          std::snprintf(st, sizeof st, "cut L=%.4f", cut);
+          split_fit(name, cut, pm, pl, pc.flights, st);
+        }
+      };
+      fit_cuts("pilot", pc.joint, pc.alpha, pc.beta);
       // --pilot-fill: the joint cut's two boxes with the flights left of --two-phase-total after
       // the pilot shared equally (share_grids, equal weights: the hand split's equal grids).
       auto fill = [&](const char* tag, double cut) {
@@ -831,14 +840,7 @@ int main(int argc, char** argv) {
       if (!pilot_second_diff) continue;
       std::printf("  pilot %u: second-difference cut L = %.4f (both outputs), %.4f (R_alpha), %.4f (R_beta)\n",
                   np, pc.joint2, pc.alpha2, pc.beta2);
-      const std::pair<const char*, double> uses2[] = {
-          {"joint", pc.joint2}, {"alpha", pc.alpha2}, {"beta", pc.beta2}};
-      for (const auto& [use, cut] : uses2) {
-        char name[64], st[64];
-        std::snprintf(name, sizeof name, "pilot2d%u_%ux%u_%s", np, pm, pl, use);
-        std::snprintf(st, sizeof st, "cut L=%.4f", cut);
-        split_fit(name, cut, pm, pl, pc.flights, st);
-      }
+      fit_cuts("pilot2d", pc.joint2, pc.alpha2, pc.beta2);
       if (first_of_size) fill("pilot2d", pc.joint2);
     }
     if (!two_phase.empty() && c.hand_split) {
@@ -849,9 +851,7 @@ int main(int argc, char** argv) {
       box_report("boxfit_hand_check", 0, 0, {lo, hi}, {{7u, 7u}, {7u, 7u}}, "split L=0.5 7x7");
     }
     for (double a : two_phase) {
-      surrogate::AdaptiveMultiElementOptions o = ao;
-      o.max_flights = static_cast<std::size_t>(a);
-      const auto r = surrogate::adapt_multi_element(model, c.inputs, o, batch);
+      const auto r = adapt_at(a);
       if (!r.ok()) {
         std::fprintf(stderr, "%s: adaptive failed: %s\n", c.name.c_str(), r.message.c_str());
         return 1;
