@@ -1187,7 +1187,7 @@ class TrustRegionRun {
           if (rho >= 0.75 && c.step >= 0.8 * radius_k) radius_k = std::min(1.0, 2.0 * radius_k);
           if (actual > best_decrease) best = static_cast<int>(k), best_decrease = actual;
         } else {
-          radius_k = 0.25 * std::min(c.step, radius_k);  // shrinks even if a step overshot
+          radius_k = 0.25 * c.step;
         }
       }
       if (best >= 0) {
