@@ -801,6 +801,13 @@ int main(int argc, char** argv) {
       report(method, budget, extra + f.flights, boxes.size(), errors_of(s, ref, at),
              std::nan(""), status);
     };
+    // The two boxes of a cut at L = cut [m] over the whole range of m.
+    auto cut_boxes = [&](double cut) {
+      const std::vector<surrogate::OrthonormalFamily> fam(2, surrogate::OrthonormalFamily::legendre());
+      surrogate::GermBox lo = surrogate::full_box(fam), hi = lo;
+      lo.upper(1) = hi.lower(1) = c.inputs.marginal(1).to_germ(cut);
+      return std::vector<surrogate::GermBox>{lo, hi};
+    };
     std::set<unsigned> filled;
     for (const auto& [np, pm, pl] : pilot_gauss) {
       const PilotCuts pc = pilot_cuts(model, c.inputs, np, batch);
@@ -823,9 +830,6 @@ int main(int argc, char** argv) {
       // the pilot shared equally (share_grids, equal weights: the hand split's equal grids).
       auto fill = [&](const char* tag, double cut) {
         if (!pilot_fill) return;
-        const std::vector<surrogate::OrthonormalFamily> fam(2, surrogate::OrthonormalFamily::legendre());
-        surrogate::GermBox lo = surrogate::full_box(fam), hi = lo;
-        lo.upper(1) = hi.lower(1) = c.inputs.marginal(1).to_germ(cut);
         const auto total = static_cast<std::size_t>(two_phase_total);
         const auto grids = share_grids({1.0, 1.0}, total > pc.flights ? total - pc.flights : 0);
         if (grids.empty()) return;
@@ -833,7 +837,7 @@ int main(int argc, char** argv) {
         std::snprintf(name, sizeof name, "%s%u_fill_joint", tag, np);
         std::snprintf(st, sizeof st, "cut L=%.4f grids %ux%u %ux%u", cut, grids[0][0], grids[0][1],
                       grids[1][0], grids[1][1]);
-        box_report(name, 0, pc.flights, {lo, hi}, grids, st);
+        box_report(name, 0, pc.flights, cut_boxes(cut), grids, st);
       };
       const bool first_of_size = filled.insert(np).second;  // fill once per pilot size
       if (first_of_size) fill("pilot", pc.joint);
@@ -845,10 +849,8 @@ int main(int argc, char** argv) {
     }
     if (!two_phase.empty() && c.hand_split) {
       // The same code path on the hand split's boxes: must reproduce hand_split 0.5 7x7.
-      const std::vector<surrogate::OrthonormalFamily> fam(2, surrogate::OrthonormalFamily::legendre());
-      surrogate::GermBox lo = surrogate::full_box(fam), hi = lo;
-      lo.upper(1) = hi.lower(1) = c.inputs.marginal(1).to_germ(0.5);
-      box_report("boxfit_hand_check", 0, 0, {lo, hi}, {{7u, 7u}, {7u, 7u}}, "split L=0.5 7x7");
+      box_report("boxfit_hand_check", 0, 0, cut_boxes(0.5), {{7u, 7u}, {7u, 7u}},
+                 "split L=0.5 7x7");
     }
     for (double a : two_phase) {
       const auto r = adapt_at(a);

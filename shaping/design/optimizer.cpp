@@ -284,8 +284,7 @@ std::vector<double> constraint_values(const DesignProblem& problem, const Estima
 double max_violation(const DesignProblem& problem, const std::vector<double>& values) {
   double worst = 0.0;
   for (std::size_t i = 0; i < problem.constraints.size(); ++i) {
-    const auto& c = problem.constraints[i];
-    worst = std::max(worst, c.upper ? values[i] - c.limit : c.limit - values[i]);
+    worst = std::max(worst, problem.constraints[i].excess(values[i]));
   }
   return worst;
 }

@@ -33,6 +33,9 @@ struct DesignConstraint {
   bool upper = true;  ///< true: statistic <= limit; false: statistic >= limit
   double limit = 0.0;
   std::string name;  ///< for reports, e.g. "shapley(length, range_alpha_deg) <= 0.85"
+  /// How far `value` is past the limit, signed: value - limit (upper) or
+  /// limit - value (lower); > 0 is a violation.
+  double excess(double value) const { return upper ? value - limit : limit - value; }
 };
 
 struct DesignProblem {

@@ -36,14 +36,13 @@ Change change(const PeakBlock& b, bool convex, const Eigen::VectorXd& d) {
   return c;
 }
 
-// Whether every use of block b has a non-negative weight (NaN: no).
+}  // namespace
+
 bool convex_block(const PeakLinearisation& lin, const PeakBlock& b) {
   bool convex = lin.grads.f(b.r, b.o) >= 0.0;
   for (const auto& g : lin.grads.g) convex = convex && g(b.r, b.o) >= 0.0;
   return convex;
 }
-
-}  // namespace
 
 double curved_model(const PeakLinearisation& lin, const Eigen::MatrixXd& M,
                     const Eigen::VectorXd& d, const CurvedPenalty& penalty) {

@@ -39,6 +39,12 @@ struct PeakLinearisation {
   std::vector<PeakBlock> blocks;
 };
 
+/// Whether every use of block b (objective and constraints) has a weight >= 0
+/// (NaN: no). Only then does its range enter the models as max - min over its
+/// candidates (an epigraph bounded from every side); otherwise it keeps its
+/// extremes, linearised.
+bool convex_block(const PeakLinearisation& lin, const PeakBlock& b);
+
 /// The merit's L1 penalty in the curved model: mu sum_k max(0, g0_k + sum_b
 /// wg_kb dR_b(d)), g0_k = sign (c_k - limit) at the centre (one per
 /// lin.grads.g; empty for a design without constraints).

@@ -73,8 +73,7 @@ class Problem {
     v.f = objective_value(problem, v.estimate);
     v.c = constraint_values(problem, v.estimate);
     for (std::size_t k = 0; k < v.c.size(); ++k) {
-      const auto& dc = problem.constraints[k];
-      const double g = dc.upper ? v.c[k] - dc.limit : dc.limit - v.c[k];
+      const double g = problem.constraints[k].excess(v.c[k]);
       v.violation += std::max(0.0, g);
       v.worst = std::max(v.worst, g);
     }
@@ -199,7 +198,7 @@ double sub_constraint(unsigned n, const double* x, double* grad, void* data) {
   if (!d->last_v.ok) throw nlopt::forced_stop();
   const auto& dc = d->model->p->problem.constraints[c->k];
   if (grad != nullptr) std::copy(d->gg[c->k].begin(), d->gg[c->k].end(), grad);
-  return dc.upper ? d->last_v.c[c->k] - dc.limit : dc.limit - d->last_v.c[c->k];
+  return dc.excess(d->last_v.c[c->k]);
 }
 
 struct SubproblemResult {
@@ -258,9 +257,7 @@ Eigen::VectorXd kkt_residual(const std::vector<double>& x, const std::vector<dou
   const std::size_t n = x.size();
   std::vector<std::size_t> active;
   for (std::size_t k = 0; k < problem.constraints.size(); ++k) {
-    const auto& dc = problem.constraints[k];
-    const double g = dc.upper ? v.c[k] - dc.limit : dc.limit - v.c[k];
-    if (g >= -active_tolerance) active.push_back(k);
+    if (problem.constraints[k].excess(v.c[k]) >= -active_tolerance) active.push_back(k);
   }
   lambda.assign(problem.constraints.size(), 0.0);
   std::vector<std::size_t> free;
@@ -737,9 +734,7 @@ PeakStep solve_peak_lp(const PeakLinearisation& lin, const std::vector<double>& 
     // The epigraph is exact only where every use of R_b has a non-negative
     // weight (a bound u_b >= max pushed down from everywhere); elsewhere the
     // programme could raise u_b to buy a constraint, so R_b keeps its extremes.
-    bool convex = w >= 0.0;
-    for (std::size_t k = 0; k < m; ++k) convex = convex && lin.grads.g[k](blk.r, blk.o) >= 0.0;
-    if (convex) {
+    if (convex_block(lin, blk)) {
       t.u = glp_add_cols(lp, 2);
       t.l = t.u + 1;
       glp_set_col_bnds(lp, t.u, GLP_FR, 0.0, 0.0);
@@ -774,8 +769,7 @@ PeakStep solve_peak_lp(const PeakLinearisation& lin, const std::vector<double>& 
   for (int i = 0; i < n; ++i) glp_set_obj_coef(lp, i + 1, dobj[static_cast<std::size_t>(i)]);
   // The constraints, each with its slack: g_k + sum_b Wg_kb dR_b - s_k <= 0.
   for (std::size_t k = 0; k < m; ++k) {
-    const auto& dc = problem.constraints[k];
-    const double g0 = dc.upper ? vc.c[k] - dc.limit : dc.limit - vc.c[k];
+    const double g0 = problem.constraints[k].excess(vc.c[k]);
     const int s_col = glp_add_cols(lp, 1);
     glp_set_col_bnds(lp, s_col, GLP_LO, 0.0, 0.0);
     glp_set_obj_coef(lp, s_col, mu);
@@ -1089,8 +1083,7 @@ class TrustRegionRun {
     CurvedPenalty penalty;
     penalty.mu = mu;
     for (std::size_t k = 0; k < problem.constraints.size(); ++k) {
-      const auto& dc = problem.constraints[k];
-      penalty.g0.push_back(dc.upper ? vc.c[k] - dc.limit : dc.limit - vc.c[k]);
+      penalty.g0.push_back(problem.constraints[k].excess(vc.c[k]));
     }
     const CurvedStep st = solve_curved(linear, M, penalty, curved_radius);
     if (std::getenv("GSASHAPE_DEBUG_TR")) {
